@@ -1,0 +1,373 @@
+#pragma once
+
+#include <cmath>
+#include <string>
+#include <tuple>
+#include <type_traits>
+#include <utility>
+
+#include <Eigen/Core>
+#include <Eigen/LU>
+
+#include <sceto/detail/validation.hpp>
+
+namespace sceto {
+
+// Barrier functions h over positions, h >= 0 on the safe set. Every barrier type has
+//   static constexpr int dim;                         the size of its argument
+//   double value(const Point& x) const;               h(x)
+//   double value(const Point& x, Point& grad) const;  h(x) and dh/dx
+//   const std::string& name() const;                  for messages and certificates
+// The obstacle barriers are normalised (h + 1 is a norm of the position scaled by the
+// buffered size), so one DCBF rate gamma means the same for every obstacle.
+
+namespace detail {
+
+// x^p for p >= 2: repeated multiplication for the integer exponents used in practice (2 and 4
+// above all), pow otherwise.
+inline double power(double x, double p, bool integer_exponent) {
+  if (!integer_exponent) return std::pow(x, p);
+  double result = 1.0;
+  for (int i = 0, n = static_cast<int>(p); i < n; ++i) result *= x;
+  return result;
+}
+
+inline double root(double x, double p, bool integer_exponent) {
+  if (integer_exponent && p == 2.0) return std::sqrt(x);
+  if (integer_exponent && p == 4.0) return std::sqrt(std::sqrt(x));
+  return std::pow(x, 1.0 / p);
+}
+
+}  // namespace detail
+
+// The SC-ETO paper's obstacle: h(x) = || R^T (x - c) / (l + b) ||_p - 1, with centre c,
+// rotation R, half extents l, buffer b >= 0 and exponent p >= 2 (2 round, 4 box-like).
+template <int V>
+class SuperellipseBarrier {
+ public:
+  static constexpr int dim = V;
+  using Point = Eigen::Matrix<double, V, 1>;
+  using Rotation = Eigen::Matrix<double, V, V>;
+
+  SuperellipseBarrier(const Point& center, const Point& half_extents, const Rotation& rotation,
+                      double exponent, double buffer, std::string name = "superellipse")
+      : center_(center), half_extents_(half_extents), rotation_(rotation), exponent_(exponent),
+        buffer_(buffer), name_(std::move(name)) {
+    const std::string what = "SuperellipseBarrier '" + name_ + "'";
+    detail::require_finite(center, what, "center");
+    detail::require_finite(half_extents, what, "half_extents");
+    for (int i = 0; i < V; ++i) {
+      if (!(half_extents[i] > 0.0)) {
+        detail::throw_invalid(what, "half_extents[" + std::to_string(i) + "] must be positive, got " +
+                                        detail::format_number(half_extents[i]));
+      }
+    }
+    detail::require_finite(rotation, what, "rotation");
+    const double orthogonality_error = (rotation.transpose() * rotation - Rotation::Identity()).cwiseAbs().maxCoeff();
+    if (!(orthogonality_error <= 1e-9) || !(rotation.determinant() > 0.0)) {
+      detail::throw_invalid(what, "rotation must be a rotation matrix (orthonormal, determinant +1)");
+    }
+    if (!(std::isfinite(exponent) && exponent >= 2.0)) {
+      detail::throw_invalid(what, "exponent p must be finite and at least 2, got " + detail::format_number(exponent));
+    }
+    if (!(std::isfinite(buffer) && buffer >= 0.0)) {
+      detail::throw_invalid(what, "buffer must be finite and non-negative, got " + detail::format_number(buffer));
+    }
+    inverse_size_ = (half_extents_.array() + buffer_).inverse().matrix();
+    integer_exponent_ = exponent_ == std::floor(exponent_) && exponent_ <= 16.0;
+  }
+
+  // The planar case with the rotation given by its angle theta (radians, counter-clockwise).
+  template <int W = V, std::enable_if_t<W == 2, int> = 0>
+  SuperellipseBarrier(const Point& center, const Point& half_extents, double theta, double exponent,
+                      double buffer, std::string name = "superellipse")
+      : SuperellipseBarrier(center, half_extents, planar_rotation(theta, name), exponent, buffer,
+                            std::move(name)) {}
+
+  const Point& center() const { return center_; }
+  const Point& half_extents() const { return half_extents_; }
+  const Rotation& rotation() const { return rotation_; }
+  double exponent() const { return exponent_; }
+  double buffer() const { return buffer_; }
+  const std::string& name() const { return name_; }
+
+  double value(const Point& x) const {
+    const Point z = local(x);
+    return norm(z) - 1.0;
+  }
+
+  double value(const Point& x, Point& gradient) const {
+    const Point z = local(x);
+    const double n = norm(z);
+    // d||z||_p / dz_i = sign(z_i) (|z_i| / ||z||_p)^(p - 1); zero at the centre, where the
+    // norm has no derivative and no solver should ever be.
+    Point dz = Point::Zero();
+    if (n > 0.0) {
+      for (int i = 0; i < V; ++i) {
+        dz[i] = std::copysign(detail::power(std::abs(z[i]) / n, exponent_ - 1.0, integer_exponent_), z[i]);
+      }
+    }
+    gradient = rotation_ * dz.cwiseProduct(inverse_size_);
+    return n - 1.0;
+  }
+
+ private:
+  static Rotation planar_rotation(double theta, const std::string& name) {
+    detail::require_finite(theta, "SuperellipseBarrier '" + name + "'", "theta");
+    Rotation r;
+    r << std::cos(theta), -std::sin(theta), std::sin(theta), std::cos(theta);
+    return r;
+  }
+
+  Point local(const Point& x) const { return (rotation_.transpose() * (x - center_)).cwiseProduct(inverse_size_); }
+
+  // ||z||_p scaled by max |z_i| so that large p neither overflows nor underflows.
+  double norm(const Point& z) const {
+    const double largest = z.cwiseAbs().maxCoeff();
+    if (!(largest > 0.0)) return largest;
+    double sum = 0.0;
+    for (int i = 0; i < V; ++i) sum += detail::power(std::abs(z[i]) / largest, exponent_, integer_exponent_);
+    return largest * detail::root(sum, exponent_, integer_exponent_);
+  }
+
+  Point center_;
+  Point half_extents_;
+  Rotation rotation_;
+  double exponent_;
+  double buffer_;
+  std::string name_;
+  Point inverse_size_;
+  bool integer_exponent_ = false;
+};
+
+// A round obstacle: h(x) = ||x - c|| / (r + b) - 1 (the superellipse with p = 2 and equal extents).
+template <int V>
+class DiskBarrier {
+ public:
+  static constexpr int dim = V;
+  using Point = Eigen::Matrix<double, V, 1>;
+
+  DiskBarrier(const Point& center, double radius, double buffer, std::string name = "disk")
+      : center_(center), radius_(radius), buffer_(buffer), name_(std::move(name)) {
+    const std::string what = "DiskBarrier '" + name_ + "'";
+    detail::require_finite(center, what, "center");
+    detail::require_positive(radius, what, "radius");
+    if (!(std::isfinite(buffer) && buffer >= 0.0)) {
+      detail::throw_invalid(what, "buffer must be finite and non-negative, got " + detail::format_number(buffer));
+    }
+    inverse_size_ = 1.0 / (radius_ + buffer_);
+  }
+
+  const Point& center() const { return center_; }
+  double radius() const { return radius_; }
+  double buffer() const { return buffer_; }
+  const std::string& name() const { return name_; }
+
+  double value(const Point& x) const { return (x - center_).norm() * inverse_size_ - 1.0; }
+
+  double value(const Point& x, Point& gradient) const {
+    const Point offset = x - center_;
+    const double distance = offset.norm();
+    gradient = distance > 0.0 ? Point(offset * (inverse_size_ / distance)) : Point::Zero();
+    return distance * inverse_size_ - 1.0;
+  }
+
+ private:
+  Point center_;
+  double radius_;
+  double buffer_;
+  std::string name_;
+  double inverse_size_;
+};
+
+// Two robots at least d apart: h(p_i, p_j) = ||p_i - p_j|| / d - 1, over the stacked positions
+// (p_i, p_j).
+template <int V>
+class SeparationBarrier {
+ public:
+  static constexpr int dim = 2 * V;
+  static constexpr int position_dim = V;
+  using Point = Eigen::Matrix<double, dim, 1>;
+
+  explicit SeparationBarrier(double minimum_distance, std::string name = "separation")
+      : minimum_distance_(minimum_distance), name_(std::move(name)) {
+    detail::require_positive(minimum_distance, "SeparationBarrier '" + name_ + "'", "minimum_distance");
+  }
+
+  double minimum_distance() const { return minimum_distance_; }
+  const std::string& name() const { return name_; }
+
+  double value(const Point& stacked) const {
+    return (stacked.template head<V>() - stacked.template tail<V>()).norm() / minimum_distance_ - 1.0;
+  }
+
+  double value(const Point& stacked, Point& gradient) const {
+    const Eigen::Matrix<double, V, 1> offset = stacked.template head<V>() - stacked.template tail<V>();
+    const double distance = offset.norm();
+    const Eigen::Matrix<double, V, 1> direction =
+        distance > 0.0 ? Eigen::Matrix<double, V, 1>(offset / (distance * minimum_distance_))
+                       : Eigen::Matrix<double, V, 1>::Zero();
+    gradient << direction, -direction;
+    return distance / minimum_distance_ - 1.0;
+  }
+
+ private:
+  double minimum_distance_;
+  std::string name_;
+};
+
+namespace detail {
+
+template <bool TakeMinimum, class... Barriers>
+class ExtremumBarrier {
+  static_assert(sizeof...(Barriers) >= 1, "compose at least one barrier");
+  using First = std::tuple_element_t<0, std::tuple<Barriers...>>;
+
+ public:
+  static constexpr int dim = First::dim;
+  static_assert(((Barriers::dim == dim) && ...), "composed barriers must share their argument size");
+  using Point = Eigen::Matrix<double, dim, 1>;
+
+  explicit ExtremumBarrier(Barriers... barriers) : barriers_(std::move(barriers)...) {
+    name_ = TakeMinimum ? "min(" : "max(";
+    std::apply([&](const auto&... b) { ((name_ += b.name() + ", "), ...); }, barriers_);
+    name_.resize(name_.size() - 2);
+    name_ += ")";
+  }
+
+  const std::string& name() const { return name_; }
+  const std::tuple<Barriers...>& parts() const { return barriers_; }
+
+  double value(const Point& x) const {
+    double best = 0.0;
+    bool first = true;
+    std::apply([&](const auto&... b) { ((take(b.value(x), best, first)), ...); }, barriers_);
+    return best;
+  }
+
+  // The gradient of the extreme part (a subgradient where parts tie).
+  double value(const Point& x, Point& gradient) const {
+    double best = 0.0;
+    bool first = true;
+    Point part_gradient;
+    std::apply(
+        [&](const auto&... b) {
+          ((take(b.value(x, part_gradient), best, first) ? void(gradient = part_gradient) : void()), ...);
+        },
+        barriers_);
+    return best;
+  }
+
+ private:
+  static bool take(double candidate, double& best, bool& first) {
+    const bool better = first || (TakeMinimum ? candidate < best : candidate > best);
+    if (better) best = candidate;
+    first = false;
+    return better;
+  }
+
+  std::tuple<Barriers...> barriers_;
+  std::string name_;
+};
+
+}  // namespace detail
+
+// h = min_i h_i: safe only where every part is safe (the union of the obstacles).
+template <class... Barriers>
+using MinBarrier = detail::ExtremumBarrier<true, Barriers...>;
+// h = max_i h_i: safe where any part is safe (the intersection of the obstacles).
+template <class... Barriers>
+using MaxBarrier = detail::ExtremumBarrier<false, Barriers...>;
+
+template <class... Barriers>
+MinBarrier<Barriers...> barrier_min(Barriers... barriers) {
+  return MinBarrier<Barriers...>(std::move(barriers)...);
+}
+
+template <class... Barriers>
+MaxBarrier<Barriers...> barrier_max(Barriers... barriers) {
+  return MaxBarrier<Barriers...>(std::move(barriers)...);
+}
+
+// The discrete-time control barrier function condition of the SC-ETO paper,
+//   h(f(x, u)) - (1 - gamma) h(x) >= 0,  0 < gamma <= 1,
+// which keeps h >= 0 along the whole sequence once h(x_0) >= 0, and lets h decay towards its
+// boundary no faster than the rate gamma.
+class Dcbf {
+ public:
+  explicit Dcbf(double gamma) : gamma_(gamma) {
+    if (!(std::isfinite(gamma) && gamma > 0.0 && gamma <= 1.0)) {
+      detail::throw_invalid("Dcbf", "gamma must lie in (0, 1], got " + detail::format_number(gamma));
+    }
+  }
+
+  double gamma() const { return gamma_; }
+
+  // The margin from the barrier values at x_t and x_{t+1}.
+  double margin(double h_now, double h_next) const { return h_next - (1.0 - gamma_) * h_now; }
+
+  // The margin of a barrier over the position of a model's state, with its gradients in x and u.
+  template <class Barrier, class Model>
+  double margin(const Barrier& barrier, const Model& model, const typename Model::State& x,
+                const typename Model::Control& u,
+                Eigen::Matrix<double, Model::state_dim, 1>* gradient_x = nullptr,
+                Eigen::Matrix<double, Model::control_dim, 1>* gradient_u = nullptr) const {
+    static_assert(Barrier::dim == Model::position_dim, "the barrier must act on the model's position");
+    constexpr int P = Model::position_dim;
+    if (!gradient_x && !gradient_u) {
+      return margin(barrier.value(x.template head<P>()), barrier.value(model.step(x, u).template head<P>()));
+    }
+    typename Model::StateJacobian A;
+    typename Model::ControlJacobian B;
+    const typename Model::State next = model.step(x, u, A, B);
+    typename Barrier::Point grad_now, grad_next;
+    const double h_now = barrier.value(x.template head<P>(), grad_now);
+    const double h_next = barrier.value(next.template head<P>(), grad_next);
+    // d/dx [h(p(f(x, u))) - (1 - gamma) h(p(x))] = A^T S^T dh(next) - (1 - gamma) S^T dh(now),
+    // with S the selection of the position from the state.
+    if (gradient_x) {
+      *gradient_x = A.template topRows<P>().transpose() * grad_next;
+      gradient_x->template head<P>() -= (1.0 - gamma_) * grad_now;
+    }
+    if (gradient_u) *gradient_u = B.template topRows<P>().transpose() * grad_next;
+    return margin(h_now, h_next);
+  }
+
+  // The margin of a separation barrier between two robots of the same model, with its
+  // gradients in each robot's state and control.
+  template <class Model>
+  double margin(const SeparationBarrier<Model::position_dim>& barrier, const Model& model,
+                const typename Model::State& x_i, const typename Model::Control& u_i,
+                const typename Model::State& x_j, const typename Model::Control& u_j,
+                Eigen::Matrix<double, Model::state_dim, 1>* gradient_x_i = nullptr,
+                Eigen::Matrix<double, Model::control_dim, 1>* gradient_u_i = nullptr,
+                Eigen::Matrix<double, Model::state_dim, 1>* gradient_x_j = nullptr,
+                Eigen::Matrix<double, Model::control_dim, 1>* gradient_u_j = nullptr) const {
+    constexpr int P = Model::position_dim;
+    using Stacked = typename SeparationBarrier<P>::Point;
+    typename Model::StateJacobian A_i, A_j;
+    typename Model::ControlJacobian B_i, B_j;
+    const typename Model::State next_i = model.step(x_i, u_i, A_i, B_i);
+    const typename Model::State next_j = model.step(x_j, u_j, A_j, B_j);
+    Stacked now, next, grad_now, grad_next;
+    now << x_i.template head<P>(), x_j.template head<P>();
+    next << next_i.template head<P>(), next_j.template head<P>();
+    const double h_now = barrier.value(now, grad_now);
+    const double h_next = barrier.value(next, grad_next);
+    const auto state_gradient = [&](const typename Model::StateJacobian& A, int offset) {
+      Eigen::Matrix<double, Model::state_dim, 1> g = A.template topRows<P>().transpose() * grad_next.segment(offset, P);
+      g.template head<P>() -= (1.0 - gamma_) * grad_now.segment(offset, P);
+      return g;
+    };
+    if (gradient_x_i) *gradient_x_i = state_gradient(A_i, 0);
+    if (gradient_x_j) *gradient_x_j = state_gradient(A_j, P);
+    if (gradient_u_i) *gradient_u_i = B_i.template topRows<P>().transpose() * grad_next.template head<P>();
+    if (gradient_u_j) *gradient_u_j = B_j.template topRows<P>().transpose() * grad_next.template tail<P>();
+    return margin(h_now, h_next);
+  }
+
+ private:
+  double gamma_;
+};
+
+}  // namespace sceto

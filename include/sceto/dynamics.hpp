@@ -1,0 +1,130 @@
+#pragma once
+
+#include <cmath>
+
+#include <Eigen/Core>
+
+#include <sceto/detail/validation.hpp>
+
+namespace sceto {
+
+// Discrete-time models x+ = f(x, u) with a fixed step dt. Every model exposes its sizes as
+// static constexpr members, keeps the position in the first position_dim entries of the
+// state, and gives the Jacobians A = df/dx and B = df/du on request (as in Sophus and manif,
+// Jacobians are optional outputs of the same call).
+
+namespace detail {
+
+inline double checked_time_step(double dt, const char* model) {
+  require_positive(dt, model, "dt");
+  return dt;
+}
+
+}  // namespace detail
+
+// x+ = x + dt u: velocity control of a point in D dimensions.
+template <int D>
+class SingleIntegrator {
+ public:
+  static constexpr int state_dim = D;
+  static constexpr int control_dim = D;
+  static constexpr int position_dim = D;
+  using State = Eigen::Matrix<double, state_dim, 1>;
+  using Control = Eigen::Matrix<double, control_dim, 1>;
+  using StateJacobian = Eigen::Matrix<double, state_dim, state_dim>;
+  using ControlJacobian = Eigen::Matrix<double, state_dim, control_dim>;
+
+  explicit SingleIntegrator(double dt) : dt_(detail::checked_time_step(dt, "SingleIntegrator")) {}
+
+  double dt() const { return dt_; }
+
+  State step(const State& x, const Control& u) const { return x + dt_ * u; }
+
+  State step(const State& x, const Control& u, StateJacobian& A, ControlJacobian& B) const {
+    A.setIdentity();
+    B = dt_ * ControlJacobian::Identity();
+    return step(x, u);
+  }
+
+ private:
+  double dt_;
+};
+
+// State (p, v), control a: p+ = p + dt v + dt^2/2 a, v+ = v + dt a, the exact discretisation
+// of constant acceleration over the step.
+template <int D>
+class DoubleIntegrator {
+ public:
+  static constexpr int state_dim = 2 * D;
+  static constexpr int control_dim = D;
+  static constexpr int position_dim = D;
+  using State = Eigen::Matrix<double, state_dim, 1>;
+  using Control = Eigen::Matrix<double, control_dim, 1>;
+  using StateJacobian = Eigen::Matrix<double, state_dim, state_dim>;
+  using ControlJacobian = Eigen::Matrix<double, state_dim, control_dim>;
+
+  explicit DoubleIntegrator(double dt) : dt_(detail::checked_time_step(dt, "DoubleIntegrator")) {}
+
+  double dt() const { return dt_; }
+
+  State step(const State& x, const Control& u) const {
+    State next;
+    next.template head<D>() = x.template head<D>() + dt_ * x.template tail<D>() + 0.5 * dt_ * dt_ * u;
+    next.template tail<D>() = x.template tail<D>() + dt_ * u;
+    return next;
+  }
+
+  State step(const State& x, const Control& u, StateJacobian& A, ControlJacobian& B) const {
+    A.setIdentity();
+    A.template topRightCorner<D, D>() = dt_ * Eigen::Matrix<double, D, D>::Identity();
+    B.template topRows<D>() = 0.5 * dt_ * dt_ * Eigen::Matrix<double, D, D>::Identity();
+    B.template bottomRows<D>() = dt_ * Eigen::Matrix<double, D, D>::Identity();
+    return step(x, u);
+  }
+
+ private:
+  double dt_;
+};
+
+// Kinematic unicycle, state (x, y, theta), control (v, omega), forward Euler:
+// x+ = x + dt v cos(theta), y+ = y + dt v sin(theta), theta+ = theta + dt omega.
+class Unicycle {
+ public:
+  static constexpr int state_dim = 3;
+  static constexpr int control_dim = 2;
+  static constexpr int position_dim = 2;
+  using State = Eigen::Matrix<double, state_dim, 1>;
+  using Control = Eigen::Matrix<double, control_dim, 1>;
+  using StateJacobian = Eigen::Matrix<double, state_dim, state_dim>;
+  using ControlJacobian = Eigen::Matrix<double, state_dim, control_dim>;
+
+  explicit Unicycle(double dt) : dt_(detail::checked_time_step(dt, "Unicycle")) {}
+
+  double dt() const { return dt_; }
+
+  State step(const State& x, const Control& u) const {
+    return State(x[0] + dt_ * u[0] * std::cos(x[2]), x[1] + dt_ * u[0] * std::sin(x[2]),
+                 x[2] + dt_ * u[1]);
+  }
+
+  State step(const State& x, const Control& u, StateJacobian& A, ControlJacobian& B) const {
+    const double c = std::cos(x[2]);
+    const double s = std::sin(x[2]);
+    A.setIdentity();
+    A(0, 2) = -dt_ * u[0] * s;
+    A(1, 2) = dt_ * u[0] * c;
+    B << dt_ * c, 0.0, dt_ * s, 0.0, 0.0, dt_;
+    return step(x, u);
+  }
+
+ private:
+  double dt_;
+};
+
+// The position part of a state, for any model above.
+template <class Model>
+Eigen::Matrix<double, Model::position_dim, 1> position_of(const typename Model::State& x) {
+  return x.template head<Model::position_dim>();
+}
+
+}  // namespace sceto

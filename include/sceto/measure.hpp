@@ -1,0 +1,275 @@
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+#include <sceto/basis.hpp>
+#include <sceto/detail/quadrature.hpp>
+#include <sceto/detail/validation.hpp>
+#include <sceto/workspace.hpp>
+
+namespace sceto {
+
+// A weighted sum of Gaussians over the workspace, in metres. Only its restriction to the
+// workspace box matters: the target measure is renormalised over the box.
+template <int V>
+class GaussianMixture {
+ public:
+  using Point = Eigen::Matrix<double, V, 1>;
+  using Covariance = Eigen::Matrix<double, V, V>;
+
+  struct Component {
+    double weight;
+    Point mean;
+    Covariance covariance;
+  };
+
+  GaussianMixture() = default;
+
+  // Adds a component; weight > 0, finite mean, symmetric positive definite covariance.
+  GaussianMixture& add(double weight, const Point& mean, const Covariance& covariance) {
+    const std::string what = "GaussianMixture component " + std::to_string(components_.size());
+    detail::require_positive(weight, what, "weight");
+    detail::require_finite(mean, what, "mean");
+    detail::require_finite(covariance, what, "covariance");
+    const double scale = covariance.cwiseAbs().maxCoeff();
+    if (!((covariance - covariance.transpose()).cwiseAbs().maxCoeff() <= 1e-12 * scale)) {
+      detail::throw_invalid(what, "covariance must be symmetric");
+    }
+    Eigen::LLT<Covariance> factor(covariance);
+    if (factor.info() != Eigen::Success || !(factor.matrixL().toDenseMatrix().diagonal().minCoeff() > 0.0)) {
+      detail::throw_invalid(what, "covariance must be positive definite");
+    }
+    components_.push_back(Component{weight, mean, covariance});
+    return *this;
+  }
+
+  // Adds a component with covariance diag(sigma^2).
+  GaussianMixture& add_axis_aligned(double weight, const Point& mean, const Point& standard_deviation) {
+    const std::string what = "GaussianMixture component " + std::to_string(components_.size());
+    detail::require_finite(standard_deviation, what, "standard_deviation");
+    for (int i = 0; i < V; ++i) {
+      if (!(standard_deviation[i] > 0.0)) {
+        detail::throw_invalid(what, "standard_deviation[" + std::to_string(i) +
+                                        "] must be positive, got " +
+                                        detail::format_number(standard_deviation[i]));
+      }
+    }
+    return add(weight, mean, Covariance(standard_deviation.cwiseAbs2().asDiagonal()));
+  }
+
+  const std::vector<Component>& components() const { return components_; }
+
+ private:
+  std::vector<Component> components_;
+};
+
+// Non-negative density values on a regular grid of cells over the workspace box, such as the
+// pixels of an image. Cell (i_0, ..., i_{V-1}) covers [i_a / n_a, (i_a + 1) / n_a] of every unit
+// axis and holds values[i_0 + n_0 i_1 + n_0 n_1 i_2 + ...]; the density is constant on each cell.
+// (An image with rows from the top needs its rows reversed so that axis 1 points up.)
+template <int V>
+struct DensityGrid {
+  std::array<int, V> cells;
+  std::vector<double> values;
+};
+
+// The target measure phi as its coefficients phi_k = integral over [0, 1]^V of phi(w) F_k(w) dw,
+// with phi normalised to unit mass on the box (so phi_0 = 1).
+template <class Basis>
+class TargetMeasure {
+ public:
+  static constexpr int dim = Basis::dim;
+  static constexpr int modes_per_axis = Basis::modes_per_axis;
+  using Coefficients = typename Basis::Coefficients;
+
+  // Relative accuracy the Gaussian-mixture quadrature is refined to (see gaussian_mixture).
+  static constexpr double quadrature_tolerance = 1e-10;
+
+  // The uniform measure, exactly: phi_0 = 1 and every other phi_k = 0, since the cosines with
+  // k != 0 integrate to zero over the box.
+  static TargetMeasure uniform() {
+    Coefficients phi = Coefficients::Zero();
+    phi[0] = 1.0;
+    return TargetMeasure(phi);
+  }
+
+  // Coefficients given directly (for example saved from an earlier computation).
+  static TargetMeasure from_coefficients(const Coefficients& phi) {
+    detail::require_finite(phi, "TargetMeasure", "coefficients");
+    return TargetMeasure(phi);
+  }
+
+  // A Gaussian mixture over the workspace, truncated to the box and renormalised. The
+  // integrals use composite 16-point Gauss-Legendre rules (exponentially convergent for these
+  // smooth integrands) with the panel count doubled until two successive results differ by
+  // less than quadrature_tolerance (absolute; phi_0 = 1) in every coefficient; the finer result is returned, whose
+  // error is far below that difference. Throws when a component is too narrow to resolve
+  // within 2^24 quadrature points.
+  static TargetMeasure gaussian_mixture(const GaussianMixture<dim>& mixture,
+                                        const Workspace<dim>& workspace) {
+    if (mixture.components().empty()) {
+      detail::throw_invalid("TargetMeasure::gaussian_mixture", "the mixture has no components");
+    }
+    constexpr int nodes_per_panel = 16;
+    const long max_points = 1L << 24;
+    Coefficients previous = Coefficients::Constant(std::numeric_limits<double>::quiet_NaN());
+    for (int panels = 2;; panels *= 2) {
+      const int n = panels * nodes_per_panel;
+      if (std::pow(static_cast<double>(n), dim) > static_cast<double>(max_points)) {
+        detail::throw_invalid("TargetMeasure::gaussian_mixture",
+                              "a component is too narrow for the quadrature to resolve it to " +
+                                  detail::format_number(quadrature_tolerance) +
+                                  " within 2^24 points; widen its covariance or use a DensityGrid");
+      }
+      const Coefficients current = integrate_mixture(mixture, workspace, panels, nodes_per_panel);
+      if ((current - previous).cwiseAbs().maxCoeff() < quadrature_tolerance) return TargetMeasure(current);
+      previous = current;
+    }
+  }
+
+  // A piecewise-constant density on a grid of cells over the box, integrated exactly.
+  static TargetMeasure from_grid(const DensityGrid<dim>& grid) {
+    const std::string what = "TargetMeasure::from_grid";
+    long total_cells = 1;
+    for (int a = 0; a < dim; ++a) {
+      if (grid.cells[a] < 1) {
+        detail::throw_invalid(what, "cells[" + std::to_string(a) + "] must be at least 1, got " +
+                                        std::to_string(grid.cells[a]));
+      }
+      total_cells *= grid.cells[a];
+    }
+    if (static_cast<long>(grid.values.size()) != total_cells) {
+      detail::throw_invalid(what, "the grid has " + std::to_string(grid.values.size()) +
+                                      " values but its cells need " + std::to_string(total_cells));
+    }
+    double mass = 0.0;
+    for (long i = 0; i < total_cells; ++i) {
+      const double value = grid.values[i];
+      if (!std::isfinite(value) || value < 0.0) {
+        detail::throw_invalid(what, "value at cell " + cell_name(grid.cells, i) +
+                                        " must be finite and non-negative, got " +
+                                        detail::format_number(value));
+      }
+      mass += value;
+    }
+    if (!(mass > 0.0)) detail::throw_invalid(what, "the grid has zero total mass");
+
+    // Integral of cos(k pi w) over cell j: (sin(k pi b) - sin(k pi a)) / (k pi), or b - a for k = 0.
+    constexpr double pi = 3.141592653589793238462643383279502884;
+    std::array<Eigen::MatrixXd, dim> factors;
+    for (int a = 0; a < dim; ++a) {
+      const int n = grid.cells[a];
+      factors[a].resize(modes_per_axis, n);
+      for (int j = 0; j < n; ++j) {
+        const double left = static_cast<double>(j) / n;
+        const double right = static_cast<double>(j + 1) / n;
+        factors[a](0, j) = right - left;
+        for (int k = 1; k < modes_per_axis; ++k) {
+          factors[a](k, j) = (std::sin(k * pi * right) - std::sin(k * pi * left)) / (k * pi);
+        }
+      }
+    }
+    const Eigen::VectorXd values = Eigen::Map<const Eigen::VectorXd>(grid.values.data(), total_cells);
+    return TargetMeasure(normalised(detail::contract_separable<dim>(values, factors)));
+  }
+
+  const Coefficients& coefficients() const { return coefficients_; }
+
+ private:
+  explicit TargetMeasure(const Coefficients& phi) : coefficients_(phi) {}
+
+  // Raw integrals of prod_a cos(k_a pi w_a) -> phi_k: divided by the mass (the k = 0 integral)
+  // and by h_k.
+  static Coefficients normalised(const Eigen::VectorXd& raw) {
+    const Basis basis;
+    return (raw / raw[0]).cwiseProduct(basis.inverse_normalizers());
+  }
+
+  static std::string cell_name(const std::array<int, dim>& cells, long flat) {
+    std::string name = "(";
+    for (int a = 0; a < dim; ++a) {
+      name += std::to_string(flat % cells[a]) + (a + 1 < dim ? ", " : ")");
+      flat /= cells[a];
+    }
+    return name;
+  }
+
+  static Coefficients integrate_mixture(const GaussianMixture<dim>& mixture,
+                                        const Workspace<dim>& workspace, int panels,
+                                        int nodes_per_panel) {
+    std::vector<double> rule_nodes, rule_weights;
+    detail::gauss_legendre(nodes_per_panel, rule_nodes, rule_weights);
+    const int n = panels * nodes_per_panel;
+    Eigen::VectorXd nodes(n), weights(n);
+    for (int p = 0; p < panels; ++p) {
+      for (int j = 0; j < nodes_per_panel; ++j) {
+        nodes[p * nodes_per_panel + j] = (p + 0.5 * (rule_nodes[j] + 1.0)) / panels;
+        weights[p * nodes_per_panel + j] = 0.5 * rule_weights[j] / panels;
+      }
+    }
+
+    // Each component in unit-box coordinates: mean (mu - lo) / L, precision from the
+    // Cholesky factor of diag(1/L) Sigma diag(1/L). Constant factors cancel in the normalisation
+    // except each component's weight / sqrt(det Sigma_unit).
+    using Point = Eigen::Matrix<double, dim, 1>;
+    using Matrix = Eigen::Matrix<double, dim, dim>;
+    struct UnitComponent {
+      Point mean;
+      Matrix inverse_factor;
+      double scale;
+    };
+    std::vector<UnitComponent> unit_components;
+    for (const auto& component : mixture.components()) {
+      const Matrix scaling = workspace.inverse_extent().asDiagonal();
+      const Matrix covariance = scaling * component.covariance * scaling;
+      const Eigen::LLT<Matrix> factor(covariance);
+      const Matrix lower = factor.matrixL();
+      unit_components.push_back(UnitComponent{
+          workspace.to_unit(component.mean),
+          lower.template triangularView<Eigen::Lower>().solve(Matrix::Identity()),
+          component.weight / lower.diagonal().prod()});
+    }
+
+    long total = 1;
+    for (int a = 0; a < dim; ++a) total *= n;
+    Eigen::VectorXd tensor(total);
+    for (long flat = 0; flat < total; ++flat) {
+      Point w;
+      double weight = 1.0;
+      long rest = flat;
+      for (int a = 0; a < dim; ++a) {
+        const long j = rest % n;
+        rest /= n;
+        w[a] = nodes[j];
+        weight *= weights[j];
+      }
+      double density = 0.0;
+      for (const auto& component : unit_components) {
+        density += component.scale *
+                   std::exp(-0.5 * (component.inverse_factor * (w - component.mean)).squaredNorm());
+      }
+      tensor[flat] = weight * density;
+    }
+
+    std::array<Eigen::MatrixXd, dim> factors;
+    constexpr double pi = 3.141592653589793238462643383279502884;
+    for (int a = 0; a < dim; ++a) {
+      factors[a].resize(modes_per_axis, n);
+      for (int j = 0; j < n; ++j) {
+        for (int k = 0; k < modes_per_axis; ++k) factors[a](k, j) = std::cos(k * pi * nodes[j]);
+      }
+    }
+    return normalised(detail::contract_separable<dim>(tensor, factors));
+  }
+
+  Coefficients coefficients_;
+};
+
+}  // namespace sceto

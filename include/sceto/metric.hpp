@@ -1,0 +1,322 @@
+#pragma once
+
+#include <array>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include <sceto/basis.hpp>
+#include <sceto/detail/trig.hpp>
+#include <sceto/detail/validation.hpp>
+#include <sceto/measure.hpp>
+#include <sceto/workspace.hpp>
+
+namespace sceto {
+
+// The ergodic metric of a trajectory x_0..x_{T-1} (positions in metres, one per column):
+//   c_k = (1/T) sum_t F_k(g(x_t)),   E = sum_k Lambda_k (c_k - phi_k)^2,
+// with g the workspace's map to the unit box (Mathew & Mezic 2011; the SC-ETO paper, Sec. III).
+//
+// Two ways in. coefficients() and value() take one sample at a time and allocate nothing.
+// evaluate() fills a Cache with per-axis tables of cos(k pi w) and its derivative for the
+// whole trajectory, after which the value, gradient, and the Jacobian of c (applied or
+// assembled, as a Gauss-Newton solver needs) are dense matrix products over those tables.
+// A Cache allocates only when the horizon changes; one Cache serves one thread.
+//
+// Several robots share one metric through the average of their coefficients. With equal
+// horizons that average is the metric of all their samples side by side, so a joint
+// trajectory is simply the robots' position matrices concatenated column-wise.
+template <class Basis>
+class ErgodicMetric {
+ public:
+  static constexpr int dim = Basis::dim;
+  static constexpr int modes_per_axis = Basis::modes_per_axis;
+  static constexpr int num_modes = Basis::num_modes;
+  // Modes of all axes but the first: the columns of the tables' row-wise tensor product.
+  static constexpr int trailing_modes = num_modes / modes_per_axis;
+
+  using Point = Eigen::Matrix<double, dim, 1>;
+  using Positions = Eigen::Matrix<double, dim, Eigen::Dynamic>;
+  using Coefficients = typename Basis::Coefficients;
+  // dc/dx with column dim * t + i for coordinate i of sample t (the layout of a Positions matrix).
+  using CoefficientJacobian = Eigen::Matrix<double, num_modes, Eigen::Dynamic>;
+
+  class Cache {
+   public:
+    explicit Cache(Eigen::Index samples = 0) { resize(samples); }
+
+    Eigen::Index samples() const { return samples_; }
+    // c_k, c_k - phi_k and E of the trajectory last passed to evaluate().
+    const Coefficients& coefficients() const { return coefficients_; }
+    const Coefficients& residual() const { return residual_; }
+    double value() const { return value_; }
+
+   private:
+    friend class ErgodicMetric;
+    // Fixed column counts let Eigen unroll the loops over modes.
+    using AxisTable = Eigen::Matrix<double, Eigen::Dynamic, modes_per_axis>;
+    using TrailingTable = Eigen::Matrix<double, Eigen::Dynamic, trailing_modes>;
+
+    void resize(Eigen::Index samples) {
+      samples_ = samples;
+      unit_.resize(samples);
+      cos_pi_.resize(samples);
+      sin_pi_.resize(samples);
+      for (int a = 0; a < dim; ++a) {
+        cosines_[a].resize(samples, modes_per_axis);
+        derivatives_[a].resize(samples, modes_per_axis);
+      }
+      if constexpr (dim > 2) trailing_product_.resize(samples, trailing_modes);
+      weighted_.resize(samples, trailing_modes);
+      varied_.resize(dim > 2 ? samples : 0, trailing_modes);
+      leading_.resize(samples, modes_per_axis);
+      sample_sum_.resize(samples);
+    }
+
+    // The product over axes 1..V-1 of the cosine tables, row by row (a single column of ones
+    // for V = 1, the axis-1 table itself for V = 2).
+    const TrailingTable& trailing_product() const {
+      if constexpr (dim == 2) {
+        return cosines_[1];
+      } else {
+        return trailing_product_;
+      }
+    }
+
+    Eigen::Index samples_ = 0;
+    Eigen::VectorXd unit_, cos_pi_, sin_pi_;
+    // cosines_[a](t, k) = cos(k pi w_a(t)); derivatives_[a](t, k) = its derivative in x_a(t).
+    std::array<AxisTable, dim> cosines_, derivatives_;
+    TrailingTable trailing_product_;
+    // Scratch for products in the gradient and Jacobian.
+    TrailingTable weighted_, varied_;
+    AxisTable leading_;
+    Eigen::VectorXd sample_sum_;
+    Coefficients coefficients_ = Coefficients::Zero();
+    Coefficients residual_ = Coefficients::Zero();
+    double value_ = 0.0;
+  };
+
+  ErgodicMetric(const Workspace<dim>& workspace, const TargetMeasure<Basis>& target)
+      : workspace_(workspace), target_(target.coefficients()) {}
+
+  const Basis& basis() const { return basis_; }
+  const Workspace<dim>& workspace() const { return workspace_; }
+  const Coefficients& target() const { return target_; }
+
+  // c_k of a trajectory, one sample at a time.
+  template <class Derived>
+  Coefficients coefficients(const Eigen::MatrixBase<Derived>& positions) const {
+    static_assert(Derived::RowsAtCompileTime == dim || Derived::RowsAtCompileTime == Eigen::Dynamic,
+                  "positions need one row per workspace dimension");
+    check_samples(positions.rows(), positions.cols(), "coefficients");
+    Coefficients sum = Coefficients::Zero();
+    typename Basis::AxisValues cosines;
+    Coefficients product;
+    for (Eigen::Index t = 0; t < positions.cols(); ++t) {
+      Basis::axis_values(workspace_.to_unit(positions.col(t)), cosines);
+      Basis::separable_product(cosines, product);
+      sum += product;
+    }
+    return sum.cwiseProduct(basis_.inverse_normalizers()) / static_cast<double>(positions.cols());
+  }
+
+  // The joint coefficients of several robots: the average of their own c_k.
+  Coefficients coefficients(const std::vector<Positions>& robots) const {
+    if (robots.empty()) detail::throw_invalid("ErgodicMetric::coefficients", "no robots given");
+    Coefficients sum = Coefficients::Zero();
+    for (const auto& robot : robots) sum += coefficients(robot);
+    return sum / static_cast<double>(robots.size());
+  }
+
+  // E for given coefficients.
+  double value(const Coefficients& coefficients) const {
+    return (basis_.weights().array() * (coefficients - target_).array().square()).sum();
+  }
+
+  template <class Derived>
+  double value(const Eigen::MatrixBase<Derived>& positions) const {
+    return value(coefficients(positions));
+  }
+
+  // Tables, c_k, the residual and E of a trajectory; returns E.
+  double evaluate(const Eigen::Ref<const Positions>& positions, Cache& cache) const {
+    check_samples(positions.rows(), positions.cols(), "evaluate");
+    const Eigen::Index samples = positions.cols();
+    if (cache.samples() != samples) cache.resize(samples);
+    constexpr double pi = 3.141592653589793238462643383279502884;
+    for (int a = 0; a < dim; ++a) {
+      cache.unit_ = (positions.row(a).transpose().array() - workspace_.lower()[a]) *
+                    workspace_.inverse_extent()[a];
+      detail::sincos_pi(cache.unit_.data(), cache.cos_pi_.data(), cache.sin_pi_.data(), samples);
+      // Chebyshev recurrences down the columns: cos((k+1)a) = 2 cos(a) cos(ka) - cos((k-1)a),
+      // and the same for sin, which is scaled to the derivative -k pi sin(k pi w) / L_a after.
+      auto& cosines = cache.cosines_[a];
+      auto& derivatives = cache.derivatives_[a];
+      cosines.col(0).setOnes();
+      derivatives.col(0).setZero();
+      if (modes_per_axis > 1) {
+        cosines.col(1) = cache.cos_pi_;
+        derivatives.col(1) = cache.sin_pi_;
+      }
+      for (int k = 1; k + 1 < modes_per_axis; ++k) {
+        cosines.col(k + 1) = 2.0 * cache.cos_pi_.cwiseProduct(cosines.col(k)) - cosines.col(k - 1);
+        derivatives.col(k + 1) =
+            2.0 * cache.cos_pi_.cwiseProduct(derivatives.col(k)) - derivatives.col(k - 1);
+      }
+      for (int k = 1; k < modes_per_axis; ++k) {
+        derivatives.col(k) *= -k * pi * workspace_.inverse_extent()[a];
+      }
+    }
+    if constexpr (dim == 1) {
+      cache.coefficients_ = cache.cosines_[0].colwise().sum().transpose();
+    } else {
+      if constexpr (dim > 2) build_trailing_product(cache, cache.trailing_product_, -1);
+      Eigen::Map<Eigen::Matrix<double, modes_per_axis, trailing_modes>> raw(cache.coefficients_.data());
+      raw.noalias() = cache.cosines_[0].transpose() * cache.trailing_product();
+    }
+    cache.coefficients_.array() *= basis_.inverse_normalizers().array() / static_cast<double>(samples);
+    cache.residual_ = cache.coefficients_ - target_;
+    cache.value_ = (basis_.weights().array() * cache.residual_.array().square()).sum();
+    return cache.value_;
+  }
+
+  // dE/dx_t for every sample of the trajectory last evaluated in the cache: J^T (2 Lambda r).
+  void gradient(Cache& cache, Eigen::Ref<Positions> out) const {
+    const Coefficients weighted_residual = 2.0 * basis_.weights().cwiseProduct(cache.residual_);
+    apply_jacobian_transpose(cache, weighted_residual, out);
+  }
+
+  double value_and_gradient(const Eigen::Ref<const Positions>& positions, Cache& cache,
+                            Eigen::Ref<Positions> gradient_out) const {
+    const double value = evaluate(positions, cache);
+    gradient(cache, gradient_out);
+    return value;
+  }
+
+  // out = J^T y, with J = dc/dx of the cached trajectory.
+  void apply_jacobian_transpose(Cache& cache, const Coefficients& y, Eigen::Ref<Positions> out) const {
+    check_output(out.cols(), cache.samples(), "apply_jacobian_transpose");
+    const Coefficients scaled = scaled_by_normalizers(cache, y);
+    const Eigen::Map<const Eigen::Matrix<double, modes_per_axis, trailing_modes>> weights(scaled.data());
+    if constexpr (dim == 1) {
+      out.row(0).noalias() = (cache.derivatives_[0] * weights).transpose();
+    } else {
+      // Axis 0: rowsum(D_0 .* (P W^T)).
+      cache.leading_.noalias() = cache.trailing_product() * weights.transpose();
+      out.row(0) = row_dots(cache.derivatives_[0], cache.leading_, cache.sample_sum_).transpose();
+      // Axes a >= 1: rowsum((C_0 W) .* dP/dx_a).
+      cache.weighted_.noalias() = cache.cosines_[0] * weights;
+      for (int a = 1; a < dim; ++a) {
+        out.row(a) = row_dots(cache.weighted_, varied_product(cache, a), cache.sample_sum_).transpose();
+      }
+    }
+  }
+
+  // out = J v for a direction v laid out like the positions.
+  void apply_jacobian(Cache& cache, const Eigen::Ref<const Positions>& direction, Coefficients& out) const {
+    check_output(direction.cols(), cache.samples(), "apply_jacobian");
+    Eigen::Map<Eigen::Matrix<double, modes_per_axis, trailing_modes>> raw(out.data());
+    if constexpr (dim == 1) {
+      raw.noalias() = cache.derivatives_[0].transpose() * direction.row(0).transpose();
+    } else {
+      // D_0^T diag(v_0) P + sum_{a >= 1} C_0^T diag(v_a) dP/dx_a.
+      cache.leading_ = direction.row(0).transpose().asDiagonal() * cache.derivatives_[0];
+      raw.noalias() = cache.leading_.transpose() * cache.trailing_product();
+      for (int a = 1; a < dim; ++a) {
+        cache.leading_ = direction.row(a).transpose().asDiagonal() * cache.cosines_[0];
+        raw.noalias() += cache.leading_.transpose() * varied_product(cache, a);
+      }
+    }
+    out = scaled_by_normalizers(cache, out);
+  }
+
+  // J = dc/dx assembled (num_modes x dim T), for solvers that form J^T Lambda J themselves.
+  void coefficient_jacobian(Cache& cache, Eigen::Ref<CoefficientJacobian> jacobian) const {
+    check_output(jacobian.cols(), dim * cache.samples(), "coefficient_jacobian");
+    const Eigen::Index samples = cache.samples();
+    for (int a = 0; a < dim; ++a) {
+      if constexpr (dim == 1) {
+        jacobian = cache.derivatives_[0].transpose();
+      } else {
+        const auto& leading = a == 0 ? cache.derivatives_[0] : cache.cosines_[0];
+        const auto& trailing = a == 0 ? cache.trailing_product() : varied_product(cache, a);
+        for (Eigen::Index t = 0; t < samples; ++t) {
+          Eigen::Map<Eigen::Matrix<double, modes_per_axis, trailing_modes>> column(
+              jacobian.col(dim * t + a).data());
+          column.noalias() = leading.row(t).transpose() * trailing.row(t);
+        }
+      }
+    }
+    const Coefficients scale = basis_.inverse_normalizers() / static_cast<double>(samples);
+    jacobian = scale.asDiagonal() * jacobian;
+  }
+
+ private:
+  using AxisTable = typename Cache::AxisTable;
+  using TrailingTable = typename Cache::TrailingTable;
+
+  // The dot products of matching rows, sum_j a(t, j) b(t, j), accumulated column by column
+  // so that the loops run down contiguous memory.
+  template <class A, class B>
+  static const Eigen::VectorXd& row_dots(const A& a, const B& b, Eigen::VectorXd& sum) {
+    sum = a.col(0).cwiseProduct(b.col(0));
+    for (Eigen::Index j = 1; j < a.cols(); ++j) sum += a.col(j).cwiseProduct(b.col(j));
+    return sum;
+  }
+
+  void check_samples(Eigen::Index rows, Eigen::Index cols, const char* where) const {
+    if (rows != dim) {
+      detail::throw_invalid(std::string("ErgodicMetric::") + where,
+                            "positions have " + std::to_string(rows) + " rows, expected " +
+                                std::to_string(dim));
+    }
+    if (cols < 1) detail::throw_invalid(std::string("ErgodicMetric::") + where, "the trajectory is empty");
+  }
+
+  static void check_output(Eigen::Index got, Eigen::Index expected, const char* where) {
+    if (got != expected) {
+      detail::throw_invalid(std::string("ErgodicMetric::") + where,
+                            "size " + std::to_string(got) + " does not match the cached trajectory (" +
+                                std::to_string(expected) + "); call evaluate() first");
+    }
+  }
+
+  Coefficients scaled_by_normalizers(const Cache& cache, const Coefficients& y) const {
+    return y.cwiseProduct(basis_.inverse_normalizers()) / static_cast<double>(cache.samples());
+  }
+
+  // Row-wise tensor product of the tables of axes 1..V-1, taking the derivative table on axis
+  // `derivative_axis` (or none for -1): column k_1 + K k_2 + ... holds prod_a table_a(t, k_a).
+  static void build_trailing_product(const Cache& cache, TrailingTable& product, int derivative_axis) {
+    const auto table = [&](int a) -> const AxisTable& {
+      return a == derivative_axis ? cache.derivatives_[a] : cache.cosines_[a];
+    };
+    product.leftCols(modes_per_axis) = table(1);
+    Eigen::Index filled = modes_per_axis;
+    for (int a = 2; a < dim; ++a) {
+      // Highest block first, so the lower blocks still hold the previous axes when read.
+      for (int k = modes_per_axis - 1; k >= 0; --k) {
+        product.middleCols(k * filled, filled) =
+            table(a).col(k).asDiagonal() * product.leftCols(filled);
+      }
+      filled *= modes_per_axis;
+    }
+  }
+
+  // dP/dx_a: the trailing product with axis a's derivative table.
+  static const TrailingTable& varied_product(Cache& cache, int a) {
+    if constexpr (dim == 2) {
+      return cache.derivatives_[1];
+    } else {
+      build_trailing_product(cache, cache.varied_, a);
+      return cache.varied_;
+    }
+  }
+
+  Basis basis_;
+  Workspace<dim> workspace_;
+  Coefficients target_;
+};
+
+}  // namespace sceto
