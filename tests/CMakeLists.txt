@@ -1,0 +1,73 @@
+find_package(Catch2 2.13 REQUIRED)
+
+# One Catch2 main for every test program, compiled once.
+add_library(sceto_test_main OBJECT main.cpp)
+target_link_libraries(sceto_test_main PUBLIC Catch2::Catch2 sceto_project_options)
+
+# Against the single header, each test's #include <sceto/x.hpp> resolves to a shim that
+# includes the single header, so the same tests check the amalgamated file alone.
+set(sceto_test_include_dirs "${CMAKE_CURRENT_SOURCE_DIR}")
+if(SCETO_USE_SINGLE_INCLUDE)
+  set(shim_dir "${CMAKE_CURRENT_BINARY_DIR}/single_include_shims")
+  file(GLOB_RECURSE sceto_headers RELATIVE "${PROJECT_SOURCE_DIR}/include" "${PROJECT_SOURCE_DIR}/include/sceto/*.hpp")
+  foreach(header IN LISTS sceto_headers)
+    if(NOT header STREQUAL "sceto/sceto.hpp")
+      file(WRITE "${shim_dir}/${header}" "#pragma once\n#include <sceto/sceto.hpp>\n")
+    endif()
+  endforeach()
+  list(APPEND sceto_test_include_dirs "${shim_dir}")
+endif()
+
+# Replaces global operator new to count allocations; linked into the tests that assert none.
+add_library(sceto_allocation_counter OBJECT allocation_counter.cpp)
+target_link_libraries(sceto_allocation_counter PUBLIC sceto_project_options)
+
+# sceto_add_test(name source) builds one test program per header and registers it with ctest.
+function(sceto_add_test name source)
+  add_executable(${name} ${source} $<TARGET_OBJECTS:sceto_test_main>)
+  target_link_libraries(${name} PRIVATE sceto::sceto Catch2::Catch2 sceto_project_options)
+  target_include_directories(${name} PRIVATE ${sceto_test_include_dirs})
+  target_compile_definitions(${name} PRIVATE
+    SCETO_TEST_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures"
+    SCETO_PROJECT_VERSION="${PROJECT_VERSION}")
+  add_test(NAME ${name} COMMAND ${name} --order rand --rng-seed 20230529)
+endfunction()
+
+sceto_add_test(test_version test_version.cpp)
+sceto_add_test(test_basis test_basis.cpp)
+sceto_add_test(test_measure test_measure.cpp)
+sceto_add_test(test_metric test_metric.cpp)
+target_sources(test_metric PRIVATE $<TARGET_OBJECTS:sceto_allocation_counter>)
+sceto_add_test(test_workspace test_workspace.cpp)
+sceto_add_test(test_dynamics test_dynamics.cpp)
+sceto_add_test(test_barrier test_barrier.cpp)
+sceto_add_test(test_trig detail/test_trig.cpp)
+sceto_add_test(test_quadrature detail/test_quadrature.cpp)
+
+# The usage example in README.md, compiled and run as it stands there.
+file(READ "${PROJECT_SOURCE_DIR}/README.md" sceto_readme)
+string(REGEX MATCH "```cpp\n(.*)```\n\nWith CMake" sceto_readme_match "${sceto_readme}")
+if(NOT CMAKE_MATCH_1)
+  message(FATAL_ERROR "README.md has no C++ usage example before 'With CMake'")
+endif()
+file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/readme_example.cpp" "${CMAKE_MATCH_1}")
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/README.md")
+add_executable(readme_example "${CMAKE_CURRENT_BINARY_DIR}/readme_example.cpp")
+target_link_libraries(readme_example PRIVATE sceto::sceto sceto_project_options)
+add_test(NAME readme_example COMMAND readme_example)
+
+# Every public header compiles on its own (the single header is one file by construction).
+if(NOT SCETO_USE_SINGLE_INCLUDE)
+  file(GLOB sceto_public_headers RELATIVE "${PROJECT_SOURCE_DIR}/include" "${PROJECT_SOURCE_DIR}/include/sceto/*.hpp")
+  set(sceto_header_sources)
+  foreach(header IN LISTS sceto_public_headers)
+    string(MAKE_C_IDENTIFIER "${header}" header_id)
+    set(source "${CMAKE_CURRENT_BINARY_DIR}/self_contained/${header_id}.cpp")
+    file(WRITE "${source}" "#include <${header}>\n#include <${header}>\n")
+    list(APPEND sceto_header_sources "${source}")
+  endforeach()
+  add_library(sceto_headers_self_contained OBJECT ${sceto_header_sources})
+  target_link_libraries(sceto_headers_self_contained PRIVATE sceto::sceto sceto_project_options)
+endif()
+
+include("${CMAKE_CURRENT_SOURCE_DIR}/packaging.cmake")

@@ -1,0 +1,221 @@
+#include <cmath>
+#include <limits>
+#include <random>
+
+
+#include <catch2/catch.hpp>
+
+#include <sceto/barrier.hpp>
+#include <sceto/dynamics.hpp>
+
+#include <Eigen/Geometry>
+
+#include "finite_difference.hpp"
+
+using Catch::Matchers::Contains;
+
+namespace {
+
+template <class Barrier>
+void check_gradient(const Barrier& barrier, const Eigen::VectorXd& x) {
+  typename Barrier::Point gradient;
+  const double value = barrier.value(x, gradient);
+  CHECK(value == Approx(barrier.value(typename Barrier::Point(x))).epsilon(1e-15));
+  const Eigen::VectorXd numeric = sceto_test::numeric_gradient(
+      [&](const Eigen::VectorXd& p) { return barrier.value(typename Barrier::Point(p)); }, x);
+  CHECK(sceto_test::relative_error(Eigen::VectorXd(gradient), numeric) <= 1e-6);
+}
+
+Eigen::Matrix2d rotation(double theta) {
+  Eigen::Matrix2d r;
+  r << std::cos(theta), -std::sin(theta), std::sin(theta), std::cos(theta);
+  return r;
+}
+
+}  // namespace
+
+TEST_CASE("superellipse p = 2: h = 0 on the buffered ellipse, by hand") {
+  const Eigen::Vector2d center(1.0, 2.0), half(0.3, 0.5);
+  const double buffer = 0.1;
+  for (double theta : {0.0, M_PI / 6.0, -2.0}) {
+    const sceto::SuperellipseBarrier<2> barrier(center, half, theta, 2.0, buffer, "ellipse");
+    for (double a = 0.0; a < 2.0 * M_PI; a += 0.3) {
+      // Semi-axes 0.4 and 0.6 along the rotated frame.
+      const Eigen::Vector2d local(0.4 * std::cos(a), 0.6 * std::sin(a));
+      const Eigen::Vector2d on_boundary = center + rotation(theta) * local;
+      CHECK(barrier.value(on_boundary) == Approx(0.0).margin(1e-14));
+      CHECK(barrier.value(center + rotation(theta) * (0.9 * local)) < 0.0);
+      CHECK(barrier.value(center + rotation(theta) * (1.1 * local)) > 0.0);
+    }
+    CHECK(barrier.value(center) == -1.0);
+  }
+}
+
+TEST_CASE("superellipse p = 4: h = 0 where the axes cross the buffered boundary") {
+  const Eigen::Vector2d center(2.62, 0.08), half(0.105, 0.2);
+  const double theta = -M_PI / 4.0;
+  const sceto::SuperellipseBarrier<2> barrier(center, half, theta, 4.0, 0.1, "box");
+  const Eigen::Matrix2d r = rotation(theta);
+  const Eigen::Vector2d size = half.array() + 0.1;
+  for (int axis = 0; axis < 2; ++axis) {
+    for (double sign : {-1.0, 1.0}) {
+      const Eigen::Vector2d offset = sign * size[axis] * r.col(axis);
+      CHECK(barrier.value(center + offset) == Approx(0.0).margin(1e-14));
+      CHECK(barrier.value(center + 0.99 * offset) < 0.0);
+      CHECK(barrier.value(center + 1.01 * offset) > 0.0);
+    }
+  }
+  // On the diagonal of the frame, |z_1| = |z_2| = 2^(-1/4) is on the boundary: box-like, beyond the ellipse.
+  const Eigen::Vector2d diagonal = r * size.cwiseProduct(Eigen::Vector2d::Constant(std::pow(0.5, 0.25)));
+  CHECK(barrier.value(center + diagonal) == Approx(0.0).margin(1e-14));
+  // A point on the ellipse p = 2 is strictly inside the p = 4 shape.
+  CHECK(barrier.value(center + r * size.cwiseProduct(Eigen::Vector2d::Constant(std::sqrt(0.5)))) < 0.0);
+}
+
+TEST_CASE("superellipse gradients match finite differences for any p >= 2 and in 3-D") {
+  std::mt19937 rng(43);
+  for (double p : {2.0, 3.5, 4.0, 7.0, 40.0}) {
+    const sceto::SuperellipseBarrier<2> barrier(Eigen::Vector2d(1.0, 0.5), Eigen::Vector2d(0.2, 0.35), 0.7, p, 0.1);
+    for (int trial = 0; trial < 10; ++trial) check_gradient(barrier, sceto_test::random_vector(rng, 2, -0.5, 2.5));
+  }
+  const Eigen::Matrix3d r3 = Eigen::AngleAxisd(0.4, Eigen::Vector3d(1.0, 2.0, -1.0).normalized()).toRotationMatrix();
+  const sceto::SuperellipseBarrier<3> barrier3(Eigen::Vector3d(0.0, 0.0, 1.0), Eigen::Vector3d(0.2, 0.3, 0.4), r3, 4.0, 0.05);
+  for (int trial = 0; trial < 10; ++trial) check_gradient(barrier3, sceto_test::random_vector(rng, 3, -1.0, 2.0));
+  // Rotation is honoured in 3-D: a point along the rotated first axis at the buffered extent is on the boundary.
+  CHECK(barrier3.value(Eigen::Vector3d(0.0, 0.0, 1.0) + 0.25 * r3.col(0)) == Approx(0.0).margin(1e-14));
+  // Large p neither overflows nor underflows far from the obstacle.
+  const sceto::SuperellipseBarrier<2> sharp(Eigen::Vector2d::Zero(), Eigen::Vector2d(0.1, 0.1), 0.0, 200.0, 0.0);
+  CHECK(std::isfinite(sharp.value(Eigen::Vector2d(100.0, 90.0))));
+  CHECK(sharp.value(Eigen::Vector2d(100.0, 0.0)) == Approx(999.0).epsilon(1e-12));
+}
+
+TEST_CASE("disk and separation barriers: values by hand and gradients") {
+  const sceto::DiskBarrier<2> disk(Eigen::Vector2d(1.0, 1.0), 0.3, 0.1, "post");
+  CHECK(disk.value(Eigen::Vector2d(1.4, 1.0)) == Approx(0.0).margin(1e-15));
+  CHECK(disk.value(Eigen::Vector2d(1.0, 1.8)) == Approx(1.0).epsilon(1e-15));
+  CHECK(disk.value(Eigen::Vector2d(1.0, 1.0)) == -1.0);
+  std::mt19937 rng(47);
+  for (int trial = 0; trial < 10; ++trial) check_gradient(disk, sceto_test::random_vector(rng, 2, -1.0, 3.0));
+
+  const sceto::SeparationBarrier<2> separation(0.1);
+  sceto::SeparationBarrier<2>::Point pair;
+  pair << 0.0, 0.0, 0.06, 0.08;
+  CHECK(separation.value(pair) == Approx(0.0).margin(1e-15));
+  pair << 0.0, 0.0, 0.3, 0.4;
+  CHECK(separation.value(pair) == Approx(4.0).epsilon(1e-15));
+  for (int trial = 0; trial < 10; ++trial) check_gradient(separation, sceto_test::random_vector(rng, 4, -1.0, 1.0));
+}
+
+TEST_CASE("min and max compose barriers, with the gradient of the extreme part") {
+  const sceto::DiskBarrier<2> left(Eigen::Vector2d(0.0, 0.0), 0.5, 0.0, "left");
+  const sceto::SuperellipseBarrier<2> right(Eigen::Vector2d(1.0, 0.0), Eigen::Vector2d(0.4, 0.2), 0.3, 4.0, 0.1, "right");
+  const auto both = sceto::barrier_min(left, right);
+  const auto either = sceto::barrier_max(left, right);
+  CHECK(both.name() == "min(left, right)");
+  CHECK(either.name() == "max(left, right)");
+  std::mt19937 rng(53);
+  for (int trial = 0; trial < 20; ++trial) {
+    const Eigen::Vector2d x = sceto_test::random_vector(rng, 2, -1.0, 2.0);
+    CHECK(both.value(x) == std::min(left.value(x), right.value(x)));
+    CHECK(either.value(x) == std::max(left.value(x), right.value(x)));
+    Eigen::Vector2d g_both, g_part;
+    both.value(x, g_both);
+    if (left.value(x) <= right.value(x)) {
+      left.value(x, g_part);
+    } else {
+      right.value(x, g_part);
+    }
+    CHECK((g_both - g_part).cwiseAbs().maxCoeff() == 0.0);
+    check_gradient(both, x);
+    check_gradient(either, x);
+  }
+  const auto nested = sceto::barrier_max(both, sceto::DiskBarrier<2>(Eigen::Vector2d(3.0, 3.0), 0.1, 0.0, "far"));
+  CHECK(nested.name() == "max(min(left, right), far)");
+}
+
+TEST_CASE("invalid barrier parameters are rejected, naming the parameter") {
+  using S = sceto::SuperellipseBarrier<2>;
+  const Eigen::Vector2d c(0.0, 0.0);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  CHECK_THROWS_WITH(S(c, Eigen::Vector2d(0.1, -0.2), 0.0, 4.0, 0.1, "obs_7"),
+                    Contains("'obs_7'") && Contains("half_extents[1]") && Contains("-0.2"));
+  CHECK_THROWS_WITH(S(c, Eigen::Vector2d(0.1, 0.2), 0.0, 1.5, 0.1, "obs_7"), Contains("exponent p") && Contains("1.5"));
+  CHECK_THROWS_WITH(S(c, Eigen::Vector2d(0.1, 0.2), 0.0, 4.0, -0.1, "obs_7"), Contains("buffer"));
+  CHECK_THROWS_WITH(S(Eigen::Vector2d(nan, 0.0), Eigen::Vector2d(0.1, 0.2), 0.0, 4.0, 0.1), Contains("center[0]"));
+  CHECK_THROWS_WITH(S(c, Eigen::Vector2d(0.1, 0.2), nan, 4.0, 0.1), Contains("theta"));
+  Eigen::Matrix2d reflection;
+  reflection << 1.0, 0.0, 0.0, -1.0;
+  CHECK_THROWS_WITH(S(c, Eigen::Vector2d(0.1, 0.2), reflection, 4.0, 0.1), Contains("rotation"));
+  CHECK_THROWS_WITH(S(c, Eigen::Vector2d(0.1, 0.2), Eigen::Matrix2d::Constant(0.5), 4.0, 0.1), Contains("rotation"));
+  CHECK_THROWS_WITH(sceto::DiskBarrier<2>(c, 0.0, 0.1, "post"), Contains("'post'") && Contains("radius"));
+  CHECK_THROWS_WITH(sceto::SeparationBarrier<2>(-1.0), Contains("minimum_distance"));
+}
+
+TEST_CASE("the DCBF rate gamma must lie in (0, 1]") {
+  CHECK_THROWS_WITH(sceto::Dcbf(0.0), Contains("gamma") && Contains("(0, 1]") && Contains("got 0"));
+  CHECK_THROWS_WITH(sceto::Dcbf(1.5), Contains("gamma") && Contains("1.5"));
+  CHECK_THROWS_AS(sceto::Dcbf(std::nan("")), std::invalid_argument);
+  CHECK_THROWS_AS(sceto::Dcbf(-0.2), std::invalid_argument);
+  CHECK(sceto::Dcbf(1.0).gamma() == 1.0);
+  const sceto::Dcbf dcbf(0.2);
+  CHECK(dcbf.margin(0.5, 0.45) == Approx(0.45 - 0.8 * 0.5));
+}
+
+TEST_CASE("DCBF margins and their gradients in (x, u) for every model") {
+  const sceto::Dcbf dcbf(0.2);
+  const sceto::SuperellipseBarrier<2> obstacle(Eigen::Vector2d(1.0, 1.0), Eigen::Vector2d(0.2, 0.1), 0.4, 4.0, 0.1);
+  std::mt19937 rng(59);
+  const auto check_model = [&](const auto& model) {
+    using Model = std::decay_t<decltype(model)>;
+    using State = typename Model::State;
+    using Control = typename Model::Control;
+    for (int trial = 0; trial < 10; ++trial) {
+      const State x = sceto_test::random_vector(rng, Model::state_dim, -0.5, 2.5);
+      const Control u = sceto_test::random_vector(rng, Model::control_dim, -2.0, 2.0);
+      Eigen::Matrix<double, Model::state_dim, 1> gx;
+      Eigen::Matrix<double, Model::control_dim, 1> gu;
+      const double margin = dcbf.margin(obstacle, model, x, u, &gx, &gu);
+      const double by_hand = obstacle.value(model.step(x, u).template head<2>()) - 0.8 * obstacle.value(x.template head<2>());
+      CHECK(margin == Approx(by_hand).epsilon(1e-14));
+      CHECK(dcbf.margin(obstacle, model, x, u) == margin);
+      const Eigen::VectorXd nx = sceto_test::numeric_gradient(
+          [&](const Eigen::VectorXd& s) { return dcbf.margin(obstacle, model, State(s), u); }, x);
+      const Eigen::VectorXd nu = sceto_test::numeric_gradient(
+          [&](const Eigen::VectorXd& v) { return dcbf.margin(obstacle, model, x, Control(v)); }, u);
+      CHECK(sceto_test::relative_error(Eigen::VectorXd(gx), nx) <= 1e-6);
+      CHECK(sceto_test::relative_error(Eigen::VectorXd(gu), nu) <= 1e-6);
+    }
+  };
+  check_model(sceto::SingleIntegrator<2>(0.1));
+  check_model(sceto::DoubleIntegrator<2>(0.1));
+  check_model(sceto::Unicycle(0.1));
+}
+
+TEST_CASE("pairwise separation DCBF and its gradients for both robots") {
+  const sceto::Dcbf dcbf(0.3);
+  const sceto::SeparationBarrier<2> separation(0.1);
+  const sceto::DoubleIntegrator<2> model(0.1);
+  using State = sceto::DoubleIntegrator<2>::State;
+  using Control = sceto::DoubleIntegrator<2>::Control;
+  std::mt19937 rng(61);
+  for (int trial = 0; trial < 10; ++trial) {
+    const State xi = sceto_test::random_vector(rng, 4, -1.0, 1.0), xj = sceto_test::random_vector(rng, 4, -1.0, 1.0);
+    const Control ui = sceto_test::random_vector(rng, 2, -1.0, 1.0), uj = sceto_test::random_vector(rng, 2, -1.0, 1.0);
+    State gxi, gxj;
+    Control gui, guj;
+    const double margin = dcbf.margin(separation, model, xi, ui, xj, uj, &gxi, &gui, &gxj, &guj);
+    const auto h = [&](const State& a, const State& b) {
+      sceto::SeparationBarrier<2>::Point p;
+      p << a.head<2>(), b.head<2>();
+      return separation.value(p);
+    };
+    CHECK(margin == Approx(h(model.step(xi, ui), model.step(xj, uj)) - 0.7 * h(xi, xj)).epsilon(1e-14));
+    const auto f = [&](const State& a, const Control& ua, const State& b, const Control& ub) {
+      return dcbf.margin(separation, model, a, ua, b, ub);
+    };
+    CHECK(sceto_test::relative_error(Eigen::VectorXd(gxi), sceto_test::numeric_gradient([&](const Eigen::VectorXd& s) { return f(State(s), ui, xj, uj); }, xi)) <= 1e-6);
+    CHECK(sceto_test::relative_error(Eigen::VectorXd(gxj), sceto_test::numeric_gradient([&](const Eigen::VectorXd& s) { return f(xi, ui, State(s), uj); }, xj)) <= 1e-6);
+    CHECK(sceto_test::relative_error(Eigen::VectorXd(gui), sceto_test::numeric_gradient([&](const Eigen::VectorXd& v) { return f(xi, Control(v), xj, uj); }, ui)) <= 1e-6);
+    CHECK(sceto_test::relative_error(Eigen::VectorXd(guj), sceto_test::numeric_gradient([&](const Eigen::VectorXd& v) { return f(xi, ui, xj, Control(v)); }, uj)) <= 1e-6);
+  }
+}

@@ -1,0 +1,78 @@
+#include <cmath>
+#include <random>
+
+#include <catch2/catch.hpp>
+
+#include <sceto/dynamics.hpp>
+
+#include "finite_difference.hpp"
+
+using Catch::Matchers::Contains;
+
+namespace {
+
+template <class Model>
+void check_jacobians(const Model& model, std::mt19937& rng) {
+  using State = typename Model::State;
+  using Control = typename Model::Control;
+  for (int trial = 0; trial < 10; ++trial) {
+    const State x = sceto_test::random_vector(rng, Model::state_dim, -2.0, 2.0);
+    const Control u = sceto_test::random_vector(rng, Model::control_dim, -3.0, 3.0);
+    typename Model::StateJacobian A;
+    typename Model::ControlJacobian B;
+    const State next = model.step(x, u, A, B);
+    CHECK((next - model.step(x, u)).cwiseAbs().maxCoeff() == 0.0);
+    const Eigen::MatrixXd numeric_A = sceto_test::numeric_jacobian(
+        [&](const Eigen::VectorXd& s) { return Eigen::VectorXd(model.step(State(s), u)); }, x);
+    const Eigen::MatrixXd numeric_B = sceto_test::numeric_jacobian(
+        [&](const Eigen::VectorXd& v) { return Eigen::VectorXd(model.step(x, Control(v))); }, u);
+    CHECK(sceto_test::relative_error(Eigen::MatrixXd(A), numeric_A) <= 1e-6);
+    CHECK(sceto_test::relative_error(Eigen::MatrixXd(B), numeric_B) <= 1e-6);
+  }
+}
+
+}  // namespace
+
+TEST_CASE("single integrator: x+ = x + dt u") {
+  const sceto::SingleIntegrator<2> model(0.1);
+  STATIC_REQUIRE(sceto::SingleIntegrator<2>::state_dim == 2);
+  STATIC_REQUIRE(sceto::SingleIntegrator<2>::position_dim == 2);
+  const Eigen::Vector2d next = model.step(Eigen::Vector2d(1.0, 2.0), Eigen::Vector2d(3.0, -6.0));
+  CHECK(next.isApprox(Eigen::Vector2d(1.3, 1.4), 1e-15));
+  std::mt19937 rng(1);
+  check_jacobians(model, rng);
+  check_jacobians(sceto::SingleIntegrator<3>(0.05), rng);
+}
+
+TEST_CASE("double integrator: exact constant-acceleration step") {
+  const sceto::DoubleIntegrator<2> model(0.5);
+  STATIC_REQUIRE(sceto::DoubleIntegrator<2>::state_dim == 4);
+  STATIC_REQUIRE(sceto::DoubleIntegrator<2>::control_dim == 2);
+  sceto::DoubleIntegrator<2>::State x;
+  x << 1.0, 0.0, 2.0, -1.0;
+  const auto next = model.step(x, Eigen::Vector2d(4.0, 0.0));
+  // p + dt v + dt^2/2 a = 1 + 1 + 0.5, 0 - 0.5 + 0; v + dt a = 4, -1.
+  CHECK(next.isApprox(sceto::DoubleIntegrator<2>::State(2.5, -0.5, 4.0, -1.0), 1e-15));
+  // Two steps of constant acceleration land where the continuous motion does.
+  const auto twice = model.step(model.step(x, Eigen::Vector2d(4.0, 0.0)), Eigen::Vector2d(4.0, 0.0));
+  CHECK(twice[0] == Approx(1.0 + 2.0 * 1.0 + 0.5 * 4.0 * 1.0));
+  std::mt19937 rng(2);
+  check_jacobians(model, rng);
+}
+
+TEST_CASE("unicycle: forward Euler in heading") {
+  const sceto::Unicycle model(0.1);
+  const auto next = model.step(sceto::Unicycle::State(0.0, 0.0, M_PI / 2.0), sceto::Unicycle::Control(2.0, 1.0));
+  CHECK(next[0] == Approx(0.0).margin(1e-15));
+  CHECK(next[1] == Approx(0.2));
+  CHECK(next[2] == Approx(M_PI / 2.0 + 0.1));
+  CHECK(sceto::position_of<sceto::Unicycle>(next).isApprox(Eigen::Vector2d(next[0], next[1])));
+  std::mt19937 rng(3);
+  check_jacobians(model, rng);
+}
+
+TEST_CASE("a non-positive or non-finite time step is rejected") {
+  CHECK_THROWS_WITH(sceto::SingleIntegrator<2>(0.0), Contains("SingleIntegrator") && Contains("dt"));
+  CHECK_THROWS_WITH(sceto::DoubleIntegrator<2>(-0.1), Contains("DoubleIntegrator") && Contains("-0.1"));
+  CHECK_THROWS_WITH(sceto::Unicycle(std::nan("")), Contains("Unicycle") && Contains("dt"));
+}
