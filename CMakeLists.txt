@@ -40,15 +40,18 @@ if(SCETO_IS_TOP_LEVEL)
   set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")
 endif()
 
-# Settings for programs that belong to this project (tests, examples, benchmarks):
-# warnings are errors, and the sanitizers when asked for.
+# Settings for programs that belong to this project (tests, examples, benchmarks): the
+# sanitizers when asked for, and warnings as errors. Third-party code compiled into our
+# programs (the Catch2 main) takes the sanitizers only.
+add_library(sceto_sanitizer_options INTERFACE)
+if(SCETO_SANITIZE)
+  target_compile_options(sceto_sanitizer_options INTERFACE
+    -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  target_link_options(sceto_sanitizer_options INTERFACE -fsanitize=address,undefined)
+endif()
 add_library(sceto_project_options INTERFACE)
 target_compile_options(sceto_project_options INTERFACE -Wall -Wextra -Wpedantic -Werror)
-if(SCETO_SANITIZE)
-  target_compile_options(sceto_project_options INTERFACE
-    -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
-  target_link_options(sceto_project_options INTERFACE -fsanitize=address,undefined)
-endif()
+target_link_libraries(sceto_project_options INTERFACE sceto_sanitizer_options)
 
 if(SCETO_BUILD_TESTS)
   enable_testing()

@@ -1,8 +1,9 @@
 find_package(Catch2 2.13 REQUIRED)
 
-# One Catch2 main for every test program, compiled once.
+# One Catch2 main for every test program, compiled once; it is Catch2's code, not ours, so
+# it takes the sanitizers but not our warning flags.
 add_library(sceto_test_main OBJECT main.cpp)
-target_link_libraries(sceto_test_main PUBLIC Catch2::Catch2 sceto_project_options)
+target_link_libraries(sceto_test_main PUBLIC Catch2::Catch2 sceto_sanitizer_options)
 
 # Against the single header, each test's #include <sceto/x.hpp> resolves to a shim that
 # includes the single header, so the same tests check the amalgamated file alone.

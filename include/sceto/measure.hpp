@@ -43,7 +43,7 @@ class GaussianMixture {
       detail::throw_invalid(what, "covariance must be symmetric");
     }
     Eigen::LLT<Covariance> factor(covariance);
-    if (factor.info() != Eigen::Success || !(factor.matrixL().toDenseMatrix().diagonal().minCoeff() > 0.0)) {
+    if (factor.info() != Eigen::Success) {
       detail::throw_invalid(what, "covariance must be positive definite");
     }
     components_.push_back(Component{weight, mean, covariance});

@@ -60,8 +60,6 @@ class ErgodicMetric {
     void resize(Eigen::Index samples) {
       samples_ = samples;
       unit_.resize(samples);
-      cos_pi_.resize(samples);
-      sin_pi_.resize(samples);
       for (int a = 0; a < dim; ++a) {
         cosines_[a].resize(samples, modes_per_axis);
         derivatives_[a].resize(samples, modes_per_axis);
@@ -84,7 +82,7 @@ class ErgodicMetric {
     }
 
     Eigen::Index samples_ = 0;
-    Eigen::VectorXd unit_, cos_pi_, sin_pi_;
+    Eigen::VectorXd unit_;
     // cosines_[a](t, k) = cos(k pi w_a(t)); derivatives_[a](t, k) = its derivative in x_a(t).
     std::array<AxisTable, dim> cosines_, derivatives_;
     TrailingTable trailing_product_;
@@ -148,24 +146,27 @@ class ErgodicMetric {
     for (int a = 0; a < dim; ++a) {
       cache.unit_ = (positions.row(a).transpose().array() - workspace_.lower()[a]) *
                     workspace_.inverse_extent()[a];
-      detail::sincos_pi(cache.unit_.data(), cache.cos_pi_.data(), cache.sin_pi_.data(), samples);
-      // Chebyshev recurrences down the columns: cos((k+1)a) = 2 cos(a) cos(ka) - cos((k-1)a),
-      // and the same for sin, which is scaled to the derivative -k pi sin(k pi w) / L_a after.
       auto& cosines = cache.cosines_[a];
       auto& derivatives = cache.derivatives_[a];
       cosines.col(0).setOnes();
       derivatives.col(0).setZero();
-      if (modes_per_axis > 1) {
-        cosines.col(1) = cache.cos_pi_;
-        derivatives.col(1) = cache.sin_pi_;
-      }
-      for (int k = 1; k + 1 < modes_per_axis; ++k) {
-        cosines.col(k + 1) = 2.0 * cache.cos_pi_.cwiseProduct(cosines.col(k)) - cosines.col(k - 1);
-        derivatives.col(k + 1) =
-            2.0 * cache.cos_pi_.cwiseProduct(derivatives.col(k)) - derivatives.col(k - 1);
-      }
-      for (int k = 1; k < modes_per_axis; ++k) {
-        derivatives.col(k) *= -k * pi * workspace_.inverse_extent()[a];
+      if constexpr (modes_per_axis > 1) {
+        detail::sincos_pi(cache.unit_.data(), cosines.col(1).data(), derivatives.col(1).data(), samples);
+        // Chebyshev recurrence down the columns: cos((k+1)x) = 2 cos(x) cos(kx) - cos((k-1)x).
+        // The derivative table D_k = s_k sin(k pi w) with s_k = -k pi / L_a follows the same
+        // recurrence for sin rescaled by s_{k+1} / s_k = (k+1) / k, so no separate scaling pass
+        // is needed; sin(0) = 0 drops the second term for k = 1.
+        const auto cos_1 = cosines.col(1);
+        derivatives.col(1) *= -pi * workspace_.inverse_extent()[a];
+        for (int k = 1; k + 1 < modes_per_axis; ++k) {
+          cosines.col(k + 1) = 2.0 * cos_1.cwiseProduct(cosines.col(k)) - cosines.col(k - 1);
+          if (k == 1) {
+            derivatives.col(2) = 4.0 * cos_1.cwiseProduct(derivatives.col(1));
+          } else {
+            derivatives.col(k + 1) = (2.0 * (k + 1) / k) * cos_1.cwiseProduct(derivatives.col(k)) -
+                                     (static_cast<double>(k + 1) / (k - 1)) * derivatives.col(k - 1);
+          }
+        }
       }
     }
     if constexpr (dim == 1) {
@@ -235,10 +236,12 @@ class ErgodicMetric {
   void coefficient_jacobian(Cache& cache, Eigen::Ref<CoefficientJacobian> jacobian) const {
     check_output(jacobian.cols(), dim * cache.samples(), "coefficient_jacobian");
     const Eigen::Index samples = cache.samples();
-    for (int a = 0; a < dim; ++a) {
-      if constexpr (dim == 1) {
-        jacobian = cache.derivatives_[0].transpose();
-      } else {
+    if constexpr (dim == 1) {
+      jacobian = cache.derivatives_[0].transpose();
+    } else {
+      // Column (t, a) is the outer product of sample t's leading row (axis 0) and trailing row
+      // (axes 1..V-1), with the derivative table on axis a.
+      for (int a = 0; a < dim; ++a) {
         const auto& leading = a == 0 ? cache.derivatives_[0] : cache.cosines_[0];
         const auto& trailing = a == 0 ? cache.trailing_product() : varied_product(cache, a);
         for (Eigen::Index t = 0; t < samples; ++t) {
