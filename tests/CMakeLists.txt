@@ -45,6 +45,15 @@ sceto_add_test(test_barrier test_barrier.cpp)
 sceto_add_test(test_trig detail/test_trig.cpp)
 sceto_add_test(test_quadrature detail/test_quadrature.cpp)
 
+# The metric's vectorised trigonometry must stay exact under the flags users reach for.
+foreach(name IN ITEMS test_trig test_metric)
+  get_target_property(sources ${name} SOURCES)
+  list(FILTER sources EXCLUDE REGEX "TARGET_OBJECTS")
+  sceto_add_test(${name}_fast_math ${sources})
+  target_compile_options(${name}_fast_math PRIVATE -ffast-math)
+endforeach()
+target_sources(test_metric_fast_math PRIVATE $<TARGET_OBJECTS:sceto_allocation_counter>)
+
 # The usage example in README.md, compiled and run as it stands there.
 file(READ "${PROJECT_SOURCE_DIR}/README.md" sceto_readme)
 string(REGEX MATCH "```cpp\n(.*)```\n\nWith CMake" sceto_readme_match "${sceto_readme}")

@@ -142,7 +142,7 @@ TEST_CASE("invalid barrier parameters are rejected, naming the parameter") {
   CHECK_THROWS_WITH(S(c, Eigen::Vector2d(0.1, 0.2), 0.0, 1.5, 0.1, "obs_7"), Contains("exponent p") && Contains("1.5"));
   CHECK_THROWS_WITH(S(c, Eigen::Vector2d(0.1, 0.2), 0.0, 4.0, -0.1, "obs_7"), Contains("buffer"));
   CHECK_THROWS_WITH(S(Eigen::Vector2d(nan, 0.0), Eigen::Vector2d(0.1, 0.2), 0.0, 4.0, 0.1), Contains("center[0]"));
-  CHECK_THROWS_WITH(S(c, Eigen::Vector2d(0.1, 0.2), nan, 4.0, 0.1), Contains("theta"));
+  CHECK_THROWS_WITH(S(c, Eigen::Vector2d(0.1, 0.2), nan, 4.0, 0.1, "obs_7"), Contains("'obs_7'") && Contains("theta"));
   Eigen::Matrix2d reflection;
   reflection << 1.0, 0.0, 0.0, -1.0;
   CHECK_THROWS_WITH(S(c, Eigen::Vector2d(0.1, 0.2), reflection, 4.0, 0.1), Contains("rotation"));

@@ -150,6 +150,27 @@ TEST_CASE("a density grid is integrated exactly and normalised") {
   }
 }
 
+TEST_CASE("a narrow component beside a broad one is resolved, not skipped") {
+  // Two successive coarse grids could both miss the narrow peak and agree; the first grid is
+  // chosen from the narrowest standard deviation so that it cannot.
+  using Basis = sceto::CosineBasis<2, 6>;
+  const sceto::Workspace<2> workspace({0.0, 0.0}, {1.0, 1.0});
+  const Eigen::Vector2d broad_mean(0.5, 0.5), narrow_mean(0.2013, 0.7011);
+  sceto::GaussianMixture<2> mixture;
+  mixture.add_axis_aligned(1.0, broad_mean, Eigen::Vector2d(0.07, 0.07));
+  mixture.add_axis_aligned(1.0, narrow_mean, Eigen::Vector2d(5e-3, 5e-3));
+  const auto phi = sceto::TargetMeasure<Basis>::gaussian_mixture(mixture, workspace).coefficients();
+  const Basis::Coefficients expected =
+      0.5 * (analytic_gaussian<Basis>(broad_mean, Eigen::Matrix2d::Identity() * 0.07 * 0.07) +
+             analytic_gaussian<Basis>(narrow_mean, Eigen::Matrix2d::Identity() * 2.5e-5));
+  CHECK((phi - expected).cwiseAbs().maxCoeff() < 1e-8);
+  // Narrower than the quadrature can resolve: an error, never the broad component alone.
+  sceto::GaussianMixture<2> unresolvable;
+  unresolvable.add_axis_aligned(1.0, broad_mean, Eigen::Vector2d(0.07, 0.07));
+  unresolvable.add_axis_aligned(1.0, narrow_mean, Eigen::Vector2d(2e-4, 2e-4));
+  CHECK_THROWS_WITH(sceto::TargetMeasure<Basis>::gaussian_mixture(unresolvable, workspace), Contains("too narrow"));
+}
+
 TEST_CASE("bad measures are rejected with a message naming the problem") {
   using Measure = sceto::TargetMeasure<sceto::CosineBasis<2, 4>>;
   const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -160,6 +181,8 @@ TEST_CASE("bad measures are rejected with a message naming the problem") {
     CHECK_THROWS_WITH(Measure::from_grid(grid), Contains("cell (0, 1)") && Contains("finite"));
     grid.values = {0.0, 0.0, 0.0, 0.0};
     CHECK_THROWS_WITH(Measure::from_grid(grid), Contains("zero total mass"));
+    grid.values = {1e308, 1e308, 1e308, 1e308};
+    CHECK_THROWS_WITH(Measure::from_grid(grid), Contains("overflows"));
     grid.values = {1.0, 2.0, 3.0};
     CHECK_THROWS_WITH(Measure::from_grid(grid), Contains("3 values") && Contains("need 4"));
     grid.cells = {0, 3};
@@ -184,6 +207,9 @@ TEST_CASE("bad measures are rejected with a message naming the problem") {
     CHECK(mixture.components().empty());
     mixture.add_axis_aligned(1.0, Eigen::Vector2d(0.5, 0.5), Eigen::Vector2d(1e-6, 1e-6));
     CHECK_THROWS_WITH(Measure::gaussian_mixture(mixture, workspace), Contains("too narrow"));
+    sceto::GaussianMixture<2> outside;
+    outside.add_axis_aligned(1.0, Eigen::Vector2d(5.0, 5.0), Eigen::Vector2d(0.1, 0.1));
+    CHECK_THROWS_WITH(Measure::gaussian_mixture(outside, workspace), Contains("no mass inside the workspace"));
   }
   SECTION("coefficients") {
     Measure::Coefficients phi = Measure::Coefficients::Zero();

@@ -1,3 +1,12 @@
+// Eigen's own heap use (product scratch, temporaries) is caught by its runtime malloc guard,
+// which reports through eigen_assert; this makes that assertion throw in every build type.
+#define EIGEN_RUNTIME_NO_MALLOC
+#include <stdexcept>
+#define eigen_assert(condition)                                                         \
+  do {                                                                                  \
+    if (!(condition)) throw std::logic_error("Eigen assertion failed: " #condition);  \
+  } while (false)
+
 #include <cmath>
 #include <random>
 #include <vector>
@@ -199,26 +208,55 @@ TEST_CASE("several robots share a metric through their averaged coefficients") {
   CHECK_THROWS_WITH(metric.coefficients(std::vector<Metric::Positions>{}), Contains("no robots"));
 }
 
-TEST_CASE("cached evaluation allocates nothing once the cache has the horizon") {
-  using Basis = sceto::CosineBasis<3, 4>;
+namespace {
+
+// Runs every cached operation three times with Eigen's malloc guard on and operator new
+// counted; returns the operator new count (Eigen's guard throws by itself).
+template <int V, int K>
+long allocations_in_cached_operations(int samples) {
+  using Basis = sceto::CosineBasis<V, K>;
   using Metric = sceto::ErgodicMetric<Basis>;
-  const auto ws = test_workspace<3>();
+  const auto ws = test_workspace<V>();
   const Metric metric(ws, sceto::TargetMeasure<Basis>::uniform());
   std::mt19937 rng(31);
-  const Metric::Positions x = random_trajectory<3>(rng, ws, 50);
-  Metric::Cache cache(50);
-  Metric::Positions gradient(3, 50), transposed(3, 50);
-  Metric::CoefficientJacobian jacobian(Basis::num_modes, 150);
-  Metric::Coefficients applied, y = Metric::Coefficients::Ones();
+  const typename Metric::Positions x = random_trajectory<V>(rng, ws, samples);
+  typename Metric::Cache cache(samples);
+  typename Metric::Positions gradient(V, samples), transposed(V, samples);
+  typename Metric::CoefficientJacobian jacobian(Basis::num_modes, V * samples);
+  typename Metric::Coefficients applied;
+  const typename Metric::Coefficients y = Metric::Coefficients::Ones();
   const sceto_test::AllocationCounter counter;
-  for (int repeat = 0; repeat < 3; ++repeat) {
-    metric.value_and_gradient(x, cache, gradient);
-    metric.apply_jacobian(cache, gradient, applied);
-    metric.apply_jacobian_transpose(cache, y, transposed);
-    metric.coefficient_jacobian(cache, jacobian);
-    metric.value(x);
+  Eigen::internal::set_is_malloc_allowed(false);
+  try {
+    for (int repeat = 0; repeat < 3; ++repeat) {
+      metric.value_and_gradient(x, cache, gradient);
+      metric.apply_jacobian(cache, gradient, applied);
+      metric.apply_jacobian_transpose(cache, y, transposed);
+      metric.coefficient_jacobian(cache, jacobian);
+      metric.value(x);
+    }
+  } catch (...) {
+    Eigen::internal::set_is_malloc_allowed(true);
+    throw;
   }
-  CHECK(counter.count() == 0);
+  Eigen::internal::set_is_malloc_allowed(true);
+  return counter.count();
+}
+
+}  // namespace
+
+TEST_CASE("cached evaluation allocates nothing once the cache has the horizon") {
+  CHECK(allocations_in_cached_operations<1, 6>(30) == 0);
+  CHECK(allocations_in_cached_operations<2, 8>(200) == 0);
+  CHECK(allocations_in_cached_operations<2, 16>(500) == 0);
+  CHECK(allocations_in_cached_operations<3, 4>(50) == 0);
+  CHECK(allocations_in_cached_operations<3, 8>(200) == 0);
+}
+
+TEST_CASE("the malloc guard in this test does catch Eigen's heap use") {
+  Eigen::internal::set_is_malloc_allowed(false);
+  CHECK_THROWS_AS(Eigen::MatrixXd(10, 10), std::logic_error);
+  Eigen::internal::set_is_malloc_allowed(true);
 }
 
 TEST_CASE("a cache follows a change of horizon") {
@@ -235,15 +273,29 @@ TEST_CASE("a cache follows a change of horizon") {
   }
 }
 
-TEST_CASE("mismatched sizes are errors") {
+TEST_CASE("mismatched sizes, an unevaluated cache and non-finite positions are errors") {
   using Basis = sceto::CosineBasis<2, 4>;
   using Metric = sceto::ErgodicMetric<Basis>;
   const auto ws = test_workspace<2>();
   const Metric metric(ws, sceto::TargetMeasure<Basis>::uniform());
-  CHECK_THROWS_WITH(metric.value(Eigen::MatrixXd::Zero(3, 10)), Contains("3 rows") && Contains("expected 2"));
-  CHECK_THROWS_WITH(metric.value(Eigen::Matrix2Xd(2, 0)), Contains("empty"));
   Metric::Cache cache;
-  metric.evaluate(Eigen::Matrix2Xd::Zero(2, 10), cache);
+  CHECK_THROWS_WITH(metric.value(Eigen::MatrixXd::Zero(3, 10)), Contains("3 rows") && Contains("expected 2"));
+  CHECK_THROWS_WITH(metric.evaluate(Eigen::MatrixXd::Zero(3, 10), cache), Contains("3 rows") && Contains("expected 2"));
+  CHECK_THROWS_WITH(metric.value(Eigen::Matrix2Xd(2, 0)), Contains("empty"));
+  Metric::Positions gradient(2, 10);
+  CHECK_THROWS_WITH(metric.gradient(cache, gradient), Contains("call evaluate() first"));
+  Eigen::Matrix2Xd x = Eigen::Matrix2Xd::Zero(2, 10);
+  metric.evaluate(x, cache);
   Metric::Positions wrong(2, 9);
-  CHECK_THROWS_WITH(metric.gradient(cache, wrong), Contains("size 9") && Contains("(10)"));
+  CHECK_THROWS_WITH(metric.gradient(cache, wrong), Contains("2 x 9") && Contains("(2 x 10)"));
+  Eigen::MatrixXd one_row(1, 10);
+  CHECK_THROWS_WITH(metric.gradient(cache, one_row), Contains("1 x 10"));
+  Metric::CoefficientJacobian jacobian(Basis::num_modes, 19);
+  CHECK_THROWS_WITH(metric.coefficient_jacobian(cache, jacobian), Contains("16 x 19") && Contains("(16 x 20)"));
+  Metric::Coefficients applied;
+  CHECK_THROWS_WITH(metric.apply_jacobian(cache, Eigen::MatrixXd::Zero(3, 10), applied), Contains("3 x 10"));
+#ifndef __FAST_MATH__
+  x(1, 7) = std::nan("");
+  CHECK_THROWS_WITH(metric.evaluate(x, cache), Contains("positions(1, 7)") && Contains("finite"));
+#endif
 }

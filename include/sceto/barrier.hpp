@@ -81,8 +81,7 @@ class SuperellipseBarrier {
   template <int W = V, std::enable_if_t<W == 2, int> = 0>
   SuperellipseBarrier(const Point& center, const Point& half_extents, double theta, double exponent,
                       double buffer, std::string name = "superellipse")
-      : SuperellipseBarrier(center, half_extents, planar_rotation(theta, name), exponent, buffer,
-                            std::move(name)) {}
+      : SuperellipseBarrier(center, half_extents, planar_rotation(theta, name), exponent, buffer, name) {}
 
   const Point& center() const { return center_; }
   const Point& half_extents() const { return half_extents_; }

@@ -32,7 +32,8 @@ class CosineBasis {
   static constexpr int dim = V;
   static constexpr int modes_per_axis = K;
   static constexpr int num_modes = detail::integer_power(K, V);
-  static_assert(num_modes <= 8192, "K^V modes beyond 8192 do not fit fixed-size coefficient vectors");
+  // Fixed-size Eigen objects live on the stack, which Eigen limits to 128 KiB each.
+  static_assert(num_modes * V <= 16384, "K^V modes times V beyond 16384 do not fit fixed-size gradients");
 
   using Point = Eigen::Matrix<double, V, 1>;
   using WaveNumbers = std::array<int, V>;

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
@@ -8,6 +9,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <Eigen/Eigenvalues>
 
 #include <sceto/basis.hpp>
 #include <sceto/detail/quadrature.hpp>
@@ -108,27 +110,46 @@ class TargetMeasure {
 
   // A Gaussian mixture over the workspace, truncated to the box and renormalised. The
   // integrals use composite 16-point Gauss-Legendre rules (exponentially convergent for these
-  // smooth integrands) with the panel count doubled until two successive results differ by
-  // less than quadrature_tolerance (absolute; phi_0 = 1) in every coefficient; the finer result is returned, whose
-  // error is far below that difference. Throws when a component is too narrow to resolve
-  // within 2^24 quadrature points.
+  // smooth integrands). The first grid has panels no wider than four of the narrowest standard
+  // deviations (16 nodes each), so no component falls between nodes; the panel count then doubles until two
+  // successive results differ by less than quadrature_tolerance (absolute; phi_0 = 1) in every
+  // coefficient, and the finer result is returned, whose error is far below that difference.
+  // Throws when a component is too narrow to resolve within 2^24 quadrature points, or when
+  // the mixture has almost no mass inside the workspace.
   static TargetMeasure gaussian_mixture(const GaussianMixture<dim>& mixture,
                                         const Workspace<dim>& workspace) {
-    if (mixture.components().empty()) {
-      detail::throw_invalid("TargetMeasure::gaussian_mixture", "the mixture has no components");
-    }
+    const std::string what = "TargetMeasure::gaussian_mixture";
+    if (mixture.components().empty()) detail::throw_invalid(what, "the mixture has no components");
     constexpr int nodes_per_panel = 16;
-    const long max_points = 1L << 24;
+    const double max_points = std::ldexp(1.0, 24);
+    double narrowest = std::numeric_limits<double>::infinity();
+    double total_weight = 0.0;
+    for (const auto& component : mixture.components()) {
+      const Eigen::Matrix<double, dim, dim> scaling = workspace.inverse_extent().asDiagonal();
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, dim, dim>> spectrum(
+          scaling * component.covariance * scaling, Eigen::EigenvaluesOnly);
+      narrowest = std::min(narrowest, std::sqrt(std::max(spectrum.eigenvalues().minCoeff(), 0.0)));
+      total_weight += component.weight;
+    }
+    int panels = 2;
+    while (panels < 0.25 / narrowest && panels < (1 << 24)) panels *= 2;
     Coefficients previous = Coefficients::Constant(std::numeric_limits<double>::quiet_NaN());
-    for (int panels = 2;; panels *= 2) {
+    for (;; panels *= 2) {
       const int n = panels * nodes_per_panel;
-      if (std::pow(static_cast<double>(n), dim) > static_cast<double>(max_points)) {
-        detail::throw_invalid("TargetMeasure::gaussian_mixture",
-                              "a component is too narrow for the quadrature to resolve it to " +
-                                  detail::format_number(quadrature_tolerance) +
-                                  " within 2^24 points; widen its covariance or use a DensityGrid");
+      if (std::pow(static_cast<double>(n), dim) > max_points) {
+        detail::throw_invalid(what, "a component is too narrow for the quadrature to resolve it to " +
+                                        detail::format_number(quadrature_tolerance) +
+                                        " within 2^24 points; widen its covariance or use a DensityGrid");
       }
-      const Coefficients current = integrate_mixture(mixture, workspace, panels, nodes_per_panel);
+      const Eigen::VectorXd raw = integrate_mixture(mixture, workspace, panels, nodes_per_panel);
+      // Each component integrates to weight (2 pi)^(V/2) over all of space (integrate_mixture
+      // drops the Gaussian normalising constants, which the normalisation cancels).
+      const double mass_inside = raw[0] / (total_weight * std::pow(2.0 * pi, 0.5 * dim));
+      if (!(mass_inside > 1e-12)) {
+        detail::throw_invalid(what, "the mixture has almost no mass inside the workspace (fraction " +
+                                        detail::format_number(mass_inside) + ")");
+      }
+      const Coefficients current = normalised(raw);
       if ((current - previous).cwiseAbs().maxCoeff() < quadrature_tolerance) return TargetMeasure(current);
       previous = current;
     }
@@ -160,9 +181,11 @@ class TargetMeasure {
       mass += value;
     }
     if (!(mass > 0.0)) detail::throw_invalid(what, "the grid has zero total mass");
+    if (!std::isfinite(mass)) detail::throw_invalid(what, "the grid's total mass overflows; scale its values down");
 
-    // Integral of cos(k pi w) over cell j: (sin(k pi b) - sin(k pi a)) / (k pi), or b - a for k = 0.
-    constexpr double pi = 3.141592653589793238462643383279502884;
+    // Integral of cos(k pi w) over cell j = [a, b]: (sin(k pi b) - sin(k pi a)) / (k pi), or b - a
+    // for k = 0, written as 2 cos(k pi (a + b) / 2) sin(k pi (b - a) / 2) / (k pi) to avoid
+    // cancellation on fine grids.
     std::array<Eigen::MatrixXd, dim> factors;
     for (int a = 0; a < dim; ++a) {
       const int n = grid.cells[a];
@@ -172,7 +195,8 @@ class TargetMeasure {
         const double right = static_cast<double>(j + 1) / n;
         factors[a](0, j) = right - left;
         for (int k = 1; k < modes_per_axis; ++k) {
-          factors[a](k, j) = (std::sin(k * pi * right) - std::sin(k * pi * left)) / (k * pi);
+          factors[a](k, j) =
+              2.0 * std::cos(k * pi * 0.5 * (left + right)) * std::sin(k * pi * 0.5 * (right - left)) / (k * pi);
         }
       }
     }
@@ -201,7 +225,8 @@ class TargetMeasure {
     return name;
   }
 
-  static Coefficients integrate_mixture(const GaussianMixture<dim>& mixture,
+  // Raw integrals of the mixture density times prod_a cos(k_a pi w_a), unnormalised.
+  static Eigen::VectorXd integrate_mixture(const GaussianMixture<dim>& mixture,
                                         const Workspace<dim>& workspace, int panels,
                                         int nodes_per_panel) {
     std::vector<double> rule_nodes, rule_weights;
@@ -259,15 +284,16 @@ class TargetMeasure {
     }
 
     std::array<Eigen::MatrixXd, dim> factors;
-    constexpr double pi = 3.141592653589793238462643383279502884;
     for (int a = 0; a < dim; ++a) {
       factors[a].resize(modes_per_axis, n);
       for (int j = 0; j < n; ++j) {
         for (int k = 0; k < modes_per_axis; ++k) factors[a](k, j) = std::cos(k * pi * nodes[j]);
       }
     }
-    return normalised(detail::contract_separable<dim>(tensor, factors));
+    return detail::contract_separable<dim>(tensor, factors);
   }
+
+  static constexpr double pi = 3.141592653589793238462643383279502884;
 
   Coefficients coefficients_;
 };

@@ -1,6 +1,8 @@
 #pragma once
 
 #include <array>
+#include <cmath>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -21,7 +23,9 @@ namespace sceto {
 // evaluate() fills a Cache with per-axis tables of cos(k pi w) and its derivative for the
 // whole trajectory, after which the value, gradient, and the Jacobian of c (applied or
 // assembled, as a Gauss-Newton solver needs) are dense matrix products over those tables.
-// A Cache allocates only when the horizon changes; one Cache serves one thread.
+// A Cache allocates only when the horizon changes (Eigen keeps product scratch on the stack up
+// to 128 KiB, which the tests confirm for up to 16 x 16 modes at T = 500 and 8^3 modes at
+// T = 200); one Cache serves one thread.
 //
 // Several robots share one metric through the average of their coefficients. With equal
 // horizons that average is the metric of all their samples side by side, so a joint
@@ -59,6 +63,7 @@ class ErgodicMetric {
 
     void resize(Eigen::Index samples) {
       samples_ = samples;
+      evaluated_ = false;
       unit_.resize(samples);
       for (int a = 0; a < dim; ++a) {
         cosines_[a].resize(samples, modes_per_axis);
@@ -93,6 +98,7 @@ class ErgodicMetric {
     Coefficients coefficients_ = Coefficients::Zero();
     Coefficients residual_ = Coefficients::Zero();
     double value_ = 0.0;
+    bool evaluated_ = false;
   };
 
   ErgodicMetric(const Workspace<dim>& workspace, const TargetMeasure<Basis>& target)
@@ -138,8 +144,51 @@ class ErgodicMetric {
   }
 
   // Tables, c_k, the residual and E of a trajectory; returns E.
-  double evaluate(const Eigen::Ref<const Positions>& positions, Cache& cache) const {
+  template <class Derived>
+  double evaluate(const Eigen::MatrixBase<Derived>& positions, Cache& cache) const {
     check_samples(positions.rows(), positions.cols(), "evaluate");
+    check_finite(positions, "evaluate");
+    return evaluate_checked(positions, cache);
+  }
+
+  // dE/dx_t for every sample of the trajectory last evaluated in the cache: J^T (2 Lambda r).
+  template <class Derived>
+  void gradient(Cache& cache, const Eigen::MatrixBase<Derived>& out) const {
+    const Coefficients weighted_residual = 2.0 * basis_.weights().cwiseProduct(cache.residual_);
+    apply_jacobian_transpose(cache, weighted_residual, out);
+  }
+
+  template <class PositionsDerived, class GradientDerived>
+  double value_and_gradient(const Eigen::MatrixBase<PositionsDerived>& positions, Cache& cache,
+                            const Eigen::MatrixBase<GradientDerived>& gradient_out) const {
+    const double value = evaluate(positions, cache);
+    gradient(cache, gradient_out);
+    return value;
+  }
+
+  // out = J^T y, with J = dc/dx of the cached trajectory.
+  template <class Derived>
+  void apply_jacobian_transpose(Cache& cache, const Coefficients& y, const Eigen::MatrixBase<Derived>& out) const {
+    check_cache(cache, out.rows(), dim, out.cols(), cache.samples(), "apply_jacobian_transpose");
+    apply_jacobian_transpose_checked(cache, y, const_cast<Eigen::MatrixBase<Derived>&>(out).derived());
+  }
+
+  // out = J v for a direction v laid out like the positions.
+  template <class Derived>
+  void apply_jacobian(Cache& cache, const Eigen::MatrixBase<Derived>& direction, Coefficients& out) const {
+    check_cache(cache, direction.rows(), dim, direction.cols(), cache.samples(), "apply_jacobian");
+    apply_jacobian_checked(cache, direction, out);
+  }
+
+  // J = dc/dx assembled (num_modes x dim T), for solvers that form J^T Lambda J themselves.
+  template <class Derived>
+  void coefficient_jacobian(Cache& cache, const Eigen::MatrixBase<Derived>& jacobian) const {
+    check_cache(cache, jacobian.rows(), num_modes, jacobian.cols(), dim * cache.samples(), "coefficient_jacobian");
+    coefficient_jacobian_checked(cache, const_cast<Eigen::MatrixBase<Derived>&>(jacobian).derived());
+  }
+
+ private:
+  double evaluate_checked(const Eigen::Ref<const Positions>& positions, Cache& cache) const {
     const Eigen::Index samples = positions.cols();
     if (cache.samples() != samples) cache.resize(samples);
     constexpr double pi = 3.141592653589793238462643383279502884;
@@ -179,29 +228,17 @@ class ErgodicMetric {
     cache.coefficients_.array() *= basis_.inverse_normalizers().array() / static_cast<double>(samples);
     cache.residual_ = cache.coefficients_ - target_;
     cache.value_ = (basis_.weights().array() * cache.residual_.array().square()).sum();
+    cache.evaluated_ = true;
     return cache.value_;
   }
 
-  // dE/dx_t for every sample of the trajectory last evaluated in the cache: J^T (2 Lambda r).
-  void gradient(Cache& cache, Eigen::Ref<Positions> out) const {
-    const Coefficients weighted_residual = 2.0 * basis_.weights().cwiseProduct(cache.residual_);
-    apply_jacobian_transpose(cache, weighted_residual, out);
-  }
-
-  double value_and_gradient(const Eigen::Ref<const Positions>& positions, Cache& cache,
-                            Eigen::Ref<Positions> gradient_out) const {
-    const double value = evaluate(positions, cache);
-    gradient(cache, gradient_out);
-    return value;
-  }
-
-  // out = J^T y, with J = dc/dx of the cached trajectory.
-  void apply_jacobian_transpose(Cache& cache, const Coefficients& y, Eigen::Ref<Positions> out) const {
-    check_output(out.cols(), cache.samples(), "apply_jacobian_transpose");
+  void apply_jacobian_transpose_checked(Cache& cache, const Coefficients& y, Eigen::Ref<Positions> out) const {
     const Coefficients scaled = scaled_by_normalizers(cache, y);
     const Eigen::Map<const Eigen::Matrix<double, modes_per_axis, trailing_modes>> weights(scaled.data());
     if constexpr (dim == 1) {
-      out.row(0).noalias() = (cache.derivatives_[0] * weights).transpose();
+      // Through a contiguous buffer: a product into a strided row would need a temporary.
+      cache.sample_sum_.noalias() = cache.derivatives_[0] * weights;
+      out.row(0) = cache.sample_sum_.transpose();
     } else {
       // Axis 0: rowsum(D_0 .* (P W^T)).
       cache.leading_.noalias() = cache.trailing_product() * weights.transpose();
@@ -214,12 +251,11 @@ class ErgodicMetric {
     }
   }
 
-  // out = J v for a direction v laid out like the positions.
-  void apply_jacobian(Cache& cache, const Eigen::Ref<const Positions>& direction, Coefficients& out) const {
-    check_output(direction.cols(), cache.samples(), "apply_jacobian");
+  void apply_jacobian_checked(Cache& cache, const Eigen::Ref<const Positions>& direction, Coefficients& out) const {
     Eigen::Map<Eigen::Matrix<double, modes_per_axis, trailing_modes>> raw(out.data());
     if constexpr (dim == 1) {
-      raw.noalias() = cache.derivatives_[0].transpose() * direction.row(0).transpose();
+      cache.sample_sum_ = direction.row(0).transpose();
+      raw.noalias() = cache.derivatives_[0].transpose() * cache.sample_sum_;
     } else {
       // D_0^T diag(v_0) P + sum_{a >= 1} C_0^T diag(v_a) dP/dx_a.
       cache.leading_ = direction.row(0).transpose().asDiagonal() * cache.derivatives_[0];
@@ -232,9 +268,7 @@ class ErgodicMetric {
     out = scaled_by_normalizers(cache, out);
   }
 
-  // J = dc/dx assembled (num_modes x dim T), for solvers that form J^T Lambda J themselves.
-  void coefficient_jacobian(Cache& cache, Eigen::Ref<CoefficientJacobian> jacobian) const {
-    check_output(jacobian.cols(), dim * cache.samples(), "coefficient_jacobian");
+  void coefficient_jacobian_checked(Cache& cache, Eigen::Ref<CoefficientJacobian> jacobian) const {
     const Eigen::Index samples = cache.samples();
     if constexpr (dim == 1) {
       jacobian = cache.derivatives_[0].transpose();
@@ -255,7 +289,6 @@ class ErgodicMetric {
     jacobian = scale.asDiagonal() * jacobian;
   }
 
- private:
   using AxisTable = typename Cache::AxisTable;
   using TrailingTable = typename Cache::TrailingTable;
 
@@ -277,11 +310,31 @@ class ErgodicMetric {
     if (cols < 1) detail::throw_invalid(std::string("ErgodicMetric::") + where, "the trajectory is empty");
   }
 
-  static void check_output(Eigen::Index got, Eigen::Index expected, const char* where) {
-    if (got != expected) {
+  template <class Derived>
+  static void check_finite(const Eigen::MatrixBase<Derived>& positions, const char* where) {
+    if (positions.allFinite()) return;
+    for (Eigen::Index t = 0; t < positions.cols(); ++t) {
+      for (Eigen::Index i = 0; i < positions.rows(); ++i) {
+        if (!std::isfinite(positions(i, t))) {
+          detail::throw_invalid(std::string("ErgodicMetric::") + where,
+                                "positions(" + std::to_string(i) + ", " + std::to_string(t) +
+                                    ") must be finite, got " + detail::format_number(positions(i, t)));
+        }
+      }
+    }
+  }
+
+  // An argument of the cached operations must match the trajectory the cache last evaluated.
+  static void check_cache(const Cache& cache, Eigen::Index rows, Eigen::Index expected_rows, Eigen::Index cols,
+                          Eigen::Index expected_cols, const char* where) {
+    if (!cache.evaluated_) {
       detail::throw_invalid(std::string("ErgodicMetric::") + where,
-                            "size " + std::to_string(got) + " does not match the cached trajectory (" +
-                                std::to_string(expected) + "); call evaluate() first");
+                            "the cache holds no trajectory; call evaluate() first");
+    }
+    if (rows != expected_rows || cols != expected_cols) {
+      detail::throw_invalid(std::string("ErgodicMetric::") + where, "size " + std::to_string(rows) + " x " + std::to_string(cols) +
+                                      " does not match the cached trajectory (" + std::to_string(expected_rows) +
+                                      " x " + std::to_string(expected_cols) + ")");
     }
   }
 

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cmath>
 #include <string>
 
 #include <Eigen/Core>
@@ -33,6 +34,13 @@ class Workspace {
     }
     extent_ = upper_ - lower_;
     inverse_extent_ = extent_.cwiseInverse();
+    for (int i = 0; i < V; ++i) {
+      if (!std::isfinite(extent_[i]) || !(inverse_extent_[i] > 0.0) || !std::isfinite(inverse_extent_[i])) {
+        detail::throw_invalid("Workspace", "axis " + std::to_string(i) + " has extent " +
+                                               detail::format_number(extent_[i]) +
+                                               ", too large or too small to map to the unit box");
+      }
+    }
   }
 
   const Point& lower() const { return lower_; }

@@ -44,18 +44,17 @@ namespace sceto::detail {
 
 // cos(pi w) and sin(pi w) for n values at once. The ergodic metric needs one such pair per
 // axis and sample, and libm's scalar sin and cos dominated its cost. This loop has no
-// branches and no calls, so compilers vectorise it (at -O3, or -O2 -ftree-vectorize).
+// branches, so compilers vectorise it (at -O3, or -O2 -ftree-vectorize).
 inline void sincos_pi(const double* w, double* cos_pi, double* sin_pi, long n) {
   constexpr double pi = 3.141592653589793238462643383279502884;
-  // Adding and subtracting 1.5 * 2^52 rounds to the nearest integer in vector arithmetic;
-  // exact for |w| < 2^50, far beyond any point the metric is asked about.
-  constexpr double round_shift = 6755399441055744.0;
   for (long i = 0; i < n; ++i) {
     const double value = w[i];
     // r = w - 2 round(w / 2) lies in [-1, 1] and a = |r| in [0, 1]; folding a onto
     // [0, 1/2] by cos(pi a) = -cos(pi (1 - a)), sin(pi a) = sin(pi (1 - a)) leaves both
     // results non-negative, so their signs come back with copysign.
-    const double r = value - 2.0 * ((0.5 * value + round_shift) - round_shift);
+    // nearbyint, unlike an add-and-subtract rounding trick, survives -ffast-math, and
+    // compiles to a vector rounding instruction where the target has one (SSE4.1 and later).
+    const double r = value - 2.0 * std::nearbyint(0.5 * value);
     const double a = std::fabs(r);
     const double x = pi * std::min(a, 1.0 - a);
     const double x2 = x * x;
@@ -107,7 +106,8 @@ class CosineBasis {
   static constexpr int dim = V;
   static constexpr int modes_per_axis = K;
   static constexpr int num_modes = detail::integer_power(K, V);
-  static_assert(num_modes <= 8192, "K^V modes beyond 8192 do not fit fixed-size coefficient vectors");
+  // Fixed-size Eigen objects live on the stack, which Eigen limits to 128 KiB each.
+  static_assert(num_modes * V <= 16384, "K^V modes times V beyond 16384 do not fit fixed-size gradients");
 
   using Point = Eigen::Matrix<double, V, 1>;
   using WaveNumbers = std::array<int, V>;
@@ -231,6 +231,7 @@ class CosineBasis {
 // end file include/sceto/basis.hpp
 // begin file include/sceto/measure.hpp
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
@@ -239,11 +240,13 @@ class CosineBasis {
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <Eigen/Eigenvalues>
 
 // begin file include/sceto/detail/quadrature.hpp
 
 #include <array>
 #include <cmath>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -351,6 +354,7 @@ inline void require_positive(double value, const std::string& what, const std::s
 // end file include/sceto/detail/validation.hpp
 // begin file include/sceto/workspace.hpp
 
+#include <cmath>
 #include <string>
 
 #include <Eigen/Core>
@@ -383,6 +387,13 @@ class Workspace {
     }
     extent_ = upper_ - lower_;
     inverse_extent_ = extent_.cwiseInverse();
+    for (int i = 0; i < V; ++i) {
+      if (!std::isfinite(extent_[i]) || !(inverse_extent_[i] > 0.0) || !std::isfinite(inverse_extent_[i])) {
+        detail::throw_invalid("Workspace", "axis " + std::to_string(i) + " has extent " +
+                                               detail::format_number(extent_[i]) +
+                                               ", too large or too small to map to the unit box");
+      }
+    }
   }
 
   const Point& lower() const { return lower_; }
@@ -525,27 +536,46 @@ class TargetMeasure {
 
   // A Gaussian mixture over the workspace, truncated to the box and renormalised. The
   // integrals use composite 16-point Gauss-Legendre rules (exponentially convergent for these
-  // smooth integrands) with the panel count doubled until two successive results differ by
-  // less than quadrature_tolerance (absolute; phi_0 = 1) in every coefficient; the finer result is returned, whose
-  // error is far below that difference. Throws when a component is too narrow to resolve
-  // within 2^24 quadrature points.
+  // smooth integrands). The first grid has panels no wider than four of the narrowest standard
+  // deviations (16 nodes each), so no component falls between nodes; the panel count then doubles until two
+  // successive results differ by less than quadrature_tolerance (absolute; phi_0 = 1) in every
+  // coefficient, and the finer result is returned, whose error is far below that difference.
+  // Throws when a component is too narrow to resolve within 2^24 quadrature points, or when
+  // the mixture has almost no mass inside the workspace.
   static TargetMeasure gaussian_mixture(const GaussianMixture<dim>& mixture,
                                         const Workspace<dim>& workspace) {
-    if (mixture.components().empty()) {
-      detail::throw_invalid("TargetMeasure::gaussian_mixture", "the mixture has no components");
-    }
+    const std::string what = "TargetMeasure::gaussian_mixture";
+    if (mixture.components().empty()) detail::throw_invalid(what, "the mixture has no components");
     constexpr int nodes_per_panel = 16;
-    const long max_points = 1L << 24;
+    const double max_points = std::ldexp(1.0, 24);
+    double narrowest = std::numeric_limits<double>::infinity();
+    double total_weight = 0.0;
+    for (const auto& component : mixture.components()) {
+      const Eigen::Matrix<double, dim, dim> scaling = workspace.inverse_extent().asDiagonal();
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, dim, dim>> spectrum(
+          scaling * component.covariance * scaling, Eigen::EigenvaluesOnly);
+      narrowest = std::min(narrowest, std::sqrt(std::max(spectrum.eigenvalues().minCoeff(), 0.0)));
+      total_weight += component.weight;
+    }
+    int panels = 2;
+    while (panels < 0.25 / narrowest && panels < (1 << 24)) panels *= 2;
     Coefficients previous = Coefficients::Constant(std::numeric_limits<double>::quiet_NaN());
-    for (int panels = 2;; panels *= 2) {
+    for (;; panels *= 2) {
       const int n = panels * nodes_per_panel;
-      if (std::pow(static_cast<double>(n), dim) > static_cast<double>(max_points)) {
-        detail::throw_invalid("TargetMeasure::gaussian_mixture",
-                              "a component is too narrow for the quadrature to resolve it to " +
-                                  detail::format_number(quadrature_tolerance) +
-                                  " within 2^24 points; widen its covariance or use a DensityGrid");
+      if (std::pow(static_cast<double>(n), dim) > max_points) {
+        detail::throw_invalid(what, "a component is too narrow for the quadrature to resolve it to " +
+                                        detail::format_number(quadrature_tolerance) +
+                                        " within 2^24 points; widen its covariance or use a DensityGrid");
       }
-      const Coefficients current = integrate_mixture(mixture, workspace, panels, nodes_per_panel);
+      const Eigen::VectorXd raw = integrate_mixture(mixture, workspace, panels, nodes_per_panel);
+      // Each component integrates to weight (2 pi)^(V/2) over all of space (integrate_mixture
+      // drops the Gaussian normalising constants, which the normalisation cancels).
+      const double mass_inside = raw[0] / (total_weight * std::pow(2.0 * pi, 0.5 * dim));
+      if (!(mass_inside > 1e-12)) {
+        detail::throw_invalid(what, "the mixture has almost no mass inside the workspace (fraction " +
+                                        detail::format_number(mass_inside) + ")");
+      }
+      const Coefficients current = normalised(raw);
       if ((current - previous).cwiseAbs().maxCoeff() < quadrature_tolerance) return TargetMeasure(current);
       previous = current;
     }
@@ -577,9 +607,11 @@ class TargetMeasure {
       mass += value;
     }
     if (!(mass > 0.0)) detail::throw_invalid(what, "the grid has zero total mass");
+    if (!std::isfinite(mass)) detail::throw_invalid(what, "the grid's total mass overflows; scale its values down");
 
-    // Integral of cos(k pi w) over cell j: (sin(k pi b) - sin(k pi a)) / (k pi), or b - a for k = 0.
-    constexpr double pi = 3.141592653589793238462643383279502884;
+    // Integral of cos(k pi w) over cell j = [a, b]: (sin(k pi b) - sin(k pi a)) / (k pi), or b - a
+    // for k = 0, written as 2 cos(k pi (a + b) / 2) sin(k pi (b - a) / 2) / (k pi) to avoid
+    // cancellation on fine grids.
     std::array<Eigen::MatrixXd, dim> factors;
     for (int a = 0; a < dim; ++a) {
       const int n = grid.cells[a];
@@ -589,7 +621,8 @@ class TargetMeasure {
         const double right = static_cast<double>(j + 1) / n;
         factors[a](0, j) = right - left;
         for (int k = 1; k < modes_per_axis; ++k) {
-          factors[a](k, j) = (std::sin(k * pi * right) - std::sin(k * pi * left)) / (k * pi);
+          factors[a](k, j) =
+              2.0 * std::cos(k * pi * 0.5 * (left + right)) * std::sin(k * pi * 0.5 * (right - left)) / (k * pi);
         }
       }
     }
@@ -618,7 +651,8 @@ class TargetMeasure {
     return name;
   }
 
-  static Coefficients integrate_mixture(const GaussianMixture<dim>& mixture,
+  // Raw integrals of the mixture density times prod_a cos(k_a pi w_a), unnormalised.
+  static Eigen::VectorXd integrate_mixture(const GaussianMixture<dim>& mixture,
                                         const Workspace<dim>& workspace, int panels,
                                         int nodes_per_panel) {
     std::vector<double> rule_nodes, rule_weights;
@@ -676,15 +710,16 @@ class TargetMeasure {
     }
 
     std::array<Eigen::MatrixXd, dim> factors;
-    constexpr double pi = 3.141592653589793238462643383279502884;
     for (int a = 0; a < dim; ++a) {
       factors[a].resize(modes_per_axis, n);
       for (int j = 0; j < n; ++j) {
         for (int k = 0; k < modes_per_axis; ++k) factors[a](k, j) = std::cos(k * pi * nodes[j]);
       }
     }
-    return normalised(detail::contract_separable<dim>(tensor, factors));
+    return detail::contract_separable<dim>(tensor, factors);
   }
+
+  static constexpr double pi = 3.141592653589793238462643383279502884;
 
   Coefficients coefficients_;
 };
@@ -694,6 +729,8 @@ class TargetMeasure {
 // begin file include/sceto/metric.hpp
 
 #include <array>
+#include <cmath>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -709,7 +746,9 @@ namespace sceto {
 // evaluate() fills a Cache with per-axis tables of cos(k pi w) and its derivative for the
 // whole trajectory, after which the value, gradient, and the Jacobian of c (applied or
 // assembled, as a Gauss-Newton solver needs) are dense matrix products over those tables.
-// A Cache allocates only when the horizon changes; one Cache serves one thread.
+// A Cache allocates only when the horizon changes (Eigen keeps product scratch on the stack up
+// to 128 KiB, which the tests confirm for up to 16 x 16 modes at T = 500 and 8^3 modes at
+// T = 200); one Cache serves one thread.
 //
 // Several robots share one metric through the average of their coefficients. With equal
 // horizons that average is the metric of all their samples side by side, so a joint
@@ -747,6 +786,7 @@ class ErgodicMetric {
 
     void resize(Eigen::Index samples) {
       samples_ = samples;
+      evaluated_ = false;
       unit_.resize(samples);
       for (int a = 0; a < dim; ++a) {
         cosines_[a].resize(samples, modes_per_axis);
@@ -781,6 +821,7 @@ class ErgodicMetric {
     Coefficients coefficients_ = Coefficients::Zero();
     Coefficients residual_ = Coefficients::Zero();
     double value_ = 0.0;
+    bool evaluated_ = false;
   };
 
   ErgodicMetric(const Workspace<dim>& workspace, const TargetMeasure<Basis>& target)
@@ -826,8 +867,51 @@ class ErgodicMetric {
   }
 
   // Tables, c_k, the residual and E of a trajectory; returns E.
-  double evaluate(const Eigen::Ref<const Positions>& positions, Cache& cache) const {
+  template <class Derived>
+  double evaluate(const Eigen::MatrixBase<Derived>& positions, Cache& cache) const {
     check_samples(positions.rows(), positions.cols(), "evaluate");
+    check_finite(positions, "evaluate");
+    return evaluate_checked(positions, cache);
+  }
+
+  // dE/dx_t for every sample of the trajectory last evaluated in the cache: J^T (2 Lambda r).
+  template <class Derived>
+  void gradient(Cache& cache, const Eigen::MatrixBase<Derived>& out) const {
+    const Coefficients weighted_residual = 2.0 * basis_.weights().cwiseProduct(cache.residual_);
+    apply_jacobian_transpose(cache, weighted_residual, out);
+  }
+
+  template <class PositionsDerived, class GradientDerived>
+  double value_and_gradient(const Eigen::MatrixBase<PositionsDerived>& positions, Cache& cache,
+                            const Eigen::MatrixBase<GradientDerived>& gradient_out) const {
+    const double value = evaluate(positions, cache);
+    gradient(cache, gradient_out);
+    return value;
+  }
+
+  // out = J^T y, with J = dc/dx of the cached trajectory.
+  template <class Derived>
+  void apply_jacobian_transpose(Cache& cache, const Coefficients& y, const Eigen::MatrixBase<Derived>& out) const {
+    check_cache(cache, out.rows(), dim, out.cols(), cache.samples(), "apply_jacobian_transpose");
+    apply_jacobian_transpose_checked(cache, y, const_cast<Eigen::MatrixBase<Derived>&>(out).derived());
+  }
+
+  // out = J v for a direction v laid out like the positions.
+  template <class Derived>
+  void apply_jacobian(Cache& cache, const Eigen::MatrixBase<Derived>& direction, Coefficients& out) const {
+    check_cache(cache, direction.rows(), dim, direction.cols(), cache.samples(), "apply_jacobian");
+    apply_jacobian_checked(cache, direction, out);
+  }
+
+  // J = dc/dx assembled (num_modes x dim T), for solvers that form J^T Lambda J themselves.
+  template <class Derived>
+  void coefficient_jacobian(Cache& cache, const Eigen::MatrixBase<Derived>& jacobian) const {
+    check_cache(cache, jacobian.rows(), num_modes, jacobian.cols(), dim * cache.samples(), "coefficient_jacobian");
+    coefficient_jacobian_checked(cache, const_cast<Eigen::MatrixBase<Derived>&>(jacobian).derived());
+  }
+
+ private:
+  double evaluate_checked(const Eigen::Ref<const Positions>& positions, Cache& cache) const {
     const Eigen::Index samples = positions.cols();
     if (cache.samples() != samples) cache.resize(samples);
     constexpr double pi = 3.141592653589793238462643383279502884;
@@ -867,29 +951,17 @@ class ErgodicMetric {
     cache.coefficients_.array() *= basis_.inverse_normalizers().array() / static_cast<double>(samples);
     cache.residual_ = cache.coefficients_ - target_;
     cache.value_ = (basis_.weights().array() * cache.residual_.array().square()).sum();
+    cache.evaluated_ = true;
     return cache.value_;
   }
 
-  // dE/dx_t for every sample of the trajectory last evaluated in the cache: J^T (2 Lambda r).
-  void gradient(Cache& cache, Eigen::Ref<Positions> out) const {
-    const Coefficients weighted_residual = 2.0 * basis_.weights().cwiseProduct(cache.residual_);
-    apply_jacobian_transpose(cache, weighted_residual, out);
-  }
-
-  double value_and_gradient(const Eigen::Ref<const Positions>& positions, Cache& cache,
-                            Eigen::Ref<Positions> gradient_out) const {
-    const double value = evaluate(positions, cache);
-    gradient(cache, gradient_out);
-    return value;
-  }
-
-  // out = J^T y, with J = dc/dx of the cached trajectory.
-  void apply_jacobian_transpose(Cache& cache, const Coefficients& y, Eigen::Ref<Positions> out) const {
-    check_output(out.cols(), cache.samples(), "apply_jacobian_transpose");
+  void apply_jacobian_transpose_checked(Cache& cache, const Coefficients& y, Eigen::Ref<Positions> out) const {
     const Coefficients scaled = scaled_by_normalizers(cache, y);
     const Eigen::Map<const Eigen::Matrix<double, modes_per_axis, trailing_modes>> weights(scaled.data());
     if constexpr (dim == 1) {
-      out.row(0).noalias() = (cache.derivatives_[0] * weights).transpose();
+      // Through a contiguous buffer: a product into a strided row would need a temporary.
+      cache.sample_sum_.noalias() = cache.derivatives_[0] * weights;
+      out.row(0) = cache.sample_sum_.transpose();
     } else {
       // Axis 0: rowsum(D_0 .* (P W^T)).
       cache.leading_.noalias() = cache.trailing_product() * weights.transpose();
@@ -902,12 +974,11 @@ class ErgodicMetric {
     }
   }
 
-  // out = J v for a direction v laid out like the positions.
-  void apply_jacobian(Cache& cache, const Eigen::Ref<const Positions>& direction, Coefficients& out) const {
-    check_output(direction.cols(), cache.samples(), "apply_jacobian");
+  void apply_jacobian_checked(Cache& cache, const Eigen::Ref<const Positions>& direction, Coefficients& out) const {
     Eigen::Map<Eigen::Matrix<double, modes_per_axis, trailing_modes>> raw(out.data());
     if constexpr (dim == 1) {
-      raw.noalias() = cache.derivatives_[0].transpose() * direction.row(0).transpose();
+      cache.sample_sum_ = direction.row(0).transpose();
+      raw.noalias() = cache.derivatives_[0].transpose() * cache.sample_sum_;
     } else {
       // D_0^T diag(v_0) P + sum_{a >= 1} C_0^T diag(v_a) dP/dx_a.
       cache.leading_ = direction.row(0).transpose().asDiagonal() * cache.derivatives_[0];
@@ -920,9 +991,7 @@ class ErgodicMetric {
     out = scaled_by_normalizers(cache, out);
   }
 
-  // J = dc/dx assembled (num_modes x dim T), for solvers that form J^T Lambda J themselves.
-  void coefficient_jacobian(Cache& cache, Eigen::Ref<CoefficientJacobian> jacobian) const {
-    check_output(jacobian.cols(), dim * cache.samples(), "coefficient_jacobian");
+  void coefficient_jacobian_checked(Cache& cache, Eigen::Ref<CoefficientJacobian> jacobian) const {
     const Eigen::Index samples = cache.samples();
     if constexpr (dim == 1) {
       jacobian = cache.derivatives_[0].transpose();
@@ -943,7 +1012,6 @@ class ErgodicMetric {
     jacobian = scale.asDiagonal() * jacobian;
   }
 
- private:
   using AxisTable = typename Cache::AxisTable;
   using TrailingTable = typename Cache::TrailingTable;
 
@@ -965,11 +1033,31 @@ class ErgodicMetric {
     if (cols < 1) detail::throw_invalid(std::string("ErgodicMetric::") + where, "the trajectory is empty");
   }
 
-  static void check_output(Eigen::Index got, Eigen::Index expected, const char* where) {
-    if (got != expected) {
+  template <class Derived>
+  static void check_finite(const Eigen::MatrixBase<Derived>& positions, const char* where) {
+    if (positions.allFinite()) return;
+    for (Eigen::Index t = 0; t < positions.cols(); ++t) {
+      for (Eigen::Index i = 0; i < positions.rows(); ++i) {
+        if (!std::isfinite(positions(i, t))) {
+          detail::throw_invalid(std::string("ErgodicMetric::") + where,
+                                "positions(" + std::to_string(i) + ", " + std::to_string(t) +
+                                    ") must be finite, got " + detail::format_number(positions(i, t)));
+        }
+      }
+    }
+  }
+
+  // An argument of the cached operations must match the trajectory the cache last evaluated.
+  static void check_cache(const Cache& cache, Eigen::Index rows, Eigen::Index expected_rows, Eigen::Index cols,
+                          Eigen::Index expected_cols, const char* where) {
+    if (!cache.evaluated_) {
       detail::throw_invalid(std::string("ErgodicMetric::") + where,
-                            "size " + std::to_string(got) + " does not match the cached trajectory (" +
-                                std::to_string(expected) + "); call evaluate() first");
+                            "the cache holds no trajectory; call evaluate() first");
+    }
+    if (rows != expected_rows || cols != expected_cols) {
+      detail::throw_invalid(std::string("ErgodicMetric::") + where, "size " + std::to_string(rows) + " x " + std::to_string(cols) +
+                                      " does not match the cached trajectory (" + std::to_string(expected_rows) +
+                                      " x " + std::to_string(expected_cols) + ")");
     }
   }
 
@@ -1224,8 +1312,7 @@ class SuperellipseBarrier {
   template <int W = V, std::enable_if_t<W == 2, int> = 0>
   SuperellipseBarrier(const Point& center, const Point& half_extents, double theta, double exponent,
                       double buffer, std::string name = "superellipse")
-      : SuperellipseBarrier(center, half_extents, planar_rotation(theta, name), exponent, buffer,
-                            std::move(name)) {}
+      : SuperellipseBarrier(center, half_extents, planar_rotation(theta, name), exponent, buffer, name) {}
 
   const Point& center() const { return center_; }
   const Point& half_extents() const { return half_extents_; }

@@ -36,7 +36,9 @@ TEST_CASE("sincos_pi of a single value") {
   sceto::detail::sincos_pi(1.0 / 3.0, c, s);
   CHECK(c == Approx(0.5).epsilon(1e-15));
   CHECK(s == Approx(std::sqrt(3.0) / 2.0).epsilon(1e-15));
+#ifndef __FAST_MATH__
   sceto::detail::sincos_pi(std::nan(""), c, s);
   CHECK(std::isnan(c));
   CHECK(std::isnan(s));
+#endif
 }

@@ -7,18 +7,17 @@ namespace sceto::detail {
 
 // cos(pi w) and sin(pi w) for n values at once. The ergodic metric needs one such pair per
 // axis and sample, and libm's scalar sin and cos dominated its cost. This loop has no
-// branches and no calls, so compilers vectorise it (at -O3, or -O2 -ftree-vectorize).
+// branches, so compilers vectorise it (at -O3, or -O2 -ftree-vectorize).
 inline void sincos_pi(const double* w, double* cos_pi, double* sin_pi, long n) {
   constexpr double pi = 3.141592653589793238462643383279502884;
-  // Adding and subtracting 1.5 * 2^52 rounds to the nearest integer in vector arithmetic;
-  // exact for |w| < 2^50, far beyond any point the metric is asked about.
-  constexpr double round_shift = 6755399441055744.0;
   for (long i = 0; i < n; ++i) {
     const double value = w[i];
     // r = w - 2 round(w / 2) lies in [-1, 1] and a = |r| in [0, 1]; folding a onto
     // [0, 1/2] by cos(pi a) = -cos(pi (1 - a)), sin(pi a) = sin(pi (1 - a)) leaves both
     // results non-negative, so their signs come back with copysign.
-    const double r = value - 2.0 * ((0.5 * value + round_shift) - round_shift);
+    // nearbyint, unlike an add-and-subtract rounding trick, survives -ffast-math, and
+    // compiles to a vector rounding instruction where the target has one (SSE4.1 and later).
+    const double r = value - 2.0 * std::nearbyint(0.5 * value);
     const double a = std::fabs(r);
     const double x = pi * std::min(a, 1.0 - a);
     const double x2 = x * x;
