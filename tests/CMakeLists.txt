@@ -42,6 +42,8 @@ target_sources(test_metric PRIVATE $<TARGET_OBJECTS:sceto_allocation_counter>)
 sceto_add_test(test_workspace test_workspace.cpp)
 sceto_add_test(test_dynamics test_dynamics.cpp)
 sceto_add_test(test_barrier test_barrier.cpp)
+sceto_add_test(test_problem test_problem.cpp)
+sceto_add_test(test_certificate test_certificate.cpp)
 sceto_add_test(test_trig detail/test_trig.cpp)
 sceto_add_test(test_quadrature detail/test_quadrature.cpp)
 

@@ -5,6 +5,7 @@
 #include <tuple>
 #include <type_traits>
 #include <utility>
+#include <variant>
 
 #include <Eigen/Core>
 #include <Eigen/LU>
@@ -213,6 +214,34 @@ class SeparationBarrier {
  private:
   double minimum_distance_;
   std::string name_;
+};
+
+// One obstacle of a kind chosen at run time (from a scenario file, say), so that problems can
+// hold obstacles of mixed shapes in one list.
+template <int V>
+class ObstacleBarrier {
+ public:
+  static constexpr int dim = V;
+  using Point = Eigen::Matrix<double, V, 1>;
+  using Shape = std::variant<SuperellipseBarrier<V>, DiskBarrier<V>>;
+
+  // Implicit, so that either shape converts where an obstacle is expected.
+  ObstacleBarrier(SuperellipseBarrier<V> shape) : shape_(std::move(shape)) {}
+  ObstacleBarrier(DiskBarrier<V> shape) : shape_(std::move(shape)) {}
+
+  const Shape& shape() const { return shape_; }
+  const std::string& name() const {
+    return std::visit([](const auto& b) -> const std::string& { return b.name(); }, shape_);
+  }
+  double value(const Point& x) const {
+    return std::visit([&](const auto& b) { return b.value(x); }, shape_);
+  }
+  double value(const Point& x, Point& gradient) const {
+    return std::visit([&](const auto& b) { return b.value(x, gradient); }, shape_);
+  }
+
+ private:
+  Shape shape_;
 };
 
 namespace detail {

@@ -11,3 +11,5 @@
 #include <sceto/workspace.hpp>
 #include <sceto/dynamics.hpp>
 #include <sceto/barrier.hpp>
+#include <sceto/certificate.hpp>
+#include <sceto/problem.hpp>

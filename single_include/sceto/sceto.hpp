@@ -1237,6 +1237,7 @@ Eigen::Matrix<double, Model::position_dim, 1> position_of(const typename Model::
 #include <tuple>
 #include <type_traits>
 #include <utility>
+#include <variant>
 
 #include <Eigen/Core>
 #include <Eigen/LU>
@@ -1446,6 +1447,34 @@ class SeparationBarrier {
   std::string name_;
 };
 
+// One obstacle of a kind chosen at run time (from a scenario file, say), so that problems can
+// hold obstacles of mixed shapes in one list.
+template <int V>
+class ObstacleBarrier {
+ public:
+  static constexpr int dim = V;
+  using Point = Eigen::Matrix<double, V, 1>;
+  using Shape = std::variant<SuperellipseBarrier<V>, DiskBarrier<V>>;
+
+  // Implicit, so that either shape converts where an obstacle is expected.
+  ObstacleBarrier(SuperellipseBarrier<V> shape) : shape_(std::move(shape)) {}
+  ObstacleBarrier(DiskBarrier<V> shape) : shape_(std::move(shape)) {}
+
+  const Shape& shape() const { return shape_; }
+  const std::string& name() const {
+    return std::visit([](const auto& b) -> const std::string& { return b.name(); }, shape_);
+  }
+  double value(const Point& x) const {
+    return std::visit([&](const auto& b) { return b.value(x); }, shape_);
+  }
+  double value(const Point& x, Point& gradient) const {
+    return std::visit([&](const auto& b) { return b.value(x, gradient); }, shape_);
+  }
+
+ private:
+  Shape shape_;
+};
+
 namespace detail {
 
 template <bool TakeMinimum, class... Barriers>
@@ -1602,4 +1631,442 @@ class Dcbf {
 
 }  // namespace sceto
 // end file include/sceto/barrier.hpp
+// begin file include/sceto/certificate.hpp
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+// begin file include/sceto/problem.hpp
+
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Eigenvalues>
+
+
+namespace sceto {
+
+// How obstacles constrain a plan.
+enum class SafetyConstraint {
+  dcbf,      // h(x_{t+1}) >= (1 - gamma) h(x_t): SC-ETO
+  distance,  // h(x_t) >= 0 at the samples only: the paper's ETO baseline
+  none,      // obstacles ignored
+};
+
+// How the workspace box bounds the positions.
+enum class WorkspaceBound {
+  penalty,     // sum_t sum_i (max(0, w_i - 1) + max(0, -w_i))^2 in the cost, as the paper does
+  constraint,  // 0 <= w_i <= 1 as inequality constraints
+  none,
+};
+
+// A plan over the horizon: states x_0..x_{T-1} (one per column) and controls u_0..u_{T-2},
+// with x_{t+1} = f(x_t, u_t).
+template <class Model>
+struct Plan {
+  Eigen::Matrix<double, Model::state_dim, Eigen::Dynamic> states;
+  Eigen::Matrix<double, Model::control_dim, Eigen::Dynamic> controls;
+
+  int horizon() const { return static_cast<int>(states.cols()); }
+};
+
+// The discrete SC-ETO problem of the paper (Sec. IV), by direct transcription over states and
+// controls:
+//   minimise    w_E E(x) + (1/(T-1)) sum_t u_t^T R u_t + w_W workspace penalty
+//   subject to  x_{t+1} = f(x_t, u_t),  x_0 = start,  x_{T-1} = goal (unless the end is free),
+//               lower <= u_t <= upper,  and per obstacle the DCBF or distance condition.
+// Setters validate what they are given; validate() checks how the parts fit together and is
+// called by the solver and the certificate.
+template <class Model, class Basis>
+class Problem {
+ public:
+  static constexpr int state_dim = Model::state_dim;
+  static constexpr int control_dim = Model::control_dim;
+  static constexpr int position_dim = Model::position_dim;
+  static_assert(position_dim == Basis::dim, "the basis must span the model's position space");
+
+  using ModelType = Model;
+  using BasisType = Basis;
+  using State = typename Model::State;
+  using Control = typename Model::Control;
+  using Position = Eigen::Matrix<double, position_dim, 1>;
+  using Obstacle = ObstacleBarrier<position_dim>;
+  using ControlWeight = Eigen::Matrix<double, control_dim, control_dim>;
+  using PlanType = Plan<Model>;
+
+  // Defaults are the paper's single-robot weights: 5 E + 0.1 mean(u^2) + the workspace
+  // penalty, where mean(u^2) averages over all control entries, i.e. R = (0.1 / m) I.
+  struct Weights {
+    double ergodic = 5.0;
+    ControlWeight control = ControlWeight::Identity() * (0.1 / control_dim);
+    double workspace_penalty = 1.0;
+  };
+
+  Problem(const Model& model, const Workspace<position_dim>& workspace, const TargetMeasure<Basis>& target,
+          int horizon)
+      : model_(model), workspace_(workspace), target_(target), metric_(workspace, target), horizon_(horizon) {
+    if (horizon < 2) {
+      detail::throw_invalid("Problem", "horizon T must be at least 2, got " + std::to_string(horizon));
+    }
+    control_lower_.setConstant(-std::numeric_limits<double>::infinity());
+    control_upper_.setConstant(std::numeric_limits<double>::infinity());
+  }
+
+  Problem& set_start(const State& start) {
+    detail::require_finite(start, "Problem", "start");
+    start_ = start;
+    return *this;
+  }
+
+  Problem& set_goal(const State& goal) {
+    detail::require_finite(goal, "Problem", "goal");
+    goal_ = goal;
+    return *this;
+  }
+
+  // The plan may end anywhere.
+  Problem& set_free_end() {
+    goal_.reset();
+    return *this;
+  }
+
+  // lower <= u_t <= upper entry-wise; infinite bounds leave an entry unbounded.
+  Problem& set_control_bounds(const Control& lower, const Control& upper) {
+    for (int i = 0; i < control_dim; ++i) {
+      if (std::isnan(lower[i]) || std::isnan(upper[i]) || !(lower[i] <= upper[i]) ||
+          lower[i] == std::numeric_limits<double>::infinity() || upper[i] == -std::numeric_limits<double>::infinity()) {
+        detail::throw_invalid("Problem", "control bounds [" + detail::format_number(lower[i]) + ", " +
+                                             detail::format_number(upper[i]) + "] of entry " + std::to_string(i) +
+                                             " are not an interval");
+      }
+    }
+    control_lower_ = lower;
+    control_upper_ = upper;
+    return *this;
+  }
+
+  // |u_i| <= bound for every entry.
+  Problem& set_control_bound(double bound) {
+    detail::require_positive(bound, "Problem", "control bound");
+    return set_control_bounds(Control::Constant(-bound), Control::Constant(bound));
+  }
+
+  Problem& add_obstacle(const Obstacle& obstacle) {
+    obstacles_.push_back(obstacle);
+    return *this;
+  }
+
+  Problem& set_safety(SafetyConstraint safety, double gamma = 0.2) {
+    safety_ = safety;
+    dcbf_ = Dcbf(gamma);
+    return *this;
+  }
+
+  Problem& set_workspace_bound(WorkspaceBound bound) {
+    workspace_bound_ = bound;
+    return *this;
+  }
+
+  Problem& set_weights(const Weights& weights) {
+    detail::require_finite(weights.ergodic, "Problem", "weights.ergodic");
+    detail::require_finite(weights.control, "Problem", "weights.control");
+    detail::require_finite(weights.workspace_penalty, "Problem", "weights.workspace_penalty");
+    if (weights.ergodic < 0.0 || weights.workspace_penalty < 0.0) {
+      detail::throw_invalid("Problem", "weights must be non-negative");
+    }
+    const ControlWeight symmetric = 0.5 * (weights.control + weights.control.transpose());
+    if ((weights.control - symmetric).cwiseAbs().maxCoeff() > 1e-12 * (1.0 + weights.control.cwiseAbs().maxCoeff()) ||
+        Eigen::SelfAdjointEigenSolver<ControlWeight>(symmetric, Eigen::EigenvaluesOnly).eigenvalues().minCoeff() < 0.0) {
+      detail::throw_invalid("Problem", "weights.control must be symmetric positive semidefinite");
+    }
+    weights_ = weights;
+    return *this;
+  }
+
+  const Model& model() const { return model_; }
+  const Workspace<position_dim>& workspace() const { return workspace_; }
+  const TargetMeasure<Basis>& target() const { return target_; }
+  const ErgodicMetric<Basis>& metric() const { return metric_; }
+  int horizon() const { return horizon_; }
+  const std::optional<State>& start() const { return start_; }
+  const std::optional<State>& goal() const { return goal_; }
+  const Control& control_lower() const { return control_lower_; }
+  const Control& control_upper() const { return control_upper_; }
+  const std::vector<Obstacle>& obstacles() const { return obstacles_; }
+  SafetyConstraint safety() const { return safety_; }
+  const Dcbf& dcbf() const { return dcbf_; }
+  WorkspaceBound workspace_bound() const { return workspace_bound_; }
+  const Weights& weights() const { return weights_; }
+
+  static Position position(const State& x) { return x.template head<position_dim>(); }
+
+  // Checks that the parts fit together: a start is set, and start and goal lie in the
+  // workspace and outside every obstacle (naming the obstacle and its h).
+  void validate() const {
+    if (!start_) detail::throw_invalid("Problem", "no start state is set");
+    check_endpoint(*start_, "start");
+    if (goal_) check_endpoint(*goal_, "goal");
+  }
+
+  // The straight line from start to goal (or the start held, with a free end) and zero
+  // controls: the paper's initial guess.
+  PlanType straight_line_guess() const {
+    validate();
+    PlanType plan;
+    plan.states.resize(state_dim, horizon_);
+    plan.controls = Eigen::Matrix<double, control_dim, Eigen::Dynamic>::Zero(control_dim, horizon_ - 1);
+    const State end = goal_ ? *goal_ : *start_;
+    for (int t = 0; t < horizon_; ++t) {
+      const double s = static_cast<double>(t) / (horizon_ - 1);
+      plan.states.col(t) = (1.0 - s) * *start_ + s * end;
+    }
+    return plan;
+  }
+
+  // Throws unless the plan has this problem's sizes and finite entries.
+  void check_plan(const PlanType& plan, const char* what) const {
+    if (plan.states.cols() != horizon_ || plan.controls.cols() != horizon_ - 1) {
+      detail::throw_invalid(what, "the plan has " + std::to_string(plan.states.cols()) + " states and " +
+                                      std::to_string(plan.controls.cols()) + " controls; the horizon needs " +
+                                      std::to_string(horizon_) + " and " + std::to_string(horizon_ - 1));
+    }
+    detail::require_finite(plan.states, what, "plan states");
+    detail::require_finite(plan.controls, what, "plan controls");
+  }
+
+ private:
+  void check_endpoint(const State& x, const char* which) const {
+    const Position p = position(x);
+    if (!workspace_.contains(p)) {
+      detail::throw_invalid("Problem", std::string(which) + " position (" + detail::format_number(p[0]) +
+                                           (position_dim > 1 ? ", " + detail::format_number(p[1]) : std::string()) +
+                                           (position_dim > 2 ? ", ..." : "") + ") lies outside the workspace");
+    }
+    if (safety_ == SafetyConstraint::none) return;
+    for (const auto& obstacle : obstacles_) {
+      const double h = obstacle.value(p);
+      if (h < 0.0) {
+        detail::throw_invalid("Problem", std::string(which) + " lies inside obstacle '" + obstacle.name() +
+                                             "' (h = " + detail::format_number(h) + " < 0)");
+      }
+    }
+  }
+
+  Model model_;
+  Workspace<position_dim> workspace_;
+  TargetMeasure<Basis> target_;
+  ErgodicMetric<Basis> metric_;
+  int horizon_;
+  std::optional<State> start_;
+  std::optional<State> goal_;
+  Control control_lower_;
+  Control control_upper_;
+  std::vector<Obstacle> obstacles_;
+  SafetyConstraint safety_ = SafetyConstraint::dcbf;
+  Dcbf dcbf_{0.2};
+  WorkspaceBound workspace_bound_ = WorkspaceBound::penalty;
+  Weights weights_{};
+};
+
+}  // namespace sceto
+// end file include/sceto/problem.hpp
+
+namespace sceto {
+
+// Tolerances of the certificate's checks; every default is the solver's feasibility target.
+struct CertificateTolerances {
+  double dynamics = 1e-6;   // max |x_{t+1} - f(x_t, u_t)| entry-wise
+  double boundary = 1e-6;   // max |x_0 - start| and |x_{T-1} - goal| entry-wise
+  double controls = 1e-6;   // how far a control entry may exceed its bounds
+  double barrier = 1e-6;    // how far below zero h and the DCBF margin may go
+  double workspace = 1e-6;  // how far outside the unit box w may go (with a workspace constraint)
+};
+
+// Where a check is at its worst: the constraint's name, the step, and the value there.
+struct CertificateEntry {
+  std::string name;
+  int step = -1;
+  double value = 0.0;
+};
+
+// The independent safety check of a finished plan. It recomputes everything from the problem
+// and the plan alone, never from solver output:
+//   - h(x_t) for every obstacle and sample, and the DCBF margin h(x_{t+1}) - (1 - gamma) h(x_t)
+//     for every obstacle and step;
+//   - the minimum of h along each straight segment between consecutive positions. The
+//     obstacle barriers are norms of affine maps minus one, hence convex, so h restricted to a
+//     segment is convex and a golden-section search finds its minimum (to 1e-12 in the segment
+//     parameter): the segment check is exact up to that tolerance, not sampled;
+//   - the dynamics residual, the start and goal residuals, control-bound violations, and with a
+//     workspace constraint, how far positions leave the box.
+// certified is true only when every check holds within its tolerance. Samples must clear the
+// obstacles whatever the safety mode, and so must the segments; the DCBF margins count only
+// for problems in DCBF mode.
+struct Certificate {
+  bool certified = false;
+  CertificateTolerances tolerances;
+
+  Eigen::MatrixXd barrier_values;   // obstacles x T: h(x_t)
+  Eigen::MatrixXd dcbf_margins;     // obstacles x (T-1)
+  Eigen::MatrixXd segment_minima;   // obstacles x (T-1): min over the segment from x_t to x_{t+1}
+  Eigen::VectorXd dynamics_residuals;  // T-1: max entry of |x_{t+1} - f(x_t, u_t)|
+  Eigen::VectorXd control_violations;  // T-1: largest excess of u_t over its bounds (0 inside)
+  double start_residual = 0.0;
+  double goal_residual = 0.0;       // 0 with a free end
+  double workspace_violation = 0.0;  // largest excess of w beyond [0, 1] (checked with a constraint)
+
+  CertificateEntry min_barrier;      // smallest h(x_t)
+  CertificateEntry min_dcbf_margin;  // smallest margin
+  CertificateEntry min_segment;      // smallest h along a segment; step t is the segment x_t -> x_{t+1}
+  CertificateEntry max_dynamics_residual;
+  CertificateEntry max_control_violation;
+
+  // One line per failed check, naming the worst entry.
+  std::vector<std::string> failures;
+};
+
+namespace detail {
+
+// Minimum over s in [0, 1] of a convex function, by golden-section search.
+template <class Function>
+double convex_minimum_on_unit_interval(const Function& f, double tolerance = 1e-12) {
+  const double inverse_golden = 0.6180339887498949;
+  double a = 0.0, b = 1.0;
+  double c = b - inverse_golden * (b - a), d = a + inverse_golden * (b - a);
+  double fc = f(c), fd = f(d);
+  while (b - a > tolerance) {
+    if (fc < fd) {
+      b = d;
+      d = c;
+      fd = fc;
+      c = b - inverse_golden * (b - a);
+      fc = f(c);
+    } else {
+      a = c;
+      c = d;
+      fc = fd;
+      d = a + inverse_golden * (b - a);
+      fd = f(d);
+    }
+  }
+  return std::min({f(0.0), f(1.0), fc, fd});
+}
+
+inline void track_minimum(CertificateEntry& entry, const std::string& name, int step, double value) {
+  if (entry.step < 0 || value < entry.value) entry = CertificateEntry{name, step, value};
+}
+
+inline void track_maximum(CertificateEntry& entry, const std::string& name, int step, double value) {
+  if (entry.step < 0 || value > entry.value) entry = CertificateEntry{name, step, value};
+}
+
+}  // namespace detail
+
+template <class Model, class Basis>
+Certificate certify(const Problem<Model, Basis>& problem, const Plan<Model>& plan,
+                    const CertificateTolerances& tolerances = {}) {
+  problem.validate();
+  problem.check_plan(plan, "certify");
+  using ProblemType = Problem<Model, Basis>;
+  using Position = typename ProblemType::Position;
+  using State = typename ProblemType::State;
+  using Control = typename ProblemType::Control;
+  const int horizon = problem.horizon();
+  const auto& obstacles = problem.obstacles();
+  const int count = static_cast<int>(obstacles.size());
+
+  Certificate certificate;
+  certificate.tolerances = tolerances;
+  certificate.barrier_values.resize(count, horizon);
+  certificate.dcbf_margins.resize(count, horizon - 1);
+  certificate.segment_minima.resize(count, horizon - 1);
+  certificate.dynamics_residuals.resize(horizon - 1);
+  certificate.control_violations.resize(horizon - 1);
+
+  for (int t = 0; t + 1 < horizon; ++t) {
+    const State x = plan.states.col(t);
+    const Control u = plan.controls.col(t);
+    const State next = plan.states.col(t + 1);
+    certificate.dynamics_residuals[t] = (next - problem.model().step(x, u)).cwiseAbs().maxCoeff();
+    detail::track_maximum(certificate.max_dynamics_residual, "dynamics", t, certificate.dynamics_residuals[t]);
+    const double excess = std::max((u - problem.control_upper()).maxCoeff(), (problem.control_lower() - u).maxCoeff());
+    certificate.control_violations[t] = std::max(0.0, excess);
+    detail::track_maximum(certificate.max_control_violation, "control bounds", t, certificate.control_violations[t]);
+  }
+  certificate.start_residual = (plan.states.col(0) - *problem.start()).cwiseAbs().maxCoeff();
+  if (problem.goal()) certificate.goal_residual = (plan.states.col(horizon - 1) - *problem.goal()).cwiseAbs().maxCoeff();
+  for (int t = 0; t < horizon; ++t) {
+    const Position w = problem.workspace().to_unit(ProblemType::position(plan.states.col(t)));
+    certificate.workspace_violation =
+        std::max({certificate.workspace_violation, (w.array() - 1.0).maxCoeff(), (-w.array()).maxCoeff()});
+  }
+
+  for (int i = 0; i < count; ++i) {
+    const auto& obstacle = obstacles[i];
+    for (int t = 0; t < horizon; ++t) {
+      const double h = obstacle.value(ProblemType::position(plan.states.col(t)));
+      certificate.barrier_values(i, t) = h;
+      detail::track_minimum(certificate.min_barrier, obstacle.name(), t, h);
+    }
+    for (int t = 0; t + 1 < horizon; ++t) {
+      const double margin = problem.dcbf().margin(certificate.barrier_values(i, t), certificate.barrier_values(i, t + 1));
+      certificate.dcbf_margins(i, t) = margin;
+      detail::track_minimum(certificate.min_dcbf_margin, obstacle.name(), t, margin);
+      const Position from = ProblemType::position(plan.states.col(t));
+      const Position to = ProblemType::position(plan.states.col(t + 1));
+      const double lowest = detail::convex_minimum_on_unit_interval(
+          [&](double s) { return obstacle.value(Position(from + s * (to - from))); });
+      certificate.segment_minima(i, t) = lowest;
+      detail::track_minimum(certificate.min_segment, obstacle.name(), t, lowest);
+    }
+  }
+
+  auto& failures = certificate.failures;
+  const auto entry_text = [](const CertificateEntry& e) {
+    return "'" + e.name + "' at step " + std::to_string(e.step) + " (" + detail::format_number(e.value) + ")";
+  };
+  if (certificate.max_dynamics_residual.value > tolerances.dynamics) {
+    failures.push_back("dynamics residual exceeds " + detail::format_number(tolerances.dynamics) + ": " +
+                       entry_text(certificate.max_dynamics_residual));
+  }
+  if (certificate.start_residual > tolerances.boundary) {
+    failures.push_back("x_0 misses the start by " + detail::format_number(certificate.start_residual));
+  }
+  if (certificate.goal_residual > tolerances.boundary) {
+    failures.push_back("x_{T-1} misses the goal by " + detail::format_number(certificate.goal_residual));
+  }
+  if (certificate.max_control_violation.value > tolerances.controls) {
+    failures.push_back("controls exceed their bounds: " + entry_text(certificate.max_control_violation));
+  }
+  if (problem.workspace_bound() == WorkspaceBound::constraint && certificate.workspace_violation > tolerances.workspace) {
+    failures.push_back("positions leave the workspace by " + detail::format_number(certificate.workspace_violation) +
+                       " of its extent");
+  }
+  if (count > 0) {
+    if (certificate.min_barrier.value < -tolerances.barrier) {
+      failures.push_back("a sample lies inside obstacle " + entry_text(certificate.min_barrier));
+    }
+    if (problem.safety() == SafetyConstraint::dcbf && certificate.min_dcbf_margin.value < -tolerances.barrier) {
+      failures.push_back("DCBF condition violated for obstacle " + entry_text(certificate.min_dcbf_margin));
+    }
+    if (certificate.min_segment.value < -tolerances.barrier) {
+      failures.push_back("the segment after a sample crosses obstacle " + entry_text(certificate.min_segment));
+    }
+  }
+  certificate.certified = failures.empty();
+  return certificate;
+}
+
+}  // namespace sceto
+// end file include/sceto/certificate.hpp
 // end file include/sceto/sceto.hpp

@@ -1,0 +1,244 @@
+#pragma once
+
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Eigenvalues>
+
+#include <sceto/barrier.hpp>
+#include <sceto/basis.hpp>
+#include <sceto/detail/validation.hpp>
+#include <sceto/measure.hpp>
+#include <sceto/metric.hpp>
+#include <sceto/workspace.hpp>
+
+namespace sceto {
+
+// How obstacles constrain a plan.
+enum class SafetyConstraint {
+  dcbf,      // h(x_{t+1}) >= (1 - gamma) h(x_t): SC-ETO
+  distance,  // h(x_t) >= 0 at the samples only: the paper's ETO baseline
+  none,      // obstacles ignored
+};
+
+// How the workspace box bounds the positions.
+enum class WorkspaceBound {
+  penalty,     // sum_t sum_i (max(0, w_i - 1) + max(0, -w_i))^2 in the cost, as the paper does
+  constraint,  // 0 <= w_i <= 1 as inequality constraints
+  none,
+};
+
+// A plan over the horizon: states x_0..x_{T-1} (one per column) and controls u_0..u_{T-2},
+// with x_{t+1} = f(x_t, u_t).
+template <class Model>
+struct Plan {
+  Eigen::Matrix<double, Model::state_dim, Eigen::Dynamic> states;
+  Eigen::Matrix<double, Model::control_dim, Eigen::Dynamic> controls;
+
+  int horizon() const { return static_cast<int>(states.cols()); }
+};
+
+// The discrete SC-ETO problem of the paper (Sec. IV), by direct transcription over states and
+// controls:
+//   minimise    w_E E(x) + (1/(T-1)) sum_t u_t^T R u_t + w_W workspace penalty
+//   subject to  x_{t+1} = f(x_t, u_t),  x_0 = start,  x_{T-1} = goal (unless the end is free),
+//               lower <= u_t <= upper,  and per obstacle the DCBF or distance condition.
+// Setters validate what they are given; validate() checks how the parts fit together and is
+// called by the solver and the certificate.
+template <class Model, class Basis>
+class Problem {
+ public:
+  static constexpr int state_dim = Model::state_dim;
+  static constexpr int control_dim = Model::control_dim;
+  static constexpr int position_dim = Model::position_dim;
+  static_assert(position_dim == Basis::dim, "the basis must span the model's position space");
+
+  using ModelType = Model;
+  using BasisType = Basis;
+  using State = typename Model::State;
+  using Control = typename Model::Control;
+  using Position = Eigen::Matrix<double, position_dim, 1>;
+  using Obstacle = ObstacleBarrier<position_dim>;
+  using ControlWeight = Eigen::Matrix<double, control_dim, control_dim>;
+  using PlanType = Plan<Model>;
+
+  // Defaults are the paper's single-robot weights: 5 E + 0.1 mean(u^2) + the workspace
+  // penalty, where mean(u^2) averages over all control entries, i.e. R = (0.1 / m) I.
+  struct Weights {
+    double ergodic = 5.0;
+    ControlWeight control = ControlWeight::Identity() * (0.1 / control_dim);
+    double workspace_penalty = 1.0;
+  };
+
+  Problem(const Model& model, const Workspace<position_dim>& workspace, const TargetMeasure<Basis>& target,
+          int horizon)
+      : model_(model), workspace_(workspace), target_(target), metric_(workspace, target), horizon_(horizon) {
+    if (horizon < 2) {
+      detail::throw_invalid("Problem", "horizon T must be at least 2, got " + std::to_string(horizon));
+    }
+    control_lower_.setConstant(-std::numeric_limits<double>::infinity());
+    control_upper_.setConstant(std::numeric_limits<double>::infinity());
+  }
+
+  Problem& set_start(const State& start) {
+    detail::require_finite(start, "Problem", "start");
+    start_ = start;
+    return *this;
+  }
+
+  Problem& set_goal(const State& goal) {
+    detail::require_finite(goal, "Problem", "goal");
+    goal_ = goal;
+    return *this;
+  }
+
+  // The plan may end anywhere.
+  Problem& set_free_end() {
+    goal_.reset();
+    return *this;
+  }
+
+  // lower <= u_t <= upper entry-wise; infinite bounds leave an entry unbounded.
+  Problem& set_control_bounds(const Control& lower, const Control& upper) {
+    for (int i = 0; i < control_dim; ++i) {
+      if (std::isnan(lower[i]) || std::isnan(upper[i]) || !(lower[i] <= upper[i]) ||
+          lower[i] == std::numeric_limits<double>::infinity() || upper[i] == -std::numeric_limits<double>::infinity()) {
+        detail::throw_invalid("Problem", "control bounds [" + detail::format_number(lower[i]) + ", " +
+                                             detail::format_number(upper[i]) + "] of entry " + std::to_string(i) +
+                                             " are not an interval");
+      }
+    }
+    control_lower_ = lower;
+    control_upper_ = upper;
+    return *this;
+  }
+
+  // |u_i| <= bound for every entry.
+  Problem& set_control_bound(double bound) {
+    detail::require_positive(bound, "Problem", "control bound");
+    return set_control_bounds(Control::Constant(-bound), Control::Constant(bound));
+  }
+
+  Problem& add_obstacle(const Obstacle& obstacle) {
+    obstacles_.push_back(obstacle);
+    return *this;
+  }
+
+  Problem& set_safety(SafetyConstraint safety, double gamma = 0.2) {
+    safety_ = safety;
+    dcbf_ = Dcbf(gamma);
+    return *this;
+  }
+
+  Problem& set_workspace_bound(WorkspaceBound bound) {
+    workspace_bound_ = bound;
+    return *this;
+  }
+
+  Problem& set_weights(const Weights& weights) {
+    detail::require_finite(weights.ergodic, "Problem", "weights.ergodic");
+    detail::require_finite(weights.control, "Problem", "weights.control");
+    detail::require_finite(weights.workspace_penalty, "Problem", "weights.workspace_penalty");
+    if (weights.ergodic < 0.0 || weights.workspace_penalty < 0.0) {
+      detail::throw_invalid("Problem", "weights must be non-negative");
+    }
+    const ControlWeight symmetric = 0.5 * (weights.control + weights.control.transpose());
+    if ((weights.control - symmetric).cwiseAbs().maxCoeff() > 1e-12 * (1.0 + weights.control.cwiseAbs().maxCoeff()) ||
+        Eigen::SelfAdjointEigenSolver<ControlWeight>(symmetric, Eigen::EigenvaluesOnly).eigenvalues().minCoeff() < 0.0) {
+      detail::throw_invalid("Problem", "weights.control must be symmetric positive semidefinite");
+    }
+    weights_ = weights;
+    return *this;
+  }
+
+  const Model& model() const { return model_; }
+  const Workspace<position_dim>& workspace() const { return workspace_; }
+  const TargetMeasure<Basis>& target() const { return target_; }
+  const ErgodicMetric<Basis>& metric() const { return metric_; }
+  int horizon() const { return horizon_; }
+  const std::optional<State>& start() const { return start_; }
+  const std::optional<State>& goal() const { return goal_; }
+  const Control& control_lower() const { return control_lower_; }
+  const Control& control_upper() const { return control_upper_; }
+  const std::vector<Obstacle>& obstacles() const { return obstacles_; }
+  SafetyConstraint safety() const { return safety_; }
+  const Dcbf& dcbf() const { return dcbf_; }
+  WorkspaceBound workspace_bound() const { return workspace_bound_; }
+  const Weights& weights() const { return weights_; }
+
+  static Position position(const State& x) { return x.template head<position_dim>(); }
+
+  // Checks that the parts fit together: a start is set, and start and goal lie in the
+  // workspace and outside every obstacle (naming the obstacle and its h).
+  void validate() const {
+    if (!start_) detail::throw_invalid("Problem", "no start state is set");
+    check_endpoint(*start_, "start");
+    if (goal_) check_endpoint(*goal_, "goal");
+  }
+
+  // The straight line from start to goal (or the start held, with a free end) and zero
+  // controls: the paper's initial guess.
+  PlanType straight_line_guess() const {
+    validate();
+    PlanType plan;
+    plan.states.resize(state_dim, horizon_);
+    plan.controls = Eigen::Matrix<double, control_dim, Eigen::Dynamic>::Zero(control_dim, horizon_ - 1);
+    const State end = goal_ ? *goal_ : *start_;
+    for (int t = 0; t < horizon_; ++t) {
+      const double s = static_cast<double>(t) / (horizon_ - 1);
+      plan.states.col(t) = (1.0 - s) * *start_ + s * end;
+    }
+    return plan;
+  }
+
+  // Throws unless the plan has this problem's sizes and finite entries.
+  void check_plan(const PlanType& plan, const char* what) const {
+    if (plan.states.cols() != horizon_ || plan.controls.cols() != horizon_ - 1) {
+      detail::throw_invalid(what, "the plan has " + std::to_string(plan.states.cols()) + " states and " +
+                                      std::to_string(plan.controls.cols()) + " controls; the horizon needs " +
+                                      std::to_string(horizon_) + " and " + std::to_string(horizon_ - 1));
+    }
+    detail::require_finite(plan.states, what, "plan states");
+    detail::require_finite(plan.controls, what, "plan controls");
+  }
+
+ private:
+  void check_endpoint(const State& x, const char* which) const {
+    const Position p = position(x);
+    if (!workspace_.contains(p)) {
+      detail::throw_invalid("Problem", std::string(which) + " position (" + detail::format_number(p[0]) +
+                                           (position_dim > 1 ? ", " + detail::format_number(p[1]) : std::string()) +
+                                           (position_dim > 2 ? ", ..." : "") + ") lies outside the workspace");
+    }
+    if (safety_ == SafetyConstraint::none) return;
+    for (const auto& obstacle : obstacles_) {
+      const double h = obstacle.value(p);
+      if (h < 0.0) {
+        detail::throw_invalid("Problem", std::string(which) + " lies inside obstacle '" + obstacle.name() +
+                                             "' (h = " + detail::format_number(h) + " < 0)");
+      }
+    }
+  }
+
+  Model model_;
+  Workspace<position_dim> workspace_;
+  TargetMeasure<Basis> target_;
+  ErgodicMetric<Basis> metric_;
+  int horizon_;
+  std::optional<State> start_;
+  std::optional<State> goal_;
+  Control control_lower_;
+  Control control_upper_;
+  std::vector<Obstacle> obstacles_;
+  SafetyConstraint safety_ = SafetyConstraint::dcbf;
+  Dcbf dcbf_{0.2};
+  WorkspaceBound workspace_bound_ = WorkspaceBound::penalty;
+  Weights weights_{};
+};
+
+}  // namespace sceto

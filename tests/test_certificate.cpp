@@ -1,0 +1,156 @@
+#include <cmath>
+
+#include <catch2/catch.hpp>
+
+#include <sceto/certificate.hpp>
+#include <sceto/dynamics.hpp>
+
+#include "lab_fixture.hpp"
+
+using Catch::Matchers::Contains;
+
+namespace {
+
+using Model = sceto::SingleIntegrator<2>;
+using Basis = sceto::CosineBasis<2, 4>;
+using OpenProblem = sceto::Problem<Model, Basis>;
+
+// One disk of radius 0.3 (buffer 0.1, so h = 0 at distance 0.4) in the middle of [0, 4]^2.
+OpenProblem one_disk(int horizon, sceto::SafetyConstraint safety = sceto::SafetyConstraint::dcbf) {
+  OpenProblem problem(Model(0.1), sceto::Workspace<2>({0.0, 0.0}, {4.0, 4.0}), sceto::TargetMeasure<Basis>::uniform(),
+                      horizon);
+  problem.set_control_bound(6.0).set_safety(safety, 0.2);
+  problem.add_obstacle(sceto::DiskBarrier<2>({2.0, 2.0}, 0.3, 0.1, "post"));
+  return problem;
+}
+
+// A plan through the given positions with the controls that make the dynamics exact.
+sceto::Plan<Model> through(const Eigen::Matrix2Xd& positions, double dt = 0.1) {
+  sceto::Plan<Model> plan{positions, Eigen::Matrix2Xd(2, positions.cols() - 1)};
+  for (Eigen::Index t = 0; t + 1 < positions.cols(); ++t) plan.controls.col(t) = (positions.col(t + 1) - positions.col(t)) / dt;
+  return plan;
+}
+
+Eigen::Matrix2Xd line(const Eigen::Vector2d& from, const Eigen::Vector2d& to, int samples) {
+  Eigen::Matrix2Xd x(2, samples);
+  for (int t = 0; t < samples; ++t) x.col(t) = from + (to - from) * (static_cast<double>(t) / (samples - 1));
+  return x;
+}
+
+}  // namespace
+
+TEST_CASE("a plan that keeps clear of the obstacle and obeys the dynamics is certified") {
+  OpenProblem problem = one_disk(21);
+  problem.set_start({0.5, 1.0}).set_goal({3.5, 1.0});
+  const auto plan = through(line({0.5, 1.0}, {3.5, 1.0}, 21));  // 1 m below the centre: h = 1.5
+  const sceto::Certificate certificate = sceto::certify(problem, plan);
+  CHECK(certificate.certified);
+  CHECK(certificate.failures.empty());
+  CHECK(certificate.min_barrier.name == "post");
+  // The closest sample is below the centre, x = 2.0 at step 10.
+  CHECK(certificate.min_barrier.step == 10);
+  CHECK(certificate.min_barrier.value == Approx(1.0 / 0.4 - 1.0));
+  CHECK(certificate.max_dynamics_residual.value < 1e-12);
+  CHECK(certificate.barrier_values.rows() == 1);
+  CHECK(certificate.barrier_values.cols() == 21);
+  CHECK(certificate.segment_minima.cols() == 20);
+}
+
+TEST_CASE("samples that straddle an obstacle are caught on the segment between them") {
+  // Three samples: before the disk, beyond it, and on; the step from the first to the second
+  // jumps across the disk although both samples are safe.
+  OpenProblem problem = one_disk(3, sceto::SafetyConstraint::distance);
+  problem.set_control_bound(100.0).set_start({1.5, 2.05}).set_goal({3.0, 2.05});
+  Eigen::Matrix2Xd x(2, 3);
+  x << 1.5, 2.5, 3.0, 2.05, 2.05, 2.05;
+  const auto plan = through(x);
+  const sceto::Certificate certificate = sceto::certify(problem, plan);
+  CHECK(certificate.min_barrier.value > 0.0);
+  CHECK_FALSE(certificate.certified);
+  CHECK(certificate.min_segment.step == 0);
+  CHECK(certificate.min_segment.name == "post");
+  // The segment passes 0.05 from the centre: h = 0.05 / 0.4 - 1, found exactly.
+  CHECK(certificate.min_segment.value == Approx(0.05 / 0.4 - 1.0).margin(1e-9));
+  REQUIRE(certificate.failures.size() == 1);
+  CHECK_THAT(certificate.failures[0], Contains("segment") && Contains("'post' at step 0"));
+  // An independent dense sampling of the segment agrees with the exact minimum.
+  const sceto::DiskBarrier<2> post({2.0, 2.0}, 0.3, 0.1);
+  double sampled = 1e9;
+  for (int i = 0; i <= 100000; ++i) {
+    const double s = i / 100000.0;
+    sampled = std::min(sampled, post.value(Eigen::Vector2d(x.col(0) + s * (x.col(1) - x.col(0)))));
+  }
+  CHECK(certificate.segment_minima(0, 0) == Approx(sampled).margin(1e-8));
+  CHECK(certificate.segment_minima(0, 0) <= sampled);
+}
+
+TEST_CASE("the segment minimum is exact for rotated box-like obstacles of the lab") {
+  const auto obstacles = sceto_test::cluttered_lab_obstacles();
+  const sceto::ObstacleBarrier<2>& rotated = obstacles[4];  // obs_4, theta = -pi/4, p = 4
+  const Eigen::Vector2d from(2.7, 0.7), to(3.4, 1.5);
+  const double exact = sceto::detail::convex_minimum_on_unit_interval(
+      [&](double s) { return rotated.value(Eigen::Vector2d(from + s * (to - from))); });
+  double sampled = 1e9;
+  for (int i = 0; i <= 200000; ++i) {
+    const double s = i / 200000.0;
+    sampled = std::min(sampled, rotated.value(Eigen::Vector2d(from + s * (to - from))));
+  }
+  CHECK(exact == Approx(sampled).margin(1e-9));
+  CHECK(exact < 0.0);
+}
+
+TEST_CASE("DCBF margins count in DCBF mode only") {
+  // Approaching the post fast: h falls from 2.75 to 0.25 in one step, below (1 - 0.2) * 2.75.
+  Eigen::Matrix2Xd x(2, 3);
+  x << 0.5, 1.5, 1.5, 2.0, 2.0, 2.0;
+  for (auto safety : {sceto::SafetyConstraint::dcbf, sceto::SafetyConstraint::distance}) {
+    OpenProblem problem = one_disk(3, safety);
+    problem.set_control_bound(100.0).set_start({0.5, 2.0}).set_goal({1.5, 2.0});
+    const sceto::Certificate certificate = sceto::certify(problem, through(x));
+    CHECK(certificate.dcbf_margins(0, 0) == Approx(0.25 - 0.8 * 2.75));
+    CHECK(certificate.min_dcbf_margin.step == 0);
+    CHECK(certificate.certified == (safety == sceto::SafetyConstraint::distance));
+  }
+}
+
+TEST_CASE("dynamics, boundary and control-bound violations are reported by step") {
+  OpenProblem problem = one_disk(11);
+  problem.set_start({0.5, 1.0}).set_goal({3.5, 1.0});
+  auto plan = through(line({0.5, 1.0}, {3.5, 1.0}, 11));
+  SECTION("a state off the dynamics") {
+    plan.states(1, 4) += 1e-3;
+    const auto certificate = sceto::certify(problem, plan);
+    CHECK_FALSE(certificate.certified);
+    CHECK(certificate.max_dynamics_residual.value == Approx(1e-3));
+    CHECK((certificate.max_dynamics_residual.step == 3 || certificate.max_dynamics_residual.step == 4));
+    CHECK_THAT(certificate.failures[0], Contains("dynamics"));
+  }
+  SECTION("controls beyond their bounds") {
+    problem.set_control_bound(2.0);  // the plan flies at 3 m/s
+    const auto certificate = sceto::certify(problem, plan);
+    CHECK_FALSE(certificate.certified);
+    CHECK(certificate.max_control_violation.value == Approx(1.0));
+    CHECK_THAT(certificate.failures[0], Contains("controls exceed"));
+  }
+  SECTION("missing the goal") {
+    problem.set_goal({3.5, 1.1});
+    const auto certificate = sceto::certify(problem, plan);
+    CHECK_FALSE(certificate.certified);
+    CHECK(certificate.goal_residual == Approx(0.1));
+  }
+  SECTION("leaving the workspace matters only with a workspace constraint") {
+    problem.set_start({0.5, 0.0}).set_goal({3.5, 0.0});
+    plan = through(line({0.5, 0.0}, {3.5, 0.0}, 11));
+    plan.states(1, 5) = -0.2;
+    plan = through(plan.states);
+    CHECK(sceto::certify(problem, plan).certified);
+    problem.set_workspace_bound(sceto::WorkspaceBound::constraint);
+    const auto certificate = sceto::certify(problem, plan);
+    CHECK_FALSE(certificate.certified);
+    CHECK(certificate.workspace_violation == Approx(0.05));
+  }
+  SECTION("a plan of the wrong size") {
+    plan.controls.conservativeResize(2, 9);
+    CHECK_THROWS_WITH(sceto::certify(problem, plan), Contains("11 states and 9 controls"));
+  }
+}

@@ -1,0 +1,105 @@
+#include <cmath>
+#include <limits>
+
+#include <catch2/catch.hpp>
+
+#include <sceto/problem.hpp>
+#include <sceto/dynamics.hpp>
+
+#include "lab_fixture.hpp"
+
+using Catch::Matchers::Contains;
+
+namespace {
+
+using Model = sceto::SingleIntegrator<2>;
+using Basis = sceto::CosineBasis<2, 8>;
+using LabProblem = sceto::Problem<Model, Basis>;
+
+LabProblem cluttered_lab(int horizon = 200) {
+  LabProblem problem(Model(0.1), sceto::Workspace<2>({0.0, -1.0}, {3.5, 3.5}), sceto::TargetMeasure<Basis>::uniform(),
+                     horizon);
+  problem.set_start({0.1, 0.0}).set_goal({2.0, 3.2}).set_control_bound(6.0).set_safety(sceto::SafetyConstraint::dcbf, 0.2);
+  for (const auto& obstacle : sceto_test::cluttered_lab_obstacles()) problem.add_obstacle(obstacle);
+  return problem;
+}
+
+}  // namespace
+
+TEST_CASE("the paper's cluttered lab is a valid problem with the paper's defaults") {
+  const LabProblem problem = cluttered_lab();
+  CHECK_NOTHROW(problem.validate());
+  CHECK(problem.obstacles().size() == 13);
+  CHECK(problem.obstacles()[12].name() == "obs_12");
+  CHECK(problem.weights().ergodic == 5.0);
+  CHECK(problem.weights().control.isApprox(0.05 * Eigen::Matrix2d::Identity()));
+  CHECK(problem.dcbf().gamma() == 0.2);
+  CHECK(problem.control_upper().isApprox(Eigen::Vector2d(6.0, 6.0)));
+}
+
+TEST_CASE("the straight-line guess joins start and goal with zero controls") {
+  const LabProblem problem = cluttered_lab(50);
+  const auto guess = problem.straight_line_guess();
+  REQUIRE(guess.states.cols() == 50);
+  REQUIRE(guess.controls.cols() == 49);
+  CHECK(guess.states.col(0).isApprox(Eigen::Vector2d(0.1, 0.0)));
+  CHECK(guess.states.col(49).isApprox(Eigen::Vector2d(2.0, 3.2)));
+  CHECK(guess.states.col(25).isApprox(Eigen::Vector2d(0.1 + 1.9 * 25.0 / 49.0, 3.2 * 25.0 / 49.0)));
+  CHECK(guess.controls.cwiseAbs().maxCoeff() == 0.0);
+
+  LabProblem free_end = cluttered_lab(10);
+  free_end.set_free_end();
+  const auto held = free_end.straight_line_guess();
+  CHECK(held.states.col(9).isApprox(Eigen::Vector2d(0.1, 0.0)));
+}
+
+TEST_CASE("bad problems are rejected with a message naming the problem") {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  SECTION("start inside an obstacle names it and its h") {
+    LabProblem problem = cluttered_lab();
+    problem.set_start({1.87, 1.64});  // the centre of obs_12, where h = -1
+    CHECK_THROWS_WITH(problem.validate(), Contains("start") && Contains("'obs_12'") && Contains("h = -1"));
+  }
+  SECTION("goal inside an obstacle") {
+    LabProblem problem = cluttered_lab();
+    problem.set_goal({2.5, 2.85});
+    CHECK_THROWS_WITH(problem.validate(), Contains("goal") && Contains("'obs_3'"));
+  }
+  SECTION("start outside the workspace") {
+    LabProblem problem = cluttered_lab();
+    problem.set_start({-0.5, 0.0});
+    CHECK_THROWS_WITH(problem.validate(), Contains("start position (-0.5, 0)") && Contains("outside the workspace"));
+  }
+  SECTION("gamma outside (0, 1]") {
+    LabProblem problem = cluttered_lab();
+    CHECK_THROWS_WITH(problem.set_safety(sceto::SafetyConstraint::dcbf, 0.0), Contains("gamma"));
+    CHECK_THROWS_WITH(problem.set_safety(sceto::SafetyConstraint::dcbf, 1.5), Contains("gamma") && Contains("1.5"));
+  }
+  SECTION("NaN in the goal") {
+    LabProblem problem = cluttered_lab();
+    CHECK_THROWS_WITH(problem.set_goal({2.0, nan}), Contains("goal[1]") && Contains("finite"));
+  }
+  SECTION("horizon below 2") {
+    CHECK_THROWS_WITH(LabProblem(Model(0.1), sceto::Workspace<2>({0.0, 0.0}, {1.0, 1.0}),
+                                 sceto::TargetMeasure<Basis>::uniform(), 1),
+                      Contains("horizon T must be at least 2, got 1"));
+  }
+  SECTION("control bounds and weights") {
+    LabProblem problem = cluttered_lab();
+    CHECK_THROWS_WITH(problem.set_control_bounds({1.0, -1.0}, {2.0, -2.0}), Contains("entry 1"));
+    CHECK_THROWS_WITH(problem.set_control_bound(-1.0), Contains("control bound"));
+    LabProblem::Weights weights;
+    weights.ergodic = -1.0;
+    CHECK_THROWS_WITH(problem.set_weights(weights), Contains("non-negative"));
+    weights = LabProblem::Weights{};
+    weights.control(0, 1) = 1.0;
+    CHECK_THROWS_WITH(problem.set_weights(weights), Contains("symmetric"));
+  }
+  SECTION("no start, and a plan of the wrong size") {
+    LabProblem problem(Model(0.1), sceto::Workspace<2>({0.0, 0.0}, {1.0, 1.0}), sceto::TargetMeasure<Basis>::uniform(), 10);
+    CHECK_THROWS_WITH(problem.validate(), Contains("no start"));
+    problem.set_start({0.5, 0.5});
+    sceto::Plan<Model> plan{Eigen::Matrix2Xd::Zero(2, 9), Eigen::Matrix2Xd::Zero(2, 9)};
+    CHECK_THROWS_WITH(problem.check_plan(plan, "solve"), Contains("9 states") && Contains("needs 10"));
+  }
+}
