@@ -23,7 +23,8 @@ endif()
 add_library(sceto_allocation_counter OBJECT allocation_counter.cpp)
 target_link_libraries(sceto_allocation_counter PUBLIC sceto_project_options)
 
-# sceto_add_test(name source) builds one test program per header and registers it with ctest.
+# sceto_add_test(name source [test arguments...]) builds one test program per header and
+# registers it with ctest.
 function(sceto_add_test name source)
   add_executable(${name} ${source} $<TARGET_OBJECTS:sceto_test_main>)
   target_link_libraries(${name} PRIVATE sceto::sceto Catch2::Catch2 sceto_project_options)
@@ -31,7 +32,7 @@ function(sceto_add_test name source)
   target_compile_definitions(${name} PRIVATE
     SCETO_TEST_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures"
     SCETO_PROJECT_VERSION="${PROJECT_VERSION}")
-  add_test(NAME ${name} COMMAND ${name} --order rand --rng-seed 20230529)
+  add_test(NAME ${name} COMMAND ${name} --order rand --rng-seed 20230529 ${ARGN})
 endfunction()
 
 sceto_add_test(test_version test_version.cpp)
@@ -44,8 +45,20 @@ sceto_add_test(test_dynamics test_dynamics.cpp)
 sceto_add_test(test_barrier test_barrier.cpp)
 sceto_add_test(test_problem test_problem.cpp)
 sceto_add_test(test_certificate test_certificate.cpp)
+sceto_add_test(test_dense_problem test_dense_problem.cpp)
+# The full-size lab solves take seconds each, and ten times that under the sanitizers, so the
+# sanitized run keeps the short-horizon solve and leaves the full-size ones to the optimised run.
+if(SCETO_SANITIZE)
+  sceto_add_test(test_solver test_solver.cpp "~[lab]")
+else()
+  sceto_add_test(test_solver test_solver.cpp)
+endif()
+target_sources(test_solver PRIVATE $<TARGET_OBJECTS:sceto_allocation_counter>)
+
+sceto_add_test(test_block_tridiagonal detail/test_block_tridiagonal.cpp)
 sceto_add_test(test_trig detail/test_trig.cpp)
 sceto_add_test(test_quadrature detail/test_quadrature.cpp)
+sceto_add_test(test_transcription detail/test_transcription.cpp)
 
 # The metric's vectorised trigonometry must stay exact under the flags users reach for.
 foreach(name IN ITEMS test_trig test_metric)

@@ -89,7 +89,7 @@ TEST_CASE("the segment minimum is exact for rotated box-like obstacles of the la
   const sceto::ObstacleBarrier<2>& rotated = obstacles[4];  // obs_4, theta = -pi/4, p = 4
   const Eigen::Vector2d from(2.7, 0.7), to(3.4, 1.5);
   const double exact = sceto::detail::convex_minimum_on_unit_interval(
-      [&](double s) { return rotated.value(Eigen::Vector2d(from + s * (to - from))); });
+      [&](double s) { return rotated.value(Eigen::Vector2d(from + s * (to - from))); }).value;
   double sampled = 1e9;
   for (int i = 0; i <= 200000; ++i) {
     const double s = i / 200000.0;

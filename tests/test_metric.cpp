@@ -188,6 +188,39 @@ TEMPLATE_TEST_CASE("the coefficient Jacobian: assembled, applied, transposed, an
   CHECK(sceto_test::relative_error(Eigen::Map<const Eigen::VectorXd>(gradient.data(), gradient.size()), gauss_newton) < 1e-13);
 }
 
+TEMPLATE_TEST_CASE("the per-sample Hessian blocks match finite differences of the gradient", "", METRIC_BASES) {
+  using Basis = TestType;
+  constexpr int V = Basis::dim;
+  using Metric = sceto::ErgodicMetric<Basis>;
+  const auto ws = test_workspace<V>();
+  const Metric metric(ws, gaussian_target<Basis>(ws));
+  std::mt19937 rng(41);
+  const int samples = 7;
+  const typename Metric::Positions x = random_trajectory<V>(rng, ws, samples);
+  typename Metric::Cache cache;
+  metric.evaluate(x, cache);
+  const typename Metric::Coefficients y = 2.0 * metric.basis().weights().cwiseProduct(cache.residual());
+  Eigen::MatrixXd hessians = Eigen::MatrixXd::Zero(V * V, samples);
+  metric.add_sample_hessians(cache, y, hessians);
+  // With y = 2 Lambda r fixed, sum_k y_k grad c_k is J^T y; differentiate it numerically.
+  const Eigen::VectorXd flat = Eigen::Map<const Eigen::VectorXd>(x.data(), x.size());
+  const Eigen::MatrixXd numeric = sceto_test::numeric_jacobian(
+      [&](const Eigen::VectorXd& p) {
+        typename Metric::Cache local;
+        metric.evaluate(Eigen::Map<const typename Metric::Positions>(p.data(), V, samples), local);
+        typename Metric::Positions out(V, samples);
+        metric.apply_jacobian_transpose(local, y, out);
+        return Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(out.data(), out.size()));
+      },
+      flat);
+  for (int t = 0; t < samples; ++t) {
+    const Eigen::MatrixXd block = Eigen::Map<const Eigen::MatrixXd>(hessians.col(t).data(), V, V);
+    CHECK(sceto_test::relative_error(block, numeric.block(V * t, V * t, V, V)) <= 1e-6);
+  }
+  // Samples do not interact: the off-diagonal blocks vanish.
+  if (samples > 1) CHECK(numeric.block(V, 0, V, V).cwiseAbs().maxCoeff() < 1e-7 * (1.0 + numeric.cwiseAbs().maxCoeff()));
+}
+
 TEST_CASE("several robots share a metric through their averaged coefficients") {
   using Basis = sceto::CosineBasis<2, 8>;
   using Metric = sceto::ErgodicMetric<Basis>;

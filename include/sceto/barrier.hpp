@@ -91,6 +91,10 @@ class SuperellipseBarrier {
   double buffer() const { return buffer_; }
   const std::string& name() const { return name_; }
 
+  // A bound on |grad h|: grad h = R diag(1/(l+b)) grad ||z||_p, and for p >= 2 the 2-norm of
+  // grad ||z||_p is at most its dual q-norm, which is 1.
+  double lipschitz_constant() const { return inverse_size_.maxCoeff(); }
+
   double value(const Point& x) const {
     const Point z = local(x);
     return norm(z) - 1.0;
@@ -162,6 +166,9 @@ class DiskBarrier {
   double radius() const { return radius_; }
   double buffer() const { return buffer_; }
   const std::string& name() const { return name_; }
+
+  // |grad h| = 1 / (r + b) away from the centre.
+  double lipschitz_constant() const { return inverse_size_; }
 
   double value(const Point& x) const { return (x - center_).norm() * inverse_size_ - 1.0; }
 
@@ -235,6 +242,9 @@ class ObstacleBarrier {
   }
   double value(const Point& x) const {
     return std::visit([&](const auto& b) { return b.value(x); }, shape_);
+  }
+  double lipschitz_constant() const {
+    return std::visit([](const auto& b) { return b.lipschitz_constant(); }, shape_);
   }
   double value(const Point& x, Point& gradient) const {
     return std::visit([&](const auto& b) { return b.value(x, gradient); }, shape_);

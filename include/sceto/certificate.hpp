@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 
+#include <sceto/detail/segment_minimum.hpp>
 #include <sceto/problem.hpp>
 
 namespace sceto {
@@ -65,31 +66,6 @@ struct Certificate {
 };
 
 namespace detail {
-
-// Minimum over s in [0, 1] of a convex function, by golden-section search.
-template <class Function>
-double convex_minimum_on_unit_interval(const Function& f, double tolerance = 1e-12) {
-  const double inverse_golden = 0.6180339887498949;
-  double a = 0.0, b = 1.0;
-  double c = b - inverse_golden * (b - a), d = a + inverse_golden * (b - a);
-  double fc = f(c), fd = f(d);
-  while (b - a > tolerance) {
-    if (fc < fd) {
-      b = d;
-      d = c;
-      fd = fc;
-      c = b - inverse_golden * (b - a);
-      fc = f(c);
-    } else {
-      a = c;
-      c = d;
-      fc = fd;
-      d = a + inverse_golden * (b - a);
-      fd = f(d);
-    }
-  }
-  return std::min({f(0.0), f(1.0), fc, fd});
-}
 
 inline void track_minimum(CertificateEntry& entry, const std::string& name, int step, double value) {
   if (entry.step < 0 || value < entry.value) entry = CertificateEntry{name, step, value};
@@ -154,7 +130,7 @@ Certificate certify(const Problem<Model, Basis>& problem, const Plan<Model>& pla
       const Position from = ProblemType::position(plan.states.col(t));
       const Position to = ProblemType::position(plan.states.col(t + 1));
       const double lowest = detail::convex_minimum_on_unit_interval(
-          [&](double s) { return obstacle.value(Position(from + s * (to - from))); });
+          [&](double s) { return obstacle.value(Position(from + s * (to - from))); }).value;
       certificate.segment_minima(i, t) = lowest;
       detail::track_minimum(certificate.min_segment, obstacle.name(), t, lowest);
     }

@@ -180,6 +180,42 @@ class ErgodicMetric {
     apply_jacobian_checked(cache, direction, out);
   }
 
+  // Second derivatives: column t of out (dim * dim rows, column-major dim x dim) receives
+  // sum_k y_k d^2 c_k / dx_t^2. Each c_k is a mean over samples, so its Hessian is block
+  // diagonal; with y = 2 Lambda r this is the part of the Hessian of E that Gauss-Newton drops.
+  template <class Derived>
+  void add_sample_hessians(Cache& cache, const Coefficients& y, const Eigen::MatrixBase<Derived>& out) const {
+    check_cache(cache, out.rows(), dim * dim, out.cols(), cache.samples(), "add_sample_hessians");
+    auto& hessians = const_cast<Eigen::MatrixBase<Derived>&>(out).derived();
+    constexpr double pi = 3.141592653589793238462643383279502884;
+    const Coefficients scaled = scaled_by_normalizers(cache, y);
+    typename Basis::AxisValues factors;
+    Coefficients product;
+    for (Eigen::Index t = 0; t < cache.samples(); ++t) {
+      for (int a = 0; a < dim; ++a) {
+        for (int b = a; b < dim; ++b) {
+          for (int i = 0; i < dim; ++i) {
+            if (i == a && i == b) {
+              // d^2/dx^2 cos(k pi w) = -(k pi / L)^2 cos(k pi w).
+              for (int k = 0; k < modes_per_axis; ++k) {
+                const double rate = k * pi * workspace_.inverse_extent()[i];
+                factors(k, i) = -rate * rate * cache.cosines_[i](t, k);
+              }
+            } else if (i == a || i == b) {
+              factors.col(i) = cache.derivatives_[i].row(t).transpose();
+            } else {
+              factors.col(i) = cache.cosines_[i].row(t).transpose();
+            }
+          }
+          Basis::separable_product(factors, product);
+          const double value = scaled.dot(product);
+          hessians(a + dim * b, t) += value;
+          if (a != b) hessians(b + dim * a, t) += value;
+        }
+      }
+    }
+  }
+
   // J = dc/dx assembled (num_modes x dim T), for solvers that form J^T Lambda J themselves.
   template <class Derived>
   void coefficient_jacobian(Cache& cache, const Eigen::MatrixBase<Derived>& jacobian) const {

@@ -129,9 +129,22 @@ class Problem {
     return *this;
   }
 
+  // Also sets the default for segment safety: on for DCBF mode, off otherwise (the paper's
+  // ETO baseline constrains samples only). Call set_segment_safety afterwards to override.
   Problem& set_safety(SafetyConstraint safety, double gamma = 0.2) {
-    safety_ = safety;
     dcbf_ = Dcbf(gamma);
+    safety_ = safety;
+    segment_safety_ = safety == SafetyConstraint::dcbf;
+    return *this;
+  }
+
+  // Whether every straight segment between consecutive positions must stay in the safe set:
+  // min over s of h((1 - s) p_t + s p_{t+1}) >= 0 per obstacle and step. The DCBF holds at the
+  // samples only, and at |u| = 6 m/s and dt = 0.1 s consecutive samples lie up to 0.85 m
+  // apart, enough to cut an obstacle's corner; these constraints close that gap, so a
+  // converged plan passes the certificate's segment check by construction.
+  Problem& set_segment_safety(bool enabled) {
+    segment_safety_ = enabled;
     return *this;
   }
 
@@ -167,6 +180,7 @@ class Problem {
   const Control& control_upper() const { return control_upper_; }
   const std::vector<Obstacle>& obstacles() const { return obstacles_; }
   SafetyConstraint safety() const { return safety_; }
+  bool segment_safety() const { return segment_safety_ && safety_ != SafetyConstraint::none; }
   const Dcbf& dcbf() const { return dcbf_; }
   WorkspaceBound workspace_bound() const { return workspace_bound_; }
   const Weights& weights() const { return weights_; }
@@ -236,6 +250,7 @@ class Problem {
   Control control_upper_;
   std::vector<Obstacle> obstacles_;
   SafetyConstraint safety_ = SafetyConstraint::dcbf;
+  bool segment_safety_ = true;
   Dcbf dcbf_{0.2};
   WorkspaceBound workspace_bound_ = WorkspaceBound::penalty;
   Weights weights_{};

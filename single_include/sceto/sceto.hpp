@@ -903,6 +903,42 @@ class ErgodicMetric {
     apply_jacobian_checked(cache, direction, out);
   }
 
+  // Second derivatives: column t of out (dim * dim rows, column-major dim x dim) receives
+  // sum_k y_k d^2 c_k / dx_t^2. Each c_k is a mean over samples, so its Hessian is block
+  // diagonal; with y = 2 Lambda r this is the part of the Hessian of E that Gauss-Newton drops.
+  template <class Derived>
+  void add_sample_hessians(Cache& cache, const Coefficients& y, const Eigen::MatrixBase<Derived>& out) const {
+    check_cache(cache, out.rows(), dim * dim, out.cols(), cache.samples(), "add_sample_hessians");
+    auto& hessians = const_cast<Eigen::MatrixBase<Derived>&>(out).derived();
+    constexpr double pi = 3.141592653589793238462643383279502884;
+    const Coefficients scaled = scaled_by_normalizers(cache, y);
+    typename Basis::AxisValues factors;
+    Coefficients product;
+    for (Eigen::Index t = 0; t < cache.samples(); ++t) {
+      for (int a = 0; a < dim; ++a) {
+        for (int b = a; b < dim; ++b) {
+          for (int i = 0; i < dim; ++i) {
+            if (i == a && i == b) {
+              // d^2/dx^2 cos(k pi w) = -(k pi / L)^2 cos(k pi w).
+              for (int k = 0; k < modes_per_axis; ++k) {
+                const double rate = k * pi * workspace_.inverse_extent()[i];
+                factors(k, i) = -rate * rate * cache.cosines_[i](t, k);
+              }
+            } else if (i == a || i == b) {
+              factors.col(i) = cache.derivatives_[i].row(t).transpose();
+            } else {
+              factors.col(i) = cache.cosines_[i].row(t).transpose();
+            }
+          }
+          Basis::separable_product(factors, product);
+          const double value = scaled.dot(product);
+          hessians(a + dim * b, t) += value;
+          if (a != b) hessians(b + dim * a, t) += value;
+        }
+      }
+    }
+  }
+
   // J = dc/dx assembled (num_modes x dim T), for solvers that form J^T Lambda J themselves.
   template <class Derived>
   void coefficient_jacobian(Cache& cache, const Eigen::MatrixBase<Derived>& jacobian) const {
@@ -1322,6 +1358,10 @@ class SuperellipseBarrier {
   double buffer() const { return buffer_; }
   const std::string& name() const { return name_; }
 
+  // A bound on |grad h|: grad h = R diag(1/(l+b)) grad ||z||_p, and for p >= 2 the 2-norm of
+  // grad ||z||_p is at most its dual q-norm, which is 1.
+  double lipschitz_constant() const { return inverse_size_.maxCoeff(); }
+
   double value(const Point& x) const {
     const Point z = local(x);
     return norm(z) - 1.0;
@@ -1393,6 +1433,9 @@ class DiskBarrier {
   double radius() const { return radius_; }
   double buffer() const { return buffer_; }
   const std::string& name() const { return name_; }
+
+  // |grad h| = 1 / (r + b) away from the centre.
+  double lipschitz_constant() const { return inverse_size_; }
 
   double value(const Point& x) const { return (x - center_).norm() * inverse_size_ - 1.0; }
 
@@ -1466,6 +1509,9 @@ class ObstacleBarrier {
   }
   double value(const Point& x) const {
     return std::visit([&](const auto& b) { return b.value(x); }, shape_);
+  }
+  double lipschitz_constant() const {
+    return std::visit([](const auto& b) { return b.lipschitz_constant(); }, shape_);
   }
   double value(const Point& x, Point& gradient) const {
     return std::visit([&](const auto& b) { return b.value(x, gradient); }, shape_);
@@ -1641,6 +1687,50 @@ class Dcbf {
 
 #include <Eigen/Core>
 
+// begin file include/sceto/detail/segment_minimum.hpp
+
+#include <algorithm>
+
+namespace sceto::detail {
+
+struct SegmentMinimum {
+  double value;
+  double parameter;  // where on [0, 1] the minimum lies
+};
+
+// Minimum over s in [0, 1] of a convex function, by golden-section search to `tolerance` in s.
+// The obstacle barriers are norms of affine maps minus one, hence convex along any segment.
+template <class Function>
+SegmentMinimum convex_minimum_on_unit_interval(const Function& f, double tolerance = 1e-12) {
+  constexpr double inverse_golden = 0.6180339887498949;
+  double a = 0.0, b = 1.0;
+  double c = b - inverse_golden * (b - a), d = a + inverse_golden * (b - a);
+  double fc = f(c), fd = f(d);
+  while (b - a > tolerance) {
+    if (fc < fd) {
+      b = d;
+      d = c;
+      fd = fc;
+      c = b - inverse_golden * (b - a);
+      fc = f(c);
+    } else {
+      a = c;
+      c = d;
+      fc = fd;
+      d = a + inverse_golden * (b - a);
+      fd = f(d);
+    }
+  }
+  SegmentMinimum best{fc, c};
+  if (fd < best.value) best = {fd, d};
+  const double at_start = f(0.0), at_end = f(1.0);
+  if (at_start <= best.value) best = {at_start, 0.0};
+  if (at_end < best.value) best = {at_end, 1.0};
+  return best;
+}
+
+}  // namespace sceto::detail
+// end file include/sceto/detail/segment_minimum.hpp
 // begin file include/sceto/problem.hpp
 
 #include <cmath>
@@ -1766,9 +1856,22 @@ class Problem {
     return *this;
   }
 
+  // Also sets the default for segment safety: on for DCBF mode, off otherwise (the paper's
+  // ETO baseline constrains samples only). Call set_segment_safety afterwards to override.
   Problem& set_safety(SafetyConstraint safety, double gamma = 0.2) {
-    safety_ = safety;
     dcbf_ = Dcbf(gamma);
+    safety_ = safety;
+    segment_safety_ = safety == SafetyConstraint::dcbf;
+    return *this;
+  }
+
+  // Whether every straight segment between consecutive positions must stay in the safe set:
+  // min over s of h((1 - s) p_t + s p_{t+1}) >= 0 per obstacle and step. The DCBF holds at the
+  // samples only, and at |u| = 6 m/s and dt = 0.1 s consecutive samples lie up to 0.85 m
+  // apart, enough to cut an obstacle's corner; these constraints close that gap, so a
+  // converged plan passes the certificate's segment check by construction.
+  Problem& set_segment_safety(bool enabled) {
+    segment_safety_ = enabled;
     return *this;
   }
 
@@ -1804,6 +1907,7 @@ class Problem {
   const Control& control_upper() const { return control_upper_; }
   const std::vector<Obstacle>& obstacles() const { return obstacles_; }
   SafetyConstraint safety() const { return safety_; }
+  bool segment_safety() const { return segment_safety_ && safety_ != SafetyConstraint::none; }
   const Dcbf& dcbf() const { return dcbf_; }
   WorkspaceBound workspace_bound() const { return workspace_bound_; }
   const Weights& weights() const { return weights_; }
@@ -1873,6 +1977,7 @@ class Problem {
   Control control_upper_;
   std::vector<Obstacle> obstacles_;
   SafetyConstraint safety_ = SafetyConstraint::dcbf;
+  bool segment_safety_ = true;
   Dcbf dcbf_{0.2};
   WorkspaceBound workspace_bound_ = WorkspaceBound::penalty;
   Weights weights_{};
@@ -1937,31 +2042,6 @@ struct Certificate {
 
 namespace detail {
 
-// Minimum over s in [0, 1] of a convex function, by golden-section search.
-template <class Function>
-double convex_minimum_on_unit_interval(const Function& f, double tolerance = 1e-12) {
-  const double inverse_golden = 0.6180339887498949;
-  double a = 0.0, b = 1.0;
-  double c = b - inverse_golden * (b - a), d = a + inverse_golden * (b - a);
-  double fc = f(c), fd = f(d);
-  while (b - a > tolerance) {
-    if (fc < fd) {
-      b = d;
-      d = c;
-      fd = fc;
-      c = b - inverse_golden * (b - a);
-      fc = f(c);
-    } else {
-      a = c;
-      c = d;
-      fc = fd;
-      d = a + inverse_golden * (b - a);
-      fd = f(d);
-    }
-  }
-  return std::min({f(0.0), f(1.0), fc, fd});
-}
-
 inline void track_minimum(CertificateEntry& entry, const std::string& name, int step, double value) {
   if (entry.step < 0 || value < entry.value) entry = CertificateEntry{name, step, value};
 }
@@ -2025,7 +2105,7 @@ Certificate certify(const Problem<Model, Basis>& problem, const Plan<Model>& pla
       const Position from = ProblemType::position(plan.states.col(t));
       const Position to = ProblemType::position(plan.states.col(t + 1));
       const double lowest = detail::convex_minimum_on_unit_interval(
-          [&](double s) { return obstacle.value(Position(from + s * (to - from))); });
+          [&](double s) { return obstacle.value(Position(from + s * (to - from))); }).value;
       certificate.segment_minima(i, t) = lowest;
       detail::track_minimum(certificate.min_segment, obstacle.name(), t, lowest);
     }

@@ -1,0 +1,111 @@
+#pragma once
+
+#include <functional>
+#include <string>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+#include <sceto/detail/augmented_lagrangian.hpp>
+#include <sceto/detail/validation.hpp>
+#include <sceto/solver_settings.hpp>
+
+namespace sceto {
+
+// A small dense nonlinear program for the same augmented-Lagrangian solver:
+//   minimise f(x)  subject to  c(x) = 0,  g(x) <= 0,
+// given by callbacks. Each fills its Jacobian (or Hessian) only when the pointer is non-null;
+// the Hessian of f may be a positive semidefinite approximation.
+struct DenseProblem {
+  int variables = 0;
+  int equalities = 0;
+  int inequalities = 0;
+  std::function<double(const Eigen::VectorXd& x, Eigen::VectorXd* gradient, Eigen::MatrixXd* hessian)> objective;
+  std::function<void(const Eigen::VectorXd& x, Eigen::VectorXd& values, Eigen::MatrixXd* jacobian)> equality;
+  std::function<void(const Eigen::VectorXd& x, Eigen::VectorXd& values, Eigen::MatrixXd* jacobian)> inequality;
+};
+
+struct DenseResult {
+  SolverReport report;
+  Eigen::VectorXd x;
+  Eigen::VectorXd equality_multipliers;
+  Eigen::VectorXd inequality_multipliers;
+};
+
+namespace detail {
+
+class DenseNlp {
+ public:
+  explicit DenseNlp(const DenseProblem& problem) : problem_(problem) {
+    hessian_.resize(problem.variables, problem.variables);
+    eq_jacobian_.resize(problem.equalities, problem.variables);
+    in_jacobian_.resize(problem.inequalities, problem.variables);
+  }
+
+  Eigen::Index size() const { return problem_.variables; }
+  Eigen::Index equalities() const { return problem_.equalities; }
+  Eigen::Index inequalities() const { return problem_.inequalities; }
+
+  double evaluate(const Eigen::VectorXd& z, Eigen::VectorXd& gradient, Eigen::VectorXd& eq, Eigen::VectorXd& in) {
+    const double f = problem_.objective(z, &gradient, &hessian_);
+    if (problem_.equalities) problem_.equality(z, eq, &eq_jacobian_);
+    if (problem_.inequalities) problem_.inequality(z, in, &in_jacobian_);
+    return f;
+  }
+
+  double evaluate_values(const Eigen::VectorXd& z, Eigen::VectorXd& eq, Eigen::VectorXd& in) {
+    const double f = problem_.objective(z, nullptr, nullptr);
+    if (problem_.equalities) problem_.equality(z, eq, nullptr);
+    if (problem_.inequalities) problem_.inequality(z, in, nullptr);
+    return f;
+  }
+
+  void add_jacobian_transpose(const Eigen::VectorXd& y_eq, const Eigen::VectorXd& y_in, Eigen::VectorXd& out) const {
+    if (problem_.equalities) out.noalias() += eq_jacobian_.transpose() * y_eq;
+    if (problem_.inequalities) out.noalias() += in_jacobian_.transpose() * y_in;
+  }
+
+  // The objective's Hessian stands for the whole Lagrangian's: constraint curvature is left out.
+  bool newton_direction(const Eigen::VectorXd& /*y_in*/, const Eigen::VectorXd& w_eq, const Eigen::VectorXd& w_in,
+                        double delta, const Eigen::VectorXd& rhs, Eigen::VectorXd& direction) {
+    Eigen::MatrixXd matrix = hessian_;
+    if (problem_.equalities) matrix.noalias() += eq_jacobian_.transpose() * w_eq.asDiagonal() * eq_jacobian_;
+    if (problem_.inequalities) matrix.noalias() += in_jacobian_.transpose() * w_in.asDiagonal() * in_jacobian_;
+    matrix.diagonal().array() += delta;
+    const Eigen::LLT<Eigen::MatrixXd> factor(matrix);
+    if (factor.info() != Eigen::Success) return false;
+    direction = factor.solve(rhs);
+    return true;
+  }
+
+ private:
+  const DenseProblem& problem_;
+  Eigen::MatrixXd hessian_, eq_jacobian_, in_jacobian_;
+};
+
+}  // namespace detail
+
+inline DenseResult solve(const DenseProblem& problem, const Eigen::VectorXd& initial_guess,
+                         const SolverSettings& settings = {}) {
+  if (problem.variables < 1 || problem.equalities < 0 || problem.inequalities < 0) {
+    detail::throw_invalid("solve", "a dense problem needs at least one variable and non-negative constraint counts");
+  }
+  if (initial_guess.size() != problem.variables) {
+    detail::throw_invalid("solve", "the initial guess has " + std::to_string(initial_guess.size()) +
+                                       " entries for " + std::to_string(problem.variables) + " variables");
+  }
+  if (!problem.objective || (problem.equalities && !problem.equality) || (problem.inequalities && !problem.inequality)) {
+    detail::throw_invalid("solve", "a dense problem needs its objective and constraint callbacks");
+  }
+  detail::require_finite(initial_guess, "solve", "initial guess");
+  detail::DenseNlp nlp(problem);
+  detail::AugmentedLagrangian<detail::DenseNlp> solver(nlp, settings);
+  DenseResult result;
+  result.x = initial_guess;
+  result.report = solver.solve(result.x);
+  result.equality_multipliers = solver.equality_multipliers();
+  result.inequality_multipliers = solver.inequality_multipliers();
+  return result;
+}
+
+}  // namespace sceto

@@ -1,0 +1,239 @@
+#pragma once
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <string>
+
+#include <Eigen/Core>
+
+#include <sceto/detail/validation.hpp>
+#include <sceto/solver_settings.hpp>
+
+namespace sceto::detail {
+
+// PHR augmented Lagrangian for  min f(z)  s.t.  c(z) = 0,  g(z) <= 0  (Hestenes, Powell,
+// Rockafellar; safeguarded as in Birgin and Martinez, "Practical Augmented Lagrangian
+// Methods", 2014):
+//   L_A(z) = f + sum_i [lambda_i c_i + rho_i c_i^2 / 2]
+//                + sum_j [max(0, mu_j + rho_j g_j)^2 - mu_j^2] / (2 rho_j).
+// The problem type Nlp provides
+//   Eigen::Index size(), equalities(), inequalities() const;
+//   double evaluate(z, gradient, eq, in);        f, grad f, c and g; keeps the Jacobians at z
+//   double evaluate_values(z, eq, in);           f, c and g only
+//   void add_jacobian_transpose(y_eq, y_in, out); out += C^T y_eq + G^T y_in at the last evaluate
+//   bool newton_direction(y_in, w_eq, w_in, delta, rhs, d);
+//       solves (H + C^T W_eq C + G^T W_in G + delta I) d = rhs with its positive semidefinite
+//       approximation H of the Lagrangian's Hessian at inequality multipliers y_in; false when
+//       the matrix could not be factorised.
+// All work vectors are sized once, so an iteration allocates nothing the Nlp does not.
+template <class Nlp>
+class AugmentedLagrangian {
+ public:
+  AugmentedLagrangian(Nlp& nlp, const SolverSettings& settings) : nlp_(nlp), settings_(settings) {
+    const Eigen::Index n = nlp.size(), me = nlp.equalities(), mi = nlp.inequalities();
+    for (auto* v : {&gradient_, &lagrangian_gradient_, &direction_, &rhs_, &trial_, &rms_}) v->resize(n);
+    for (auto* v : {&eq_, &eq_trial_, &lambda_, &rho_eq_, &y_eq_, &previous_eq_}) v->resize(me);
+    for (auto* v : {&in_, &in_trial_, &mu_, &rho_in_, &y_in_, &w_in_, &previous_in_}) v->resize(mi);
+  }
+
+  // Solves from z (overwritten with the result), with zero initial multipliers.
+  SolverReport solve(Eigen::VectorXd& z) {
+    const auto started = std::chrono::steady_clock::now();
+    lambda_.setZero();
+    mu_.setZero();
+    SolverReport report = settings_.inner == InnerMethod::second_order ? second_order(z) : first_order(z);
+    report.solve_time_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
+    return report;
+  }
+
+  const Eigen::VectorXd& equality_multipliers() const { return lambda_; }
+  const Eigen::VectorXd& inequality_multipliers() const { return mu_; }
+
+ private:
+  static double violation(const Eigen::VectorXd& eq, const Eigen::VectorXd& in) {
+    double worst = eq.size() ? eq.cwiseAbs().maxCoeff() : 0.0;
+    if (in.size()) worst = std::max(worst, in.maxCoeff());
+    return std::max(worst, 0.0);
+  }
+
+  double augmented_value(double f, const Eigen::VectorXd& eq, const Eigen::VectorXd& in) const {
+    double value = f + lambda_.dot(eq) + 0.5 * (rho_eq_.array() * eq.array().square()).sum();
+    for (Eigen::Index j = 0; j < in.size(); ++j) {
+      const double shifted = std::max(0.0, mu_[j] + rho_in_[j] * in[j]);
+      value += (shifted * shifted - mu_[j] * mu_[j]) / (2.0 * rho_in_[j]);
+    }
+    return value;
+  }
+
+  // Evaluates at z: f, and into lagrangian_gradient_ the gradient of L_A; y_eq_, y_in_ hold
+  // the first-order multiplier estimates lambda + rho c and max(0, mu + rho g).
+  double evaluate_augmented(const Eigen::VectorXd& z) {
+    const double f = nlp_.evaluate(z, gradient_, eq_, in_);
+    augment();
+    return f;
+  }
+
+  // The same from the last evaluation, after the multipliers or penalties changed.
+  void augment() {
+    y_eq_ = lambda_ + rho_eq_.cwiseProduct(eq_);
+    y_in_ = (mu_ + rho_in_.cwiseProduct(in_)).cwiseMax(0.0);
+    lagrangian_gradient_ = gradient_;
+    nlp_.add_jacobian_transpose(y_eq_, y_in_, lagrangian_gradient_);
+  }
+
+  SolverReport finish(SolverReport report, double f, SolverStatus status, std::string reason) const {
+    report.objective = f;
+    report.max_violation = violation(eq_, in_);
+    report.stationarity = lagrangian_gradient_.size() ? lagrangian_gradient_.cwiseAbs().maxCoeff() : 0.0;
+    report.status = status;
+    report.reason = std::move(reason);
+    // Never report convergence on a point that is not feasible and stationary.
+    if (status == SolverStatus::converged && !(report.max_violation <= settings_.feasibility_tolerance &&
+                                               report.stationarity <= settings_.stationarity_tolerance)) {
+      report.status = SolverStatus::stalled;
+      report.reason = "final point fails the convergence test";
+    }
+    return report;
+  }
+
+  SolverReport second_order(Eigen::VectorXd& z) {
+    SolverReport report;
+    rho_eq_.setConstant(settings_.initial_penalty);
+    rho_in_.setConstant(settings_.initial_penalty);
+    double inner_tolerance = settings_.initial_inner_tolerance;
+    double f = evaluate_augmented(z);
+    previous_eq_ = eq_.cwiseAbs();
+    previous_in_ = in_.cwiseMax(0.0);
+    for (int outer = 0; outer < settings_.max_outer_iterations; ++outer) {
+      report.outer_iterations = outer + 1;
+      bool line_search_failed = false;
+      for (int inner = 0; inner < settings_.max_inner_iterations; ++inner) {
+        if (!std::isfinite(f) || !lagrangian_gradient_.allFinite()) {
+          return finish(report, f, SolverStatus::numerical_failure, "non-finite objective or gradient");
+        }
+        if (lagrangian_gradient_.cwiseAbs().maxCoeff() <= inner_tolerance) break;
+        ++report.inner_iterations;
+        for (Eigen::Index j = 0; j < in_.size(); ++j) w_in_[j] = mu_[j] + rho_in_[j] * in_[j] > 0.0 ? rho_in_[j] : 0.0;
+        rhs_ = -lagrangian_gradient_;
+        double delta = settings_.regularization;
+        bool factorised = false;
+        for (int attempt = 0; attempt < 12 && !factorised; ++attempt, delta *= 10.0) {
+          factorised = nlp_.newton_direction(y_in_, rho_eq_, w_in_, delta, rhs_, direction_);
+        }
+        if (!factorised || !direction_.allFinite()) {
+          return finish(report, f, SolverStatus::numerical_failure, "the Gauss-Newton matrix could not be factorised");
+        }
+        const double slope = lagrangian_gradient_.dot(direction_);
+        if (!(slope < 0.0)) {
+          line_search_failed = true;
+          break;
+        }
+        const double current = augmented_value(f, eq_, in_);
+        double step = 1.0;
+        bool accepted = false;
+        for (int halving = 0; halving < 40; ++halving, step *= 0.5) {
+          trial_ = z + step * direction_;
+          const double trial_f = nlp_.evaluate_values(trial_, eq_trial_, in_trial_);
+          if (std::isfinite(trial_f) && augmented_value(trial_f, eq_trial_, in_trial_) <= current + 1e-4 * step * slope) {
+            accepted = true;
+            break;
+          }
+        }
+        if (!accepted) {
+          line_search_failed = true;
+          break;
+        }
+        z = trial_;
+        f = evaluate_augmented(z);
+      }
+
+      // First-order multiplier update, safeguarded; then the convergence test at the new
+      // multipliers, where grad L(z, lambda, mu) equals the last grad L_A.
+      lambda_ = y_eq_.cwiseMax(-settings_.multiplier_bound).cwiseMin(settings_.multiplier_bound);
+      mu_ = y_in_.cwiseMin(settings_.multiplier_bound);
+      const double worst = violation(eq_, in_);
+      const double stationarity = lagrangian_gradient_.cwiseAbs().maxCoeff();
+      if (worst <= settings_.feasibility_tolerance && stationarity <= settings_.stationarity_tolerance) {
+        return finish(report, f, SolverStatus::converged, "converged");
+      }
+
+      // Grow the penalty only where feasibility stalls.
+      bool penalty_grew = false;
+      bool at_max_penalty = true;
+      for (Eigen::Index i = 0; i < eq_.size(); ++i) {
+        const double v = std::abs(eq_[i]);
+        if (v > settings_.feasibility_tolerance && v > settings_.feasibility_decrease * previous_eq_[i]) {
+          penalty_grew |= rho_eq_[i] < settings_.max_penalty;
+          rho_eq_[i] = std::min(settings_.max_penalty, rho_eq_[i] * settings_.penalty_growth);
+        }
+        if (v > settings_.feasibility_tolerance && rho_eq_[i] < settings_.max_penalty) at_max_penalty = false;
+        previous_eq_[i] = v;
+      }
+      for (Eigen::Index j = 0; j < in_.size(); ++j) {
+        const double v = std::max(0.0, in_[j]);
+        if (v > settings_.feasibility_tolerance && v > settings_.feasibility_decrease * previous_in_[j]) {
+          penalty_grew |= rho_in_[j] < settings_.max_penalty;
+          rho_in_[j] = std::min(settings_.max_penalty, rho_in_[j] * settings_.penalty_growth);
+        }
+        if (v > settings_.feasibility_tolerance && rho_in_[j] < settings_.max_penalty) at_max_penalty = false;
+        previous_in_[j] = v;
+      }
+      if (worst > settings_.feasibility_tolerance && at_max_penalty && !penalty_grew) {
+        return finish(report, f, SolverStatus::stalled,
+                      "infeasible or stalled: violation " + format_number(worst) + " persists at the maximum penalty");
+      }
+      if (line_search_failed && inner_tolerance <= settings_.stationarity_tolerance && !penalty_grew) {
+        return finish(report, f, SolverStatus::stalled, "the line search found no decrease");
+      }
+      inner_tolerance = std::max(settings_.stationarity_tolerance, inner_tolerance * settings_.inner_tolerance_decrease);
+      augment();
+    }
+    return finish(report, f, SolverStatus::max_iterations,
+                  "no convergence within " + std::to_string(settings_.max_outer_iterations) + " outer iterations");
+  }
+
+  SolverReport first_order(Eigen::VectorXd& z) {
+    SolverReport report;
+    rho_eq_.setConstant(settings_.first_order_penalty);
+    rho_in_.setConstant(settings_.first_order_penalty);
+    rms_.setZero();
+    double f = evaluate_augmented(z);
+    double previous = augmented_value(f, eq_, in_);
+    for (int iteration = 0; iteration < settings_.first_order_iterations; ++iteration) {
+      report.inner_iterations = report.outer_iterations = iteration + 1;
+      if (!std::isfinite(f) || !lagrangian_gradient_.allFinite()) {
+        return finish(report, f, SolverStatus::numerical_failure, "non-finite objective or gradient");
+      }
+      rms_ = settings_.rmsprop_decay * rms_ + (1.0 - settings_.rmsprop_decay) * lagrangian_gradient_.cwiseAbs2();
+      z.array() -= settings_.learning_rate * lagrangian_gradient_.array() / (rms_.array().sqrt() + settings_.rmsprop_epsilon);
+      f = nlp_.evaluate(z, gradient_, eq_, in_);
+      lambda_ += rho_eq_.cwiseProduct(eq_);
+      mu_ = (mu_ + rho_in_.cwiseProduct(in_)).cwiseMax(0.0);
+      augment();
+      const double current = augmented_value(f, eq_, in_);
+      const double worst = violation(eq_, in_);
+      // The reference stops on a small change of the Lagrangian; we also stop when converged.
+      if (worst <= settings_.feasibility_tolerance &&
+          lagrangian_gradient_.cwiseAbs().maxCoeff() <= settings_.stationarity_tolerance) {
+        return finish(report, f, SolverStatus::converged, "converged");
+      }
+      if (std::abs(current - previous) < settings_.first_order_lagrangian_change) {
+        return finish(report, f, SolverStatus::stalled,
+                      "the Lagrangian changed by less than " + format_number(settings_.first_order_lagrangian_change));
+      }
+      previous = current;
+    }
+    return finish(report, f, SolverStatus::max_iterations,
+                  "no convergence within " + std::to_string(settings_.first_order_iterations) + " iterations");
+  }
+
+  Nlp& nlp_;
+  SolverSettings settings_;
+  Eigen::VectorXd gradient_, lagrangian_gradient_, direction_, rhs_, trial_, rms_;
+  Eigen::VectorXd eq_, eq_trial_, lambda_, rho_eq_, y_eq_, previous_eq_;
+  Eigen::VectorXd in_, in_trial_, mu_, rho_in_, y_in_, w_in_, previous_in_;
+};
+
+}  // namespace sceto::detail

@@ -1,0 +1,75 @@
+#pragma once
+
+#include <vector>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+namespace sceto::detail {
+
+// Cholesky factorisation of a symmetric positive definite block-tridiagonal matrix with
+// blocks of compile-time size B: diagonal blocks D_t and sub-diagonal blocks S_t = A(t+1, t).
+// This is the time-banded part of the transcribed problem's Hessian: every cost term and
+// constraint couples at most two consecutive time steps. Factorisation and solves cost
+// O(T B^3) and allocate nothing after resize().
+template <int B>
+class BlockTridiagonal {
+ public:
+  using Block = Eigen::Matrix<double, B, B>;
+
+  void resize(int blocks) {
+    diagonal.resize(blocks);
+    sub_diagonal.resize(blocks > 0 ? blocks - 1 : 0);
+    factors_.resize(blocks);
+    couplings_.resize(blocks > 0 ? blocks - 1 : 0);
+  }
+
+  int blocks() const { return static_cast<int>(diagonal.size()); }
+
+  void set_zero() {
+    for (auto& d : diagonal) d.setZero();
+    for (auto& s : sub_diagonal) s.setZero();
+  }
+
+  // Factorises in place of the stored factors; false when a pivot block is not positive
+  // definite (the caller then regularises and tries again).
+  bool factorize() {
+    Block pivot = diagonal[0];
+    for (int t = 0; t < blocks(); ++t) {
+      Eigen::LLT<Block> llt(pivot);
+      if (llt.info() != Eigen::Success) return false;
+      factors_[t] = llt.matrixL();
+      if (t + 1 < blocks()) {
+        // M_t = S_t L_t^-T, then the next pivot D_{t+1} - M_t M_t^T.
+        couplings_[t] = factors_[t].template triangularView<Eigen::Lower>().solve(sub_diagonal[t].transpose()).transpose();
+        pivot = diagonal[t + 1] - couplings_[t] * couplings_[t].transpose();
+      }
+    }
+    return true;
+  }
+
+  // Solves A X = R in place for R with blocks() * B rows and any number of columns.
+  template <class Derived>
+  void solve_in_place(Eigen::MatrixBase<Derived>& rhs) const {
+    const int n = blocks();
+    for (int t = 0; t < n; ++t) {
+      auto block = rhs.template middleRows<B>(t * B);
+      if (t > 0) block.noalias() -= couplings_[t - 1] * rhs.template middleRows<B>((t - 1) * B);
+      factors_[t].template triangularView<Eigen::Lower>().solveInPlace(block);
+    }
+    for (int t = n - 1; t >= 0; --t) {
+      auto block = rhs.template middleRows<B>(t * B);
+      if (t + 1 < n) block.noalias() -= couplings_[t].transpose() * rhs.template middleRows<B>((t + 1) * B);
+      factors_[t].transpose().template triangularView<Eigen::Upper>().solveInPlace(block);
+    }
+  }
+
+  std::vector<Block> diagonal;
+  std::vector<Block> sub_diagonal;
+
+ private:
+  std::vector<Block> factors_;
+  std::vector<Block> couplings_;
+};
+
+}  // namespace sceto::detail

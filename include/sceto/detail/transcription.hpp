@@ -1,0 +1,485 @@
+#pragma once
+
+#include <cmath>
+#include <vector>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <Eigen/Eigenvalues>
+
+#include <sceto/detail/block_tridiagonal.hpp>
+#include <sceto/detail/segment_minimum.hpp>
+#include <sceto/metric.hpp>
+#include <sceto/problem.hpp>
+
+namespace sceto::detail {
+
+// A Problem by direct transcription, in the form the augmented-Lagrangian core solves.
+// Variables, one block per time step: z = [x_0 u_0 x_1 u_1 ... x_{T-1} u_{T-1}]; u_{T-1} has
+// no role and stays zero. Equalities: dynamics x_{t+1} - f(x_t, u_t) for t < T-1, x_0 - start,
+// and x_{T-1} - goal. Inequalities g <= 0: finite control bounds, the obstacle conditions
+// (DCBF (1 - gamma) h(x_t) - h(x_{t+1}), or distance -h(x_t)), and with a workspace
+// constraint w - 1 and -w. With segment safety, also -min_s h((1 - s) p_t + s p_{t+1}) per
+// obstacle and step. Every term couples at most two consecutive blocks except the
+// ergodic metric, whose Gauss-Newton Hessian 2 w_E J^T Lambda J has rank K^V; a Newton step
+// factorises the block-tridiagonal part and adds the low-rank part by the Woodbury identity.
+template <class Model, class Basis>
+class TranscribedProblem {
+ public:
+  static constexpr int n = Model::state_dim;
+  static constexpr int m = Model::control_dim;
+  static constexpr int P = Model::position_dim;
+  static constexpr int block = n + m;
+  static constexpr int modes = Basis::num_modes;
+  using ProblemType = Problem<Model, Basis>;
+  using Metric = ErgodicMetric<Basis>;
+  using Block = Eigen::Matrix<double, block, block>;
+  using Position = Eigen::Matrix<double, P, 1>;
+
+  explicit TranscribedProblem(const ProblemType& problem)
+      : problem_(problem), horizon_(problem.horizon()), obstacles_(static_cast<int>(problem.obstacles().size())) {
+    problem.validate();
+    const int T = horizon_;
+    for (int i = 0; i < m; ++i) {
+      if (std::isfinite(problem.control_upper()[i])) bounds_.push_back({i, 1.0, problem.control_upper()[i]});
+      if (std::isfinite(problem.control_lower()[i])) bounds_.push_back({i, -1.0, problem.control_lower()[i]});
+    }
+    equalities_ = (T - 1) * n + n + (problem.goal() ? n : 0);
+    barrier_rows_ = problem.safety() == SafetyConstraint::dcbf       ? obstacles_ * (T - 1)
+                    : problem.safety() == SafetyConstraint::distance ? obstacles_ * (T - 1)
+                                                                     : 0;
+    segment_rows_ = problem.segment_safety() ? obstacles_ * (T - 1) : 0;
+    workspace_rows_ = problem.workspace_bound() == WorkspaceBound::constraint ? 2 * P * T : 0;
+    inequalities_ = static_cast<int>(bounds_.size()) * (T - 1) + barrier_rows_ + segment_rows_ + workspace_rows_;
+
+    positions_.resize(P, T);
+    position_gradient_.resize(P, T);
+    curvature_.resize(P * P, T);
+    cache_ = typename Metric::Cache(T);
+    trial_cache_ = typename Metric::Cache(T);
+    coefficient_jacobian_.resize(modes, P * T);
+    barrier_values_.resize(obstacles_, T);
+    barrier_gradients_.resize(P, obstacles_ * T);
+    segment_from_.resize(P, obstacles_ * (T - 1));
+    segment_to_.resize(P, obstacles_ * (T - 1));
+    A_.resize(T - 1);
+    B_.resize(T - 1);
+    matrix_.resize(T);
+    low_rank_.resize(T * block, modes);
+    solved_low_rank_.resize(T * block, modes);
+    capacitance_.resize(modes, modes);
+    capacitance_factor_ = Eigen::LLT<Eigen::MatrixXd>(modes);
+    projected_.resize(modes);
+    weights_sqrt_ = (2.0 * problem.weights().ergodic * problem.metric().basis().weights()).cwiseSqrt();
+  }
+
+  Eigen::Index size() const { return static_cast<Eigen::Index>(horizon_) * block; }
+  Eigen::Index equalities() const { return equalities_; }
+  Eigen::Index inequalities() const { return inequalities_; }
+
+  void pack(const Plan<Model>& plan, Eigen::VectorXd& z) const {
+    z.resize(size());
+    for (int t = 0; t < horizon_; ++t) {
+      z.template segment<n>(t * block) = plan.states.col(t);
+      z.template segment<m>(t * block + n) =
+          t + 1 < horizon_ ? Eigen::Matrix<double, m, 1>(plan.controls.col(t)) : Eigen::Matrix<double, m, 1>::Zero();
+    }
+  }
+
+  void unpack(const Eigen::VectorXd& z, Plan<Model>& plan) const {
+    plan.states.resize(n, horizon_);
+    plan.controls.resize(m, horizon_ - 1);
+    for (int t = 0; t < horizon_; ++t) {
+      plan.states.col(t) = z.template segment<n>(t * block);
+      if (t + 1 < horizon_) plan.controls.col(t) = z.template segment<m>(t * block + n);
+    }
+  }
+
+  // The ergodic metric at the last evaluate().
+  double ergodic_metric() const { return cache_.value(); }
+
+  double evaluate(const Eigen::VectorXd& z, Eigen::VectorXd& gradient, Eigen::VectorXd& eq, Eigen::VectorXd& in) {
+    gradient.setZero();
+    const double f = objective(z, cache_, &gradient);
+    constraints(z, eq, in, true);
+    return f;
+  }
+
+  double evaluate_values(const Eigen::VectorXd& z, Eigen::VectorXd& eq, Eigen::VectorXd& in) {
+    const double f = objective(z, trial_cache_, nullptr);
+    constraints(z, eq, in, false);
+    return f;
+  }
+
+  void add_jacobian_transpose(const Eigen::VectorXd& y_eq, const Eigen::VectorXd& y_in, Eigen::VectorXd& out) const {
+    const int T = horizon_;
+    Eigen::Index row = 0;
+    for (int t = 0; t + 1 < T; ++t, row += n) {
+      const auto y = y_eq.template segment<n>(row);
+      out.template segment<n>(t * block) -= A_[t].transpose() * y;
+      out.template segment<m>(t * block + n) -= B_[t].transpose() * y;
+      out.template segment<n>((t + 1) * block) += y;
+    }
+    out.template segment<n>(0) += y_eq.template segment<n>(row);
+    row += n;
+    if (problem_.goal()) out.template segment<n>((T - 1) * block) += y_eq.template segment<n>(row);
+
+    Eigen::Index j = 0;
+    for (int t = 0; t + 1 < T; ++t) {
+      for (const auto& bound : bounds_) out[t * block + n + bound.index] += bound.sign * y_in[j++];
+    }
+    const double keep = 1.0 - problem_.dcbf().gamma();
+    for (int o = 0; o < obstacles_ && barrier_rows_ > 0; ++o) {
+      for (int t = 0; t + 1 < T; ++t) {
+        const double y = y_in[j++];
+        if (problem_.safety() == SafetyConstraint::dcbf) {
+          out.template segment<P>(t * block) += keep * y * barrier_gradients_.col(o * T + t);
+          out.template segment<P>((t + 1) * block) -= y * barrier_gradients_.col(o * T + t + 1);
+        } else {
+          out.template segment<P>((t + 1) * block) -= y * barrier_gradients_.col(o * T + t + 1);
+        }
+      }
+    }
+    for (int o = 0; o < obstacles_ && segment_rows_ > 0; ++o) {
+      for (int t = 0; t + 1 < T; ++t) {
+        const double y = y_in[j++];
+        out.template segment<P>(t * block) += y * segment_from_.col(o * (T - 1) + t);
+        out.template segment<P>((t + 1) * block) += y * segment_to_.col(o * (T - 1) + t);
+      }
+    }
+    if (workspace_rows_ > 0) {
+      const Position& scale = problem_.workspace().inverse_extent();
+      for (int t = 0; t < T; ++t) {
+        for (int a = 0; a < P; ++a) {
+          out[t * block + a] += scale[a] * (y_in[j] - y_in[j + 1]);
+          j += 2;
+        }
+      }
+    }
+  }
+
+  bool newton_direction(const Eigen::VectorXd& y_in, const Eigen::VectorXd& w_eq, const Eigen::VectorXd& w_in,
+                        double delta, const Eigen::VectorXd& rhs, Eigen::VectorXd& direction) {
+    assemble(y_in, w_eq, w_in, delta);
+    if (!matrix_.factorize()) return false;
+    direction = rhs;
+    matrix_.solve_in_place(direction);
+    if (problem_.weights().ergodic > 0.0) {
+      // (B + U U^T)^-1 r = B^-1 r - B^-1 U (I + U^T B^-1 U)^-1 U^T B^-1 r.
+      solved_low_rank_ = low_rank_;
+      matrix_.solve_in_place(solved_low_rank_);
+      capacitance_.noalias() = low_rank_.transpose() * solved_low_rank_;
+      capacitance_.diagonal().array() += 1.0;
+      capacitance_factor_.compute(capacitance_);
+      if (capacitance_factor_.info() != Eigen::Success) return false;
+      projected_.noalias() = low_rank_.transpose() * direction;
+      capacitance_factor_.solveInPlace(projected_);
+      direction.noalias() -= solved_low_rank_ * projected_;
+    }
+    return true;
+  }
+
+ private:
+  struct Bound {
+    int index;
+    double sign;   // +1: u - upper <= 0; -1: lower - u <= 0
+    double value;
+  };
+
+  double objective(const Eigen::VectorXd& z, typename Metric::Cache& cache, Eigen::VectorXd* gradient) {
+    const int T = horizon_;
+    const auto& weights = problem_.weights();
+    for (int t = 0; t < T; ++t) positions_.col(t) = z.template segment<P>(t * block);
+    double f = 0.0;
+    if (weights.ergodic > 0.0) {
+      f += weights.ergodic * problem_.metric().evaluate(positions_, cache);
+      if (gradient) {
+        problem_.metric().gradient(cache, position_gradient_);
+        for (int t = 0; t < T; ++t) gradient->template segment<P>(t * block) += weights.ergodic * position_gradient_.col(t);
+      }
+    }
+    const double control_scale = 1.0 / (T - 1);
+    for (int t = 0; t + 1 < T; ++t) {
+      const auto u = z.template segment<m>(t * block + n);
+      f += control_scale * u.dot(weights.control * u);
+      if (gradient) gradient->template segment<m>(t * block + n) += 2.0 * control_scale * (weights.control * u);
+    }
+    if (problem_.workspace_bound() == WorkspaceBound::penalty && weights.workspace_penalty > 0.0) {
+      const auto& ws = problem_.workspace();
+      for (int t = 0; t < T; ++t) {
+        for (int a = 0; a < P; ++a) {
+          const double w = (z[t * block + a] - ws.lower()[a]) * ws.inverse_extent()[a];
+          const double outside = std::max(0.0, w - 1.0) - std::max(0.0, -w);
+          f += weights.workspace_penalty * outside * outside;
+          if (gradient) (*gradient)[t * block + a] += 2.0 * weights.workspace_penalty * outside * ws.inverse_extent()[a];
+        }
+      }
+    }
+    return f;
+  }
+
+  void constraints(const Eigen::VectorXd& z, Eigen::VectorXd& eq, Eigen::VectorXd& in, bool derivatives) {
+    const int T = horizon_;
+    const auto& model = problem_.model();
+    Eigen::Index row = 0;
+    for (int t = 0; t + 1 < T; ++t, row += n) {
+      const typename Model::State x = z.template segment<n>(t * block);
+      const typename Model::Control u = z.template segment<m>(t * block + n);
+      const typename Model::State next =
+          derivatives ? model.step(x, u, A_[t], B_[t]) : model.step(x, u);
+      eq.template segment<n>(row) = z.template segment<n>((t + 1) * block) - next;
+    }
+    eq.template segment<n>(row) = z.template segment<n>(0) - *problem_.start();
+    row += n;
+    if (problem_.goal()) eq.template segment<n>(row) = z.template segment<n>((T - 1) * block) - *problem_.goal();
+
+    Eigen::Index j = 0;
+    for (int t = 0; t + 1 < T; ++t) {
+      for (const auto& bound : bounds_) in[j++] = bound.sign * (z[t * block + n + bound.index] - bound.value);
+    }
+    if (barrier_rows_ > 0) {
+      const auto& obstacles = problem_.obstacles();
+      for (int o = 0; o < obstacles_; ++o) {
+        for (int t = 0; t < T; ++t) {
+          const Position p = z.template segment<P>(t * block);
+          if (derivatives) {
+            Position g;
+            barrier_values_(o, t) = obstacles[o].value(p, g);
+            barrier_gradients_.col(o * T + t) = g;
+          } else {
+            barrier_values_(o, t) = obstacles[o].value(p);
+          }
+        }
+        const double keep = 1.0 - problem_.dcbf().gamma();
+        for (int t = 0; t + 1 < T; ++t) {
+          in[j++] = problem_.safety() == SafetyConstraint::dcbf ? keep * barrier_values_(o, t) - barrier_values_(o, t + 1)
+                                                                : -barrier_values_(o, t + 1);
+        }
+      }
+    }
+    if (segment_rows_ > 0) {
+      const auto& obstacles = problem_.obstacles();
+      for (int o = 0; o < obstacles_; ++o) {
+        for (int t = 0; t + 1 < T; ++t) {
+          const Position from = z.template segment<P>(t * block);
+          const Position step = z.template segment<P>((t + 1) * block) - from;
+          // h is Lipschitz, so the segment's minimum is at least the lower endpoint value less
+          // L |step| / 2. Far from the obstacle (that bound above 1) the constraint is inactive
+          // by a wide margin, and the bound, with its own gradient, stands in for the exact
+          // minimum, which would cost a line search per segment.
+          const double lipschitz = obstacles[o].lipschitz_constant();
+          const double length = step.norm();
+          const bool start_lower = barrier_values_(o, t) <= barrier_values_(o, t + 1);
+          const double bound = (start_lower ? barrier_values_(o, t) : barrier_values_(o, t + 1)) - 0.5 * lipschitz * length;
+          const Eigen::Index column = o * (T - 1) + t;
+          if (bound > 1.0) {
+            in[j++] = -bound;
+            if (derivatives) {
+              const Position stretch = length > 0.0 ? Position(0.5 * lipschitz * step / length) : Position::Zero();
+              segment_from_.col(column) = -stretch;
+              segment_to_.col(column) = stretch;
+              if (start_lower) {
+                segment_from_.col(column) -= barrier_gradients_.col(o * T + t);
+              } else {
+                segment_to_.col(column) -= barrier_gradients_.col(o * T + t + 1);
+              }
+            }
+            continue;
+          }
+          const SegmentMinimum lowest = convex_minimum_on_unit_interval(
+              [&](double s) { return obstacles[o].value(Position(from + s * step)); }, 1e-10);
+          in[j++] = -lowest.value;
+          if (derivatives) {
+            // g = -h(q*) at the minimiser q* = p_t + s* (p_{t+1} - p_t) (envelope theorem).
+            Position g;
+            obstacles[o].value(Position(from + lowest.parameter * step), g);
+            segment_from_.col(column) = -(1.0 - lowest.parameter) * g;
+            segment_to_.col(column) = -lowest.parameter * g;
+          }
+        }
+      }
+    }
+    if (workspace_rows_ > 0) {
+      const auto& ws = problem_.workspace();
+      for (int t = 0; t < T; ++t) {
+        for (int a = 0; a < P; ++a) {
+          const double w = (z[t * block + a] - ws.lower()[a]) * ws.inverse_extent()[a];
+          in[j++] = w - 1.0;
+          in[j++] = -w;
+        }
+      }
+    }
+  }
+
+  // The Gauss-Newton matrix of the augmented Lagrangian at the last evaluate(): its banded part
+  // into matrix_, its ergodic factor U (with U U^T = 2 w_E J^T Lambda J) into low_rank_.
+  void assemble(const Eigen::VectorXd& y_in, const Eigen::VectorXd& w_eq, const Eigen::VectorXd& w_in, double delta) {
+    const int T = horizon_;
+    const auto& weights = problem_.weights();
+    matrix_.set_zero();
+    const double control_scale = 2.0 / (T - 1);
+    for (int t = 0; t < T; ++t) {
+      Block& d = matrix_.diagonal[t];
+      if (t + 1 < T) {
+        d.template bottomRightCorner<m, m>() += control_scale * weights.control;
+      } else {
+        d.template bottomRightCorner<m, m>().diagonal().array() += 1.0;  // the unused u_{T-1}
+      }
+      d.diagonal().array() += delta;
+    }
+    if (problem_.workspace_bound() == WorkspaceBound::penalty && weights.workspace_penalty > 0.0) {
+      const auto& ws = problem_.workspace();
+      for (int t = 0; t < T; ++t) {
+        for (int a = 0; a < P; ++a) {
+          const double w = (positions_(a, t) - ws.lower()[a]) * ws.inverse_extent()[a];
+          if (w > 1.0 || w < 0.0) {
+            matrix_.diagonal[t](a, a) += 2.0 * weights.workspace_penalty * ws.inverse_extent()[a] * ws.inverse_extent()[a];
+          }
+        }
+      }
+    }
+    Eigen::Index row = 0;
+    for (int t = 0; t + 1 < T; ++t, row += n) {
+      const auto w = w_eq.template segment<n>(row).asDiagonal();
+      Eigen::Matrix<double, n, block> jacobian;
+      jacobian << -A_[t], -B_[t];
+      matrix_.diagonal[t].noalias() += jacobian.transpose() * w * jacobian;
+      matrix_.diagonal[t + 1].template topLeftCorner<n, n>() += Eigen::Matrix<double, n, n>(w);
+      matrix_.sub_diagonal[t].template topRows<n>().noalias() += w * jacobian;
+    }
+    matrix_.diagonal[0].template topLeftCorner<n, n>() += Eigen::Matrix<double, n, n>(w_eq.template segment<n>(row).asDiagonal());
+    row += n;
+    if (problem_.goal()) {
+      matrix_.diagonal[T - 1].template topLeftCorner<n, n>() +=
+          Eigen::Matrix<double, n, n>(w_eq.template segment<n>(row).asDiagonal());
+    }
+
+    Eigen::Index j = 0;
+    for (int t = 0; t + 1 < T; ++t) {
+      for (const auto& bound : bounds_) matrix_.diagonal[t](n + bound.index, n + bound.index) += w_in[j++];
+    }
+    const double keep = 1.0 - problem_.dcbf().gamma();
+    for (int o = 0; o < obstacles_ && barrier_rows_ > 0; ++o) {
+      for (int t = 0; t + 1 < T; ++t) {
+        const double w = w_in[j++];
+        if (w == 0.0) continue;
+        const Position next = -barrier_gradients_.col(o * T + t + 1);
+        matrix_.diagonal[t + 1].template topLeftCorner<P, P>().noalias() += w * next * next.transpose();
+        if (problem_.safety() == SafetyConstraint::dcbf) {
+          const Position now = keep * barrier_gradients_.col(o * T + t);
+          matrix_.diagonal[t].template topLeftCorner<P, P>().noalias() += w * now * now.transpose();
+          matrix_.sub_diagonal[t].template topLeftCorner<P, P>().noalias() += w * next * now.transpose();
+        }
+      }
+    }
+    for (int o = 0; o < obstacles_ && segment_rows_ > 0; ++o) {
+      for (int t = 0; t + 1 < T; ++t) {
+        const double w = w_in[j++];
+        if (w == 0.0) continue;
+        const Position now = segment_from_.col(o * (T - 1) + t);
+        const Position next = segment_to_.col(o * (T - 1) + t);
+        matrix_.diagonal[t].template topLeftCorner<P, P>().noalias() += w * now * now.transpose();
+        matrix_.diagonal[t + 1].template topLeftCorner<P, P>().noalias() += w * next * next.transpose();
+        matrix_.sub_diagonal[t].template topLeftCorner<P, P>().noalias() += w * next * now.transpose();
+      }
+    }
+    if (workspace_rows_ > 0) {
+      const Position& scale = problem_.workspace().inverse_extent();
+      for (int t = 0; t < T; ++t) {
+        for (int a = 0; a < P; ++a) {
+          matrix_.diagonal[t](a, a) += (w_in[j] + w_in[j + 1]) * scale[a] * scale[a];
+          j += 2;
+        }
+      }
+    }
+
+    add_position_curvature(y_in);
+
+    if (weights.ergodic > 0.0) {
+      problem_.metric().coefficient_jacobian(cache_, coefficient_jacobian_);
+      low_rank_.setZero();
+      for (int t = 0; t < T; ++t) {
+        for (int a = 0; a < P; ++a) {
+          low_rank_.row(t * block + a) = coefficient_jacobian_.col(P * t + a).cwiseProduct(weights_sqrt_).transpose();
+        }
+      }
+    }
+  }
+
+  // The curvature Gauss-Newton leaves out, per sample: the ergodic metric's own second
+  // derivatives (block diagonal, metric.add_sample_hessians) and the multiplier-weighted
+  // barrier Hessians (central differences of the analytic gradients). Each P x P block is
+  // projected onto the positive semidefinite cone, so the matrix stays positive definite.
+  void add_position_curvature(const Eigen::VectorXd& y_in) {
+    const int T = horizon_;
+    curvature_.setZero();
+    if (problem_.weights().ergodic > 0.0) {
+      const typename Basis::Coefficients y =
+          2.0 * problem_.weights().ergodic * problem_.metric().basis().weights().cwiseProduct(cache_.residual());
+      problem_.metric().add_sample_hessians(cache_, y, curvature_);
+    }
+    if (barrier_rows_ > 0) {
+      const Eigen::Index first = static_cast<Eigen::Index>(bounds_.size()) * (T - 1);
+      const double keep = 1.0 - problem_.dcbf().gamma();
+      const bool dcbf = problem_.safety() == SafetyConstraint::dcbf;
+      const auto& obstacles = problem_.obstacles();
+      for (int o = 0; o < obstacles_; ++o) {
+        for (int t = 0; t < T; ++t) {
+          // The coefficient of h(x_t) in sum_j y_j g_j.
+          const Eigen::Index row = first + static_cast<Eigen::Index>(o) * (T - 1);
+          double weight = 0.0;
+          if (dcbf && t + 1 < T) weight += keep * y_in[row + t];
+          if (t > 0) weight -= y_in[row + t - 1];
+          if (weight == 0.0) continue;
+          const Position p = positions_.col(t);
+          Eigen::Matrix<double, P, P> hessian;
+          constexpr double step = 1e-6;
+          for (int a = 0; a < P; ++a) {
+            Position plus = p, minus = p, g_plus, g_minus;
+            plus[a] += step;
+            minus[a] -= step;
+            obstacles[o].value(plus, g_plus);
+            obstacles[o].value(minus, g_minus);
+            hessian.col(a) = (g_plus - g_minus) / (2.0 * step);
+          }
+          Eigen::Map<Eigen::Matrix<double, P, P>>(curvature_.col(t).data()) += weight * 0.5 * (hessian + hessian.transpose());
+        }
+      }
+    }
+    for (int t = 0; t < T; ++t) {
+      const Eigen::Matrix<double, P, P> block = Eigen::Map<const Eigen::Matrix<double, P, P>>(curvature_.col(t).data());
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, P, P>> spectrum(block);
+      const Eigen::Matrix<double, P, 1> clipped = spectrum.eigenvalues().cwiseMax(0.0);
+      matrix_.diagonal[t].template topLeftCorner<P, P>().noalias() +=
+          spectrum.eigenvectors() * clipped.asDiagonal() * spectrum.eigenvectors().transpose();
+    }
+  }
+
+  const ProblemType& problem_;
+  int horizon_;
+  int obstacles_;
+  std::vector<Bound> bounds_;
+  int equalities_ = 0;
+  int inequalities_ = 0;
+  int barrier_rows_ = 0;
+  int segment_rows_ = 0;
+  int workspace_rows_ = 0;
+
+  typename Metric::Positions positions_, position_gradient_;
+  Eigen::Matrix<double, P * P, Eigen::Dynamic> curvature_;
+  typename Metric::Cache cache_, trial_cache_;
+  typename Metric::CoefficientJacobian coefficient_jacobian_;
+  typename Basis::Coefficients weights_sqrt_;
+  Eigen::MatrixXd barrier_values_;
+  Eigen::Matrix<double, P, Eigen::Dynamic> barrier_gradients_;
+  // dg/dp_t and dg/dp_{t+1} of each segment constraint.
+  Eigen::Matrix<double, P, Eigen::Dynamic> segment_from_, segment_to_;
+  std::vector<typename Model::StateJacobian> A_;
+  std::vector<typename Model::ControlJacobian> B_;
+  BlockTridiagonal<block> matrix_;
+  Eigen::MatrixXd low_rank_, solved_low_rank_, capacitance_;
+  Eigen::LLT<Eigen::MatrixXd> capacitance_factor_;
+  Eigen::VectorXd projected_;
+};
+
+}  // namespace sceto::detail

@@ -1,0 +1,77 @@
+#pragma once
+
+#include <Eigen/Core>
+
+#include <sceto/detail/augmented_lagrangian.hpp>
+#include <sceto/detail/transcription.hpp>
+#include <sceto/problem.hpp>
+#include <sceto/solver_settings.hpp>
+
+namespace sceto {
+
+template <class Model>
+struct PlanResult {
+  SolverReport report;
+  Plan<Model> plan;
+  double ergodic_metric = 0.0;
+};
+
+// The built-in augmented-Lagrangian solver for a Problem. Construction sizes every buffer;
+// solve() then allocates nothing while it iterates (into a preallocated PlanResult), so one
+// Solver can plan again and again, for example from warm starts.
+template <class Model, class Basis>
+class Solver {
+ public:
+  using ProblemType = Problem<Model, Basis>;
+
+  explicit Solver(const ProblemType& problem, const SolverSettings& settings = {})
+      : problem_(problem), transcription_(problem), core_(transcription_, settings) {
+    z_.resize(transcription_.size());
+  }
+
+  // Solves from the straight-line guess.
+  PlanResult<Model> solve() {
+    PlanResult<Model> result;
+    solve(problem_.straight_line_guess(), result);
+    return result;
+  }
+
+  // Solves from a given guess (a warm start).
+  PlanResult<Model> solve(const Plan<Model>& guess) {
+    PlanResult<Model> result;
+    solve(guess, result);
+    return result;
+  }
+
+  // Solves into result, whose plan keeps its storage when it already has the horizon's size.
+  void solve(const Plan<Model>& guess, PlanResult<Model>& result) {
+    problem_.check_plan(guess, "Solver::solve");
+    transcription_.pack(guess, z_);
+    result.report = core_.solve(z_);
+    transcription_.unpack(z_, result.plan);
+    result.ergodic_metric = problem_.metric().value(result.plan.states.template topRows<Model::position_dim>());
+  }
+
+ private:
+  const ProblemType& problem_;
+  detail::TranscribedProblem<Model, Basis> transcription_;
+  detail::AugmentedLagrangian<detail::TranscribedProblem<Model, Basis>> core_;
+  Eigen::VectorXd z_;
+};
+
+// Plans once from the straight-line guess.
+template <class Model, class Basis>
+PlanResult<Model> solve(const Problem<Model, Basis>& problem, const SolverSettings& settings = {}) {
+  Solver<Model, Basis> solver(problem, settings);
+  return solver.solve();
+}
+
+// Plans once from a given guess.
+template <class Model, class Basis>
+PlanResult<Model> solve(const Problem<Model, Basis>& problem, const Plan<Model>& guess,
+                        const SolverSettings& settings = {}) {
+  Solver<Model, Basis> solver(problem, settings);
+  return solver.solve(guess);
+}
+
+}  // namespace sceto

@@ -1,0 +1,89 @@
+#pragma once
+
+#include <string>
+
+namespace sceto {
+
+// The inner strategy of the augmented-Lagrangian solver.
+enum class InnerMethod {
+  // Gauss-Newton steps on the augmented Lagrangian with an Armijo line search; the step
+  // solves a time-banded system plus the low-rank ergodic term.
+  second_order,
+  // The SC-ETO reference method: one RMSProp-scaled gradient step per multiplier update, with
+  // a fixed penalty (Lerch, Dong, Abraham, ICRA 2023, and its public code).
+  first_order,
+};
+
+enum class SolverStatus {
+  converged,           // max violation and stationarity within tolerance
+  max_iterations,      // the iteration budget ran out first
+  stalled,             // no further progress: infeasible constraints, or a line search that failed
+  numerical_failure,   // a non-finite value or a factorisation that regularisation could not rescue
+};
+
+inline const char* to_string(SolverStatus status) {
+  switch (status) {
+    case SolverStatus::converged: return "converged";
+    case SolverStatus::max_iterations: return "max_iterations";
+    case SolverStatus::stalled: return "stalled";
+    case SolverStatus::numerical_failure: return "numerical_failure";
+  }
+  return "unknown";
+}
+
+// Every default is documented where it is set.
+struct SolverSettings {
+  InnerMethod inner = InnerMethod::second_order;
+
+  // Converged means max constraint violation <= feasibility_tolerance (dynamics, start, goal,
+  // bounds, every barrier condition) and max |grad_z L(z, lambda, mu)| <= stationarity_tolerance.
+  double feasibility_tolerance = 1e-6;
+  double stationarity_tolerance = 1e-5;
+
+  // Outer (multiplier) iterations of the second-order method, and inner Gauss-Newton steps per
+  // outer iteration. The first inner solve, from a guess that crosses obstacles, takes the most
+  // (about 1300 steps in the cluttered lab); later ones take tens.
+  int max_outer_iterations = 60;
+  int max_inner_iterations = 2000;
+
+  // PHR penalty: starts at initial_penalty for every constraint, and grows by penalty_growth,
+  // up to max_penalty, only on constraints whose violation did not fall below
+  // feasibility_decrease times its previous value.
+  double initial_penalty = 10.0;
+  double penalty_growth = 10.0;
+  double max_penalty = 1e9;
+  double feasibility_decrease = 0.25;
+
+  // Inner tolerance on |grad L_A|: loose first, tightened by this factor each outer iteration
+  // down to stationarity_tolerance.
+  double initial_inner_tolerance = 1e-2;
+  double inner_tolerance_decrease = 0.1;
+
+  // Multipliers are clipped to [-multiplier_bound, multiplier_bound] (safeguarded AL).
+  double multiplier_bound = 1e10;
+
+  // Diagonal regularisation of the Gauss-Newton matrix, raised tenfold while a factorisation fails.
+  double regularization = 1e-9;
+
+  // The first-order reference method (paper's settings).
+  int first_order_iterations = 10000;
+  double learning_rate = 0.01;
+  double rmsprop_decay = 0.9;
+  double rmsprop_epsilon = 1e-8;
+  double first_order_penalty = 0.1;
+  double first_order_lagrangian_change = 1e-7;
+};
+
+// What a solve reports besides its solution.
+struct SolverReport {
+  SolverStatus status = SolverStatus::numerical_failure;
+  std::string reason;
+  int outer_iterations = 0;
+  int inner_iterations = 0;
+  double objective = 0.0;
+  double max_violation = 0.0;
+  double stationarity = 0.0;
+  double solve_time_ms = 0.0;
+};
+
+}  // namespace sceto

@@ -1,0 +1,33 @@
+#include <catch2/catch.hpp>
+
+#include <Eigen/Cholesky>
+
+#include <sceto/detail/block_tridiagonal.hpp>
+
+TEST_CASE("block-tridiagonal Cholesky solves like a dense factorisation") {
+  constexpr int B = 3;
+  const int blocks = 6;
+  sceto::detail::BlockTridiagonal<B> banded;
+  banded.resize(blocks);
+  Eigen::MatrixXd dense = Eigen::MatrixXd::Zero(B * blocks, B * blocks);
+  std::srand(7);
+  for (int t = 0; t < blocks; ++t) {
+    const Eigen::Matrix3d r = Eigen::Matrix3d::Random();
+    banded.diagonal[t] = r * r.transpose() + 4.0 * Eigen::Matrix3d::Identity();
+    dense.block<B, B>(B * t, B * t) = banded.diagonal[t];
+    if (t + 1 < blocks) {
+      banded.sub_diagonal[t] = Eigen::Matrix3d::Random();
+      dense.block<B, B>(B * (t + 1), B * t) = banded.sub_diagonal[t];
+      dense.block<B, B>(B * t, B * (t + 1)) = banded.sub_diagonal[t].transpose();
+    }
+  }
+  REQUIRE(banded.factorize());
+  Eigen::MatrixXd rhs = Eigen::MatrixXd::Random(B * blocks, 4);
+  const Eigen::MatrixXd expected = dense.llt().solve(rhs);
+  banded.solve_in_place(rhs);
+  CHECK((rhs - expected).cwiseAbs().maxCoeff() < 1e-12);
+
+  // An indefinite matrix is reported, not factorised.
+  banded.diagonal[3] = -Eigen::Matrix3d::Identity();
+  CHECK_FALSE(banded.factorize());
+}

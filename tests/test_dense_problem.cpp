@@ -1,0 +1,129 @@
+#include <cmath>
+
+#include <catch2/catch.hpp>
+
+#include <Eigen/LU>
+
+#include <sceto/dense_problem.hpp>
+
+using Catch::Matchers::Contains;
+
+namespace {
+
+// f = 1/2 x^T Q x + q^T x with linear constraints A x = b, G x <= h.
+sceto::DenseProblem quadratic(const Eigen::MatrixXd& Q, const Eigen::VectorXd& q, const Eigen::MatrixXd& A,
+                              const Eigen::VectorXd& b, const Eigen::MatrixXd& G, const Eigen::VectorXd& h) {
+  sceto::DenseProblem problem;
+  problem.variables = static_cast<int>(q.size());
+  problem.equalities = static_cast<int>(b.size());
+  problem.inequalities = static_cast<int>(h.size());
+  problem.objective = [=](const Eigen::VectorXd& x, Eigen::VectorXd* gradient, Eigen::MatrixXd* hessian) {
+    if (gradient) *gradient = Q * x + q;
+    if (hessian) *hessian = Q;
+    return 0.5 * x.dot(Q * x) + q.dot(x);
+  };
+  problem.equality = [=](const Eigen::VectorXd& x, Eigen::VectorXd& values, Eigen::MatrixXd* jacobian) {
+    values = A * x - b;
+    if (jacobian) *jacobian = A;
+  };
+  problem.inequality = [=](const Eigen::VectorXd& x, Eigen::VectorXd& values, Eigen::MatrixXd* jacobian) {
+    values = G * x - h;
+    if (jacobian) *jacobian = G;
+  };
+  return problem;
+}
+
+}  // namespace
+
+TEST_CASE("the reference's toy problem reaches its KKT point") {
+  // min 13 x0^2 + 10 x0 x1 + 7 x1^2 + x0 + x1  s.t.  2 x0 - 5 x1 - 2 = 0,  x0 + x1 - 1 <= 0.
+  Eigen::Matrix2d Q;
+  Q << 26.0, 10.0, 10.0, 14.0;
+  const Eigen::Vector2d q(1.0, 1.0);
+  Eigen::MatrixXd A(1, 2), G(1, 2);
+  A << 2.0, -5.0;
+  G << 1.0, 1.0;
+  const auto problem = quadratic(Q, q, A, Eigen::VectorXd::Constant(1, 2.0), G, Eigen::VectorXd::Constant(1, 1.0));
+  // KKT: the inequality is inactive at the equality-constrained minimiser (x0 + x1 < 1), so
+  // [Q A^T; A 0] [x; lambda] = [-q; b] gives the optimum.
+  Eigen::MatrixXd kkt(3, 3);
+  kkt << Q, A.transpose(), A, Eigen::MatrixXd::Zero(1, 1);
+  const Eigen::VectorXd solution = kkt.lu().solve(Eigen::Vector3d(-1.0, -1.0, 2.0));
+  REQUIRE(solution[0] + solution[1] < 1.0);
+  const auto result = sceto::solve(problem, Eigen::Vector2d(0.0, 0.0));
+  CHECK(result.report.status == sceto::SolverStatus::converged);
+  CHECK((result.x - solution.head<2>()).cwiseAbs().maxCoeff() < 1e-5);
+  CHECK(result.equality_multipliers[0] == Approx(solution[2]).margin(1e-5));
+  CHECK(result.inequality_multipliers[0] == Approx(0.0).margin(1e-9));
+  CHECK(result.report.max_violation <= 1e-6);
+}
+
+TEST_CASE("a QP with active inequalities reaches its known optimum") {
+  // min |x - (2, 2, 2)|^2 / 2  s.t.  x0 + x1 + x2 = 3,  x0 <= 0.5,  x1 <= 0.25: both bounds
+  // are active at the optimum x = (0.5, 0.25, 2.25), with multipliers from the KKT system.
+  const Eigen::MatrixXd Q = Eigen::MatrixXd::Identity(3, 3);
+  const Eigen::VectorXd q = Eigen::VectorXd::Constant(3, -2.0);
+  Eigen::MatrixXd A(1, 3), G(2, 3);
+  A << 1.0, 1.0, 1.0;
+  G << 1.0, 0.0, 0.0, 0.0, 1.0, 0.0;
+  const auto problem = quadratic(Q, q, A, Eigen::VectorXd::Constant(1, 3.0), G, Eigen::Vector2d(0.5, 0.25));
+  // With both inequalities active: [Q A^T G^T; A 0 0; G 0 0] [x; lambda; mu] = [-q; b; h].
+  Eigen::MatrixXd kkt = Eigen::MatrixXd::Zero(6, 6);
+  kkt.topLeftCorner(3, 3) = Q;
+  kkt.block(0, 3, 3, 1) = A.transpose();
+  kkt.block(0, 4, 3, 2) = G.transpose();
+  kkt.block(3, 0, 1, 3) = A;
+  kkt.block(4, 0, 2, 3) = G;
+  Eigen::VectorXd rhs(6);
+  rhs << 2.0, 2.0, 2.0, 3.0, 0.5, 0.25;
+  const Eigen::VectorXd solution = kkt.lu().solve(rhs);
+  REQUIRE(solution[4] > 0.0);
+  REQUIRE(solution[5] > 0.0);
+  const auto result = sceto::solve(problem, Eigen::VectorXd::Ones(3));
+  CHECK(result.report.status == sceto::SolverStatus::converged);
+  CHECK((result.x - solution.head<3>()).cwiseAbs().maxCoeff() < 1e-5);
+  CHECK(result.inequality_multipliers[0] == Approx(solution[4]).margin(1e-5));
+  CHECK(result.inequality_multipliers[1] == Approx(solution[5]).margin(1e-5));
+}
+
+TEST_CASE("contradictory constraints end in a non-converged status") {
+  // x0 + x1 = 3 and x0 + x1 <= 1 cannot both hold.
+  const Eigen::Matrix2d Q = Eigen::Matrix2d::Identity();
+  Eigen::MatrixXd A(1, 2), G(1, 2);
+  A << 1.0, 1.0;
+  G << 1.0, 1.0;
+  const auto problem = quadratic(Q, Eigen::Vector2d::Zero(), A, Eigen::VectorXd::Constant(1, 3.0), G,
+                                 Eigen::VectorXd::Constant(1, 1.0));
+  for (auto inner : {sceto::InnerMethod::second_order, sceto::InnerMethod::first_order}) {
+    sceto::SolverSettings settings;
+    settings.inner = inner;
+    const auto result = sceto::solve(problem, Eigen::Vector2d::Zero(), settings);
+    CHECK(result.report.status != sceto::SolverStatus::converged);
+    CHECK(result.report.max_violation > 0.5);
+    CHECK_FALSE(result.report.reason.empty());
+  }
+}
+
+TEST_CASE("the first-order reference method approaches the toy optimum") {
+  Eigen::Matrix2d Q;
+  Q << 26.0, 10.0, 10.0, 14.0;
+  Eigen::MatrixXd A(1, 2), G(1, 2);
+  A << 2.0, -5.0;
+  G << 1.0, 1.0;
+  const auto problem = quadratic(Q, Eigen::Vector2d(1.0, 1.0), A, Eigen::VectorXd::Constant(1, 2.0), G,
+                                 Eigen::VectorXd::Constant(1, 1.0));
+  sceto::SolverSettings settings;
+  settings.inner = sceto::InnerMethod::first_order;
+  const auto result = sceto::solve(problem, Eigen::Vector2d(0.0, 0.0), settings);
+  const auto exact = sceto::solve(problem, Eigen::Vector2d(0.0, 0.0));
+  CHECK(result.report.inner_iterations > 100);
+  CHECK((result.x - exact.x).norm() < 0.05);
+}
+
+TEST_CASE("bad dense problems are rejected") {
+  sceto::DenseProblem problem;
+  CHECK_THROWS_WITH(sceto::solve(problem, Eigen::VectorXd()), Contains("at least one variable"));
+  problem.variables = 2;
+  CHECK_THROWS_WITH(sceto::solve(problem, Eigen::VectorXd::Zero(3)), Contains("3 entries for 2 variables"));
+  CHECK_THROWS_WITH(sceto::solve(problem, Eigen::VectorXd::Zero(2)), Contains("callbacks"));
+}

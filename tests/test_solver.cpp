@@ -1,0 +1,135 @@
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include <catch2/catch.hpp>
+
+#include <sceto/certificate.hpp>
+#include <sceto/dynamics.hpp>
+#include <sceto/solver.hpp>
+
+#include "allocation_counter.hpp"
+#include "lab_fixture.hpp"
+
+using Catch::Matchers::Contains;
+
+namespace {
+
+using Model = sceto::SingleIntegrator<2>;
+using Basis = sceto::CosineBasis<2, 8>;
+using LabProblem = sceto::Problem<Model, Basis>;
+
+// The paper's cluttered lab: T = 200, dt = 0.1, |u| <= 6, 8 x 8 modes, uniform target.
+LabProblem cluttered_lab(const Eigen::Vector2d& start, const Eigen::Vector2d& goal, sceto::SafetyConstraint safety,
+                         int horizon = 200, double dt = 0.1) {
+  LabProblem problem(Model(dt), sceto::Workspace<2>({0.0, -1.0}, {3.5, 3.5}), sceto::TargetMeasure<Basis>::uniform(), horizon);
+  problem.set_start(start).set_goal(goal).set_control_bound(6.0).set_safety(safety, 0.2);
+  for (const auto& obstacle : sceto_test::cluttered_lab_obstacles()) problem.add_obstacle(obstacle);
+  return problem;
+}
+
+}  // namespace
+
+TEST_CASE("SC-ETO in the cluttered lab converges to a certified plan better than the straight line", "[lab]") {
+  const LabProblem problem = cluttered_lab({0.1, 0.0}, {2.0, 3.2}, sceto::SafetyConstraint::dcbf);
+  const auto result = sceto::solve(problem);
+  INFO(result.report.reason);
+  CHECK(result.report.status == sceto::SolverStatus::converged);
+  CHECK(result.report.max_violation <= 1e-6);
+  const auto certificate = sceto::certify(problem, result.plan);
+  for (const auto& failure : certificate.failures) INFO(failure);
+  CHECK(certificate.certified);
+  CHECK(certificate.max_dynamics_residual.value <= 1e-6);
+  CHECK(certificate.min_dcbf_margin.value >= -1e-6);
+  const double straight = problem.metric().value(problem.straight_line_guess().states);
+  CHECK(result.ergodic_metric < straight);
+  CHECK(result.ergodic_metric == Approx(problem.metric().value(result.plan.states)).epsilon(1e-12));
+}
+
+TEST_CASE("the ETO baseline converges with every sample outside the obstacles", "[lab]") {
+  const LabProblem problem = cluttered_lab({0.1, 0.0}, {2.0, 3.2}, sceto::SafetyConstraint::distance);
+  const auto result = sceto::solve(problem);
+  INFO(result.report.reason);
+  CHECK(result.report.status == sceto::SolverStatus::converged);
+  const auto certificate = sceto::certify(problem, result.plan);
+  CHECK(certificate.min_barrier.value >= -1e-6);
+  CHECK(certificate.max_dynamics_residual.value <= 1e-6);
+}
+
+TEST_CASE("seeded random start and goal pairs in the lab all converge and certify", "[lab]") {
+  // Sampling rule of the paper's Monte-Carlo study: uniform in the workspace, outside every
+  // buffered obstacle, at least 0.5 m apart. A short variant; the full study is an example.
+  const auto obstacles = sceto_test::cluttered_lab_obstacles();
+  std::mt19937 rng(10);
+  std::uniform_real_distribution<double> x(0.0, 3.5), y(-1.0, 3.5);
+  const auto free_point = [&]() {
+    for (;;) {
+      const Eigen::Vector2d p(x(rng), y(rng));
+      bool clear = true;
+      for (const auto& obstacle : obstacles) clear = clear && obstacle.value(p) > 0.0;
+      if (clear) return p;
+    }
+  };
+  for (int trial = 0; trial < 3; ++trial) {
+    Eigen::Vector2d start = free_point(), goal = free_point();
+    while ((goal - start).norm() < 0.5) goal = free_point();
+    const LabProblem problem = cluttered_lab(start, goal, sceto::SafetyConstraint::dcbf);
+    const auto result = sceto::solve(problem);
+    INFO("trial " << trial << ": " << start.transpose() << " -> " << goal.transpose() << ": " << result.report.reason);
+    CHECK(result.report.status == sceto::SolverStatus::converged);
+    CHECK(sceto::certify(problem, result.plan).certified);
+  }
+}
+
+TEST_CASE("a short plan in the cluttered lab converges and certifies") {
+  // Fewer, longer steps (T = 40, dt = 0.5 s): the same obstacles at a fifth of the cost.
+  const LabProblem problem = cluttered_lab({0.1, 0.0}, {2.0, 3.2}, sceto::SafetyConstraint::dcbf, 40, 0.5);
+  const auto result = sceto::solve(problem);
+  INFO(result.report.reason);
+  CHECK(result.report.status == sceto::SolverStatus::converged);
+  CHECK(sceto::certify(problem, result.plan).certified);
+}
+
+TEST_CASE("the first-order reference method never reports an infeasible point as converged") {
+  const LabProblem problem = cluttered_lab({0.1, 0.0}, {2.0, 3.2}, sceto::SafetyConstraint::dcbf);
+  sceto::SolverSettings settings;
+  settings.inner = sceto::InnerMethod::first_order;
+  settings.first_order_iterations = 2000;
+  const auto result = sceto::solve(problem, settings);
+  CHECK(result.report.inner_iterations <= 2000);
+  if (result.report.max_violation > settings.feasibility_tolerance) {
+    CHECK(result.report.status != sceto::SolverStatus::converged);
+  }
+}
+
+TEST_CASE("a warm start from a solution converges at once, without allocating", "[lab]") {
+  const LabProblem problem = cluttered_lab({0.1, 0.0}, {2.0, 3.2}, sceto::SafetyConstraint::dcbf);
+  sceto::Solver<Model, Basis> solver(problem);
+  const auto first = solver.solve();
+  REQUIRE(first.report.status == sceto::SolverStatus::converged);
+  sceto::PlanResult<Model> again = first;
+  {
+    const sceto_test::AllocationCounter counter;
+    solver.solve(first.plan, again);
+    CHECK(counter.count() == 0);
+  }
+  CHECK(again.report.status == sceto::SolverStatus::converged);
+  CHECK(again.report.inner_iterations < first.report.inner_iterations);
+}
+
+TEST_CASE("bad solver input is a clear std::invalid_argument") {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  LabProblem problem = cluttered_lab({0.1, 0.0}, {2.0, 3.2}, sceto::SafetyConstraint::dcbf);
+  SECTION("start inside an obstacle") {
+    problem.set_start({1.87, 1.64});
+    CHECK_THROWS_WITH(sceto::solve(problem), Contains("'obs_12'") && Contains("h = "));
+  }
+  SECTION("a guess of the wrong size or with NaN") {
+    sceto::Plan<Model> guess = problem.straight_line_guess();
+    guess.controls.conservativeResize(2, 150);
+    CHECK_THROWS_WITH(sceto::solve(problem, guess), Contains("150 controls"));
+    guess = problem.straight_line_guess();
+    guess.states(0, 7) = nan;
+    CHECK_THROWS_WITH(sceto::solve(problem, guess), Contains("plan states") && Contains("finite"));
+  }
+}
