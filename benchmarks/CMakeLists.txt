@@ -18,5 +18,8 @@ target_compile_definitions(bench_solve PRIVATE SCETO_TEST_FIXTURES="${PROJECT_SO
 # Short runs, so that the suite checks the benchmarks still work.
 if(SCETO_BUILD_TESTS)
   add_test(NAME bench_metric.smoke COMMAND bench_metric --benchmark_min_time=0.001)
-  add_test(NAME bench_solve.smoke COMMAND bench_solve --benchmark_filter=first-order)
+  # A whole solve takes seconds, ten times that under the sanitizers: optimised builds only.
+  if(NOT SCETO_SANITIZE)
+    add_test(NAME bench_solve.smoke COMMAND bench_solve --benchmark_filter=first-order)
+  endif()
 endif()

@@ -3,7 +3,6 @@
 #include <benchmark/benchmark.h>
 
 #include <sceto/sceto.hpp>
-#include <sceto/solver.hpp>
 
 #include "lab_fixture.hpp"
 

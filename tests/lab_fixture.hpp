@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include <sceto/barrier.hpp>
+#include <sceto/sceto.hpp>
 
 namespace sceto_test {
 

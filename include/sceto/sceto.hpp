@@ -11,5 +11,8 @@
 #include <sceto/workspace.hpp>
 #include <sceto/dynamics.hpp>
 #include <sceto/barrier.hpp>
-#include <sceto/certificate.hpp>
 #include <sceto/problem.hpp>
+#include <sceto/certificate.hpp>
+#include <sceto/solver_settings.hpp>
+#include <sceto/solver.hpp>
+#include <sceto/dense_problem.hpp>

@@ -1677,60 +1677,6 @@ class Dcbf {
 
 }  // namespace sceto
 // end file include/sceto/barrier.hpp
-// begin file include/sceto/certificate.hpp
-
-#include <algorithm>
-#include <cmath>
-#include <limits>
-#include <string>
-#include <vector>
-
-#include <Eigen/Core>
-
-// begin file include/sceto/detail/segment_minimum.hpp
-
-#include <algorithm>
-
-namespace sceto::detail {
-
-struct SegmentMinimum {
-  double value;
-  double parameter;  // where on [0, 1] the minimum lies
-};
-
-// Minimum over s in [0, 1] of a convex function, by golden-section search to `tolerance` in s.
-// The obstacle barriers are norms of affine maps minus one, hence convex along any segment.
-template <class Function>
-SegmentMinimum convex_minimum_on_unit_interval(const Function& f, double tolerance = 1e-12) {
-  constexpr double inverse_golden = 0.6180339887498949;
-  double a = 0.0, b = 1.0;
-  double c = b - inverse_golden * (b - a), d = a + inverse_golden * (b - a);
-  double fc = f(c), fd = f(d);
-  while (b - a > tolerance) {
-    if (fc < fd) {
-      b = d;
-      d = c;
-      fd = fc;
-      c = b - inverse_golden * (b - a);
-      fc = f(c);
-    } else {
-      a = c;
-      c = d;
-      fc = fd;
-      d = a + inverse_golden * (b - a);
-      fd = f(d);
-    }
-  }
-  SegmentMinimum best{fc, c};
-  if (fd < best.value) best = {fd, d};
-  const double at_start = f(0.0), at_end = f(1.0);
-  if (at_start <= best.value) best = {at_start, 0.0};
-  if (at_end < best.value) best = {at_end, 1.0};
-  return best;
-}
-
-}  // namespace sceto::detail
-// end file include/sceto/detail/segment_minimum.hpp
 // begin file include/sceto/problem.hpp
 
 #include <cmath>
@@ -1985,6 +1931,60 @@ class Problem {
 
 }  // namespace sceto
 // end file include/sceto/problem.hpp
+// begin file include/sceto/certificate.hpp
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+// begin file include/sceto/detail/segment_minimum.hpp
+
+#include <algorithm>
+
+namespace sceto::detail {
+
+struct SegmentMinimum {
+  double value;
+  double parameter;  // where on [0, 1] the minimum lies
+};
+
+// Minimum over s in [0, 1] of a convex function, by golden-section search to `tolerance` in s.
+// The obstacle barriers are norms of affine maps minus one, hence convex along any segment.
+template <class Function>
+SegmentMinimum convex_minimum_on_unit_interval(const Function& f, double tolerance = 1e-12) {
+  constexpr double inverse_golden = 0.6180339887498949;
+  double a = 0.0, b = 1.0;
+  double c = b - inverse_golden * (b - a), d = a + inverse_golden * (b - a);
+  double fc = f(c), fd = f(d);
+  while (b - a > tolerance) {
+    if (fc < fd) {
+      b = d;
+      d = c;
+      fd = fc;
+      c = b - inverse_golden * (b - a);
+      fc = f(c);
+    } else {
+      a = c;
+      c = d;
+      fc = fd;
+      d = a + inverse_golden * (b - a);
+      fd = f(d);
+    }
+  }
+  SegmentMinimum best{fc, c};
+  if (fd < best.value) best = {fd, d};
+  const double at_start = f(0.0), at_end = f(1.0);
+  if (at_start <= best.value) best = {at_start, 0.0};
+  if (at_end < best.value) best = {at_end, 1.0};
+  return best;
+}
+
+}  // namespace sceto::detail
+// end file include/sceto/detail/segment_minimum.hpp
 
 namespace sceto {
 
@@ -2149,4 +2149,1075 @@ Certificate certify(const Problem<Model, Basis>& problem, const Plan<Model>& pla
 
 }  // namespace sceto
 // end file include/sceto/certificate.hpp
+// begin file include/sceto/solver_settings.hpp
+
+#include <string>
+
+namespace sceto {
+
+// The inner strategy of the augmented-Lagrangian solver.
+enum class InnerMethod {
+  // Gauss-Newton steps on the augmented Lagrangian with an Armijo line search; the step
+  // solves a time-banded system plus the low-rank ergodic term.
+  second_order,
+  // The SC-ETO reference method: one RMSProp-scaled gradient step per multiplier update, with
+  // a fixed penalty (Lerch, Dong, Abraham, ICRA 2023, and its public code).
+  first_order,
+};
+
+enum class SolverStatus {
+  converged,           // max violation and stationarity within tolerance
+  max_iterations,      // the iteration budget ran out first
+  stalled,             // no further progress: infeasible constraints, or a line search that failed
+  numerical_failure,   // a non-finite value or a factorisation that regularisation could not rescue
+};
+
+inline const char* to_string(SolverStatus status) {
+  switch (status) {
+    case SolverStatus::converged: return "converged";
+    case SolverStatus::max_iterations: return "max_iterations";
+    case SolverStatus::stalled: return "stalled";
+    case SolverStatus::numerical_failure: return "numerical_failure";
+  }
+  return "unknown";
+}
+
+// Every default is documented where it is set.
+struct SolverSettings {
+  InnerMethod inner = InnerMethod::second_order;
+
+  // Converged means max constraint violation <= feasibility_tolerance (dynamics, start, goal,
+  // bounds, every barrier condition) and max |grad_z L(z, lambda, mu)| <= stationarity_tolerance.
+  double feasibility_tolerance = 1e-6;
+  double stationarity_tolerance = 1e-5;
+
+  // Outer (multiplier) iterations of the second-order method, and inner Gauss-Newton steps per
+  // outer iteration. The first inner solve, from a guess that crosses obstacles, takes the most
+  // (about 1300 steps in the cluttered lab); later ones take tens.
+  int max_outer_iterations = 60;
+  int max_inner_iterations = 2000;
+
+  // PHR penalty: starts at initial_penalty for every constraint, and grows by penalty_growth,
+  // up to max_penalty, only on constraints whose violation did not fall below
+  // feasibility_decrease times its previous value.
+  double initial_penalty = 10.0;
+  double penalty_growth = 10.0;
+  double max_penalty = 1e9;
+  double feasibility_decrease = 0.25;
+
+  // Inner tolerance on |grad L_A|: loose first, tightened by this factor each outer iteration
+  // down to stationarity_tolerance.
+  double initial_inner_tolerance = 1e-2;
+  double inner_tolerance_decrease = 0.1;
+
+  // Multipliers are clipped to [-multiplier_bound, multiplier_bound] (safeguarded AL).
+  double multiplier_bound = 1e10;
+
+  // Diagonal regularisation of the Gauss-Newton matrix, raised tenfold while a factorisation fails.
+  double regularization = 1e-9;
+
+  // The first-order reference method (paper's settings).
+  int first_order_iterations = 10000;
+  double learning_rate = 0.01;
+  double rmsprop_decay = 0.9;
+  double rmsprop_epsilon = 1e-8;
+  double first_order_penalty = 0.1;
+  double first_order_lagrangian_change = 1e-7;
+};
+
+// What a solve reports besides its solution.
+struct SolverReport {
+  SolverStatus status = SolverStatus::numerical_failure;
+  std::string reason;
+  int outer_iterations = 0;
+  int inner_iterations = 0;
+  double objective = 0.0;
+  double max_violation = 0.0;
+  double stationarity = 0.0;
+  double solve_time_ms = 0.0;
+};
+
+}  // namespace sceto
+// end file include/sceto/solver_settings.hpp
+// begin file include/sceto/solver.hpp
+
+#include <Eigen/Core>
+
+// begin file include/sceto/detail/augmented_lagrangian.hpp
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <string>
+
+#include <Eigen/Core>
+
+
+namespace sceto::detail {
+
+// PHR augmented Lagrangian for  min f(z)  s.t.  c(z) = 0,  g(z) <= 0  (Hestenes, Powell,
+// Rockafellar; safeguarded as in Birgin and Martinez, "Practical Augmented Lagrangian
+// Methods", 2014):
+//   L_A(z) = f + sum_i [lambda_i c_i + rho_i c_i^2 / 2]
+//                + sum_j [max(0, mu_j + rho_j g_j)^2 - mu_j^2] / (2 rho_j).
+// The problem type Nlp provides
+//   Eigen::Index size(), equalities(), inequalities() const;
+//   double evaluate(z, gradient, eq, in);        f, grad f, c and g; keeps the Jacobians at z
+//   double evaluate_values(z, eq, in);           f, c and g only
+//   void add_jacobian_transpose(y_eq, y_in, out); out += C^T y_eq + G^T y_in at the last evaluate
+//   bool newton_direction(y_in, w_eq, w_in, delta, rhs, d);
+//       solves (H + C^T W_eq C + G^T W_in G + delta I) d = rhs with its positive semidefinite
+//       approximation H of the Lagrangian's Hessian at inequality multipliers y_in; false when
+//       the matrix could not be factorised.
+// All work vectors are sized once, so an iteration allocates nothing the Nlp does not.
+template <class Nlp>
+class AugmentedLagrangian {
+ public:
+  AugmentedLagrangian(Nlp& nlp, const SolverSettings& settings) : nlp_(nlp), settings_(settings) {
+    const Eigen::Index n = nlp.size(), me = nlp.equalities(), mi = nlp.inequalities();
+    for (auto* v : {&gradient_, &lagrangian_gradient_, &direction_, &rhs_, &trial_, &rms_}) v->resize(n);
+    for (auto* v : {&eq_, &eq_trial_, &lambda_, &rho_eq_, &y_eq_, &previous_eq_}) v->resize(me);
+    for (auto* v : {&in_, &in_trial_, &mu_, &rho_in_, &y_in_, &w_in_, &previous_in_}) v->resize(mi);
+  }
+
+  // Solves from z (overwritten with the result), with zero initial multipliers.
+  SolverReport solve(Eigen::VectorXd& z) {
+    const auto started = std::chrono::steady_clock::now();
+    lambda_.setZero();
+    mu_.setZero();
+    SolverReport report = settings_.inner == InnerMethod::second_order ? second_order(z) : first_order(z);
+    report.solve_time_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
+    return report;
+  }
+
+  const Eigen::VectorXd& equality_multipliers() const { return lambda_; }
+  const Eigen::VectorXd& inequality_multipliers() const { return mu_; }
+
+ private:
+  static double violation(const Eigen::VectorXd& eq, const Eigen::VectorXd& in) {
+    double worst = eq.size() ? eq.cwiseAbs().maxCoeff() : 0.0;
+    if (in.size()) worst = std::max(worst, in.maxCoeff());
+    return std::max(worst, 0.0);
+  }
+
+  double augmented_value(double f, const Eigen::VectorXd& eq, const Eigen::VectorXd& in) const {
+    double value = f + lambda_.dot(eq) + 0.5 * (rho_eq_.array() * eq.array().square()).sum();
+    for (Eigen::Index j = 0; j < in.size(); ++j) {
+      const double shifted = std::max(0.0, mu_[j] + rho_in_[j] * in[j]);
+      value += (shifted * shifted - mu_[j] * mu_[j]) / (2.0 * rho_in_[j]);
+    }
+    return value;
+  }
+
+  // Evaluates at z: f, and into lagrangian_gradient_ the gradient of L_A; y_eq_, y_in_ hold
+  // the first-order multiplier estimates lambda + rho c and max(0, mu + rho g).
+  double evaluate_augmented(const Eigen::VectorXd& z) {
+    const double f = nlp_.evaluate(z, gradient_, eq_, in_);
+    augment();
+    return f;
+  }
+
+  // The same from the last evaluation, after the multipliers or penalties changed.
+  void augment() {
+    y_eq_ = lambda_ + rho_eq_.cwiseProduct(eq_);
+    y_in_ = (mu_ + rho_in_.cwiseProduct(in_)).cwiseMax(0.0);
+    lagrangian_gradient_ = gradient_;
+    nlp_.add_jacobian_transpose(y_eq_, y_in_, lagrangian_gradient_);
+  }
+
+  SolverReport finish(SolverReport report, double f, SolverStatus status, std::string reason) const {
+    report.objective = f;
+    report.max_violation = violation(eq_, in_);
+    report.stationarity = lagrangian_gradient_.size() ? lagrangian_gradient_.cwiseAbs().maxCoeff() : 0.0;
+    report.status = status;
+    report.reason = std::move(reason);
+    // Never report convergence on a point that is not feasible and stationary.
+    if (status == SolverStatus::converged && !(report.max_violation <= settings_.feasibility_tolerance &&
+                                               report.stationarity <= settings_.stationarity_tolerance)) {
+      report.status = SolverStatus::stalled;
+      report.reason = "final point fails the convergence test";
+    }
+    return report;
+  }
+
+  SolverReport second_order(Eigen::VectorXd& z) {
+    SolverReport report;
+    rho_eq_.setConstant(settings_.initial_penalty);
+    rho_in_.setConstant(settings_.initial_penalty);
+    double inner_tolerance = settings_.initial_inner_tolerance;
+    double f = evaluate_augmented(z);
+    previous_eq_ = eq_.cwiseAbs();
+    previous_in_ = in_.cwiseMax(0.0);
+    for (int outer = 0; outer < settings_.max_outer_iterations; ++outer) {
+      report.outer_iterations = outer + 1;
+      bool line_search_failed = false;
+      for (int inner = 0; inner < settings_.max_inner_iterations; ++inner) {
+        if (!std::isfinite(f) || !lagrangian_gradient_.allFinite()) {
+          return finish(report, f, SolverStatus::numerical_failure, "non-finite objective or gradient");
+        }
+        if (lagrangian_gradient_.cwiseAbs().maxCoeff() <= inner_tolerance) break;
+        ++report.inner_iterations;
+        for (Eigen::Index j = 0; j < in_.size(); ++j) w_in_[j] = mu_[j] + rho_in_[j] * in_[j] > 0.0 ? rho_in_[j] : 0.0;
+        rhs_ = -lagrangian_gradient_;
+        double delta = settings_.regularization;
+        bool factorised = false;
+        for (int attempt = 0; attempt < 12 && !factorised; ++attempt, delta *= 10.0) {
+          factorised = nlp_.newton_direction(y_in_, rho_eq_, w_in_, delta, rhs_, direction_);
+        }
+        if (!factorised || !direction_.allFinite()) {
+          return finish(report, f, SolverStatus::numerical_failure, "the Gauss-Newton matrix could not be factorised");
+        }
+        const double slope = lagrangian_gradient_.dot(direction_);
+        if (!(slope < 0.0)) {
+          line_search_failed = true;
+          break;
+        }
+        const double current = augmented_value(f, eq_, in_);
+        double step = 1.0;
+        bool accepted = false;
+        for (int halving = 0; halving < 40; ++halving, step *= 0.5) {
+          trial_ = z + step * direction_;
+          const double trial_f = nlp_.evaluate_values(trial_, eq_trial_, in_trial_);
+          if (std::isfinite(trial_f) && augmented_value(trial_f, eq_trial_, in_trial_) <= current + 1e-4 * step * slope) {
+            accepted = true;
+            break;
+          }
+        }
+        if (!accepted) {
+          line_search_failed = true;
+          break;
+        }
+        z = trial_;
+        f = evaluate_augmented(z);
+      }
+
+      // First-order multiplier update, safeguarded; then the convergence test at the new
+      // multipliers, where grad L(z, lambda, mu) equals the last grad L_A.
+      lambda_ = y_eq_.cwiseMax(-settings_.multiplier_bound).cwiseMin(settings_.multiplier_bound);
+      mu_ = y_in_.cwiseMin(settings_.multiplier_bound);
+      const double worst = violation(eq_, in_);
+      const double stationarity = lagrangian_gradient_.cwiseAbs().maxCoeff();
+      if (worst <= settings_.feasibility_tolerance && stationarity <= settings_.stationarity_tolerance) {
+        return finish(report, f, SolverStatus::converged, "converged");
+      }
+
+      // Grow the penalty only where feasibility stalls.
+      bool penalty_grew = false;
+      bool at_max_penalty = true;
+      for (Eigen::Index i = 0; i < eq_.size(); ++i) {
+        const double v = std::abs(eq_[i]);
+        if (v > settings_.feasibility_tolerance && v > settings_.feasibility_decrease * previous_eq_[i]) {
+          penalty_grew |= rho_eq_[i] < settings_.max_penalty;
+          rho_eq_[i] = std::min(settings_.max_penalty, rho_eq_[i] * settings_.penalty_growth);
+        }
+        if (v > settings_.feasibility_tolerance && rho_eq_[i] < settings_.max_penalty) at_max_penalty = false;
+        previous_eq_[i] = v;
+      }
+      for (Eigen::Index j = 0; j < in_.size(); ++j) {
+        const double v = std::max(0.0, in_[j]);
+        if (v > settings_.feasibility_tolerance && v > settings_.feasibility_decrease * previous_in_[j]) {
+          penalty_grew |= rho_in_[j] < settings_.max_penalty;
+          rho_in_[j] = std::min(settings_.max_penalty, rho_in_[j] * settings_.penalty_growth);
+        }
+        if (v > settings_.feasibility_tolerance && rho_in_[j] < settings_.max_penalty) at_max_penalty = false;
+        previous_in_[j] = v;
+      }
+      if (worst > settings_.feasibility_tolerance && at_max_penalty && !penalty_grew) {
+        return finish(report, f, SolverStatus::stalled,
+                      "infeasible or stalled: violation " + format_number(worst) + " persists at the maximum penalty");
+      }
+      if (line_search_failed && inner_tolerance <= settings_.stationarity_tolerance && !penalty_grew) {
+        return finish(report, f, SolverStatus::stalled, "the line search found no decrease");
+      }
+      inner_tolerance = std::max(settings_.stationarity_tolerance, inner_tolerance * settings_.inner_tolerance_decrease);
+      augment();
+    }
+    return finish(report, f, SolverStatus::max_iterations,
+                  "no convergence within " + std::to_string(settings_.max_outer_iterations) + " outer iterations");
+  }
+
+  SolverReport first_order(Eigen::VectorXd& z) {
+    SolverReport report;
+    rho_eq_.setConstant(settings_.first_order_penalty);
+    rho_in_.setConstant(settings_.first_order_penalty);
+    rms_.setZero();
+    double f = evaluate_augmented(z);
+    double previous = augmented_value(f, eq_, in_);
+    for (int iteration = 0; iteration < settings_.first_order_iterations; ++iteration) {
+      report.inner_iterations = report.outer_iterations = iteration + 1;
+      if (!std::isfinite(f) || !lagrangian_gradient_.allFinite()) {
+        return finish(report, f, SolverStatus::numerical_failure, "non-finite objective or gradient");
+      }
+      rms_ = settings_.rmsprop_decay * rms_ + (1.0 - settings_.rmsprop_decay) * lagrangian_gradient_.cwiseAbs2();
+      z.array() -= settings_.learning_rate * lagrangian_gradient_.array() / (rms_.array().sqrt() + settings_.rmsprop_epsilon);
+      f = nlp_.evaluate(z, gradient_, eq_, in_);
+      lambda_ += rho_eq_.cwiseProduct(eq_);
+      mu_ = (mu_ + rho_in_.cwiseProduct(in_)).cwiseMax(0.0);
+      augment();
+      const double current = augmented_value(f, eq_, in_);
+      const double worst = violation(eq_, in_);
+      // The reference stops on a small change of the Lagrangian; we also stop when converged.
+      if (worst <= settings_.feasibility_tolerance &&
+          lagrangian_gradient_.cwiseAbs().maxCoeff() <= settings_.stationarity_tolerance) {
+        return finish(report, f, SolverStatus::converged, "converged");
+      }
+      if (std::abs(current - previous) < settings_.first_order_lagrangian_change) {
+        return finish(report, f, SolverStatus::stalled,
+                      "the Lagrangian changed by less than " + format_number(settings_.first_order_lagrangian_change));
+      }
+      previous = current;
+    }
+    return finish(report, f, SolverStatus::max_iterations,
+                  "no convergence within " + std::to_string(settings_.first_order_iterations) + " iterations");
+  }
+
+  Nlp& nlp_;
+  SolverSettings settings_;
+  Eigen::VectorXd gradient_, lagrangian_gradient_, direction_, rhs_, trial_, rms_;
+  Eigen::VectorXd eq_, eq_trial_, lambda_, rho_eq_, y_eq_, previous_eq_;
+  Eigen::VectorXd in_, in_trial_, mu_, rho_in_, y_in_, w_in_, previous_in_;
+};
+
+}  // namespace sceto::detail
+// end file include/sceto/detail/augmented_lagrangian.hpp
+// begin file include/sceto/detail/transcription.hpp
+
+#include <cmath>
+#include <vector>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <Eigen/Eigenvalues>
+
+// begin file include/sceto/detail/block_tridiagonal.hpp
+
+#include <vector>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+namespace sceto::detail {
+
+// Cholesky factorisation of a symmetric positive definite block-tridiagonal matrix with
+// blocks of compile-time size B: diagonal blocks D_t and sub-diagonal blocks S_t = A(t+1, t).
+// This is the time-banded part of the transcribed problem's Hessian: every cost term and
+// constraint couples at most two consecutive time steps. Factorisation and solves cost
+// O(T B^3) and allocate nothing after resize().
+template <int B>
+class BlockTridiagonal {
+ public:
+  using Block = Eigen::Matrix<double, B, B>;
+
+  void resize(int blocks) {
+    diagonal.resize(blocks);
+    sub_diagonal.resize(blocks > 0 ? blocks - 1 : 0);
+    factors_.resize(blocks);
+    couplings_.resize(blocks > 0 ? blocks - 1 : 0);
+  }
+
+  int blocks() const { return static_cast<int>(diagonal.size()); }
+
+  void set_zero() {
+    for (auto& d : diagonal) d.setZero();
+    for (auto& s : sub_diagonal) s.setZero();
+  }
+
+  // Factorises in place of the stored factors; false when a pivot block is not positive
+  // definite (the caller then regularises and tries again).
+  bool factorize() {
+    Block pivot = diagonal[0];
+    for (int t = 0; t < blocks(); ++t) {
+      Eigen::LLT<Block> llt(pivot);
+      if (llt.info() != Eigen::Success) return false;
+      factors_[t] = llt.matrixL();
+      if (t + 1 < blocks()) {
+        // M_t = S_t L_t^-T, then the next pivot D_{t+1} - M_t M_t^T.
+        couplings_[t] = factors_[t].template triangularView<Eigen::Lower>().solve(sub_diagonal[t].transpose()).transpose();
+        pivot = diagonal[t + 1] - couplings_[t] * couplings_[t].transpose();
+      }
+    }
+    return true;
+  }
+
+  // Solves A X = R in place for R with blocks() * B rows and any number of columns.
+  template <class Derived>
+  void solve_in_place(Eigen::MatrixBase<Derived>& rhs) const {
+    const int n = blocks();
+    for (int t = 0; t < n; ++t) {
+      auto block = rhs.template middleRows<B>(t * B);
+      if (t > 0) block.noalias() -= couplings_[t - 1] * rhs.template middleRows<B>((t - 1) * B);
+      factors_[t].template triangularView<Eigen::Lower>().solveInPlace(block);
+    }
+    for (int t = n - 1; t >= 0; --t) {
+      auto block = rhs.template middleRows<B>(t * B);
+      if (t + 1 < n) block.noalias() -= couplings_[t].transpose() * rhs.template middleRows<B>((t + 1) * B);
+      factors_[t].transpose().template triangularView<Eigen::Upper>().solveInPlace(block);
+    }
+  }
+
+  std::vector<Block> diagonal;
+  std::vector<Block> sub_diagonal;
+
+ private:
+  std::vector<Block> factors_;
+  std::vector<Block> couplings_;
+};
+
+}  // namespace sceto::detail
+// end file include/sceto/detail/block_tridiagonal.hpp
+
+namespace sceto::detail {
+
+// A Problem by direct transcription, in the form the augmented-Lagrangian core solves.
+// Variables, one block per time step: z = [x_0 u_0 x_1 u_1 ... x_{T-1} u_{T-1}]; u_{T-1} has
+// no role and stays zero. Equalities: dynamics x_{t+1} - f(x_t, u_t) for t < T-1, x_0 - start,
+// and x_{T-1} - goal. Inequalities g <= 0: finite control bounds, the obstacle conditions
+// (DCBF (1 - gamma) h(x_t) - h(x_{t+1}), or distance -h(x_t)), and with a workspace
+// constraint w - 1 and -w. With segment safety, also -min_s h((1 - s) p_t + s p_{t+1}) per
+// obstacle and step. Every term couples at most two consecutive blocks except the
+// ergodic metric, whose Gauss-Newton Hessian 2 w_E J^T Lambda J has rank K^V; a Newton step
+// factorises the block-tridiagonal part and adds the low-rank part by the Woodbury identity.
+template <class Model, class Basis>
+class TranscribedProblem {
+ public:
+  static constexpr int n = Model::state_dim;
+  static constexpr int m = Model::control_dim;
+  static constexpr int P = Model::position_dim;
+  static constexpr int block = n + m;
+  static constexpr int modes = Basis::num_modes;
+  using ProblemType = Problem<Model, Basis>;
+  using Metric = ErgodicMetric<Basis>;
+  using Block = Eigen::Matrix<double, block, block>;
+  using Position = Eigen::Matrix<double, P, 1>;
+
+  explicit TranscribedProblem(const ProblemType& problem)
+      : problem_(problem),
+        horizon_(problem.horizon()),
+        obstacles_(static_cast<int>(problem.obstacles().size())),
+        capacitance_factor_(modes) {
+    problem.validate();
+    const int T = horizon_;
+    for (int i = 0; i < m; ++i) {
+      if (std::isfinite(problem.control_upper()[i])) bounds_.push_back({i, 1.0, problem.control_upper()[i]});
+      if (std::isfinite(problem.control_lower()[i])) bounds_.push_back({i, -1.0, problem.control_lower()[i]});
+    }
+    equalities_ = (T - 1) * n + n + (problem.goal() ? n : 0);
+    barrier_rows_ = problem.safety() == SafetyConstraint::dcbf       ? obstacles_ * (T - 1)
+                    : problem.safety() == SafetyConstraint::distance ? obstacles_ * (T - 1)
+                                                                     : 0;
+    segment_rows_ = problem.segment_safety() ? obstacles_ * (T - 1) : 0;
+    workspace_rows_ = problem.workspace_bound() == WorkspaceBound::constraint ? 2 * P * T : 0;
+    inequalities_ = static_cast<int>(bounds_.size()) * (T - 1) + barrier_rows_ + segment_rows_ + workspace_rows_;
+
+    positions_.resize(P, T);
+    position_gradient_.resize(P, T);
+    curvature_.resize(P * P, T);
+    cache_ = typename Metric::Cache(T);
+    trial_cache_ = typename Metric::Cache(T);
+    coefficient_jacobian_.resize(modes, P * T);
+    barrier_values_.resize(obstacles_, T);
+    barrier_gradients_.resize(P, obstacles_ * T);
+    segment_from_.resize(P, obstacles_ * (T - 1));
+    segment_to_.resize(P, obstacles_ * (T - 1));
+    A_.resize(T - 1);
+    B_.resize(T - 1);
+    matrix_.resize(T);
+    low_rank_.resize(T * block, modes);
+    solved_low_rank_.resize(T * block, modes);
+    capacitance_.resize(modes, modes);
+    projected_.resize(modes);
+    weights_sqrt_ = (2.0 * problem.weights().ergodic * problem.metric().basis().weights()).cwiseSqrt();
+  }
+
+  Eigen::Index size() const { return static_cast<Eigen::Index>(horizon_) * block; }
+  Eigen::Index equalities() const { return equalities_; }
+  Eigen::Index inequalities() const { return inequalities_; }
+
+  void pack(const Plan<Model>& plan, Eigen::VectorXd& z) const {
+    z.resize(size());
+    for (int t = 0; t < horizon_; ++t) {
+      z.template segment<n>(t * block) = plan.states.col(t);
+      z.template segment<m>(t * block + n) =
+          t + 1 < horizon_ ? Eigen::Matrix<double, m, 1>(plan.controls.col(t)) : Eigen::Matrix<double, m, 1>::Zero();
+    }
+  }
+
+  void unpack(const Eigen::VectorXd& z, Plan<Model>& plan) const {
+    plan.states.resize(n, horizon_);
+    plan.controls.resize(m, horizon_ - 1);
+    for (int t = 0; t < horizon_; ++t) {
+      plan.states.col(t) = z.template segment<n>(t * block);
+      if (t + 1 < horizon_) plan.controls.col(t) = z.template segment<m>(t * block + n);
+    }
+  }
+
+  // The ergodic metric at the last evaluate().
+  double ergodic_metric() const { return cache_.value(); }
+
+  double evaluate(const Eigen::VectorXd& z, Eigen::VectorXd& gradient, Eigen::VectorXd& eq, Eigen::VectorXd& in) {
+    gradient.setZero();
+    const double f = objective(z, cache_, &gradient);
+    constraints(z, eq, in, true);
+    return f;
+  }
+
+  double evaluate_values(const Eigen::VectorXd& z, Eigen::VectorXd& eq, Eigen::VectorXd& in) {
+    const double f = objective(z, trial_cache_, nullptr);
+    constraints(z, eq, in, false);
+    return f;
+  }
+
+  void add_jacobian_transpose(const Eigen::VectorXd& y_eq, const Eigen::VectorXd& y_in, Eigen::VectorXd& out) const {
+    const int T = horizon_;
+    Eigen::Index row = 0;
+    for (int t = 0; t + 1 < T; ++t, row += n) {
+      const auto y = y_eq.template segment<n>(row);
+      out.template segment<n>(t * block) -= A_[t].transpose() * y;
+      out.template segment<m>(t * block + n) -= B_[t].transpose() * y;
+      out.template segment<n>((t + 1) * block) += y;
+    }
+    out.template segment<n>(0) += y_eq.template segment<n>(row);
+    row += n;
+    if (problem_.goal()) out.template segment<n>((T - 1) * block) += y_eq.template segment<n>(row);
+
+    Eigen::Index j = 0;
+    for (int t = 0; t + 1 < T; ++t) {
+      for (const auto& bound : bounds_) out[t * block + n + bound.index] += bound.sign * y_in[j++];
+    }
+    const double keep = 1.0 - problem_.dcbf().gamma();
+    for (int o = 0; o < obstacles_ && barrier_rows_ > 0; ++o) {
+      for (int t = 0; t + 1 < T; ++t) {
+        const double y = y_in[j++];
+        if (problem_.safety() == SafetyConstraint::dcbf) {
+          out.template segment<P>(t * block) += keep * y * barrier_gradients_.col(o * T + t);
+          out.template segment<P>((t + 1) * block) -= y * barrier_gradients_.col(o * T + t + 1);
+        } else {
+          out.template segment<P>((t + 1) * block) -= y * barrier_gradients_.col(o * T + t + 1);
+        }
+      }
+    }
+    for (int o = 0; o < obstacles_ && segment_rows_ > 0; ++o) {
+      for (int t = 0; t + 1 < T; ++t) {
+        const double y = y_in[j++];
+        out.template segment<P>(t * block) += y * segment_from_.col(o * (T - 1) + t);
+        out.template segment<P>((t + 1) * block) += y * segment_to_.col(o * (T - 1) + t);
+      }
+    }
+    if (workspace_rows_ > 0) {
+      const Position& scale = problem_.workspace().inverse_extent();
+      for (int t = 0; t < T; ++t) {
+        for (int a = 0; a < P; ++a) {
+          out[t * block + a] += scale[a] * (y_in[j] - y_in[j + 1]);
+          j += 2;
+        }
+      }
+    }
+  }
+
+  bool newton_direction(const Eigen::VectorXd& y_in, const Eigen::VectorXd& w_eq, const Eigen::VectorXd& w_in,
+                        double delta, const Eigen::VectorXd& rhs, Eigen::VectorXd& direction) {
+    assemble(y_in, w_eq, w_in, delta);
+    if (!matrix_.factorize()) return false;
+    direction = rhs;
+    matrix_.solve_in_place(direction);
+    if (problem_.weights().ergodic > 0.0) {
+      // (B + U U^T)^-1 r = B^-1 r - B^-1 U (I + U^T B^-1 U)^-1 U^T B^-1 r.
+      solved_low_rank_ = low_rank_;
+      matrix_.solve_in_place(solved_low_rank_);
+      capacitance_.noalias() = low_rank_.transpose() * solved_low_rank_;
+      capacitance_.diagonal().array() += 1.0;
+      capacitance_factor_.compute(capacitance_);
+      if (capacitance_factor_.info() != Eigen::Success) return false;
+      projected_.noalias() = low_rank_.transpose() * direction;
+      capacitance_factor_.solveInPlace(projected_);
+      direction.noalias() -= solved_low_rank_ * projected_;
+    }
+    return true;
+  }
+
+ private:
+  struct Bound {
+    int index;
+    double sign;   // +1: u - upper <= 0; -1: lower - u <= 0
+    double value;
+  };
+
+  double objective(const Eigen::VectorXd& z, typename Metric::Cache& cache, Eigen::VectorXd* gradient) {
+    const int T = horizon_;
+    const auto& weights = problem_.weights();
+    for (int t = 0; t < T; ++t) positions_.col(t) = z.template segment<P>(t * block);
+    double f = 0.0;
+    if (weights.ergodic > 0.0) {
+      f += weights.ergodic * problem_.metric().evaluate(positions_, cache);
+      if (gradient) {
+        problem_.metric().gradient(cache, position_gradient_);
+        for (int t = 0; t < T; ++t) gradient->template segment<P>(t * block) += weights.ergodic * position_gradient_.col(t);
+      }
+    }
+    const double control_scale = 1.0 / (T - 1);
+    for (int t = 0; t + 1 < T; ++t) {
+      const auto u = z.template segment<m>(t * block + n);
+      f += control_scale * u.dot(weights.control * u);
+      if (gradient) gradient->template segment<m>(t * block + n) += 2.0 * control_scale * (weights.control * u);
+    }
+    if (problem_.workspace_bound() == WorkspaceBound::penalty && weights.workspace_penalty > 0.0) {
+      const auto& ws = problem_.workspace();
+      for (int t = 0; t < T; ++t) {
+        for (int a = 0; a < P; ++a) {
+          const double w = (z[t * block + a] - ws.lower()[a]) * ws.inverse_extent()[a];
+          const double outside = std::max(0.0, w - 1.0) - std::max(0.0, -w);
+          f += weights.workspace_penalty * outside * outside;
+          if (gradient) (*gradient)[t * block + a] += 2.0 * weights.workspace_penalty * outside * ws.inverse_extent()[a];
+        }
+      }
+    }
+    return f;
+  }
+
+  void constraints(const Eigen::VectorXd& z, Eigen::VectorXd& eq, Eigen::VectorXd& in, bool derivatives) {
+    const int T = horizon_;
+    const auto& model = problem_.model();
+    Eigen::Index row = 0;
+    for (int t = 0; t + 1 < T; ++t, row += n) {
+      const typename Model::State x = z.template segment<n>(t * block);
+      const typename Model::Control u = z.template segment<m>(t * block + n);
+      const typename Model::State next =
+          derivatives ? model.step(x, u, A_[t], B_[t]) : model.step(x, u);
+      eq.template segment<n>(row) = z.template segment<n>((t + 1) * block) - next;
+    }
+    eq.template segment<n>(row) = z.template segment<n>(0) - *problem_.start();
+    row += n;
+    if (problem_.goal()) eq.template segment<n>(row) = z.template segment<n>((T - 1) * block) - *problem_.goal();
+
+    Eigen::Index j = 0;
+    for (int t = 0; t + 1 < T; ++t) {
+      for (const auto& bound : bounds_) in[j++] = bound.sign * (z[t * block + n + bound.index] - bound.value);
+    }
+    if (barrier_rows_ > 0) {
+      const auto& obstacles = problem_.obstacles();
+      for (int o = 0; o < obstacles_; ++o) {
+        for (int t = 0; t < T; ++t) {
+          const Position p = z.template segment<P>(t * block);
+          if (derivatives) {
+            Position g;
+            barrier_values_(o, t) = obstacles[o].value(p, g);
+            barrier_gradients_.col(o * T + t) = g;
+          } else {
+            barrier_values_(o, t) = obstacles[o].value(p);
+          }
+        }
+        const double keep = 1.0 - problem_.dcbf().gamma();
+        for (int t = 0; t + 1 < T; ++t) {
+          in[j++] = problem_.safety() == SafetyConstraint::dcbf ? keep * barrier_values_(o, t) - barrier_values_(o, t + 1)
+                                                                : -barrier_values_(o, t + 1);
+        }
+      }
+    }
+    if (segment_rows_ > 0) {
+      const auto& obstacles = problem_.obstacles();
+      for (int o = 0; o < obstacles_; ++o) {
+        for (int t = 0; t + 1 < T; ++t) {
+          const Position from = z.template segment<P>(t * block);
+          const Position step = z.template segment<P>((t + 1) * block) - from;
+          // h is Lipschitz, so the segment's minimum is at least the lower endpoint value less
+          // L |step| / 2. Far from the obstacle (that bound above 1) the constraint is inactive
+          // by a wide margin, and the bound, with its own gradient, stands in for the exact
+          // minimum, which would cost a line search per segment.
+          const double lipschitz = obstacles[o].lipschitz_constant();
+          const double length = step.norm();
+          const bool start_lower = barrier_values_(o, t) <= barrier_values_(o, t + 1);
+          const double bound = (start_lower ? barrier_values_(o, t) : barrier_values_(o, t + 1)) - 0.5 * lipschitz * length;
+          const Eigen::Index column = o * (T - 1) + t;
+          if (bound > 1.0) {
+            in[j++] = -bound;
+            if (derivatives) {
+              const Position stretch = length > 0.0 ? Position(0.5 * lipschitz * step / length) : Position::Zero();
+              segment_from_.col(column) = -stretch;
+              segment_to_.col(column) = stretch;
+              if (start_lower) {
+                segment_from_.col(column) -= barrier_gradients_.col(o * T + t);
+              } else {
+                segment_to_.col(column) -= barrier_gradients_.col(o * T + t + 1);
+              }
+            }
+            continue;
+          }
+          const SegmentMinimum lowest = convex_minimum_on_unit_interval(
+              [&](double s) { return obstacles[o].value(Position(from + s * step)); }, 1e-10);
+          in[j++] = -lowest.value;
+          if (derivatives) {
+            // g = -h(q*) at the minimiser q* = p_t + s* (p_{t+1} - p_t) (envelope theorem).
+            Position g;
+            obstacles[o].value(Position(from + lowest.parameter * step), g);
+            segment_from_.col(column) = -(1.0 - lowest.parameter) * g;
+            segment_to_.col(column) = -lowest.parameter * g;
+          }
+        }
+      }
+    }
+    if (workspace_rows_ > 0) {
+      const auto& ws = problem_.workspace();
+      for (int t = 0; t < T; ++t) {
+        for (int a = 0; a < P; ++a) {
+          const double w = (z[t * block + a] - ws.lower()[a]) * ws.inverse_extent()[a];
+          in[j++] = w - 1.0;
+          in[j++] = -w;
+        }
+      }
+    }
+  }
+
+  // The Gauss-Newton matrix of the augmented Lagrangian at the last evaluate(): its banded part
+  // into matrix_, its ergodic factor U (with U U^T = 2 w_E J^T Lambda J) into low_rank_.
+  void assemble(const Eigen::VectorXd& y_in, const Eigen::VectorXd& w_eq, const Eigen::VectorXd& w_in, double delta) {
+    const int T = horizon_;
+    const auto& weights = problem_.weights();
+    matrix_.set_zero();
+    const double control_scale = 2.0 / (T - 1);
+    for (int t = 0; t < T; ++t) {
+      Block& d = matrix_.diagonal[t];
+      if (t + 1 < T) {
+        d.template bottomRightCorner<m, m>() += control_scale * weights.control;
+      } else {
+        d.template bottomRightCorner<m, m>().diagonal().array() += 1.0;  // the unused u_{T-1}
+      }
+      d.diagonal().array() += delta;
+    }
+    if (problem_.workspace_bound() == WorkspaceBound::penalty && weights.workspace_penalty > 0.0) {
+      const auto& ws = problem_.workspace();
+      for (int t = 0; t < T; ++t) {
+        for (int a = 0; a < P; ++a) {
+          const double w = (positions_(a, t) - ws.lower()[a]) * ws.inverse_extent()[a];
+          if (w > 1.0 || w < 0.0) {
+            matrix_.diagonal[t](a, a) += 2.0 * weights.workspace_penalty * ws.inverse_extent()[a] * ws.inverse_extent()[a];
+          }
+        }
+      }
+    }
+    Eigen::Index row = 0;
+    for (int t = 0; t + 1 < T; ++t, row += n) {
+      const auto w = w_eq.template segment<n>(row).asDiagonal();
+      Eigen::Matrix<double, n, block> jacobian;
+      jacobian << -A_[t], -B_[t];
+      matrix_.diagonal[t].noalias() += jacobian.transpose() * w * jacobian;
+      matrix_.diagonal[t + 1].template topLeftCorner<n, n>() += Eigen::Matrix<double, n, n>(w);
+      matrix_.sub_diagonal[t].template topRows<n>().noalias() += w * jacobian;
+    }
+    matrix_.diagonal[0].template topLeftCorner<n, n>() += Eigen::Matrix<double, n, n>(w_eq.template segment<n>(row).asDiagonal());
+    row += n;
+    if (problem_.goal()) {
+      matrix_.diagonal[T - 1].template topLeftCorner<n, n>() +=
+          Eigen::Matrix<double, n, n>(w_eq.template segment<n>(row).asDiagonal());
+    }
+
+    Eigen::Index j = 0;
+    for (int t = 0; t + 1 < T; ++t) {
+      for (const auto& bound : bounds_) matrix_.diagonal[t](n + bound.index, n + bound.index) += w_in[j++];
+    }
+    const double keep = 1.0 - problem_.dcbf().gamma();
+    for (int o = 0; o < obstacles_ && barrier_rows_ > 0; ++o) {
+      for (int t = 0; t + 1 < T; ++t) {
+        const double w = w_in[j++];
+        if (w == 0.0) continue;
+        const Position next = -barrier_gradients_.col(o * T + t + 1);
+        matrix_.diagonal[t + 1].template topLeftCorner<P, P>().noalias() += w * next * next.transpose();
+        if (problem_.safety() == SafetyConstraint::dcbf) {
+          const Position now = keep * barrier_gradients_.col(o * T + t);
+          matrix_.diagonal[t].template topLeftCorner<P, P>().noalias() += w * now * now.transpose();
+          matrix_.sub_diagonal[t].template topLeftCorner<P, P>().noalias() += w * next * now.transpose();
+        }
+      }
+    }
+    for (int o = 0; o < obstacles_ && segment_rows_ > 0; ++o) {
+      for (int t = 0; t + 1 < T; ++t) {
+        const double w = w_in[j++];
+        if (w == 0.0) continue;
+        const Position now = segment_from_.col(o * (T - 1) + t);
+        const Position next = segment_to_.col(o * (T - 1) + t);
+        matrix_.diagonal[t].template topLeftCorner<P, P>().noalias() += w * now * now.transpose();
+        matrix_.diagonal[t + 1].template topLeftCorner<P, P>().noalias() += w * next * next.transpose();
+        matrix_.sub_diagonal[t].template topLeftCorner<P, P>().noalias() += w * next * now.transpose();
+      }
+    }
+    if (workspace_rows_ > 0) {
+      const Position& scale = problem_.workspace().inverse_extent();
+      for (int t = 0; t < T; ++t) {
+        for (int a = 0; a < P; ++a) {
+          matrix_.diagonal[t](a, a) += (w_in[j] + w_in[j + 1]) * scale[a] * scale[a];
+          j += 2;
+        }
+      }
+    }
+
+    add_position_curvature(y_in);
+
+    if (weights.ergodic > 0.0) {
+      problem_.metric().coefficient_jacobian(cache_, coefficient_jacobian_);
+      low_rank_.setZero();
+      for (int t = 0; t < T; ++t) {
+        for (int a = 0; a < P; ++a) {
+          low_rank_.row(t * block + a) = coefficient_jacobian_.col(P * t + a).cwiseProduct(weights_sqrt_).transpose();
+        }
+      }
+    }
+  }
+
+  // The curvature Gauss-Newton leaves out, per sample: the ergodic metric's own second
+  // derivatives (block diagonal, metric.add_sample_hessians) and the multiplier-weighted
+  // barrier Hessians (central differences of the analytic gradients). Each P x P block is
+  // projected onto the positive semidefinite cone, so the matrix stays positive definite.
+  void add_position_curvature(const Eigen::VectorXd& y_in) {
+    const int T = horizon_;
+    curvature_.setZero();
+    if (problem_.weights().ergodic > 0.0) {
+      const typename Basis::Coefficients y =
+          2.0 * problem_.weights().ergodic * problem_.metric().basis().weights().cwiseProduct(cache_.residual());
+      problem_.metric().add_sample_hessians(cache_, y, curvature_);
+    }
+    if (barrier_rows_ > 0) {
+      const Eigen::Index first = static_cast<Eigen::Index>(bounds_.size()) * (T - 1);
+      const double keep = 1.0 - problem_.dcbf().gamma();
+      const bool dcbf = problem_.safety() == SafetyConstraint::dcbf;
+      const auto& obstacles = problem_.obstacles();
+      for (int o = 0; o < obstacles_; ++o) {
+        for (int t = 0; t < T; ++t) {
+          // The coefficient of h(x_t) in sum_j y_j g_j.
+          const Eigen::Index row = first + static_cast<Eigen::Index>(o) * (T - 1);
+          double weight = 0.0;
+          if (dcbf && t + 1 < T) weight += keep * y_in[row + t];
+          if (t > 0) weight -= y_in[row + t - 1];
+          if (weight == 0.0) continue;
+          const Position p = positions_.col(t);
+          Eigen::Matrix<double, P, P> hessian;
+          constexpr double step = 1e-6;
+          for (int a = 0; a < P; ++a) {
+            Position plus = p, minus = p, g_plus, g_minus;
+            plus[a] += step;
+            minus[a] -= step;
+            obstacles[o].value(plus, g_plus);
+            obstacles[o].value(minus, g_minus);
+            hessian.col(a) = (g_plus - g_minus) / (2.0 * step);
+          }
+          Eigen::Map<Eigen::Matrix<double, P, P>>(curvature_.col(t).data()) += weight * 0.5 * (hessian + hessian.transpose());
+        }
+      }
+    }
+    for (int t = 0; t < T; ++t) {
+      const Eigen::Matrix<double, P, P> block = Eigen::Map<const Eigen::Matrix<double, P, P>>(curvature_.col(t).data());
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, P, P>> spectrum(block);
+      const Eigen::Matrix<double, P, 1> clipped = spectrum.eigenvalues().cwiseMax(0.0);
+      matrix_.diagonal[t].template topLeftCorner<P, P>().noalias() +=
+          spectrum.eigenvectors() * clipped.asDiagonal() * spectrum.eigenvectors().transpose();
+    }
+  }
+
+  const ProblemType& problem_;
+  int horizon_;
+  int obstacles_;
+  std::vector<Bound> bounds_;
+  int equalities_ = 0;
+  int inequalities_ = 0;
+  int barrier_rows_ = 0;
+  int segment_rows_ = 0;
+  int workspace_rows_ = 0;
+
+  typename Metric::Positions positions_, position_gradient_;
+  Eigen::Matrix<double, P * P, Eigen::Dynamic> curvature_;
+  typename Metric::Cache cache_, trial_cache_;
+  typename Metric::CoefficientJacobian coefficient_jacobian_;
+  typename Basis::Coefficients weights_sqrt_;
+  Eigen::MatrixXd barrier_values_;
+  Eigen::Matrix<double, P, Eigen::Dynamic> barrier_gradients_;
+  // dg/dp_t and dg/dp_{t+1} of each segment constraint.
+  Eigen::Matrix<double, P, Eigen::Dynamic> segment_from_, segment_to_;
+  std::vector<typename Model::StateJacobian> A_;
+  std::vector<typename Model::ControlJacobian> B_;
+  BlockTridiagonal<block> matrix_;
+  Eigen::MatrixXd low_rank_, solved_low_rank_, capacitance_;
+  Eigen::LLT<Eigen::MatrixXd> capacitance_factor_;
+  Eigen::VectorXd projected_;
+};
+
+}  // namespace sceto::detail
+// end file include/sceto/detail/transcription.hpp
+
+namespace sceto {
+
+template <class Model>
+struct PlanResult {
+  SolverReport report;
+  Plan<Model> plan;
+  double ergodic_metric = 0.0;
+};
+
+// The built-in augmented-Lagrangian solver for a Problem. Construction sizes every buffer;
+// solve() then allocates nothing while it iterates (into a preallocated PlanResult), so one
+// Solver can plan again and again, for example from warm starts.
+template <class Model, class Basis>
+class Solver {
+ public:
+  using ProblemType = Problem<Model, Basis>;
+
+  explicit Solver(const ProblemType& problem, const SolverSettings& settings = {})
+      : problem_(problem), transcription_(problem), core_(transcription_, settings) {
+    z_.resize(transcription_.size());
+  }
+
+  // Solves from the straight-line guess.
+  PlanResult<Model> solve() {
+    PlanResult<Model> result;
+    solve(problem_.straight_line_guess(), result);
+    return result;
+  }
+
+  // Solves from a given guess (a warm start).
+  PlanResult<Model> solve(const Plan<Model>& guess) {
+    PlanResult<Model> result;
+    solve(guess, result);
+    return result;
+  }
+
+  // Solves into result, whose plan keeps its storage when it already has the horizon's size.
+  void solve(const Plan<Model>& guess, PlanResult<Model>& result) {
+    problem_.check_plan(guess, "Solver::solve");
+    transcription_.pack(guess, z_);
+    result.report = core_.solve(z_);
+    transcription_.unpack(z_, result.plan);
+    result.ergodic_metric = problem_.metric().value(result.plan.states.template topRows<Model::position_dim>());
+  }
+
+ private:
+  const ProblemType& problem_;
+  detail::TranscribedProblem<Model, Basis> transcription_;
+  detail::AugmentedLagrangian<detail::TranscribedProblem<Model, Basis>> core_;
+  Eigen::VectorXd z_;
+};
+
+// Plans once from the straight-line guess.
+template <class Model, class Basis>
+PlanResult<Model> solve(const Problem<Model, Basis>& problem, const SolverSettings& settings = {}) {
+  Solver<Model, Basis> solver(problem, settings);
+  return solver.solve();
+}
+
+// Plans once from a given guess.
+template <class Model, class Basis>
+PlanResult<Model> solve(const Problem<Model, Basis>& problem, const Plan<Model>& guess,
+                        const SolverSettings& settings = {}) {
+  Solver<Model, Basis> solver(problem, settings);
+  return solver.solve(guess);
+}
+
+}  // namespace sceto
+// end file include/sceto/solver.hpp
+// begin file include/sceto/dense_problem.hpp
+
+#include <functional>
+#include <string>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+
+namespace sceto {
+
+// A small dense nonlinear program for the same augmented-Lagrangian solver:
+//   minimise f(x)  subject to  c(x) = 0,  g(x) <= 0,
+// given by callbacks. Each fills its Jacobian (or Hessian) only when the pointer is non-null;
+// the Hessian of f may be a positive semidefinite approximation.
+struct DenseProblem {
+  int variables = 0;
+  int equalities = 0;
+  int inequalities = 0;
+  std::function<double(const Eigen::VectorXd& x, Eigen::VectorXd* gradient, Eigen::MatrixXd* hessian)> objective;
+  std::function<void(const Eigen::VectorXd& x, Eigen::VectorXd& values, Eigen::MatrixXd* jacobian)> equality;
+  std::function<void(const Eigen::VectorXd& x, Eigen::VectorXd& values, Eigen::MatrixXd* jacobian)> inequality;
+};
+
+struct DenseResult {
+  SolverReport report;
+  Eigen::VectorXd x;
+  Eigen::VectorXd equality_multipliers;
+  Eigen::VectorXd inequality_multipliers;
+};
+
+namespace detail {
+
+class DenseNlp {
+ public:
+  explicit DenseNlp(const DenseProblem& problem) : problem_(problem) {
+    hessian_.resize(problem.variables, problem.variables);
+    eq_jacobian_.resize(problem.equalities, problem.variables);
+    in_jacobian_.resize(problem.inequalities, problem.variables);
+  }
+
+  Eigen::Index size() const { return problem_.variables; }
+  Eigen::Index equalities() const { return problem_.equalities; }
+  Eigen::Index inequalities() const { return problem_.inequalities; }
+
+  double evaluate(const Eigen::VectorXd& z, Eigen::VectorXd& gradient, Eigen::VectorXd& eq, Eigen::VectorXd& in) {
+    const double f = problem_.objective(z, &gradient, &hessian_);
+    if (problem_.equalities) problem_.equality(z, eq, &eq_jacobian_);
+    if (problem_.inequalities) problem_.inequality(z, in, &in_jacobian_);
+    return f;
+  }
+
+  double evaluate_values(const Eigen::VectorXd& z, Eigen::VectorXd& eq, Eigen::VectorXd& in) {
+    const double f = problem_.objective(z, nullptr, nullptr);
+    if (problem_.equalities) problem_.equality(z, eq, nullptr);
+    if (problem_.inequalities) problem_.inequality(z, in, nullptr);
+    return f;
+  }
+
+  void add_jacobian_transpose(const Eigen::VectorXd& y_eq, const Eigen::VectorXd& y_in, Eigen::VectorXd& out) const {
+    if (problem_.equalities) out.noalias() += eq_jacobian_.transpose() * y_eq;
+    if (problem_.inequalities) out.noalias() += in_jacobian_.transpose() * y_in;
+  }
+
+  // The objective's Hessian stands for the whole Lagrangian's: constraint curvature is left out.
+  bool newton_direction(const Eigen::VectorXd& /*y_in*/, const Eigen::VectorXd& w_eq, const Eigen::VectorXd& w_in,
+                        double delta, const Eigen::VectorXd& rhs, Eigen::VectorXd& direction) {
+    Eigen::MatrixXd matrix = hessian_;
+    if (problem_.equalities) matrix.noalias() += eq_jacobian_.transpose() * w_eq.asDiagonal() * eq_jacobian_;
+    if (problem_.inequalities) matrix.noalias() += in_jacobian_.transpose() * w_in.asDiagonal() * in_jacobian_;
+    matrix.diagonal().array() += delta;
+    const Eigen::LLT<Eigen::MatrixXd> factor(matrix);
+    if (factor.info() != Eigen::Success) return false;
+    direction = factor.solve(rhs);
+    return true;
+  }
+
+ private:
+  const DenseProblem& problem_;
+  Eigen::MatrixXd hessian_, eq_jacobian_, in_jacobian_;
+};
+
+}  // namespace detail
+
+inline DenseResult solve(const DenseProblem& problem, const Eigen::VectorXd& initial_guess,
+                         const SolverSettings& settings = {}) {
+  if (problem.variables < 1 || problem.equalities < 0 || problem.inequalities < 0) {
+    detail::throw_invalid("solve", "a dense problem needs at least one variable and non-negative constraint counts");
+  }
+  if (initial_guess.size() != problem.variables) {
+    detail::throw_invalid("solve", "the initial guess has " + std::to_string(initial_guess.size()) +
+                                       " entries for " + std::to_string(problem.variables) + " variables");
+  }
+  if (!problem.objective || (problem.equalities && !problem.equality) || (problem.inequalities && !problem.inequality)) {
+    detail::throw_invalid("solve", "a dense problem needs its objective and constraint callbacks");
+  }
+  detail::require_finite(initial_guess, "solve", "initial guess");
+  detail::DenseNlp nlp(problem);
+  detail::AugmentedLagrangian<detail::DenseNlp> solver(nlp, settings);
+  DenseResult result;
+  result.x = initial_guess;
+  result.report = solver.solve(result.x);
+  result.equality_multipliers = solver.equality_multipliers();
+  result.inequality_multipliers = solver.inequality_multipliers();
+  return result;
+}
+
+}  // namespace sceto
+// end file include/sceto/dense_problem.hpp
 // end file include/sceto/sceto.hpp

@@ -37,7 +37,10 @@ class TranscribedProblem {
   using Position = Eigen::Matrix<double, P, 1>;
 
   explicit TranscribedProblem(const ProblemType& problem)
-      : problem_(problem), horizon_(problem.horizon()), obstacles_(static_cast<int>(problem.obstacles().size())) {
+      : problem_(problem),
+        horizon_(problem.horizon()),
+        obstacles_(static_cast<int>(problem.obstacles().size())),
+        capacitance_factor_(modes) {
     problem.validate();
     const int T = horizon_;
     for (int i = 0; i < m; ++i) {
@@ -68,7 +71,6 @@ class TranscribedProblem {
     low_rank_.resize(T * block, modes);
     solved_low_rank_.resize(T * block, modes);
     capacitance_.resize(modes, modes);
-    capacitance_factor_ = Eigen::LLT<Eigen::MatrixXd>(modes);
     projected_.resize(modes);
     weights_sqrt_ = (2.0 * problem.weights().ergodic * problem.metric().basis().weights()).cwiseSqrt();
   }
