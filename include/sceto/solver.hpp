@@ -18,7 +18,8 @@ struct PlanResult {
 
 // The built-in augmented-Lagrangian solver for a Problem. Construction sizes every buffer;
 // solve() then allocates nothing while it iterates (into a preallocated PlanResult), so one
-// Solver can plan again and again, for example from warm starts.
+// Solver can plan again and again, for example from warm starts. It refers to the problem,
+// which must outlive it.
 template <class Model, class Basis>
 class Solver {
  public:
