@@ -2405,24 +2405,8 @@ class AugmentedLagrangian {
       // Grow the penalty only where feasibility stalls.
       bool penalty_grew = false;
       bool at_max_penalty = true;
-      for (Eigen::Index i = 0; i < eq_.size(); ++i) {
-        const double v = std::abs(eq_[i]);
-        if (v > settings_.feasibility_tolerance && v > settings_.feasibility_decrease * previous_eq_[i]) {
-          penalty_grew |= rho_eq_[i] < settings_.max_penalty;
-          rho_eq_[i] = std::min(settings_.max_penalty, rho_eq_[i] * settings_.penalty_growth);
-        }
-        if (v > settings_.feasibility_tolerance && rho_eq_[i] < settings_.max_penalty) at_max_penalty = false;
-        previous_eq_[i] = v;
-      }
-      for (Eigen::Index j = 0; j < in_.size(); ++j) {
-        const double v = std::max(0.0, in_[j]);
-        if (v > settings_.feasibility_tolerance && v > settings_.feasibility_decrease * previous_in_[j]) {
-          penalty_grew |= rho_in_[j] < settings_.max_penalty;
-          rho_in_[j] = std::min(settings_.max_penalty, rho_in_[j] * settings_.penalty_growth);
-        }
-        if (v > settings_.feasibility_tolerance && rho_in_[j] < settings_.max_penalty) at_max_penalty = false;
-        previous_in_[j] = v;
-      }
+      grow_penalties(eq_.cwiseAbs(), rho_eq_, previous_eq_, penalty_grew, at_max_penalty);
+      grow_penalties(in_.cwiseMax(0.0), rho_in_, previous_in_, penalty_grew, at_max_penalty);
       if (worst > settings_.feasibility_tolerance && at_max_penalty && !penalty_grew) {
         return finish(report, f, SolverStatus::stalled,
                       "infeasible or stalled: violation " + format_number(worst) + " persists at the maximum penalty");
@@ -2435,6 +2419,22 @@ class AugmentedLagrangian {
     }
     return finish(report, f, SolverStatus::max_iterations,
                   "no convergence within " + std::to_string(settings_.max_outer_iterations) + " outer iterations");
+  }
+
+  // Raises rho_i where violation v_i is above tolerance and fell by less than the required
+  // fraction of its previous value, which it then replaces.
+  template <class Violations>
+  void grow_penalties(const Violations& violations, Eigen::VectorXd& rho, Eigen::VectorXd& previous, bool& grew,
+                      bool& at_max_penalty) const {
+    for (Eigen::Index i = 0; i < rho.size(); ++i) {
+      const double v = violations.coeff(i);
+      if (v > settings_.feasibility_tolerance && v > settings_.feasibility_decrease * previous[i]) {
+        grew |= rho[i] < settings_.max_penalty;
+        rho[i] = std::min(settings_.max_penalty, rho[i] * settings_.penalty_growth);
+      }
+      if (v > settings_.feasibility_tolerance && rho[i] < settings_.max_penalty) at_max_penalty = false;
+      previous[i] = v;
+    }
   }
 
   SolverReport first_order(Eigen::VectorXd& z) {
@@ -2603,9 +2603,7 @@ class TranscribedProblem {
       if (std::isfinite(problem.control_lower()[i])) bounds_.push_back({i, -1.0, problem.control_lower()[i]});
     }
     equalities_ = (T - 1) * n + n + (problem.goal() ? n : 0);
-    barrier_rows_ = problem.safety() == SafetyConstraint::dcbf       ? obstacles_ * (T - 1)
-                    : problem.safety() == SafetyConstraint::distance ? obstacles_ * (T - 1)
-                                                                     : 0;
+    barrier_rows_ = problem.safety() != SafetyConstraint::none ? obstacles_ * (T - 1) : 0;
     segment_rows_ = problem.segment_safety() ? obstacles_ * (T - 1) : 0;
     workspace_rows_ = problem.workspace_bound() == WorkspaceBound::constraint ? 2 * P * T : 0;
     inequalities_ = static_cast<int>(bounds_.size()) * (T - 1) + barrier_rows_ + segment_rows_ + workspace_rows_;

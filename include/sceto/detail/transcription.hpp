@@ -48,9 +48,7 @@ class TranscribedProblem {
       if (std::isfinite(problem.control_lower()[i])) bounds_.push_back({i, -1.0, problem.control_lower()[i]});
     }
     equalities_ = (T - 1) * n + n + (problem.goal() ? n : 0);
-    barrier_rows_ = problem.safety() == SafetyConstraint::dcbf       ? obstacles_ * (T - 1)
-                    : problem.safety() == SafetyConstraint::distance ? obstacles_ * (T - 1)
-                                                                     : 0;
+    barrier_rows_ = problem.safety() != SafetyConstraint::none ? obstacles_ * (T - 1) : 0;
     segment_rows_ = problem.segment_safety() ? obstacles_ * (T - 1) : 0;
     workspace_rows_ = problem.workspace_bound() == WorkspaceBound::constraint ? 2 * P * T : 0;
     inequalities_ = static_cast<int>(bounds_.size()) * (T - 1) + barrier_rows_ + segment_rows_ + workspace_rows_;
