@@ -51,7 +51,9 @@ sceto_add_test(test_dense_problem test_dense_problem.cpp)
 if(SCETO_SANITIZE)
   sceto_add_test(test_solver test_solver.cpp "~[lab]")
 else()
-  sceto_add_test(test_solver test_solver.cpp)
+  # The twenty random lab plans take the longest, so they run as a test of their own, beside the rest.
+  sceto_add_test(test_solver test_solver.cpp "~[pairs]")
+  add_test(NAME test_solver.random_pairs COMMAND test_solver --order rand --rng-seed 20230529 "[pairs]")
 endif()
 target_sources(test_solver PRIVATE $<TARGET_OBJECTS:sceto_allocation_counter>)
 
@@ -59,6 +61,7 @@ sceto_add_test(test_block_tridiagonal detail/test_block_tridiagonal.cpp)
 sceto_add_test(test_trig detail/test_trig.cpp)
 sceto_add_test(test_quadrature detail/test_quadrature.cpp)
 sceto_add_test(test_transcription detail/test_transcription.cpp)
+sceto_add_test(test_segment_minimum detail/test_segment_minimum.cpp)
 
 # The metric's vectorised trigonometry must stay exact under the flags users reach for.
 foreach(name IN ITEMS test_trig test_metric)

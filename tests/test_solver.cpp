@@ -1,3 +1,12 @@
+// Eigen's own heap use is caught by its runtime malloc guard, which reports through
+// eigen_assert; this makes that assertion throw in every build type.
+#define EIGEN_RUNTIME_NO_MALLOC
+#include <stdexcept>
+#define eigen_assert(condition)                                                        \
+  do {                                                                                 \
+    if (!(condition)) throw std::logic_error("Eigen assertion failed: " #condition);  \
+  } while (false)
+
 #include <cmath>
 #include <limits>
 #include <random>
@@ -56,7 +65,7 @@ TEST_CASE("the ETO baseline converges with every sample outside the obstacles", 
   CHECK(certificate.max_dynamics_residual.value <= 1e-6);
 }
 
-TEST_CASE("seeded random start and goal pairs in the lab all converge and certify", "[lab]") {
+TEST_CASE("seeded random start and goal pairs in the lab all converge and certify", "[lab][pairs]") {
   // Sampling rule of the paper's Monte-Carlo study: uniform in the workspace, outside every
   // buffered obstacle, at least 0.5 m apart. A short variant; the full study is an example.
   const auto obstacles = sceto_test::cluttered_lab_obstacles();
@@ -70,7 +79,7 @@ TEST_CASE("seeded random start and goal pairs in the lab all converge and certif
       if (clear) return p;
     }
   };
-  for (int trial = 0; trial < 3; ++trial) {
+  for (int trial = 0; trial < 20; ++trial) {
     Eigen::Vector2d start = free_point(), goal = free_point();
     while ((goal - start).norm() < 0.5) goal = free_point();
     const LabProblem problem = cluttered_lab(start, goal, sceto::SafetyConstraint::dcbf);
@@ -102,17 +111,52 @@ TEST_CASE("the first-order reference method never reports an infeasible point as
   }
 }
 
+namespace {
+
+// Heap allocations, through operator new or Eigen's malloc, while a solver plans from guess.
+long allocations_in_solve(sceto::Solver<Model, Basis>& solver, const sceto::Plan<Model>& guess,
+                          sceto::PlanResult<Model>& result) {
+  const sceto_test::AllocationCounter counter;
+  Eigen::internal::set_is_malloc_allowed(false);
+  try {
+    solver.solve(guess, result);
+  } catch (...) {
+    Eigen::internal::set_is_malloc_allowed(true);
+    throw;
+  }
+  Eigen::internal::set_is_malloc_allowed(true);
+  return counter.count();
+}
+
+}  // namespace
+
+TEST_CASE("a whole solve from the straight line allocates nothing once the solver is set up", "[lab]") {
+  const LabProblem problem = cluttered_lab({0.1, 0.0}, {2.0, 3.2}, sceto::SafetyConstraint::dcbf);
+  sceto::Solver<Model, Basis> solver(problem);
+  const sceto::Plan<Model> guess = problem.straight_line_guess();
+  sceto::PlanResult<Model> result;
+  result.plan = guess;
+  CHECK(allocations_in_solve(solver, guess, result) == 0);
+  INFO(result.report.reason);
+  CHECK(result.report.status == sceto::SolverStatus::converged);
+  CHECK(result.report.inner_iterations > 100);
+}
+
+TEST_CASE("the allocation check does see the solver's heap use") {
+  // A result without storage makes the solve size its plan: that must be counted.
+  const LabProblem problem = cluttered_lab({0.1, 0.0}, {2.0, 3.2}, sceto::SafetyConstraint::dcbf, 40, 0.5);
+  sceto::Solver<Model, Basis> solver(problem);
+  sceto::PlanResult<Model> empty;
+  CHECK_THROWS_AS(allocations_in_solve(solver, problem.straight_line_guess(), empty), std::logic_error);
+}
+
 TEST_CASE("a warm start from a solution converges at once, without allocating", "[lab]") {
   const LabProblem problem = cluttered_lab({0.1, 0.0}, {2.0, 3.2}, sceto::SafetyConstraint::dcbf);
   sceto::Solver<Model, Basis> solver(problem);
   const auto first = solver.solve();
   REQUIRE(first.report.status == sceto::SolverStatus::converged);
   sceto::PlanResult<Model> again = first;
-  {
-    const sceto_test::AllocationCounter counter;
-    solver.solve(first.plan, again);
-    CHECK(counter.count() == 0);
-  }
+  CHECK(allocations_in_solve(solver, first.plan, again) == 0);
   CHECK(again.report.status == sceto::SolverStatus::converged);
   CHECK(again.report.inner_iterations < first.report.inner_iterations);
 }

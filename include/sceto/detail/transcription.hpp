@@ -61,14 +61,17 @@ class TranscribedProblem {
     coefficient_jacobian_.resize(modes, P * T);
     barrier_values_.resize(obstacles_, T);
     barrier_gradients_.resize(P, obstacles_ * T);
+    trial_barrier_gradients_.resize(P, obstacles_ * T);
     segment_from_.resize(P, obstacles_ * (T - 1));
     segment_to_.resize(P, obstacles_ * (T - 1));
     A_.resize(T - 1);
     B_.resize(T - 1);
     matrix_.resize(T);
-    low_rank_.resize(T * block, modes);
+    low_rank_.resize(T * P, modes);
     solved_low_rank_.resize(T * block, modes);
-    capacitance_.resize(modes, modes);
+    solved_positions_.resize(T * P, modes);
+    direction_positions_.resize(T * P);
+    capacitance_.setZero(modes, modes);
     projected_.resize(modes);
     weights_sqrt_ = (2.0 * problem.weights().ergodic * problem.metric().basis().weights()).cwiseSqrt();
   }
@@ -166,13 +169,22 @@ class TranscribedProblem {
     matrix_.solve_in_place(direction);
     if (problem_.weights().ergodic > 0.0) {
       // (B + U U^T)^-1 r = B^-1 r - B^-1 U (I + U^T B^-1 U)^-1 U^T B^-1 r.
-      solved_low_rank_ = low_rank_;
+      // U is non-zero only on the position rows, so U^T X and U^T d reduce to those rows; the
+      // products are coefficient-wise (lazy), since Eigen's blocked product would allocate.
+      solved_low_rank_.setZero();
+      for (int t = 0; t < horizon_; ++t) {
+        solved_low_rank_.template middleRows<P>(t * block) = low_rank_.template middleRows<P>(t * P);
+      }
       matrix_.solve_in_place(solved_low_rank_);
-      capacitance_.noalias() = low_rank_.transpose() * solved_low_rank_;
+      for (int t = 0; t < horizon_; ++t) {
+        solved_positions_.template middleRows<P>(t * P) = solved_low_rank_.template middleRows<P>(t * block);
+        direction_positions_.template segment<P>(t * P) = direction.template segment<P>(t * block);
+      }
+      capacitance_.template triangularView<Eigen::Lower>() = low_rank_.transpose().lazyProduct(solved_positions_);
       capacitance_.diagonal().array() += 1.0;
       capacitance_factor_.compute(capacitance_);
       if (capacitance_factor_.info() != Eigen::Success) return false;
-      projected_.noalias() = low_rank_.transpose() * direction;
+      projected_.noalias() = low_rank_.transpose() * direction_positions_;
       capacitance_factor_.solveInPlace(projected_);
       direction.noalias() -= solved_low_rank_ * projected_;
     }
@@ -237,19 +249,21 @@ class TranscribedProblem {
     for (int t = 0; t + 1 < T; ++t) {
       for (const auto& bound : bounds_) in[j++] = bound.sign * (z[t * block + n + bound.index] - bound.value);
     }
-    if (barrier_rows_ > 0) {
+    // Gradients at the samples serve the Jacobian and the segment minima; trial points keep
+    // theirs apart, so the Jacobian stays that of the last evaluate().
+    auto& gradients = derivatives ? barrier_gradients_ : trial_barrier_gradients_;
+    if (barrier_rows_ > 0 || segment_rows_ > 0) {
       const auto& obstacles = problem_.obstacles();
       for (int o = 0; o < obstacles_; ++o) {
         for (int t = 0; t < T; ++t) {
-          const Position p = z.template segment<P>(t * block);
-          if (derivatives) {
-            Position g;
-            barrier_values_(o, t) = obstacles[o].value(p, g);
-            barrier_gradients_.col(o * T + t) = g;
-          } else {
-            barrier_values_(o, t) = obstacles[o].value(p);
-          }
+          Position g;
+          barrier_values_(o, t) = obstacles[o].value(Position(z.template segment<P>(t * block)), g);
+          gradients.col(o * T + t) = g;
         }
+      }
+    }
+    if (barrier_rows_ > 0) {
+      for (int o = 0; o < obstacles_; ++o) {
         const double keep = 1.0 - problem_.dcbf().gamma();
         for (int t = 0; t + 1 < T; ++t) {
           in[j++] = problem_.safety() == SafetyConstraint::dcbf ? keep * barrier_values_(o, t) - barrier_values_(o, t + 1)
@@ -279,22 +293,28 @@ class TranscribedProblem {
               segment_from_.col(column) = -stretch;
               segment_to_.col(column) = stretch;
               if (start_lower) {
-                segment_from_.col(column) -= barrier_gradients_.col(o * T + t);
+                segment_from_.col(column) -= gradients.col(o * T + t);
               } else {
-                segment_to_.col(column) -= barrier_gradients_.col(o * T + t + 1);
+                segment_to_.col(column) -= gradients.col(o * T + t + 1);
               }
             }
             continue;
           }
-          const SegmentMinimum lowest = convex_minimum_on_unit_interval(
-              [&](double s) { return obstacles[o].value(Position(from + s * step)); }, 1e-10);
+          Position lowest_gradient;
+          const SegmentMinimum lowest = convex_minimum_from_slopes(
+              barrier_values_(o, t), gradients.col(o * T + t).dot(step), barrier_values_(o, t + 1),
+              gradients.col(o * T + t + 1).dot(step), [&](double s, double& slope) {
+                Position g;
+                const double h = obstacles[o].value(Position(from + s * step), g);
+                slope = g.dot(step);
+                return h;
+              });
           in[j++] = -lowest.value;
           if (derivatives) {
             // g = -h(q*) at the minimiser q* = p_t + s* (p_{t+1} - p_t) (envelope theorem).
-            Position g;
-            obstacles[o].value(Position(from + lowest.parameter * step), g);
-            segment_from_.col(column) = -(1.0 - lowest.parameter) * g;
-            segment_to_.col(column) = -lowest.parameter * g;
+            obstacles[o].value(Position(from + lowest.parameter * step), lowest_gradient);
+            segment_from_.col(column) = -(1.0 - lowest.parameter) * lowest_gradient;
+            segment_to_.col(column) = -lowest.parameter * lowest_gradient;
           }
         }
       }
@@ -397,10 +417,9 @@ class TranscribedProblem {
 
     if (weights.ergodic > 0.0) {
       problem_.metric().coefficient_jacobian(cache_, coefficient_jacobian_);
-      low_rank_.setZero();
       for (int t = 0; t < T; ++t) {
         for (int a = 0; a < P; ++a) {
-          low_rank_.row(t * block + a) = coefficient_jacobian_.col(P * t + a).cwiseProduct(weights_sqrt_).transpose();
+          low_rank_.row(t * P + a) = coefficient_jacobian_.col(P * t + a).cwiseProduct(weights_sqrt_).transpose();
         }
       }
     }
@@ -471,13 +490,15 @@ class TranscribedProblem {
   typename Metric::CoefficientJacobian coefficient_jacobian_;
   typename Basis::Coefficients weights_sqrt_;
   Eigen::MatrixXd barrier_values_;
-  Eigen::Matrix<double, P, Eigen::Dynamic> barrier_gradients_;
+  Eigen::Matrix<double, P, Eigen::Dynamic> barrier_gradients_, trial_barrier_gradients_;
   // dg/dp_t and dg/dp_{t+1} of each segment constraint.
   Eigen::Matrix<double, P, Eigen::Dynamic> segment_from_, segment_to_;
   std::vector<typename Model::StateJacobian> A_;
   std::vector<typename Model::ControlJacobian> B_;
   BlockTridiagonal<block> matrix_;
-  Eigen::MatrixXd low_rank_, solved_low_rank_, capacitance_;
+  // The ergodic factor U on the position rows only (T P x K^V), and B^-1 U on all rows.
+  Eigen::MatrixXd low_rank_, solved_low_rank_, solved_positions_, capacitance_;
+  Eigen::VectorXd direction_positions_;
   Eigen::LLT<Eigen::MatrixXd> capacitance_factor_;
   Eigen::VectorXd projected_;
 };

@@ -1,0 +1,108 @@
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include <catch2/catch.hpp>
+
+#include <Eigen/Core>
+
+#include <sceto/barrier.hpp>
+#include <sceto/detail/segment_minimum.hpp>
+
+namespace {
+
+// min over s of h(from + s (to - from)), sampled on a grid of `samples` intervals.
+template <class Barrier>
+double sampled_minimum(const Barrier& barrier, const Eigen::Vector2d& from, const Eigen::Vector2d& to, int samples) {
+  double lowest = 1e300;
+  for (int i = 0; i <= samples; ++i) {
+    lowest = std::min(lowest, barrier.value(Eigen::Vector2d(from + (static_cast<double>(i) / samples) * (to - from))));
+  }
+  return lowest;
+}
+
+// Both searches along one segment; the slope form counts its evaluations.
+template <class Barrier>
+struct Searches {
+  sceto::detail::SegmentMinimum golden, slopes;
+  int slope_evaluations = 0;
+
+  Searches(const Barrier& barrier, const Eigen::Vector2d& from, const Eigen::Vector2d& to) {
+    const Eigen::Vector2d step = to - from;
+    golden = sceto::detail::convex_minimum_on_unit_interval(
+        [&](double s) { return barrier.value(Eigen::Vector2d(from + s * step)); });
+    Eigen::Vector2d g0, g1;
+    const double h0 = barrier.value(from, g0), h1 = barrier.value(to, g1);
+    slopes = sceto::detail::convex_minimum_from_slopes(h0, g0.dot(step), h1, g1.dot(step), [&](double s, double& slope) {
+      ++slope_evaluations;
+      Eigen::Vector2d g;
+      const double h = barrier.value(Eigen::Vector2d(from + s * step), g);
+      slope = g.dot(step);
+      return h;
+    });
+  }
+};
+
+}  // namespace
+
+TEST_CASE("both segment searches find the minimum of a convex function on [0, 1]") {
+  const auto quadratic = [](double s) { return (s - 0.3) * (s - 0.3) - 1.0; };
+  const auto golden = sceto::detail::convex_minimum_on_unit_interval(quadratic);
+  CHECK(golden.value == Approx(-1.0).margin(1e-15));
+  CHECK(golden.parameter == Approx(0.3).margin(1e-6));
+  const auto slopes = sceto::detail::convex_minimum_from_slopes(
+      quadratic(0.0), -0.6, quadratic(1.0), 1.4, [&](double s, double& slope) {
+        slope = 2.0 * (s - 0.3);
+        return quadratic(s);
+      });
+  CHECK(slopes.value == Approx(-1.0).margin(1e-13));
+  CHECK(slopes.parameter == Approx(0.3).margin(1e-6));
+}
+
+TEST_CASE("an end whose slope points outwards is the minimum, with no search") {
+  int evaluations = 0;
+  const auto never = [&](double, double&) {
+    ++evaluations;
+    return 0.0;
+  };
+  const auto at_start = sceto::detail::convex_minimum_from_slopes(0.5, 0.1, 2.0, 3.0, never);
+  CHECK(at_start.value == 0.5);
+  CHECK(at_start.parameter == 0.0);
+  const auto at_end = sceto::detail::convex_minimum_from_slopes(2.0, -3.0, 0.5, -0.1, never);
+  CHECK(at_end.value == 0.5);
+  CHECK(at_end.parameter == 1.0);
+  CHECK(evaluations == 0);
+}
+
+TEST_CASE("a kinked slope, as through an obstacle's centre, still converges") {
+  // f(s) = |s - 0.4|: the slope jumps from -1 to +1, where the secant alone would stall.
+  const auto kinked = sceto::detail::convex_minimum_from_slopes(0.4, -1.0, 0.6, 1.0, [](double s, double& slope) {
+    slope = s < 0.4 ? -1.0 : 1.0;
+    return std::abs(s - 0.4);
+  });
+  CHECK(kinked.value == Approx(0.0).margin(1e-12));
+  CHECK(kinked.parameter == Approx(0.4).margin(1e-12));
+}
+
+TEST_CASE("on random segments past superellipses both searches match a fine sampling") {
+  std::mt19937 random(7);
+  std::uniform_real_distribution<double> coordinate(-1.5, 1.5), extent(0.05, 0.5), angle(-3.2, 3.2);
+  std::uniform_real_distribution<double> exponent(2.0, 6.0);
+  int total_evaluations = 0, interior = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const double p = trial % 3 == 0 ? 4.0 : (trial % 3 == 1 ? 2.0 : exponent(random));
+    const sceto::SuperellipseBarrier<2> barrier({0.0, 0.0}, {extent(random), extent(random)}, angle(random), p, 0.1);
+    const Eigen::Vector2d from(coordinate(random), coordinate(random)), to(coordinate(random), coordinate(random));
+    const Searches<sceto::SuperellipseBarrier<2>> searches(barrier, from, to);
+    const double sampled = sampled_minimum(barrier, from, to, 20000);
+    // Grid sampling overestimates the minimum by at most O(h'' / samples^2).
+    CHECK(searches.golden.value <= sampled + 1e-12);
+    CHECK(searches.golden.value == Approx(sampled).margin(2e-8));
+    CHECK(searches.slopes.value == Approx(searches.golden.value).margin(1e-10));
+    if (searches.slope_evaluations > 0) ++interior;
+    total_evaluations += searches.slope_evaluations;
+  }
+  // The point of the slope search: far fewer evaluations than golden section's fifty or so.
+  REQUIRE(interior > 50);
+  CHECK(static_cast<double>(total_evaluations) / interior < 15.0);
+}
