@@ -1,0 +1,305 @@
+#pragma once
+
+// A planning scenario as read from a JSON file (the format is described in
+// docs/scenario-format.md): plain data, checked for types and ranges with the JSON path of
+// every complaint. How its parts fit together (start and goal inside the workspace and clear
+// of the obstacles) is left to sceto::Problem::validate(), which names the obstacle.
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <string>
+#include <system_error>
+#include <vector>
+
+#include "json_reader.hpp"
+
+namespace sceto_examples {
+
+using Vec2 = std::array<double, 2>;
+
+enum class ObstacleShape { superellipse, disk };
+
+struct ObstacleSpec {
+  std::string name;
+  ObstacleShape shape = ObstacleShape::superellipse;
+  Vec2 centre{};
+  Vec2 half_extents{};  // superellipse only
+  double theta = 0.0;   // superellipse only, radians counter-clockwise
+  double p = 4.0;       // superellipse only
+  double radius = 0.0;  // disk only
+  double buffer = 0.1;
+};
+
+enum class DynamicsKind { single_integrator, double_integrator };
+
+// One robot's model and boundary conditions, kept together so that a list of robots can hold them.
+struct RobotSpec {
+  DynamicsKind dynamics = DynamicsKind::single_integrator;
+  Vec2 start{};
+  Vec2 goal{};
+  Vec2 start_velocity{};  // double integrator only
+  Vec2 goal_velocity{};   // double integrator only
+  double control_bound = 6.0;
+};
+
+enum class SafetyMethod { sc_eto, eto };
+
+struct GaussianComponentSpec {
+  double weight = 1.0;
+  Vec2 mean{};
+  std::array<Vec2, 2> covariance{};
+};
+
+struct TargetSpec {
+  bool uniform = true;
+  std::vector<GaussianComponentSpec> components;  // when not uniform
+};
+
+struct WeightsSpec {
+  double ergodic = 5.0;
+  double control = 0.1;  // on the mean of u^2 over all control entries and steps
+  double workspace_penalty = 1.0;
+};
+
+struct Scenario {
+  std::string description;
+  std::string source;
+  Vec2 workspace_lower{};
+  Vec2 workspace_upper{};
+  std::vector<ObstacleSpec> obstacles;
+  RobotSpec robot;
+  int horizon = 200;
+  double dt = 0.1;
+  SafetyMethod method = SafetyMethod::sc_eto;
+  double gamma = 0.2;
+  int modes_per_axis = 8;
+  TargetSpec target;
+  WeightsSpec weights;
+};
+
+// Modes per axis that the programs are compiled for (each is a CosineBasis<2, K>).
+inline const std::vector<int>& supported_modes_per_axis() {
+  static const std::vector<int> modes{4, 8, 12, 16};
+  return modes;
+}
+
+// A horizon beyond this is almost surely a typing mistake, and would take very long to plan.
+constexpr int max_horizon = 100000;
+
+inline const char* to_string(SafetyMethod method) { return method == SafetyMethod::sc_eto ? "sc-eto" : "eto"; }
+
+inline const char* to_string(DynamicsKind dynamics) {
+  return dynamics == DynamicsKind::single_integrator ? "single_integrator" : "double_integrator";
+}
+
+// Throws InputError unless gamma lies in (0, 1], the range of the DCBF rate.
+inline void check_gamma(double gamma, const std::string& what) {
+  if (!(std::isfinite(gamma) && gamma > 0.0 && gamma <= 1.0)) {
+    std::ostringstream text;
+    text.precision(17);
+    text << what << ": gamma must lie in (0, 1], got " << gamma;
+    throw InputError(text.str());
+  }
+}
+
+namespace detail {
+
+inline std::string format(double value) {
+  std::ostringstream text;
+  text.precision(17);
+  text << value;
+  return text.str();
+}
+
+inline Vec2 read_vec2(const JsonValue& value) {
+  const auto entries = value.elements(2);
+  return {entries[0].number(), entries[1].number()};
+}
+
+inline double read_positive(const JsonValue& value) {
+  const double x = value.number();
+  if (!(x > 0.0)) value.fail("must be positive, got " + format(x));
+  return x;
+}
+
+inline double read_non_negative(const JsonValue& value) {
+  const double x = value.number();
+  if (!(x >= 0.0)) value.fail("must be non-negative, got " + format(x));
+  return x;
+}
+
+inline ObstacleSpec read_obstacle(const JsonValue& value, std::size_t index) {
+  value.expect_object({"name", "shape", "centre", "half_extents", "theta", "p", "radius", "buffer"});
+  ObstacleSpec obstacle;
+  obstacle.name = value.has("name") ? value.at("name").string() : "obstacle_" + std::to_string(index);
+  if (obstacle.name.empty()) value.at("name").fail("must not be empty");
+  obstacle.shape = value.at("shape").one_of({"superellipse", "disk"}) == "superellipse" ? ObstacleShape::superellipse
+                                                                                          : ObstacleShape::disk;
+  obstacle.centre = read_vec2(value.at("centre"));
+  if (value.has("buffer")) obstacle.buffer = read_non_negative(value.at("buffer"));
+  const auto forbid = [&](const char* key, const char* shape) {
+    if (value.has(key)) value.at(key).fail(std::string("does not apply to a ") + shape);
+  };
+  if (obstacle.shape == ObstacleShape::superellipse) {
+    forbid("radius", "superellipse");
+    const JsonValue extents = value.at("half_extents");
+    const auto entries = extents.elements(2);
+    for (std::size_t i = 0; i < 2; ++i) obstacle.half_extents[i] = read_positive(entries[i]);
+    if (value.has("theta")) obstacle.theta = value.at("theta").number();
+    if (value.has("p")) {
+      obstacle.p = value.at("p").number();
+      if (!(obstacle.p >= 2.0)) value.at("p").fail("must be at least 2, got " + format(obstacle.p));
+    }
+  } else {
+    forbid("half_extents", "disk");
+    forbid("theta", "disk");
+    forbid("p", "disk");
+    obstacle.radius = read_positive(value.at("radius"));
+  }
+  return obstacle;
+}
+
+inline RobotSpec read_robot(const JsonValue& value) {
+  value.expect_object({"dynamics", "start", "goal", "start_velocity", "goal_velocity", "control_bound"});
+  RobotSpec robot;
+  if (value.has("dynamics")) {
+    robot.dynamics = value.at("dynamics").one_of({"single_integrator", "double_integrator"}) == "single_integrator"
+                         ? DynamicsKind::single_integrator
+                         : DynamicsKind::double_integrator;
+  }
+  robot.start = read_vec2(value.at("start"));
+  robot.goal = read_vec2(value.at("goal"));
+  for (const char* key : {"start_velocity", "goal_velocity"}) {
+    if (!value.has(key)) continue;
+    if (robot.dynamics != DynamicsKind::double_integrator) value.at(key).fail("applies to the double integrator only");
+    (std::string(key) == "start_velocity" ? robot.start_velocity : robot.goal_velocity) = read_vec2(value.at(key));
+  }
+  if (value.has("control_bound")) robot.control_bound = read_positive(value.at("control_bound"));
+  return robot;
+}
+
+inline TargetSpec read_target(const JsonValue& value) {
+  value.expect_object({"type", "components"});
+  TargetSpec target;
+  target.uniform = value.at("type").one_of({"uniform", "gaussian_mixture"}) == "uniform";
+  if (target.uniform) {
+    if (value.has("components")) value.at("components").fail("does not apply to the uniform measure");
+    return target;
+  }
+  const auto components = value.at("components").elements();
+  if (components.empty()) value.at("components").fail("must hold at least one component");
+  for (const auto& component : components) {
+    component.expect_object({"weight", "mean", "covariance"});
+    GaussianComponentSpec spec;
+    spec.weight = read_positive(component.at("weight"));
+    spec.mean = read_vec2(component.at("mean"));
+    const auto rows = component.at("covariance").elements(2);
+    spec.covariance = {read_vec2(rows[0]), read_vec2(rows[1])};
+    target.components.push_back(spec);
+  }
+  return target;
+}
+
+inline WeightsSpec read_weights(const JsonValue& value) {
+  value.expect_object({"ergodic", "control", "workspace_penalty"});
+  WeightsSpec weights;
+  if (value.has("ergodic")) weights.ergodic = read_non_negative(value.at("ergodic"));
+  if (value.has("control")) weights.control = read_non_negative(value.at("control"));
+  if (value.has("workspace_penalty")) weights.workspace_penalty = read_non_negative(value.at("workspace_penalty"));
+  return weights;
+}
+
+}  // namespace detail
+
+// Reads a scenario from JSON text; throws InputError naming what is wrong and where.
+inline Scenario parse_scenario(const std::string& text) {
+  const nlohmann::json document = parse_json(text);
+  const JsonValue root(document, "");
+  root.expect_object({"description", "source", "workspace", "obstacles", "robot", "horizon", "dt", "safety",
+                      "modes_per_axis", "target", "weights"});
+  Scenario scenario;
+  if (root.has("description")) scenario.description = root.at("description").string();
+  if (root.has("source")) scenario.source = root.at("source").string();
+
+  const JsonValue workspace = root.at("workspace");
+  workspace.expect_object({"lower", "upper"});
+  scenario.workspace_lower = detail::read_vec2(workspace.at("lower"));
+  scenario.workspace_upper = detail::read_vec2(workspace.at("upper"));
+  for (int i = 0; i < 2; ++i) {
+    if (!(scenario.workspace_upper[i] > scenario.workspace_lower[i])) {
+      workspace.fail("upper[" + std::to_string(i) + "] = " + detail::format(scenario.workspace_upper[i]) +
+                     " must exceed lower[" + std::to_string(i) + "] = " + detail::format(scenario.workspace_lower[i]));
+    }
+  }
+
+  if (root.has("obstacles")) {
+    std::set<std::string> names;
+    const auto obstacles = root.at("obstacles").elements();
+    for (std::size_t i = 0; i < obstacles.size(); ++i) {
+      scenario.obstacles.push_back(detail::read_obstacle(obstacles[i], i));
+      if (!names.insert(scenario.obstacles.back().name).second) {
+        obstacles[i].fail("the name '" + scenario.obstacles.back().name + "' is already taken by another obstacle");
+      }
+    }
+  }
+
+  scenario.robot = detail::read_robot(root.at("robot"));
+
+  if (root.has("horizon")) {
+    const JsonValue horizon = root.at("horizon");
+    const long long steps = horizon.integer();
+    if (steps < 2 || steps > max_horizon) {
+      horizon.fail("must lie in [2, " + std::to_string(max_horizon) + "], got " + std::to_string(steps));
+    }
+    scenario.horizon = static_cast<int>(steps);
+  }
+  if (root.has("dt")) scenario.dt = detail::read_positive(root.at("dt"));
+
+  if (root.has("safety")) {
+    const JsonValue safety = root.at("safety");
+    safety.expect_object({"method", "gamma"});
+    if (safety.has("method")) {
+      scenario.method = safety.at("method").one_of({"sc-eto", "eto"}) == "sc-eto" ? SafetyMethod::sc_eto : SafetyMethod::eto;
+    }
+    if (safety.has("gamma")) {
+      const JsonValue gamma = safety.at("gamma");
+      scenario.gamma = gamma.number();
+      check_gamma(scenario.gamma, gamma.path());
+    }
+  }
+
+  if (root.has("modes_per_axis")) {
+    const JsonValue modes = root.at("modes_per_axis");
+    const long long k = modes.integer();
+    const auto& supported = supported_modes_per_axis();
+    if (std::find(supported.begin(), supported.end(), k) == supported.end()) {
+      std::string list;
+      for (int m : supported) list += (list.empty() ? "" : ", ") + std::to_string(m);
+      modes.fail("must be one of " + list + ", got " + std::to_string(k));
+    }
+    scenario.modes_per_axis = static_cast<int>(k);
+  }
+
+  if (root.has("target")) scenario.target = detail::read_target(root.at("target"));
+  if (root.has("weights")) scenario.weights = detail::read_weights(root.at("weights"));
+  return scenario;
+}
+
+// The text of a file; throws InputError when it cannot be read.
+inline std::string read_text_file(const std::string& path) {
+  std::error_code error;
+  if (std::filesystem::is_directory(path, error)) throw InputError("is a directory, not a scenario file");
+  std::ifstream file(path, std::ios::binary);
+  if (!file) throw InputError("cannot open the file");
+  std::ostringstream text;
+  text << file.rdbuf();
+  if (file.bad()) throw InputError("cannot read the file");
+  return text.str();
+}
+
+}  // namespace sceto_examples
