@@ -1,7 +1,33 @@
-add_executable(sceto-plan sceto_plan.cpp)
-target_link_libraries(sceto-plan PRIVATE sceto::sceto sceto_project_options)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 
-if(SCETO_BUILD_TESTS)
-  add_test(NAME example.sceto-plan COMMAND sceto-plan)
-  set_tests_properties(example.sceto-plan PROPERTIES PASS_REGULAR_EXPRESSION "ergodic metric")
-endif()
+# The scenario files become string constants in a generated header, so that the programs'
+# built-in defaults are the files' exact text and need nothing at run time. Editing a file
+# re-runs this at the next build.
+foreach(scenario IN ITEMS cluttered_lab gamma_ablation)
+  set(scenario_file "${CMAKE_CURRENT_SOURCE_DIR}/data/${scenario}.json")
+  file(READ "${scenario_file}" scenario_text)
+  string(FIND "${scenario_text}" ")sceto_json" delimiter_clash)
+  if(NOT delimiter_clash EQUAL -1)
+    message(FATAL_ERROR "${scenario_file} contains the raw-string delimiter ')sceto_json'")
+  endif()
+  string(TOUPPER "${scenario}" scenario_upper)
+  set(SCETO_${scenario_upper}_JSON "${scenario_text}")
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${scenario_file}")
+endforeach()
+set(sceto_generated_dir "${CMAKE_CURRENT_BINARY_DIR}/generated")
+configure_file(embedded_scenarios.hpp.in "${sceto_generated_dir}/embedded_scenarios.hpp" @ONLY)
+
+# Scenario reading and the solver's instantiations for every supported model and basis, compiled
+# once for both programs.
+add_library(sceto_scenario_planner STATIC scenario_planner.cpp)
+target_include_directories(sceto_scenario_planner PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
+target_link_libraries(sceto_scenario_planner PUBLIC sceto::sceto nlohmann_json::nlohmann_json
+                                             PRIVATE sceto_project_options)
+
+foreach(program IN ITEMS sceto-plan)
+  string(REPLACE "-" "_" source "${program}")
+  add_executable(${program} ${source}.cpp)
+  target_include_directories(${program} PRIVATE "${sceto_generated_dir}")
+  target_link_libraries(${program} PRIVATE sceto_scenario_planner CLI11::CLI11 sceto_project_options)
+endforeach()

@@ -1,57 +1,159 @@
-// sceto-plan: the ergodic metric of sample trajectories in the SC-ETO paper's cluttered lab.
+// sceto-plan: plans one scenario with SC-ETO (or the ETO baseline), certifies the plan
+// independently, and writes plan.csv, summary.json and plan.svg.
 //
-// The lab's workspace is [0, 3.5] x [-1, 3.5] m; its reference plan starts at (0.1, 0.0) and
-// ends at (2.0, 3.2) after T = 200 steps of dt = 0.1 s, scored with 8 x 8 cosine modes
-// against the uniform measure (Lerch, Dong, Abraham, ICRA 2023).
-#include <algorithm>
+// Without --scenario it plans the SC-ETO paper's cluttered lab (Lerch, Dong, Abraham,
+// ICRA 2023), compiled in from examples/data/cluttered_lab.json.
+//
+// Exit codes: 0 converged and certified; 2 bad input, nothing written; 3 not converged or not
+// certified (the files are written and say so); 1 a file could not be written.
+
 #include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include <CLI/CLI.hpp>
 
 #include <sceto/sceto.hpp>
 
+#include "embedded_scenarios.hpp"
+#include "figures.hpp"
+#include "output_directory.hpp"
+#include "plan_output.hpp"
+#include "scenario.hpp"
+#include "scenario_planner.hpp"
+
 namespace {
 
-using Basis = sceto::CosineBasis<2, 8>;
-using Metric = sceto::ErgodicMetric<Basis>;
+constexpr int exit_success = 0;
+constexpr int exit_write_failure = 1;
+constexpr int exit_bad_input = 2;
+constexpr int exit_not_certified = 3;
 
-// Back-and-forth sweeps across the workspace, as a coverage planner without ergodic
-// optimisation would fly.
-Metric::Positions lawnmower(const sceto::Workspace<2>& workspace, int samples, int passes) {
-  Metric::Positions x(2, samples);
-  for (int t = 0; t < samples; ++t) {
-    const double progress = static_cast<double>(t) / (samples - 1) * passes;
-    const int pass = std::min(static_cast<int>(progress), passes - 1);
-    const double along = progress - pass;
-    const Eigen::Vector2d unit((pass % 2 == 0) ? along : 1.0 - along, (pass + 0.5) / passes);
-    x.col(t) = workspace.from_unit(unit);
+struct Options {
+  std::string scenario_path;
+  double gamma = 0.0;
+  bool gamma_given = false;
+  std::string method;
+  std::string inner = "second-order";
+  std::string out = "out";
+  bool force = false;
+  bool quiet = false;
+};
+
+void print_summary(const sceto_examples::PlanOutcome& outcome, const std::filesystem::path& out) {
+  const auto& report = outcome.report;
+  std::printf("  status          %s", sceto::to_string(report.status));
+  if (report.reason != sceto::to_string(report.status)) std::printf(": %s", report.reason.c_str());
+  std::printf("\n");
+  std::printf("  iterations      %d (%d outer) in %.1f ms\n", report.inner_iterations, report.outer_iterations,
+              report.solve_time_ms);
+  std::printf("  ergodic metric  E = %.17g\n", outcome.ergodic_metric);
+  std::printf("  max violation   %.3g\n", report.max_violation);
+  if (outcome.certified()) {
+    std::printf("  certificate     certified (smallest h along a segment %.6g)\n", outcome.certificate.min_segment.value);
+  } else {
+    std::printf("  certificate     NOT certified\n");
+    for (const auto& failure : outcome.certificate.failures) std::printf("    %s\n", failure.c_str());
   }
-  return x;
-}
-
-void report(const char* name, const Metric& metric, const Metric::Positions& x) {
-  Metric::Cache cache(x.cols());
-  Metric::Positions gradient(2, x.cols());
-  const double value = metric.value_and_gradient(x, cache, gradient);
-  std::printf("  %-34s ergodic metric E = %.6e   |dE/dx| = %.3e\n", name, value, gradient.norm());
+  std::printf("  wrote           %s, %s, %s\n", (out / "plan.csv").string().c_str(),
+              (out / "summary.json").string().c_str(), (out / "plan.svg").string().c_str());
 }
 
 }  // namespace
 
-int main() {
-  const sceto::Workspace<2> workspace(Eigen::Vector2d(0.0, -1.0), Eigen::Vector2d(3.5, 3.5));
-  const Metric metric(workspace, sceto::TargetMeasure<Basis>::uniform());
-  const int samples = 200;
-  const Eigen::Vector2d start(0.1, 0.0), goal(2.0, 3.2);
+int main(int argc, char** argv) {
+  Options options;
+  CLI::App app{"Plans an ergodic exploration path with discrete-time control barrier functions (SC-ETO),\n"
+               "certifies it, and writes plan.csv, summary.json and plan.svg."};
+  app.add_option("--scenario", options.scenario_path,
+                 "Scenario JSON file (docs/scenario-format.md); default: the paper's cluttered lab, built in");
+  auto* gamma_option = app.add_option("--gamma", options.gamma, "DCBF rate gamma in (0, 1], overrides the scenario's");
+  app.add_option("--method", options.method, "sc-eto (DCBF) or eto (distance constraints), overrides the scenario's")
+      ->check(CLI::IsMember({"sc-eto", "eto"}));
+  app.add_option("--inner", options.inner, "Inner solver of the augmented Lagrangian")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"second-order", "first-order"}));
+  app.add_option("--out", options.out, "Directory for the output files")->capture_default_str();
+  app.add_flag("--force", options.force, "Overwrite existing output files");
+  app.add_flag("--quiet", options.quiet, "Print nothing but errors");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& error) {
+    if (error.get_exit_code() == 0) return app.exit(error);  // --help
+    std::fprintf(stderr, "sceto-plan: %s (see --help)\n", error.what());
+    return exit_bad_input;
+  }
+  options.gamma_given = gamma_option->count() > 0;
 
-  Metric::Positions straight(2, samples);
-  for (int t = 0; t < samples; ++t) {
-    straight.col(t) = start + (goal - start) * (static_cast<double>(t) / (samples - 1));
+  const bool built_in = options.scenario_path.empty();
+  const std::string scenario_name = built_in ? "cluttered_lab.json (built in)" : options.scenario_path;
+  const std::filesystem::path out(options.out);
+  const char* const output_files[] = {"plan.csv", "summary.json", "plan.svg"};
+
+  sceto_examples::PlanRequest request;
+  request.scenario_name = scenario_name;
+  request.inner = options.inner == "first-order" ? sceto::InnerMethod::first_order : sceto::InnerMethod::second_order;
+  std::unique_ptr<sceto_examples::ScenarioPlanner> planner;
+  try {
+    const std::string text = built_in ? std::string(sceto_examples::embedded_scenarios::cluttered_lab_json)
+                                      : sceto_examples::read_text_file(options.scenario_path);
+    request.scenario = sceto_examples::parse_scenario(text);
+    if (options.gamma_given) {
+      sceto_examples::check_gamma(options.gamma, "--gamma");
+      request.scenario.gamma = options.gamma;
+    }
+    if (!options.method.empty()) {
+      request.scenario.method =
+          options.method == "eto" ? sceto_examples::SafetyMethod::eto : sceto_examples::SafetyMethod::sc_eto;
+    }
+    planner = sceto_examples::make_planner(request.scenario);
+  } catch (const std::exception& error) {
+    std::fprintf(stderr, "%s: %s\n", scenario_name.c_str(), error.what());
+    return exit_bad_input;
   }
 
-  std::printf("sceto %d.%d.%d: cluttered lab, workspace [0, 3.5] x [-1, 3.5] m, %d samples, %d x %d modes\n",
-              SCETO_VERSION_MAJOR, SCETO_VERSION_MINOR, SCETO_VERSION_PATCH, samples, Basis::modes_per_axis,
-              Basis::modes_per_axis);
-  report("straight line (0.1, 0) -> (2, 3.2)", metric, straight);
-  report("lawnmower, 8 passes", metric, lawnmower(workspace, samples, 8));
-  std::printf("Lower E is better coverage of the uniform target.\n");
-  return 0;
+  try {
+    sceto_examples::check_output_files(out, {std::begin(output_files), std::end(output_files)}, options.force);
+  } catch (const std::exception& error) {
+    std::fprintf(stderr, "sceto-plan: %s\n", error.what());
+    return exit_bad_input;
+  }
+
+  const sceto_examples::Scenario& scenario = request.scenario;
+  if (!options.quiet) {
+    std::printf("sceto-plan: %s, %s", scenario_name.c_str(),
+                scenario.method == sceto_examples::SafetyMethod::sc_eto ? "SC-ETO" : "ETO baseline");
+    if (scenario.method == sceto_examples::SafetyMethod::sc_eto) std::printf(", gamma %g", scenario.gamma);
+    std::printf(", %s inner solver\n", sceto_examples::to_string(request.inner));
+    std::fflush(stdout);
+  }
+
+  sceto::SolverSettings settings;
+  settings.inner = request.inner;
+  const sceto_examples::PlanOutcome outcome = planner->plan(settings);
+
+  sceto_examples::PlanFigureFacts facts;
+  facts.title = scenario.method == sceto_examples::SafetyMethod::sc_eto ? "SC-ETO plan" : "ETO plan (distance constraints)";
+  facts.gamma = scenario.gamma;
+  facts.gamma_applies = scenario.method == sceto_examples::SafetyMethod::sc_eto;
+  facts.ergodic_metric = outcome.ergodic_metric;
+  facts.converged = outcome.converged();
+  facts.status = sceto::to_string(outcome.report.status);
+  facts.certified = outcome.certified();
+  try {
+    sceto_examples::create_output_directory(out);
+    sceto_examples::write_text_file(out / "plan.csv", sceto_examples::plan_csv(outcome, scenario.dt));
+    sceto_examples::write_text_file(out / "summary.json", sceto_examples::summary_json(request, outcome));
+    sceto_examples::write_text_file(out / "plan.svg",
+                                    sceto_examples::plan_figure(scenario, outcome.positions(), facts));
+  } catch (const std::exception& error) {
+    std::fprintf(stderr, "sceto-plan: %s\n", error.what());
+    return exit_write_failure;
+  }
+
+  if (!options.quiet) print_summary(outcome, out);
+  return outcome.converged() && outcome.certified() ? exit_success : exit_not_certified;
 }

@@ -1,0 +1,107 @@
+#pragma once
+
+// The files sceto-plan writes for a plan: the samples as CSV and the solver's and
+// certificate's findings as JSON.
+
+#include <cstdio>
+#include <string>
+
+#include <sceto/sceto.hpp>
+
+#include "json_writer.hpp"
+#include "scenario.hpp"
+#include "scenario_planner.hpp"
+
+namespace sceto_examples {
+
+// One row per sample: step, time, the state (x, y, and vx, vy for the double integrator) and
+// the control u_t applied from it. The last sample has no control (a plan of T states has T-1
+// controls), so its control fields are empty.
+inline std::string plan_csv(const PlanOutcome& outcome, double dt) {
+  const bool with_velocity = outcome.states.rows() == 4;
+  std::string csv = with_velocity ? "step,t,x,y,vx,vy,ux,uy\n" : "step,t,x,y,ux,uy\n";
+  char field[40];
+  const auto append = [&](double value) {
+    std::snprintf(field, sizeof field, ",%.17g", value);
+    csv += field;
+  };
+  for (Eigen::Index t = 0; t < outcome.states.cols(); ++t) {
+    csv += std::to_string(t);
+    append(static_cast<double>(t) * dt);
+    for (Eigen::Index i = 0; i < outcome.states.rows(); ++i) append(outcome.states(i, t));
+    if (t < outcome.controls.cols()) {
+      append(outcome.controls(0, t));
+      append(outcome.controls(1, t));
+    } else {
+      csv += ",,";
+    }
+    csv += '\n';
+  }
+  return csv;
+}
+
+// How the solve was asked for, for the summary.
+struct PlanRequest {
+  std::string scenario_name;
+  Scenario scenario;
+  sceto::InnerMethod inner = sceto::InnerMethod::second_order;
+};
+
+inline const char* to_string(sceto::InnerMethod inner) {
+  return inner == sceto::InnerMethod::second_order ? "second-order" : "first-order";
+}
+
+namespace detail {
+
+inline void write_entry(JsonWriter& json, const char* key, const sceto::CertificateEntry& entry) {
+  json.key(key);
+  if (entry.step < 0) {
+    json.null();  // nothing to check: no obstacles
+    return;
+  }
+  json.begin_object().key("name").value(entry.name).key("step").value(entry.step).key("value").value(entry.value);
+  json.end_object();
+}
+
+}  // namespace detail
+
+inline std::string summary_json(const PlanRequest& request, const PlanOutcome& outcome) {
+  const Scenario& scenario = request.scenario;
+  const sceto::SolverReport& report = outcome.report;
+  const sceto::Certificate& certificate = outcome.certificate;
+  JsonWriter json;
+  json.begin_object();
+  json.key("scenario").value(request.scenario_name);
+  json.key("method").value(to_string(scenario.method));
+  json.key("gamma").value(scenario.gamma);
+  json.key("inner").value(to_string(request.inner));
+  json.key("dynamics").value(to_string(scenario.robot.dynamics));
+  json.key("horizon").value(scenario.horizon);
+  json.key("dt").value(scenario.dt);
+  json.key("modes_per_axis").value(scenario.modes_per_axis);
+  json.key("status").value(sceto::to_string(report.status));
+  json.key("reason").value(report.reason);
+  json.key("converged").value(outcome.converged());
+  json.key("certified").value(outcome.certified());
+  json.key("iterations").value(report.inner_iterations);
+  json.key("outer_iterations").value(report.outer_iterations);
+  json.key("solve_ms").value(report.solve_time_ms);
+  json.key("ergodic_metric").value(outcome.ergodic_metric);
+  json.key("objective").value(report.objective);
+  json.key("max_violation").value(report.max_violation);
+  json.key("stationarity").value(report.stationarity);
+  detail::write_entry(json, "min_barrier", certificate.min_barrier);
+  detail::write_entry(json, "min_dcbf_margin", certificate.min_dcbf_margin);
+  detail::write_entry(json, "min_segment", certificate.min_segment);
+  detail::write_entry(json, "max_dynamics_residual", certificate.max_dynamics_residual);
+  detail::write_entry(json, "max_control_violation", certificate.max_control_violation);
+  json.key("start_residual").value(certificate.start_residual);
+  json.key("goal_residual").value(certificate.goal_residual);
+  json.key("failures").begin_array();
+  for (const auto& failure : certificate.failures) json.value(failure);
+  json.end_array();
+  json.end_object();
+  return json.str();
+}
+
+}  // namespace sceto_examples
