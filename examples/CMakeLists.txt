@@ -25,7 +25,7 @@ target_include_directories(sceto_scenario_planner PUBLIC "${CMAKE_CURRENT_SOURCE
 target_link_libraries(sceto_scenario_planner PUBLIC sceto::sceto nlohmann_json::nlohmann_json
                                              PRIVATE sceto_project_options)
 
-foreach(program IN ITEMS sceto-plan)
+foreach(program IN ITEMS sceto-plan sceto-gamma-sweep)
   string(REPLACE "-" "_" source "${program}")
   add_executable(${program} ${source}.cpp)
   target_include_directories(${program} PRIVATE "${sceto_generated_dir}")
