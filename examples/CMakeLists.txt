@@ -31,3 +31,7 @@ foreach(program IN ITEMS sceto-plan sceto-gamma-sweep)
   target_include_directories(${program} PRIVATE "${sceto_generated_dir}")
   target_link_libraries(${program} PRIVATE sceto_scenario_planner CLI11::CLI11 sceto_project_options)
 endforeach()
+
+if(SCETO_BUILD_TESTS)
+  include("${PROJECT_SOURCE_DIR}/tests/examples/cli_tests.cmake")
+endif()

@@ -1,0 +1,184 @@
+#!/usr/bin/env python3
+"""Runs sceto's command-line programs as a user would and checks what they do.
+
+  plan          the program exits with the expected code and writes plan.csv (header and one
+                row per sample), summary.json (parses, states the verdict) and plan.svg (well
+                formed XML)
+  bad-input     the program exits with 2, prints one message matching a pattern on stderr,
+                and writes nothing (files that existed before are left byte for byte)
+  no-overwrite  a second run into the same directory without --force exits with 2 and leaves
+                the first run's files byte for byte; with --force it writes them again
+
+Each check works in its own fresh directory, --work-dir, passing its out/ subdirectory to the
+program as --out. Arguments after -- go to the program.
+"""
+
+import argparse
+import csv
+import hashlib
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import xml.etree.ElementTree as ElementTree
+
+PLAN_FILES = ("plan.csv", "summary.json", "plan.svg")
+
+
+def fail(message):
+    print("FAIL: " + message)
+    sys.exit(1)
+
+
+def run(program, arguments, out_dir):
+    command = [program] + arguments + ["--out", out_dir]
+    print("running: " + " ".join(command))
+    result = subprocess.run(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    print("exit code: %d" % result.returncode)
+    print("stdout:\n" + result.stdout)
+    print("stderr:\n" + result.stderr)
+    return result
+
+
+def fresh_directory(path):
+    shutil.rmtree(path, ignore_errors=True)
+    os.makedirs(path)
+    return os.path.join(path, "out")
+
+
+def checksums(directory):
+    sums = {}
+    for name in sorted(os.listdir(directory)):
+        with open(os.path.join(directory, name), "rb") as file:
+            sums[name] = hashlib.sha256(file.read()).hexdigest()
+    return sums
+
+
+def check_plan_files(out_dir, rows, expect_exit):
+    for name in PLAN_FILES:
+        if not os.path.isfile(os.path.join(out_dir, name)):
+            fail("%s was not written" % name)
+
+    with open(os.path.join(out_dir, "summary.json")) as file:
+        summary = json.load(file)
+    for key in ("status", "reason", "converged", "certified", "iterations", "solve_ms", "ergodic_metric",
+                "objective", "max_violation", "min_barrier", "min_dcbf_margin", "min_segment", "failures"):
+        if key not in summary:
+            fail("summary.json has no '%s'" % key)
+    good = summary["converged"] and summary["certified"]
+    if good != (expect_exit == 0):
+        fail("summary.json says converged=%s certified=%s, but the expected exit code is %d"
+             % (summary["converged"], summary["certified"], expect_exit))
+    if summary["converged"] != (summary["status"] == "converged"):
+        fail("summary.json: status '%s' disagrees with converged" % summary["status"])
+    if summary["certified"] != (len(summary["failures"]) == 0):
+        fail("summary.json: certified disagrees with the list of failures")
+    if not summary["ergodic_metric"] > 0.0:
+        fail("summary.json: ergodic_metric %r is not positive" % summary["ergodic_metric"])
+    with open(os.path.join(out_dir, "summary.json")) as file:
+        text = file.read()
+    written = re.search(r'"ergodic_metric": ([^,\n]+)', text).group(1)
+    if written != "%.17g" % float(written):
+        fail("summary.json: ergodic_metric %s is not written with 17 significant digits (%%.17g)" % written)
+
+    with open(os.path.join(out_dir, "plan.csv"), newline="") as file:
+        table = list(csv.reader(file))
+    header, body = table[0], table[1:]
+    if header[:4] != ["step", "t", "x", "y"] or header[-2:] != ["ux", "uy"]:
+        fail("plan.csv: unexpected header %s" % header)
+    if len(body) != rows:
+        fail("plan.csv has %d rows, expected %d" % (len(body), rows))
+    for index, row in enumerate(body):
+        if len(row) != len(header) or int(row[0]) != index:
+            fail("plan.csv: malformed row %d: %s" % (index, row))
+        controls = row[-2:]
+        if index + 1 < rows and not all(controls):
+            fail("plan.csv: row %d has no control" % index)
+    if any(body[-1][-2:]):
+        fail("plan.csv: the last sample should have empty control fields")
+
+    root = ElementTree.parse(os.path.join(out_dir, "plan.svg")).getroot()
+    if root.tag != "{http://www.w3.org/2000/svg}svg":
+        fail("plan.svg: the root element is %s" % root.tag)
+    texts = " ".join(element.text or "" for element in root.iter("{http://www.w3.org/2000/svg}text"))
+    verdict = "certified" if summary["certified"] else "NOT certified"
+    if verdict not in texts or (not summary["converged"] and "not converged" not in texts):
+        fail("plan.svg does not state the verdict '%s'" % verdict)
+
+
+def command_plan(options):
+    out_dir = fresh_directory(options.work_dir)
+    result = run(options.program, options.arguments, out_dir)
+    if result.returncode != options.expect_exit:
+        fail("exit code %d, expected %d" % (result.returncode, options.expect_exit))
+    check_plan_files(out_dir, options.rows, options.expect_exit)
+
+
+def command_bad_input(options):
+    out_dir = fresh_directory(options.work_dir)
+    if options.existing:
+        os.makedirs(out_dir)
+        for name in options.existing:
+            with open(os.path.join(out_dir, name), "w") as file:
+                file.write("written before the run\n")
+    before = checksums(out_dir) if os.path.isdir(out_dir) else None
+    result = run(options.program, options.arguments, out_dir)
+    if result.returncode != 2:
+        fail("exit code %d, expected 2" % result.returncode)
+    lines = result.stderr.strip().splitlines()
+    if len(lines) != 1:
+        fail("expected one line on stderr, got %d" % len(lines))
+    if not re.search(options.expect, lines[0]):
+        fail("stderr does not match %r" % options.expect)
+    after = checksums(out_dir) if os.path.isdir(out_dir) else None
+    if after != before:
+        fail("the output directory changed: %s -> %s" % (before, after))
+
+
+def command_no_overwrite(options):
+    out_dir = fresh_directory(options.work_dir)
+    first = run(options.program, options.arguments, out_dir)
+    if first.returncode not in (0, 3):
+        fail("the first run failed with exit code %d" % first.returncode)
+    before = checksums(out_dir)
+    if sorted(before) != sorted(PLAN_FILES):
+        fail("the first run wrote %s" % sorted(before))
+    second = run(options.program, options.arguments, out_dir)
+    if second.returncode != 2:
+        fail("the second run without --force exited with %d, expected 2" % second.returncode)
+    if "--force" not in second.stderr or "plan.csv" not in second.stderr:
+        fail("the refusal should name the existing files and suggest --force")
+    if checksums(out_dir) != before:
+        fail("the refused run changed the first run's files")
+    for name in PLAN_FILES:
+        with open(os.path.join(out_dir, name), "w") as file:
+            file.write("stale\n")
+    forced = run(options.program, options.arguments + ["--force"], out_dir)
+    if forced.returncode != first.returncode:
+        fail("the run with --force exited with %d, the first with %d" % (forced.returncode, first.returncode))
+    if any(digest == hashlib.sha256(b"stale\n").hexdigest() for digest in checksums(out_dir).values()):
+        fail("the run with --force left a stale file")
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("check", choices=("plan", "bad-input", "no-overwrite"))
+    parser.add_argument("--program", required=True)
+    parser.add_argument("--work-dir", required=True)
+    parser.add_argument("--rows", type=int, help="plan: samples expected in plan.csv")
+    parser.add_argument("--expect-exit", type=int, default=0, help="plan: the expected exit code")
+    parser.add_argument("--expect", help="bad-input: a pattern the message must match")
+    parser.add_argument("--existing", action="append", help="bad-input: a file to create in out/ beforehand")
+    # argparse cannot take a second positional list after --, so the program's arguments are split off here.
+    argv = sys.argv[1:]
+    split = argv.index("--") if "--" in argv else len(argv)
+    options = parser.parse_args(argv[:split])
+    options.arguments = argv[split + 1:]
+    {"plan": command_plan, "bad-input": command_bad_input, "no-overwrite": command_no_overwrite}[options.check](options)
+    print("PASS")
+
+
+if __name__ == "__main__":
+    main()

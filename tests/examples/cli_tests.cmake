@@ -1,0 +1,63 @@
+# End-to-end tests of the example programs, run as a user would run them by check_cli.py.
+# Included from examples/CMakeLists.txt, where the programs are defined.
+
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+set(sceto_cli_check "${CMAKE_CURRENT_LIST_DIR}/check_cli.py")
+set(sceto_cli_scenarios "${PROJECT_SOURCE_DIR}/tests/fixtures/scenarios")
+set(sceto_cli_work "${PROJECT_BINARY_DIR}/cli_tests")
+
+# sceto_cli_test(name check program [check options...] -- [program arguments...])
+function(sceto_cli_test name check program)
+  add_test(NAME ${name}
+    COMMAND "${Python3_EXECUTABLE}" "${sceto_cli_check}" ${check} --program $<TARGET_FILE:${program}>
+            --work-dir "${sceto_cli_work}/${name}" ${ARGN})
+  set_tests_properties(${name} PROPERTIES LABELS cli)
+endfunction()
+
+# The built-in cluttered lab is a full-size solve: seconds here, ten times that under the
+# sanitizers, which run the short scenarios instead.
+if(NOT SCETO_SANITIZE)
+  sceto_cli_test(sceto-plan.default_lab plan sceto-plan --rows 200 --expect-exit 0)
+endif()
+sceto_cli_test(sceto-plan.short_room plan sceto-plan --rows 40 --expect-exit 0
+  -- --scenario "${sceto_cli_scenarios}/short_room.json")
+sceto_cli_test(sceto-plan.double_integrator_gaussian plan sceto-plan --rows 30 --expect-exit 0
+  -- --scenario "${sceto_cli_scenarios}/double_integrator_gaussian.json")
+sceto_cli_test(sceto-plan.no_overwrite no-overwrite sceto-plan
+  -- --scenario "${sceto_cli_scenarios}/short_room.json" --quiet)
+
+# Bad input: exit code 2, one message naming the problem, nothing written. The patterns avoid
+# ';' and unbalanced brackets, which CMake's lists would split on or glue together.
+# sceto_cli_bad_input(case pattern scenario-file [more program arguments...])
+function(sceto_cli_bad_input case pattern scenario)
+  sceto_cli_test(sceto-plan.bad_input.${case} bad-input sceto-plan "--expect=${pattern}"
+    -- --scenario "${sceto_cli_scenarios}/${scenario}" ${ARGN})
+endfunction()
+sceto_cli_bad_input(missing_file "no_such_file\\.json: cannot open the file" no_such_file.json)
+sceto_cli_bad_input(syntax_error "syntax_error\\.json: line 9, column 10: JSON syntax error" syntax_error.json)
+sceto_cli_bad_input(unknown_key "unknown_key\\.json: unknown key 'obstacles\\[0\\]\\.centre_x'" unknown_key.json)
+sceto_cli_bad_input(wrong_type "wrong_type\\.json: horizon: must be an integer, got a string" wrong_type.json)
+sceto_cli_bad_input(gamma_too_large "gamma_too_large\\.json: safety\\.gamma: gamma must lie in \\(0, 1., got 1\\.5"
+  gamma_too_large.json)
+sceto_cli_bad_input(gamma_zero "gamma_zero\\.json: safety\\.gamma: gamma must lie in \\(0, 1., got 0" gamma_zero.json)
+sceto_cli_bad_input(gamma_option "--gamma: gamma must lie in \\(0, 1., got 1\\.5" short_room.json --gamma 1.5)
+sceto_cli_bad_input(negative_extent
+  "negative_extent\\.json: obstacles\\[0\\]\\.half_extents\\[0\\]: must be positive, got -0\\.4" negative_extent.json)
+sceto_cli_bad_input(p_below_two "p_below_two\\.json: obstacles\\[0\\]\\.p: must be at least 2, got 1\\.5" p_below_two.json)
+sceto_cli_bad_input(horizon_too_short "horizon_too_short\\.json: horizon: must lie in \\[2, [0-9]+\\], got 1"
+  horizon_too_short.json)
+sceto_cli_bad_input(dt_zero "dt_zero\\.json: dt: must be positive, got 0" dt_zero.json)
+sceto_cli_bad_input(unsupported_modes "unsupported_modes\\.json: modes_per_axis: must be one of 4, 8, 12, 16, got 10"
+  unsupported_modes.json)
+sceto_cli_bad_input(start_outside_workspace
+  "start_outside_workspace\\.json: .*start position \\(-0\\.5, 1\\.5\\) lies outside the workspace"
+  start_outside_workspace.json)
+sceto_cli_bad_input(start_inside_obstacle "start_inside_obstacle\\.json: .*start lies inside obstacle 'block'"
+  start_inside_obstacle.json)
+sceto_cli_test(sceto-plan.bad_input.unknown_method bad-input sceto-plan "--expect=--method"
+  -- --method dcbf)
+sceto_cli_test(sceto-plan.bad_input.existing_outputs bad-input sceto-plan --existing summary.json
+  "--expect=summary\\.json already exists.*pass --force"
+  -- --scenario "${sceto_cli_scenarios}/short_room.json")
+sceto_cli_test(sceto-gamma-sweep.bad_input.existing_outputs bad-input sceto-gamma-sweep --existing gamma_sweep.csv
+  --existing gamma_metric.svg "--expect=gamma_sweep\\.csv and .*gamma_metric\\.svg already exist.*pass --force")
