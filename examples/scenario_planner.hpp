@@ -34,8 +34,7 @@ class ScenarioPlanner {
 
 // Builds and validates the scenario's problem with the model and basis it names. Throws
 // InputError, or std::invalid_argument from sceto (start or goal outside the workspace or
-// inside an obstacle, for example). The solver is instantiated for every supported model and
-// basis in one translation unit, scenario_planner.cpp, which the programs share.
+// inside an obstacle, for example).
 std::unique_ptr<ScenarioPlanner> make_planner(const Scenario& scenario);
 
 }  // namespace sceto_examples
