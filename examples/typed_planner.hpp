@@ -5,8 +5,6 @@
 // double_integrator_planner.cpp), so that the solver, instantiated for every supported number
 // of modes, compiles in parallel.
 
-#include <algorithm>
-#include <cmath>
 #include <memory>
 #include <string>
 
@@ -53,12 +51,12 @@ class TypedPlanner final : public ScenarioPlanner {
   using ProblemType = sceto::Problem<Model, Basis>;
 
   explicit TypedPlanner(const Scenario& scenario)
-      : problem_(make_problem(scenario)), guess_bend_(guess_bend(scenario)) {
+      : problem_(make_problem(scenario)) {
     problem_.validate();
   }
 
   PlanOutcome plan(const sceto::SolverSettings& settings) const override {
-    const sceto::PlanResult<Model> result = sceto::solve(problem_, initial_guess(), settings);
+    const sceto::PlanResult<Model> result = sceto::solve(problem_, settings);
     PlanOutcome outcome;
     outcome.report = result.report;
     outcome.states = result.plan.states;
@@ -97,41 +95,7 @@ class TypedPlanner final : public ScenarioPlanner {
     return problem;
   }
 
-  // The paper's initial guess is the straight line from start to goal. Where that line runs
-  // through an obstacle's centre, every barrier gradient along it points along the line, so
-  // nothing pushes the path to either side and the solver stalls (the gamma ablation's start
-  // and goal are symmetric about its central square). Such a guess is bent sideways by a half
-  // sine whose amplitude is a quarter of the obstacle's smallest buffered half extent.
-  static double guess_bend(const Scenario& scenario) {
-    const Eigen::Vector2d start = vector(scenario.robot.start), goal = vector(scenario.robot.goal);
-    double bend = 0.0;
-    if (start == goal) return bend;
-    for (const auto& obstacle : scenario.obstacles) {
-      const double size = obstacle.buffer + (obstacle.shape == ObstacleShape::disk
-                                                 ? obstacle.radius
-                                                 : std::min(obstacle.half_extents[0], obstacle.half_extents[1]));
-      const Eigen::Vector2d centre = vector(obstacle.centre), line = goal - start;
-      const double along = std::clamp((centre - start).dot(line) / line.squaredNorm(), 0.0, 1.0);
-      if ((start + along * line - centre).norm() < 0.01 * size) bend = std::max(bend, 0.25 * size);
-    }
-    return bend;
-  }
-
-  sceto::Plan<Model> initial_guess() const {
-    sceto::Plan<Model> guess = problem_.straight_line_guess();
-    if (guess_bend_ == 0.0) return guess;
-    const Eigen::Vector2d line = ProblemType::position(*problem_.goal()) - ProblemType::position(*problem_.start());
-    const Eigen::Vector2d side = Eigen::Vector2d(-line.y(), line.x()).normalized();
-    const int samples = problem_.horizon();
-    const double pi = std::acos(-1.0);
-    for (int t = 0; t < samples; ++t) {
-      guess.states.col(t).template head<2>() += guess_bend_ * std::sin(pi * t / (samples - 1)) * side;
-    }
-    return guess;
-  }
-
   ProblemType problem_;
-  double guess_bend_;
 };
 
 template <class Model>

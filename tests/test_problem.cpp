@@ -53,6 +53,29 @@ TEST_CASE("the straight-line guess joins start and goal with zero controls") {
   CHECK(held.states.col(9).isApprox(Eigen::Vector2d(0.1, 0.0)));
 }
 
+TEST_CASE("the initial guess bends only a line through an obstacle's centre") {
+  // The gamma ablation's layout: start and goal symmetric about a square at the origin.
+  using Problem = sceto::Problem<Model, Basis>;
+  Problem problem(Model(0.1), sceto::Workspace<2>({-3.1, -2.1}, {3.1, 2.1}), sceto::TargetMeasure<Basis>::uniform(), 60);
+  problem.set_start({-3.0, 0.0}).set_goal({3.0, 0.0});
+  problem.add_obstacle(sceto::SuperellipseBarrier<2>({0.0, 0.0}, {0.5, 0.5}, 0.0, 4.0, 0.1, "square"));
+  const auto straight = problem.straight_line_guess();
+  const auto bent = problem.initial_guess();
+  CHECK(bent.states.col(0) == straight.states.col(0));
+  CHECK(bent.states.col(59) == straight.states.col(59));
+  CHECK(bent.controls == straight.controls);
+  CHECK((bent.states.row(0) - straight.states.row(0)).cwiseAbs().maxCoeff() < 1e-15);
+  // A quarter of the buffered half extent 0.6, at the middle of the horizon.
+  CHECK(bent.states.row(1).cwiseAbs().maxCoeff() == Approx(0.15).epsilon(1e-3));
+
+  problem.set_goal({3.0, 0.3});  // past the centre: some gradient on the line points across it
+  const auto off_centre = problem.initial_guess();
+  CHECK(off_centre.states == problem.straight_line_guess().states);
+
+  problem.set_goal({3.0, 0.0}).set_safety(sceto::SafetyConstraint::none);  // obstacles ignored
+  CHECK(problem.initial_guess().states == problem.straight_line_guess().states);
+}
+
 TEST_CASE("bad problems are rejected with a message naming the problem") {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   SECTION("start inside an obstacle names it and its h") {

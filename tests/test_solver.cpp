@@ -99,6 +99,18 @@ TEST_CASE("a short plan in the cluttered lab converges and certifies") {
   CHECK(sceto::certify(problem, result.plan).certified);
 }
 
+TEST_CASE("a straight line through an obstacle's centre still leads to a certified plan") {
+  // The gamma ablation's start, goal and central square (Lerch, Dong, Abraham, ICRA 2023), at
+  // T = 40 and dt = 0.5 s: no gradient on the straight line points to either side of the square.
+  LabProblem problem(Model(0.5), sceto::Workspace<2>({-3.1, -2.1}, {3.1, 2.1}), sceto::TargetMeasure<Basis>::uniform(), 40);
+  problem.set_start({-3.0, 0.0}).set_goal({3.0, 0.0}).set_control_bound(6.0).set_safety(sceto::SafetyConstraint::dcbf, 0.8);
+  problem.add_obstacle(sceto::SuperellipseBarrier<2>({0.0, 0.0}, {0.5, 0.5}, 0.0, 4.0, 0.1, "square"));
+  const auto result = sceto::solve(problem);
+  INFO(result.report.reason);
+  CHECK(result.report.status == sceto::SolverStatus::converged);
+  CHECK(sceto::certify(problem, result.plan).certified);
+}
+
 TEST_CASE("the first-order reference method never reports an infeasible point as converged") {
   const LabProblem problem = cluttered_lab({0.1, 0.0}, {2.0, 3.2}, sceto::SafetyConstraint::dcbf);
   sceto::SolverSettings settings;

@@ -65,14 +65,20 @@ class DenseNlp {
     if (problem_.inequalities) out.noalias() += in_jacobian_.transpose() * y_in;
   }
 
+  void add_inequality_jacobian_product(const Eigen::VectorXd& d, Eigen::VectorXd& out) const {
+    if (problem_.inequalities) out.noalias() += in_jacobian_ * d;
+  }
+
+  void apply_newton_matrix(const Eigen::VectorXd& d, Eigen::VectorXd& out) const { out.noalias() = matrix_ * d; }
+
   // The objective's Hessian stands for the whole Lagrangian's: constraint curvature is left out.
   bool newton_direction(const Eigen::VectorXd& /*y_in*/, const Eigen::VectorXd& w_eq, const Eigen::VectorXd& w_in,
                         double delta, const Eigen::VectorXd& rhs, Eigen::VectorXd& direction) {
-    Eigen::MatrixXd matrix = hessian_;
-    if (problem_.equalities) matrix.noalias() += eq_jacobian_.transpose() * w_eq.asDiagonal() * eq_jacobian_;
-    if (problem_.inequalities) matrix.noalias() += in_jacobian_.transpose() * w_in.asDiagonal() * in_jacobian_;
-    matrix.diagonal().array() += delta;
-    const Eigen::LLT<Eigen::MatrixXd> factor(matrix);
+    matrix_ = hessian_;
+    if (problem_.equalities) matrix_.noalias() += eq_jacobian_.transpose() * w_eq.asDiagonal() * eq_jacobian_;
+    if (problem_.inequalities) matrix_.noalias() += in_jacobian_.transpose() * w_in.asDiagonal() * in_jacobian_;
+    matrix_.diagonal().array() += delta;
+    const Eigen::LLT<Eigen::MatrixXd> factor(matrix_);
     if (factor.info() != Eigen::Success) return false;
     direction = factor.solve(rhs);
     return true;
@@ -80,7 +86,7 @@ class DenseNlp {
 
  private:
   const DenseProblem& problem_;
-  Eigen::MatrixXd hessian_, eq_jacobian_, in_jacobian_;
+  Eigen::MatrixXd hessian_, matrix_, eq_jacobian_, in_jacobian_;
 };
 
 }  // namespace detail

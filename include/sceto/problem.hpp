@@ -196,7 +196,7 @@ class Problem {
   }
 
   // The straight line from start to goal (or the start held, with a free end) and zero
-  // controls: the paper's initial guess.
+  // controls: the paper's initial guess. See also initial_guess().
   PlanType straight_line_guess() const {
     validate();
     PlanType plan;
@@ -206,6 +206,40 @@ class Problem {
     for (int t = 0; t < horizon_; ++t) {
       const double s = static_cast<double>(t) / (horizon_ - 1);
       plan.states.col(t) = (1.0 - s) * *start_ + s * end;
+    }
+    return plan;
+  }
+
+  // The guess Solver::solve() starts from: the straight line, unless it runs through an
+  // obstacle along a line of symmetry (through its centre). There every barrier gradient on
+  // the line points along it, nothing pushes the path to either side, and the solver stalls;
+  // such a line is bent sideways by a half sine whose amplitude is a quarter of the obstacle's
+  // smallest buffered half extent (the inverse of its Lipschitz constant).
+  PlanType initial_guess() const {
+    PlanType plan = straight_line_guess();
+    if (!goal_ || position_dim < 2 || safety_ == SafetyConstraint::none) return plan;
+    const Position line = position(*goal_) - position(*start_);
+    if (!(line.norm() > 0.0)) return plan;
+    const Position direction = line.normalized();
+    double bend = 0.0;
+    for (const auto& obstacle : obstacles_) {
+      bool inside = false, along_symmetry = true;
+      for (int t = 0; t < horizon_; ++t) {
+        Position gradient;
+        if (obstacle.value(position(plan.states.col(t)), gradient) >= 0.0) continue;
+        inside = true;
+        const Position across = gradient - gradient.dot(direction) * direction;
+        along_symmetry = along_symmetry && across.norm() <= 1e-2 * gradient.norm();
+      }
+      if (inside && along_symmetry) bend = std::max(bend, 0.25 / obstacle.lipschitz_constant());
+    }
+    if (bend == 0.0) return plan;
+    int axis = 0;
+    direction.cwiseAbs().minCoeff(&axis);
+    const Position side = (Position::Unit(axis) - direction[axis] * direction).normalized();
+    const double pi = std::acos(-1.0);
+    for (int t = 1; t + 1 < horizon_; ++t) {
+      plan.states.col(t).template head<position_dim>() += bend * std::sin(pi * t / (horizon_ - 1)) * side;
     }
     return plan;
   }

@@ -30,10 +30,11 @@ class Solver {
     z_.resize(transcription_.size());
   }
 
-  // Solves from the straight-line guess.
+  // Solves from the problem's initial_guess(): the straight line, bent where it runs through an
+  // obstacle's centre.
   PlanResult<Model> solve() {
     PlanResult<Model> result;
-    solve(problem_.straight_line_guess(), result);
+    solve(problem_.initial_guess(), result);
     return result;
   }
 
@@ -60,7 +61,7 @@ class Solver {
   Eigen::VectorXd z_;
 };
 
-// Plans once from the straight-line guess.
+// Plans once from the problem's initial_guess().
 template <class Model, class Basis>
 PlanResult<Model> solve(const Problem<Model, Basis>& problem, const SolverSettings& settings = {}) {
   Solver<Model, Basis> solver(problem, settings);

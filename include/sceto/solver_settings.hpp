@@ -62,6 +62,13 @@ struct SolverSettings {
   // Multipliers are clipped to [-multiplier_bound, multiplier_bound] (safeguarded AL).
   double multiplier_bound = 1e10;
 
+  // Each Gauss-Newton step is refined by up to this many semismooth Newton iterations on the
+  // augmented Lagrangian's model with linearised inequalities, so that a step also sees the
+  // constraints it would activate; 0 keeps the plain Gauss-Newton step. Each costs one more
+  // factorisation. In the cluttered lab, 5 cuts the Gauss-Newton steps by more than half;
+  // more iterations minimise the model further than it is worth trusting.
+  int active_set_iterations = 5;
+
   // Diagonal regularisation of the Gauss-Newton matrix, raised tenfold while a factorisation fails.
   double regularization = 1e-9;
 

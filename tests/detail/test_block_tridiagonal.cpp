@@ -26,6 +26,16 @@ TEST_CASE("block-tridiagonal Cholesky solves like a dense factorisation") {
   const Eigen::MatrixXd expected = dense.llt().solve(rhs);
   banded.solve_in_place(rhs);
   CHECK((rhs - expected).cwiseAbs().maxCoeff() < 1e-12);
+  Eigen::VectorXd vector = Eigen::VectorXd::Random(B * blocks);
+  const Eigen::VectorXd expected_vector = dense.llt().solve(vector);
+  banded.solve_in_place(vector);
+  CHECK((vector - expected_vector).cwiseAbs().maxCoeff() < 1e-12);
+
+  // The product uses the stored blocks, which factorising keeps.
+  const Eigen::VectorXd x = Eigen::VectorXd::Random(B * blocks);
+  Eigen::VectorXd product(B * blocks);
+  banded.multiply(x, product);
+  CHECK((product - dense * x).cwiseAbs().maxCoeff() < 1e-12);
 
   // An indefinite matrix is reported, not factorised.
   banded.diagonal[3] = -Eigen::Matrix3d::Identity();

@@ -58,3 +58,41 @@ TEST_CASE("the transcribed objective gradient and constraint Jacobians match fin
     }
   }
 }
+
+TEST_CASE("the inequality Jacobian product and the Newton matrix product agree with their counterparts") {
+  for (auto safety : {sceto::SafetyConstraint::dcbf, sceto::SafetyConstraint::distance}) {
+    const LabProblem problem = small_lab(safety, sceto::WorkspaceBound::constraint);
+    Transcribed nlp(problem);
+    std::mt19937 rng(5);
+    const Eigen::VectorXd z = sceto_test::random_vector(rng, nlp.size(), -1.2, 3.8);
+    Eigen::VectorXd gradient(nlp.size()), eq(nlp.equalities()), in(nlp.inequalities());
+    nlp.evaluate(z, gradient, eq, in);
+
+    // y . (G d) = (G^T y) . d for the transpose the gradients were checked with.
+    const Eigen::VectorXd d = sceto_test::random_vector(rng, nlp.size(), -1.0, 1.0);
+    const Eigen::VectorXd y_in = sceto_test::random_vector(rng, nlp.inequalities(), -1.0, 1.0);
+    Eigen::VectorXd jacobian_d = Eigen::VectorXd::Zero(nlp.inequalities());
+    nlp.add_inequality_jacobian_product(d, jacobian_d);
+    Eigen::VectorXd transposed = Eigen::VectorXd::Zero(nlp.size());
+    nlp.add_jacobian_transpose(Eigen::VectorXd::Zero(nlp.equalities()), y_in, transposed);
+    CHECK(y_in.dot(jacobian_d) == Approx(transposed.dot(d)).epsilon(1e-12));
+    // ... and against a central difference of g along d.
+    Eigen::VectorXd e(nlp.equalities()), plus(nlp.inequalities()), minus(nlp.inequalities());
+    const double h = 1e-6;
+    nlp.evaluate_values(z + h * d, e, plus);
+    nlp.evaluate_values(z - h * d, e, minus);
+    const Eigen::VectorXd numeric = (plus - minus) / (2.0 * h);
+    CHECK(sceto_test::relative_error(jacobian_d, numeric) <= 1e-5);
+
+    // The product with the Newton matrix undoes the Newton solve.
+    const Eigen::VectorXd w_eq = Eigen::VectorXd::Constant(nlp.equalities(), 10.0);
+    Eigen::VectorXd w_in(nlp.inequalities());
+    for (Eigen::Index j = 0; j < w_in.size(); ++j) w_in[j] = j % 3 == 0 ? 10.0 : 0.0;
+    const Eigen::VectorXd multipliers = sceto_test::random_vector(rng, nlp.inequalities(), 0.0, 1.0);
+    const Eigen::VectorXd rhs = sceto_test::random_vector(rng, nlp.size(), -1.0, 1.0);
+    Eigen::VectorXd direction(nlp.size()), product(nlp.size());
+    REQUIRE(nlp.newton_direction(multipliers, w_eq, w_in, 1e-6, rhs, direction));
+    nlp.apply_newton_matrix(direction, product);
+    CHECK((product - rhs).cwiseAbs().maxCoeff() <= 1e-8 * (1.0 + rhs.cwiseAbs().maxCoeff()));
+  }
+}

@@ -22,19 +22,29 @@ namespace sceto::detail {
 //   double evaluate(z, gradient, eq, in);        f, grad f, c and g; keeps the Jacobians at z
 //   double evaluate_values(z, eq, in);           f, c and g only
 //   void add_jacobian_transpose(y_eq, y_in, out); out += C^T y_eq + G^T y_in at the last evaluate
+//   void add_inequality_jacobian_product(d, out);  out += G d at the last evaluate
 //   bool newton_direction(y_in, w_eq, w_in, delta, rhs, d);
 //       solves (H + C^T W_eq C + G^T W_in G + delta I) d = rhs with its positive semidefinite
 //       approximation H of the Lagrangian's Hessian at inequality multipliers y_in; false when
 //       the matrix could not be factorised.
+//   void apply_newton_matrix(d, out);              out = that matrix, as last factorised, times d
 // All work vectors are sized once, so an iteration allocates nothing the Nlp does not.
 template <class Nlp>
 class AugmentedLagrangian {
  public:
   AugmentedLagrangian(Nlp& nlp, const SolverSettings& settings) : nlp_(nlp), settings_(settings) {
     const Eigen::Index n = nlp.size(), me = nlp.equalities(), mi = nlp.inequalities();
-    for (auto* v : {&gradient_, &lagrangian_gradient_, &direction_, &rhs_, &trial_, &rms_}) v->resize(n);
+    for (auto* v : {&gradient_, &lagrangian_gradient_, &direction_, &candidate_, &step_, &model_product_, &change_,
+                    &matrix_change_, &rhs_, &trial_, &rms_}) {
+      v->resize(n);
+    }
+    zero_eq_.setZero(me);
     for (auto* v : {&eq_, &eq_trial_, &lambda_, &rho_eq_, &y_eq_, &previous_eq_}) v->resize(me);
-    for (auto* v : {&in_, &in_trial_, &mu_, &rho_in_, &y_in_, &w_in_, &previous_in_}) v->resize(mi);
+    for (auto* v : {&in_, &in_trial_, &mu_, &rho_in_, &y_in_, &w_in_, &previous_in_, &linearised_, &w_active_, &y_model_,
+                    &jacobian_change_, &weighted_}) {
+      v->resize(mi);
+    }
+    switching_rows_.resize(mi);
   }
 
   // Solves from z (overwritten with the result), with zero initial multipliers.
@@ -118,13 +128,15 @@ class AugmentedLagrangian {
         for (Eigen::Index j = 0; j < in_.size(); ++j) w_in_[j] = mu_[j] + rho_in_[j] * in_[j] > 0.0 ? rho_in_[j] : 0.0;
         rhs_ = -lagrangian_gradient_;
         double delta = settings_.regularization;
-        bool factorised = false;
-        for (int attempt = 0; attempt < 12 && !factorised; ++attempt, delta *= 10.0) {
+        bool factorised = nlp_.newton_direction(y_in_, rho_eq_, w_in_, delta, rhs_, direction_);
+        for (int attempt = 1; attempt < 12 && !factorised; ++attempt) {
+          delta *= 10.0;
           factorised = nlp_.newton_direction(y_in_, rho_eq_, w_in_, delta, rhs_, direction_);
         }
         if (!factorised || !direction_.allFinite()) {
           return finish(report, f, SolverStatus::numerical_failure, "the Gauss-Newton matrix could not be factorised");
         }
+        refine_active_set(delta);
         const double slope = lagrangian_gradient_.dot(direction_);
         if (!(slope < 0.0)) {
           line_search_failed = true;
@@ -176,6 +188,102 @@ class AugmentedLagrangian {
     }
     return finish(report, f, SolverStatus::max_iterations,
                   "no convergence within " + std::to_string(settings_.max_outer_iterations) + " outer iterations");
+  }
+
+  // The Gauss-Newton step models only the inequalities active at z, so a step that runs into
+  // inactive ones (a path pulled through an obstacle) is cut back hard by the line search. The
+  // model of L_A with linearised inequalities,
+  //   m(d) = b^T d + d^T M0 d / 2 + sum_j max(0, mu_j + rho_j (g_j + G_j d))^2 / (2 rho_j),
+  // with b = grad f + C^T y_eq and M0 the Gauss-Newton matrix without inequality terms, is
+  // piecewise quadratic and convex. This minimises it by semismooth Newton with an exact line
+  // search (as QPALM does for its subproblems; Hermans, Themelis and Patrinos, 2022), from the
+  // Gauss-Newton step, which is the first Newton step from d = 0: with the activity at the
+  // current d, solve for the next, and stop once the activity repeats at a full step. Every
+  // iteration lowers m, so the result descends on L_A (grad m(0) = grad L_A) and replaces the
+  // Gauss-Newton step in direction_.
+  void refine_active_set(double delta) {
+    if (settings_.active_set_iterations <= 0 || in_.size() == 0) return;
+    step_.setZero();
+    model_product_.setZero();
+    linearised_ = in_;
+    w_active_ = w_in_;
+    candidate_ = direction_;
+    for (int k = 0; k < settings_.active_set_iterations; ++k) {
+      change_ = candidate_ - step_;
+      nlp_.apply_newton_matrix(change_, matrix_change_);
+      jacobian_change_.setZero();
+      nlp_.add_inequality_jacobian_product(change_, jacobian_change_);
+      weighted_ = -w_active_.cwiseProduct(jacobian_change_);
+      nlp_.add_jacobian_transpose(zero_eq_, weighted_, matrix_change_);  // M0 change
+      const double tau = model_step_length(change_.dot(matrix_change_),
+                                           lagrangian_gradient_.dot(change_) - y_in_.dot(jacobian_change_) +
+                                               model_product_.dot(change_));
+      if (!(tau > 0.0)) break;
+      step_ += tau * change_;
+      model_product_ += tau * matrix_change_;
+      linearised_ += tau * jacobian_change_;
+      bool changed = false;
+      for (Eigen::Index j = 0; j < in_.size(); ++j) {
+        const bool active = mu_[j] + rho_in_[j] * linearised_[j] > 0.0;
+        changed |= active != (w_active_[j] > 0.0);
+        w_active_[j] = active ? rho_in_[j] : 0.0;
+        y_model_[j] = active ? mu_[j] + rho_in_[j] * in_[j] : 0.0;
+      }
+      if (!changed && tau == 1.0) break;
+      // The minimiser of m for the new activity: (M0 + G_A^T R_A G_A) d = -(b + G_A^T (mu + rho g)_A).
+      rhs_ = gradient_;
+      nlp_.add_jacobian_transpose(y_eq_, y_model_, rhs_);
+      rhs_ = -rhs_;
+      if (!nlp_.newton_direction(y_in_, rho_eq_, w_active_, delta, rhs_, candidate_) || !candidate_.allFinite()) break;
+    }
+    if (lagrangian_gradient_.dot(step_) < 0.0) direction_ = step_;
+  }
+
+  // The minimiser over tau in [0, 1] of m(step_ + tau change_), from its slope
+  //   linear + tau curvature + sum_j (G change)_j max(0, mu_j + rho_j (l_j + tau (G change)_j)),
+  // which is piecewise linear and non-decreasing (l: the linearised inequalities at step_).
+  // Rows active at both ends add to the linear and curvature terms, rows inactive at both add
+  // nothing, so only the rows that switch in between are visited per trial tau. Zero when the
+  // change does not descend.
+  double model_step_length(double curvature, double linear) {
+    Eigen::Index switching = 0;
+    for (Eigen::Index j = 0; j < in_.size(); ++j) {
+      const double at_start = mu_[j] + rho_in_[j] * linearised_[j];
+      const double at_end = at_start + rho_in_[j] * jacobian_change_[j];
+      if (at_start > 0.0 && at_end > 0.0) {
+        linear += jacobian_change_[j] * at_start;
+        curvature += rho_in_[j] * jacobian_change_[j] * jacobian_change_[j];
+      } else if (at_start > 0.0 || at_end > 0.0) {
+        switching_rows_[switching++] = j;
+      }
+    }
+    const auto slope_at = [&](double tau) {
+      double slope = linear + tau * curvature;
+      for (Eigen::Index i = 0; i < switching; ++i) {
+        const Eigen::Index j = switching_rows_[i];
+        const double shifted = mu_[j] + rho_in_[j] * (linearised_[j] + tau * jacobian_change_[j]);
+        if (shifted > 0.0) slope += jacobian_change_[j] * shifted;
+      }
+      return slope;
+    };
+    double low = 0.0, high = 1.0, low_slope = slope_at(0.0), high_slope = slope_at(1.0);
+    if (!(low_slope < 0.0)) return 0.0;
+    if (high_slope <= 0.0) return 1.0;
+    // Regula falsi, with a bisection every third step so that the bracket always shrinks.
+    for (int i = 0; i < 60 && high - low > 1e-12; ++i) {
+      double tau = (low * high_slope - high * low_slope) / (high_slope - low_slope);
+      if (!(tau > low && tau < high) || i % 3 == 2) tau = 0.5 * (low + high);
+      const double slope = slope_at(tau);
+      if (std::abs(slope) <= 1e-12 * std::abs(low_slope)) return tau;
+      if (slope < 0.0) {
+        low = tau;
+        low_slope = slope;
+      } else {
+        high = tau;
+        high_slope = slope;
+      }
+    }
+    return low;
   }
 
   // Raises rho_i where violation v_i is above tolerance and fell by less than the required
@@ -232,8 +340,11 @@ class AugmentedLagrangian {
   Nlp& nlp_;
   SolverSettings settings_;
   Eigen::VectorXd gradient_, lagrangian_gradient_, direction_, rhs_, trial_, rms_;
+  Eigen::VectorXd candidate_, step_, model_product_, change_, matrix_change_, zero_eq_;
   Eigen::VectorXd eq_, eq_trial_, lambda_, rho_eq_, y_eq_, previous_eq_;
   Eigen::VectorXd in_, in_trial_, mu_, rho_in_, y_in_, w_in_, previous_in_;
+  Eigen::VectorXd linearised_, w_active_, y_model_, jacobian_change_, weighted_;
+  Eigen::Matrix<Eigen::Index, Eigen::Dynamic, 1> switching_rows_;
 };
 
 }  // namespace sceto::detail

@@ -48,6 +48,17 @@ class BlockTridiagonal {
     return true;
   }
 
+  // out = A x, with the stored blocks (factorize() keeps them).
+  void multiply(const Eigen::VectorXd& x, Eigen::VectorXd& out) const {
+    const int n = blocks();
+    for (int t = 0; t < n; ++t) {
+      auto row = out.template segment<B>(t * B);
+      row.noalias() = diagonal[t] * x.template segment<B>(t * B);
+      if (t > 0) row.noalias() += sub_diagonal[t - 1] * x.template segment<B>((t - 1) * B);
+      if (t + 1 < n) row.noalias() += sub_diagonal[t].transpose() * x.template segment<B>((t + 1) * B);
+    }
+  }
+
   // Solves A X = R in place for R with blocks() * B rows and any number of columns.
   template <class Derived>
   void solve_in_place(Eigen::MatrixBase<Derived>& rhs) const {

@@ -161,6 +161,51 @@ class TranscribedProblem {
     }
   }
 
+  // out += G d: the inequality Jacobian at the last evaluate() applied to a step d.
+  void add_inequality_jacobian_product(const Eigen::VectorXd& d, Eigen::VectorXd& out) const {
+    const int T = horizon_;
+    Eigen::Index j = 0;
+    for (int t = 0; t + 1 < T; ++t) {
+      for (const auto& bound : bounds_) out[j++] += bound.sign * d[t * block + n + bound.index];
+    }
+    const double keep = 1.0 - problem_.dcbf().gamma();
+    for (int o = 0; o < obstacles_ && barrier_rows_ > 0; ++o) {
+      for (int t = 0; t + 1 < T; ++t) {
+        double change = -barrier_gradients_.col(o * T + t + 1).dot(d.template segment<P>((t + 1) * block));
+        if (problem_.safety() == SafetyConstraint::dcbf) {
+          change += keep * barrier_gradients_.col(o * T + t).dot(d.template segment<P>(t * block));
+        }
+        out[j++] += change;
+      }
+    }
+    for (int o = 0; o < obstacles_ && segment_rows_ > 0; ++o) {
+      for (int t = 0; t + 1 < T; ++t) {
+        out[j++] += segment_from_.col(o * (T - 1) + t).dot(d.template segment<P>(t * block)) +
+                    segment_to_.col(o * (T - 1) + t).dot(d.template segment<P>((t + 1) * block));
+      }
+    }
+    if (workspace_rows_ > 0) {
+      const Position& scale = problem_.workspace().inverse_extent();
+      for (int t = 0; t < T; ++t) {
+        for (int a = 0; a < P; ++a) {
+          out[j++] += scale[a] * d[t * block + a];
+          out[j++] -= scale[a] * d[t * block + a];
+        }
+      }
+    }
+  }
+
+  // out = M d with the Gauss-Newton matrix M of the last newton_direction().
+  void apply_newton_matrix(const Eigen::VectorXd& d, Eigen::VectorXd& out) {
+    matrix_.multiply(d, out);
+    if (problem_.weights().ergodic > 0.0) {
+      for (int t = 0; t < horizon_; ++t) direction_positions_.template segment<P>(t * P) = d.template segment<P>(t * block);
+      projected_.noalias() = low_rank_.transpose() * direction_positions_;
+      direction_positions_.noalias() = low_rank_ * projected_;
+      for (int t = 0; t < horizon_; ++t) out.template segment<P>(t * block) += direction_positions_.template segment<P>(t * P);
+    }
+  }
+
   bool newton_direction(const Eigen::VectorXd& y_in, const Eigen::VectorXd& w_eq, const Eigen::VectorXd& w_in,
                         double delta, const Eigen::VectorXd& rhs, Eigen::VectorXd& direction) {
     assemble(y_in, w_eq, w_in, delta);
