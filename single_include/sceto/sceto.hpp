@@ -2233,7 +2233,8 @@ namespace sceto {
 // The inner strategy of the augmented-Lagrangian solver.
 enum class InnerMethod {
   // Gauss-Newton steps on the augmented Lagrangian with an Armijo line search; the step
-  // solves a time-banded system plus the low-rank ergodic term.
+  // solves a time-banded system plus the low-rank ergodic term, refined for the inequalities
+  // it would activate (active_set_iterations).
   second_order,
   // The SC-ETO reference method: one RMSProp-scaled gradient step per multiplier update, with
   // a fixed penalty (Lerch, Dong, Abraham, ICRA 2023, and its public code).
@@ -2268,7 +2269,7 @@ struct SolverSettings {
 
   // Outer (multiplier) iterations of the second-order method, and inner Gauss-Newton steps per
   // outer iteration. The first inner solve, from a guess that crosses obstacles, takes the most
-  // (about 1300 steps in the cluttered lab); later ones take tens.
+  // (about 530 steps in the cluttered lab); later ones take tens.
   int max_outer_iterations = 60;
   int max_inner_iterations = 2000;
 
