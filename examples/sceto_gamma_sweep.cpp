@@ -22,6 +22,7 @@
 #include <sceto/sceto.hpp>
 
 #include "embedded_scenarios.hpp"
+#include "exit_codes.hpp"
 #include "figures.hpp"
 #include "output_directory.hpp"
 #include "scenario.hpp"
@@ -29,10 +30,10 @@
 
 namespace {
 
-constexpr int exit_success = 0;
-constexpr int exit_write_failure = 1;
-constexpr int exit_bad_input = 2;
-constexpr int exit_not_certified = 3;
+using sceto_examples::exit_bad_input;
+using sceto_examples::exit_not_certified;
+using sceto_examples::exit_success;
+using sceto_examples::exit_write_failure;
 
 struct SweepRow {
   double gamma;

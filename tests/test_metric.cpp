@@ -1,11 +1,4 @@
-// Eigen's own heap use (product scratch, temporaries) is caught by its runtime malloc guard,
-// which reports through eigen_assert; this makes that assertion throw in every build type.
-#define EIGEN_RUNTIME_NO_MALLOC
-#include <stdexcept>
-#define eigen_assert(condition)                                                         \
-  do {                                                                                  \
-    if (!(condition)) throw std::logic_error("Eigen assertion failed: " #condition);  \
-  } while (false)
+#include "eigen_malloc_guard.hpp"
 
 #include <cmath>
 #include <random>
@@ -15,7 +8,6 @@
 
 #include <sceto/metric.hpp>
 
-#include "allocation_counter.hpp"
 #include "finite_difference.hpp"
 
 using Catch::Matchers::Contains;
@@ -258,9 +250,7 @@ long allocations_in_cached_operations(int samples) {
   typename Metric::CoefficientJacobian jacobian(Basis::num_modes, V * samples);
   typename Metric::Coefficients applied;
   const typename Metric::Coefficients y = Metric::Coefficients::Ones();
-  const sceto_test::AllocationCounter counter;
-  Eigen::internal::set_is_malloc_allowed(false);
-  try {
+  return sceto_test::heap_allocations([&] {
     for (int repeat = 0; repeat < 3; ++repeat) {
       metric.value_and_gradient(x, cache, gradient);
       metric.apply_jacobian(cache, gradient, applied);
@@ -268,12 +258,7 @@ long allocations_in_cached_operations(int samples) {
       metric.coefficient_jacobian(cache, jacobian);
       metric.value(x);
     }
-  } catch (...) {
-    Eigen::internal::set_is_malloc_allowed(true);
-    throw;
-  }
-  Eigen::internal::set_is_malloc_allowed(true);
-  return counter.count();
+  });
 }
 
 }  // namespace

@@ -1,11 +1,4 @@
-// Eigen's own heap use is caught by its runtime malloc guard, which reports through
-// eigen_assert; this makes that assertion throw in every build type.
-#define EIGEN_RUNTIME_NO_MALLOC
-#include <stdexcept>
-#define eigen_assert(condition)                                                        \
-  do {                                                                                 \
-    if (!(condition)) throw std::logic_error("Eigen assertion failed: " #condition);  \
-  } while (false)
+#include "eigen_malloc_guard.hpp"
 
 #include <cmath>
 #include <limits>
@@ -17,7 +10,6 @@
 #include <sceto/dynamics.hpp>
 #include <sceto/solver.hpp>
 
-#include "allocation_counter.hpp"
 #include "lab_fixture.hpp"
 
 using Catch::Matchers::Contains;
@@ -128,16 +120,7 @@ namespace {
 // Heap allocations, through operator new or Eigen's malloc, while a solver plans from guess.
 long allocations_in_solve(sceto::Solver<Model, Basis>& solver, const sceto::Plan<Model>& guess,
                           sceto::PlanResult<Model>& result) {
-  const sceto_test::AllocationCounter counter;
-  Eigen::internal::set_is_malloc_allowed(false);
-  try {
-    solver.solve(guess, result);
-  } catch (...) {
-    Eigen::internal::set_is_malloc_allowed(true);
-    throw;
-  }
-  Eigen::internal::set_is_malloc_allowed(true);
-  return counter.count();
+  return sceto_test::heap_allocations([&] { solver.solve(guess, result); });
 }
 
 }  // namespace
