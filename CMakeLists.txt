@@ -12,6 +12,8 @@ endif()
 option(SCETO_BUILD_TESTS "Build the sceto test suite" ${SCETO_IS_TOP_LEVEL})
 option(SCETO_BUILD_EXAMPLES "Build the sceto example programs" ${SCETO_IS_TOP_LEVEL})
 option(SCETO_BUILD_BENCHMARKS "Build the sceto microbenchmarks" ${SCETO_IS_TOP_LEVEL})
+option(SCETO_BUILD_SIMULATION "Build the MuJoCo flight simulation and its Monte-Carlo study (needs MuJoCo)"
+       ${SCETO_BUILD_EXAMPLES})
 option(SCETO_USE_SINGLE_INCLUDE "Compile our programs against single_include/ instead of include/" OFF)
 option(SCETO_SANITIZE "Build our programs with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SCETO_INSTALL "Generate the install target" ${SCETO_IS_TOP_LEVEL})

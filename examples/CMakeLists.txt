@@ -33,6 +33,27 @@ foreach(program IN ITEMS sceto-plan sceto-gamma-sweep)
   target_link_libraries(${program} PRIVATE sceto_scenario_planner CLI11::CLI11 sceto_project_options)
 endforeach()
 
+# A simulated Crazyflie in MuJoCo that flies plans, for the Monte-Carlo tracking study.
+if(SCETO_BUILD_SIMULATION)
+  # Debian's CMake package for MuJoCo 2.2.2 names an include directory of a package it does not
+  # depend on (libqhull_r), so the header and library are found directly.
+  find_path(SCETO_MUJOCO_INCLUDE_DIR mujoco/mujoco.h)
+  find_library(SCETO_MUJOCO_LIBRARY mujoco)
+  if(NOT SCETO_MUJOCO_INCLUDE_DIR OR NOT SCETO_MUJOCO_LIBRARY)
+    message(FATAL_ERROR "MuJoCo not found (Debian: apt-get install libmujoco-dev); "
+                        "configure with -DSCETO_BUILD_SIMULATION=OFF to build without the flight simulation")
+  endif()
+  add_library(sceto_flight_simulation STATIC simulation/flight_simulator.cpp)
+  target_include_directories(sceto_flight_simulation PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
+  target_include_directories(sceto_flight_simulation SYSTEM PUBLIC "${SCETO_MUJOCO_INCLUDE_DIR}")
+  target_link_libraries(sceto_flight_simulation PUBLIC Eigen3::Eigen "${SCETO_MUJOCO_LIBRARY}" PRIVATE sceto_project_options)
+
+  add_executable(sceto-monte-carlo sceto_monte_carlo.cpp)
+  target_include_directories(sceto-monte-carlo PRIVATE "${sceto_generated_dir}")
+  target_link_libraries(sceto-monte-carlo PRIVATE sceto_scenario_planner sceto_flight_simulation CLI11::CLI11
+                                                  sceto_project_options)
+endif()
+
 if(SCETO_BUILD_TESTS)
   include("${PROJECT_SOURCE_DIR}/tests/examples/cli_tests.cmake")
 endif()

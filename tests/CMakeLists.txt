@@ -63,6 +63,14 @@ sceto_add_test(test_quadrature detail/test_quadrature.cpp)
 sceto_add_test(test_transcription detail/test_transcription.cpp)
 sceto_add_test(test_segment_minimum detail/test_segment_minimum.cpp)
 
+# The MuJoCo flight simulation of the examples.
+if(SCETO_BUILD_EXAMPLES AND SCETO_BUILD_SIMULATION)
+  foreach(name IN ITEMS crazyflie_parameters dsl_pid_controller crazyflie_world flight_simulator)
+    sceto_add_test(test_${name} simulation/test_${name}.cpp)
+    target_link_libraries(test_${name} PRIVATE sceto_flight_simulation)
+  endforeach()
+endif()
+
 # The metric's vectorised trigonometry must stay exact under the flags users reach for.
 foreach(name IN ITEMS test_trig test_metric)
   get_target_property(sources ${name} SOURCES)

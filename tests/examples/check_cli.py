@@ -8,6 +8,9 @@
                 and writes nothing (files that existed before are left byte for byte)
   no-overwrite  a second run into the same directory without --force exits with 2 and leaves
                 the first run's files byte for byte; with --force it writes them again
+  monte-carlo   the study writes results.csv (a row per trial and method, both methods on the
+                same pair), summary.json (counts that agree with the rows), table.md and
+                flights.svg (well formed XML), and every SC-ETO plan converged and is certified
 
 Each check works in its own fresh directory, --work-dir, passing its out/ subdirectory to the
 program as --out. Arguments after -- go to the program.
@@ -162,13 +165,60 @@ def command_no_overwrite(options):
         fail("the run with --force left a stale file")
 
 
+MONTE_CARLO_FILES = ("results.csv", "summary.json", "table.md", "flights.svg")
+
+
+def command_monte_carlo(options):
+    out_dir = fresh_directory(options.work_dir)
+    result = run(options.program, options.arguments, out_dir)
+    if result.returncode not in (0, 3):
+        fail("exit code %d, expected 0 or 3" % result.returncode)
+    for name in MONTE_CARLO_FILES:
+        if not os.path.isfile(os.path.join(out_dir, name)):
+            fail("%s was not written" % name)
+    with open(os.path.join(out_dir, "results.csv"), newline="") as file:
+        rows = list(csv.DictReader(file))
+    if len(rows) != 2 * options.trials:
+        fail("results.csv has %d rows, expected %d" % (len(rows), 2 * options.trials))
+    with open(os.path.join(out_dir, "summary.json")) as file:
+        summary = json.load(file)
+    for method in ("sc-eto", "eto"):
+        mine = [row for row in rows if row["method"] == method]
+        counts = summary[method]
+        if counts["trials"] != options.trials or len(mine) != options.trials:
+            fail("%s: %d trials in summary.json, %d rows" % (method, counts["trials"], len(mine)))
+        for key, column in (("converged", "converged"), ("certified", "certified")):
+            if counts[key] != sum(row[column] == "true" for row in mine):
+                fail("%s: summary.json's %s disagrees with results.csv" % (method, key))
+        free = sum(row["collision"] == "false" for row in mine)
+        if counts["collision_free"] != free or abs(counts["success_rate"] - free / options.trials) > 1e-12:
+            fail("%s: summary.json's collision_free or success_rate disagrees with results.csv" % method)
+    for trial in range(options.trials):
+        pair = [(row["start_x"], row["start_y"], row["goal_x"], row["goal_y"]) for row in rows if int(row["trial"]) == trial]
+        if len(pair) != 2 or pair[0] != pair[1]:
+            fail("trial %d: the two methods did not plan the same start and goal" % trial)
+    for row in rows:
+        if row["method"] == "sc-eto" and (row["converged"] != "true" or row["certified"] != "true"):
+            fail("trial %s: the SC-ETO plan is not converged and certified" % row["trial"])
+        if row["collision"] == "true" and not row["collision_with"]:
+            fail("trial %s: a collision without what it hit" % row["trial"])
+    root = ElementTree.parse(os.path.join(out_dir, "flights.svg")).getroot()
+    if root.tag != "{http://www.w3.org/2000/svg}svg":
+        fail("flights.svg: the root element is %s" % root.tag)
+    with open(os.path.join(out_dir, "table.md")) as file:
+        table = file.read()
+    if "| SC-ETO | 100 % |" not in table or "| ETO with distance constraints | 38 % |" not in table:
+        fail("table.md does not set the paper's rates beside ours")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("check", choices=("plan", "bad-input", "no-overwrite"))
+    parser.add_argument("check", choices=("plan", "bad-input", "no-overwrite", "monte-carlo"))
     parser.add_argument("--program", required=True)
     parser.add_argument("--work-dir", required=True)
     parser.add_argument("--rows", type=int, help="plan: samples expected in plan.csv")
     parser.add_argument("--expect-exit", type=int, default=0, help="plan: the expected exit code")
+    parser.add_argument("--trials", type=int, help="monte-carlo: the number of trials asked for")
     parser.add_argument("--expect", help="bad-input: a pattern the message must match")
     parser.add_argument("--existing", action="append", help="bad-input: a file to create in out/ beforehand")
     # argparse cannot take a second positional list after --, so the program's arguments are split off here.
@@ -176,7 +226,9 @@ def main():
     split = argv.index("--") if "--" in argv else len(argv)
     options = parser.parse_args(argv[:split])
     options.arguments = argv[split + 1:]
-    {"plan": command_plan, "bad-input": command_bad_input, "no-overwrite": command_no_overwrite}[options.check](options)
+    commands = {"plan": command_plan, "bad-input": command_bad_input, "no-overwrite": command_no_overwrite,
+                "monte-carlo": command_monte_carlo}
+    commands[options.check](options)
     print("PASS")
 
 

@@ -61,3 +61,17 @@ sceto_cli_test(sceto-plan.bad_input.existing_outputs bad-input sceto-plan --exis
   -- --scenario "${sceto_cli_scenarios}/short_room.json")
 sceto_cli_test(sceto-gamma-sweep.bad_input.existing_outputs bad-input sceto-gamma-sweep --existing gamma_sweep.csv
   --existing gamma_metric.svg "--expect=gamma_sweep\\.csv and .*gamma_metric\\.svg already exist.*pass --force")
+
+# The Monte-Carlo study: a 3-trial variant of the full-size lab plans (optimised build only),
+# and its bad input.
+if(TARGET sceto-monte-carlo)
+  if(NOT SCETO_SANITIZE)
+    sceto_cli_test(sceto-monte-carlo.three_trials monte-carlo sceto-monte-carlo --trials 3 -- --trials 3 --quiet)
+  endif()
+  sceto_cli_test(sceto-monte-carlo.bad_input.trials bad-input sceto-monte-carlo
+    "--expect=--trials: must lie in \\[1, 100000\\], got 0" -- --trials 0)
+  sceto_cli_test(sceto-monte-carlo.bad_input.gamma bad-input sceto-monte-carlo
+    "--expect=--gamma: gamma must lie in \\(0, 1., got 0" -- --gamma 0)
+  sceto_cli_test(sceto-monte-carlo.bad_input.existing_outputs bad-input sceto-monte-carlo --existing table.md
+    "--expect=table\\.md already exists.*pass --force" -- --trials 1)
+endif()

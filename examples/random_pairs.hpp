@@ -1,0 +1,68 @@
+#pragma once
+
+// Start and goal pairs drawn by the rule of the SC-ETO paper's Monte-Carlo study (Lerch, Dong,
+// Abraham, ICRA 2023): uniform in the workspace, both outside every buffered obstacle, at least
+// min_distance apart. A seeded std::mt19937 makes a study repeatable; the draws for trial k do
+// not depend on what is planned for earlier trials.
+
+#include <cmath>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include <sceto/barrier.hpp>
+
+#include "scenario.hpp"
+
+namespace sceto_examples {
+
+struct StartGoalPair {
+  Vec2 start;
+  Vec2 goal;
+};
+
+// The obstacle's barrier h (0 on the buffered boundary, positive outside).
+inline double buffered_barrier(const ObstacleSpec& obstacle, const Vec2& point) {
+  const Eigen::Vector2d x(point[0], point[1]);
+  if (obstacle.shape == ObstacleShape::disk) {
+    return sceto::DiskBarrier<2>({obstacle.centre[0], obstacle.centre[1]}, obstacle.radius, obstacle.buffer).value(x);
+  }
+  return sceto::SuperellipseBarrier<2>({obstacle.centre[0], obstacle.centre[1]},
+                                       {obstacle.half_extents[0], obstacle.half_extents[1]}, obstacle.theta,
+                                       obstacle.p, obstacle.buffer)
+      .value(x);
+}
+
+// Throws std::runtime_error when no free point turns up in max_draws draws (a workspace the
+// obstacles fill), rather than looping for ever.
+inline std::vector<StartGoalPair> random_start_goal_pairs(const Scenario& scenario, int count, unsigned seed,
+                                                          double min_distance = 0.5, int max_draws = 100000) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> x(scenario.workspace_lower[0], scenario.workspace_upper[0]);
+  std::uniform_real_distribution<double> y(scenario.workspace_lower[1], scenario.workspace_upper[1]);
+  const auto free_point = [&]() {
+    for (int draw = 0; draw < max_draws; ++draw) {
+      const Vec2 p{x(rng), y(rng)};
+      bool clear = true;
+      for (const auto& obstacle : scenario.obstacles) clear = clear && buffered_barrier(obstacle, p) > 0.0;
+      if (clear) return p;
+    }
+    throw std::runtime_error("no point outside the buffered obstacles in " + std::to_string(max_draws) + " draws");
+  };
+  std::vector<StartGoalPair> pairs;
+  for (int k = 0; k < count; ++k) {
+    StartGoalPair pair{free_point(), free_point()};
+    int draws = 0;
+    while (std::hypot(pair.goal[0] - pair.start[0], pair.goal[1] - pair.start[1]) < min_distance) {
+      if (++draws > max_draws) throw std::runtime_error("no goal far enough from the start");
+      pair.goal = free_point();
+    }
+    pairs.push_back(pair);
+  }
+  return pairs;
+}
+
+}  // namespace sceto_examples

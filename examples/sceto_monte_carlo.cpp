@@ -1,0 +1,183 @@
+// sceto-monte-carlo: the SC-ETO paper's Monte-Carlo tracking study (its Fig. 6 table; Lerch,
+// Dong, Abraham, ICRA 2023) with MuJoCo in place of PyBullet. Random start/goal pairs in the
+// cluttered lab are planned with SC-ETO and with the ETO baseline (distance constraints at the
+// samples only), each plan is certified, then flown at 0.4 m by a simulated Crazyflie with the
+// DSL PID controller at 10 Hz setpoints; a flight succeeds when it touches no obstacle and stays
+// in the workspace. Writes results.csv, summary.json, table.md and flights.svg.
+//
+// Exit codes: 0 every SC-ETO plan converged, certified and flew collision-free; 3 one did not
+// (the files are written); 2 bad input, nothing written; 1 a file could not be written.
+
+#include <chrono>
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+
+#include <sceto/sceto.hpp>
+
+#include "embedded_scenarios.hpp"
+#include "exit_codes.hpp"
+#include "monte_carlo_report.hpp"
+#include "output_directory.hpp"
+#include "random_pairs.hpp"
+#include "scenario.hpp"
+#include "scenario_planner.hpp"
+#include "simulation/flight_simulator.hpp"
+
+namespace {
+
+using sceto_examples::exit_bad_input;
+using sceto_examples::exit_not_certified;
+using sceto_examples::exit_success;
+using sceto_examples::exit_write_failure;
+using sceto_examples::SafetyMethod;
+
+// A bar redrawn in place on a terminal; one line per trial otherwise (logs, ctest).
+class ProgressBar {
+ public:
+  explicit ProgressBar(int total, bool quiet) : total_(total), quiet_(quiet), terminal_(isatty(2) != 0) {}
+
+  void update(int done, int sc_eto_free, int eto_free, double elapsed_s) const {
+    if (quiet_) return;
+    constexpr int width = 30;
+    const int filled = total_ > 0 ? done * width / total_ : width;
+    std::string bar(static_cast<std::size_t>(filled), '#');
+    bar.resize(width, '.');
+    std::fprintf(stderr, "%s[%s] %d/%d trials  collision-free: SC-ETO %d/%d, ETO %d/%d  %.0f s%s",
+                 terminal_ ? "\r" : "", bar.c_str(), done, total_, sc_eto_free, done, eto_free, done, elapsed_s,
+                 terminal_ && done < total_ ? "" : "\n");
+    std::fflush(stderr);
+  }
+
+ private:
+  int total_;
+  bool quiet_;
+  bool terminal_;
+};
+
+sceto_examples::TrialRecord run_trial(const sceto_examples::Scenario& lab, const sceto_examples::FlightSimulator& simulator,
+                                      int trial, const sceto_examples::StartGoalPair& pair, SafetyMethod method) {
+  sceto_examples::Scenario scenario = lab;
+  scenario.robot.start = pair.start;
+  scenario.robot.goal = pair.goal;
+  scenario.method = method;
+  const auto outcome = sceto_examples::make_planner(scenario)->plan(sceto::SolverSettings{});
+  sceto_examples::TrialRecord record;
+  record.trial = trial;
+  record.method = method;
+  record.pair = pair;
+  record.converged = outcome.converged();
+  record.certified = outcome.certified();
+  record.min_segment = outcome.certificate.min_segment.value;
+  record.segments_clear = record.min_segment >= -outcome.certificate.tolerances.barrier;
+  record.min_barrier = outcome.certificate.min_barrier.value;
+  record.iterations = outcome.report.inner_iterations;
+  record.solve_ms = outcome.report.solve_time_ms;
+  record.ergodic_metric = outcome.ergodic_metric;
+  record.flight = simulator.fly_plan(outcome.positions(), scenario.dt);
+  return record;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int trials = 50;
+  unsigned seed = 10;
+  double gamma = 0.2;
+  std::string out_option = "out";
+  bool force = false;
+  bool quiet = false;
+  bool velocity_feedforward = false;
+  CLI::App app{"The SC-ETO paper's Monte-Carlo tracking study: random start/goal pairs in the cluttered lab, planned\n"
+               "with SC-ETO and with ETO (distance constraints), certified, and flown by a simulated Crazyflie in\n"
+               "MuJoCo. Writes results.csv, summary.json, table.md and flights.svg."};
+  app.add_option("--trials", trials, "Number of start/goal pairs")->capture_default_str();
+  app.add_option("--seed", seed, "Seed of the pair sampler (std::mt19937)")->capture_default_str();
+  app.add_option("--gamma", gamma, "DCBF rate of the SC-ETO plans, in (0, 1]")->capture_default_str();
+  app.add_option("--out", out_option, "Directory for the output files")->capture_default_str();
+  app.add_flag("--velocity-feedforward", velocity_feedforward,
+               "Send the plan's velocity with each position setpoint (default: positions only)");
+  app.add_flag("--force", force, "Overwrite existing output files");
+  app.add_flag("--quiet", quiet, "Print nothing but errors");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& error) {
+    if (error.get_exit_code() == 0) return app.exit(error);  // --help
+    std::fprintf(stderr, "sceto-monte-carlo: %s (see --help)\n", error.what());
+    return exit_bad_input;
+  }
+  const std::filesystem::path out(out_option);
+  const std::vector<std::string> files{"results.csv", "summary.json", "table.md", "flights.svg"};
+
+  sceto_examples::Scenario lab;
+  std::vector<sceto_examples::StartGoalPair> pairs;
+  std::unique_ptr<sceto_examples::FlightSimulator> simulator;
+  try {
+    if (trials < 1 || trials > 100000) {
+      throw sceto_examples::InputError("--trials: must lie in [1, 100000], got " + std::to_string(trials));
+    }
+    sceto_examples::check_gamma(gamma, "--gamma");
+    lab = sceto_examples::parse_scenario(sceto_examples::embedded_scenarios::cluttered_lab_json);
+    lab.gamma = gamma;
+    sceto_examples::FlightSettings flight;
+    flight.velocity_feedforward = velocity_feedforward;
+    simulator = std::make_unique<sceto_examples::FlightSimulator>(lab.workspace_lower, lab.workspace_upper,
+                                                                  lab.obstacles, sceto_examples::CrazyflieParameters{},
+                                                                  flight);
+    pairs = sceto_examples::random_start_goal_pairs(lab, trials, seed);
+    sceto_examples::check_output_files(out, files, force);
+  } catch (const std::exception& error) {
+    std::fprintf(stderr, "sceto-monte-carlo: %s\n", error.what());
+    return exit_bad_input;
+  }
+
+  const auto started = std::chrono::steady_clock::now();
+  const auto elapsed = [&]() { return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count(); };
+  const ProgressBar progress(trials, quiet);
+  std::vector<sceto_examples::TrialRecord> records;
+  int sc_eto_free = 0, eto_free = 0;
+  bool sc_eto_all_good = true;
+  for (int trial = 0; trial < trials; ++trial) {
+    for (SafetyMethod method : {SafetyMethod::sc_eto, SafetyMethod::eto}) {
+      records.push_back(run_trial(lab, *simulator, trial, pairs[static_cast<std::size_t>(trial)], method));
+      const auto& r = records.back();
+      if (method == SafetyMethod::sc_eto) {
+        sc_eto_free += !r.flight.collision;
+        sc_eto_all_good = sc_eto_all_good && r.converged && r.certified && !r.flight.collision;
+      } else {
+        eto_free += !r.flight.collision;
+      }
+    }
+    progress.update(trial + 1, sc_eto_free, eto_free, elapsed());
+  }
+
+  sceto_examples::StudySettings settings;
+  settings.trials = trials;
+  settings.seed = seed;
+  settings.gamma = gamma;
+  settings.altitude = simulator->settings().altitude;
+  settings.wall_time_s = elapsed();
+  try {
+    sceto_examples::create_output_directory(out);
+    sceto_examples::write_text_file(out / "results.csv", sceto_examples::results_csv(records));
+    sceto_examples::write_text_file(out / "summary.json", sceto_examples::summary_json(records, settings));
+    sceto_examples::write_text_file(out / "table.md", sceto_examples::table_markdown(records, settings));
+    sceto_examples::write_text_file(out / "flights.svg", sceto_examples::flights_figure(lab, records));
+  } catch (const std::exception& error) {
+    std::fprintf(stderr, "sceto-monte-carlo: %s\n", error.what());
+    return exit_write_failure;
+  }
+  if (!quiet) {
+    std::printf("%s\n", sceto_examples::table_markdown(records, settings).c_str());
+    std::printf("sceto-monte-carlo: %d trials in %.0f s; wrote %s, %s, %s, %s\n", trials, settings.wall_time_s,
+                (out / files[0]).string().c_str(), (out / files[1]).string().c_str(), (out / files[2]).string().c_str(),
+                (out / files[3]).string().c_str());
+  }
+  return sc_eto_all_good ? exit_success : exit_not_certified;
+}
