@@ -27,7 +27,10 @@ struct TrialRecord {
   bool converged = false;
   bool certified = false;
   double min_segment = 0.0;   // the certificate's smallest h along a segment between samples
-  bool segments_clear = false;  // every segment outside the buffered obstacles, within the certificate's tolerance
+  bool segments_clear = false;
+  // The plan's own clearance from the obstacle solids for the drone's sphere along its
+  // segments: what perfect tracking would keep.
+  double plan_clearance = 0.0;  // every segment outside the buffered obstacles, within the certificate's tolerance
   double min_barrier = 0.0;   // its smallest h at a sample
   int iterations = 0;
   double solve_ms = 0.0;
@@ -44,6 +47,9 @@ struct MethodTally {
   int certified = 0;
   int collision_free = 0;
   int segments_leave_safe_set = 0;  // plans whose straight segments enter a buffered obstacle
+  int plan_collision_free = 0;      // plans whose segments keep the drone's sphere off the solids
+  int obstacle_collisions = 0;
+  int workspace_exits = 0;
   double median_min_clearance = 0.0;
   double median_max_tracking_error = 0.0;
   double median_solve_ms = 0.0;
@@ -71,6 +77,9 @@ inline MethodTally tally(const std::vector<TrialRecord>& records, SafetyMethod m
     t.certified += r.certified;
     t.collision_free += !r.flight.collision;
     t.segments_leave_safe_set += !r.segments_clear;
+    t.plan_collision_free += r.plan_clearance >= 0.0;
+    t.obstacle_collisions += r.flight.collision && !r.flight.left_workspace;
+    t.workspace_exits += r.flight.left_workspace;
     clearance.push_back(r.flight.min_clearance);
     tracking.push_back(r.flight.max_tracking_error);
     solve.push_back(r.solve_ms);
@@ -84,14 +93,14 @@ inline MethodTally tally(const std::vector<TrialRecord>& records, SafetyMethod m
 inline std::string results_csv(const std::vector<TrialRecord>& records) {
   std::string csv =
       "trial,method,start_x,start_y,goal_x,goal_y,converged,certified,collision,collision_with,min_clearance,"
-      "max_tracking_error,solve_ms,iterations,ergodic_metric,min_segment_barrier\n";
+      "max_tracking_error,solve_ms,iterations,ergodic_metric,min_segment_barrier,plan_clearance\n";
   for (const auto& r : records) {
     char line[512];
-    std::snprintf(line, sizeof line, "%d,%s,%.17g,%.17g,%.17g,%.17g,%s,%s,%s,%s,%.17g,%.17g,%.17g,%d,%.17g,%.17g\n",
+    std::snprintf(line, sizeof line, "%d,%s,%.17g,%.17g,%.17g,%.17g,%s,%s,%s,%s,%.17g,%.17g,%.17g,%d,%.17g,%.17g,%.17g\n",
                   r.trial, to_string(r.method), r.pair.start[0], r.pair.start[1], r.pair.goal[0], r.pair.goal[1],
                   r.converged ? "true" : "false", r.certified ? "true" : "false", r.flight.collision ? "true" : "false",
                   r.flight.collision_with.c_str(), r.flight.min_clearance, r.flight.max_tracking_error, r.solve_ms,
-                  r.iterations, r.ergodic_metric, r.min_segment);
+                  r.iterations, r.ergodic_metric, r.min_segment, r.plan_clearance);
     csv += line;
   }
   return csv;
@@ -103,6 +112,7 @@ struct StudySettings {
   unsigned seed = 10;
   double gamma = 0.2;
   double altitude = 0.4;
+  bool velocity_feedforward = false;
   double wall_time_s = 0.0;
 };
 
@@ -113,6 +123,7 @@ inline std::string summary_json(const std::vector<TrialRecord>& records, const S
   json.key("seed").value(static_cast<double>(settings.seed));
   json.key("gamma").value(settings.gamma);
   json.key("altitude").value(settings.altitude);
+  json.key("velocity_feedforward").value(settings.velocity_feedforward);
   json.key("wall_time_s").value(settings.wall_time_s);
   for (SafetyMethod method : {SafetyMethod::sc_eto, SafetyMethod::eto}) {
     const MethodTally t = tally(records, method);
@@ -124,6 +135,9 @@ inline std::string summary_json(const std::vector<TrialRecord>& records, const S
     json.key("success_rate").value(t.success_rate());
     json.key("paper_success_rate").value(paper_success_rate(method));
     json.key("segments_leave_safe_set").value(t.segments_leave_safe_set);
+    json.key("plan_collision_free").value(t.plan_collision_free);
+    json.key("obstacle_collisions").value(t.obstacle_collisions);
+    json.key("workspace_exits").value(t.workspace_exits);
     json.key("median_min_clearance").value(t.median_min_clearance);
     json.key("median_max_tracking_error").value(t.median_max_tracking_error);
     json.key("median_solve_ms").value(t.median_solve_ms);
@@ -134,25 +148,32 @@ inline std::string summary_json(const std::vector<TrialRecord>& records, const S
 }
 
 inline std::string table_markdown(const std::vector<TrialRecord>& records, const StudySettings& settings) {
-  char text[4096];
-  const MethodTally sc = tally(records, SafetyMethod::sc_eto), eto = tally(records, SafetyMethod::eto);
-  const auto percent = [](double rate) { return 100.0 * rate; };
-  std::snprintf(
-      text, sizeof text,
-      "# Monte-Carlo tracking study: collision-free flights\n\n"
-      "%d random start/goal pairs in the cluttered lab (seed %u, gamma = %g), each plan flown at %g m by a simulated\n"
-      "Crazyflie with the DSL PID controller at 10 Hz setpoints. Success = no collision.\n\n"
-      "| method | paper (gym-pybullet-drones, 50 pairs) | ours (MuJoCo) | converged | certified | segments enter a buffered obstacle | median min clearance (m) | median max tracking error (m) | median solve (ms) |\n"
-      "| --- | --- | --- | --- | --- | --- | --- | --- | --- |\n"
-      "| SC-ETO | %.0f %% | %.0f %% (%d/%d) | %d/%d | %d/%d | %d/%d | %.3f | %.3f | %.0f |\n"
-      "| ETO with distance constraints | %.0f %% | %.0f %% (%d/%d) | %d/%d | %d/%d | %d/%d | %.3f | %.3f | %.0f |\n",
-      settings.trials, settings.seed, settings.gamma, settings.altitude, percent(paper_success_rate(SafetyMethod::sc_eto)),
-      percent(sc.success_rate()), sc.collision_free, sc.trials, sc.converged, sc.trials, sc.certified, sc.trials,
-      sc.segments_leave_safe_set, sc.trials, sc.median_min_clearance, sc.median_max_tracking_error, sc.median_solve_ms,
-      percent(paper_success_rate(SafetyMethod::eto)), percent(eto.success_rate()), eto.collision_free, eto.trials,
-      eto.converged, eto.trials, eto.certified, eto.trials, eto.segments_leave_safe_set, eto.trials,
-      eto.median_min_clearance, eto.median_max_tracking_error, eto.median_solve_ms);
-  return text;
+  char text[1024];
+  std::snprintf(text, sizeof text,
+                "# Monte-Carlo tracking study: collision-free flights\n\n"
+                "%d random start/goal pairs in the cluttered lab (seed %u, gamma = %g), each plan flown at %g m by a "
+                "simulated Crazyflie (MuJoCo) with the DSL PID controller at 10 Hz setpoints%s. Success = no collision "
+                "(a contact with an obstacle, or leaving the workspace).\n\n",
+                settings.trials, settings.seed, settings.gamma, settings.altitude,
+                settings.velocity_feedforward ? " carrying the plan's velocity" : " (positions only)");
+  std::string table = text;
+  table +=
+      "| method | paper (gym-pybullet-drones, 50 pairs) | ours, flown | collisions: obstacle / workspace | "
+      "plan clear of the solids (perfect tracking) | converged | certified | segments enter a buffered obstacle | "
+      "median min clearance (m) | median max tracking error (m) | median solve (ms) |\n"
+      "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+  for (SafetyMethod method : {SafetyMethod::sc_eto, SafetyMethod::eto}) {
+    const MethodTally t = tally(records, method);
+    std::snprintf(text, sizeof text,
+                  "| %s | %.0f %% | %.0f %% (%d/%d) | %d / %d | %d/%d | %d/%d | %d/%d | %d/%d | %.3f | %.3f | %.0f |\n",
+                  method == SafetyMethod::sc_eto ? "SC-ETO" : "ETO with distance constraints",
+                  100.0 * paper_success_rate(method), 100.0 * t.success_rate(), t.collision_free, t.trials,
+                  t.obstacle_collisions, t.workspace_exits, t.plan_collision_free, t.trials, t.converged, t.trials,
+                  t.certified, t.trials, t.segments_leave_safe_set, t.trials, t.median_min_clearance,
+                  t.median_max_tracking_error, t.median_solve_ms);
+    table += text;
+  }
+  return table;
 }
 
 // Two panels, SC-ETO and ETO, each with every flown path over the obstacles; a collision is a

@@ -80,6 +80,8 @@ sceto_examples::TrialRecord run_trial(const sceto_examples::Scenario& lab, const
   record.iterations = outcome.report.inner_iterations;
   record.solve_ms = outcome.report.solve_time_ms;
   record.ergodic_metric = outcome.ergodic_metric;
+  record.plan_clearance = sceto_examples::path_clearance(simulator.solids(), simulator.drone().collision_radius(),
+                                                        outcome.positions(), simulator.settings().altitude);
   record.flight = simulator.fly_plan(outcome.positions(), scenario.dt);
   return record;
 }
@@ -162,6 +164,7 @@ int main(int argc, char** argv) {
   settings.seed = seed;
   settings.gamma = gamma;
   settings.altitude = simulator->settings().altitude;
+  settings.velocity_feedforward = velocity_feedforward;
   settings.wall_time_s = elapsed();
   try {
     sceto_examples::create_output_directory(out);

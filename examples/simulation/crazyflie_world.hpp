@@ -15,8 +15,11 @@
 #include <cmath>
 #include <cstdio>
 #include <initializer_list>
+#include <limits>
 #include <string>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include "../json_reader.hpp"
 #include "../scenario.hpp"
@@ -87,6 +90,22 @@ inline std::vector<ObstacleSolid> obstacle_solids(const std::vector<ObstacleSpec
     solids.push_back(solid);
   }
   return solids;
+}
+
+// The smallest clearance between a sphere of the given radius moved along the straight
+// segments through positions (2 x T) at height z and the solids: what a perfectly tracked
+// plan would keep. Each segment is checked at samples_per_segment + 1 points.
+inline double path_clearance(const std::vector<ObstacleSolid>& solids, double radius, const Eigen::Matrix2Xd& positions,
+                             double z, int samples_per_segment = 50) {
+  double clearance = std::numeric_limits<double>::infinity();
+  for (Eigen::Index t = 0; t + 1 < positions.cols(); ++t) {
+    for (int i = 0; i <= samples_per_segment; ++i) {
+      const double f = static_cast<double>(i) / samples_per_segment;
+      const Eigen::Vector2d p = (1.0 - f) * positions.col(t) + f * positions.col(t + 1);
+      for (const auto& solid : solids) clearance = std::min(clearance, solid.distance(p.x(), p.y(), z) - radius);
+    }
+  }
+  return clearance;
 }
 
 namespace detail {

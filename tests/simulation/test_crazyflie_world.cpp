@@ -80,3 +80,17 @@ TEST_CASE("the world's MJCF names the drone, its four rotors and every obstacle"
   for (int i = 0; i < 4; ++i) CHECK_THAT(xml, Catch::Matchers::Contains("<motor name=\"rotor_" + std::to_string(i)));
   CHECK_THAT(xml, Catch::Matchers::Contains("timestep=\"0.0041666666666666666\""));
 }
+
+TEST_CASE("a path's clearance is the nearest approach of the sphere along its segments") {
+  const auto solids = sceto_examples::obstacle_solids({superellipse(4, 0.2, 0.2)}, 1.0);  // centre (1, 2)
+  // Rows are x and y: beside runs along y = 1.7, 0.1 m below the face at y = 1.8; through
+  // cuts diagonally across the box between two samples that are both clear of it.
+  Eigen::Matrix2Xd beside(2, 2), through(2, 2);
+  beside << 0.0, 2.0, 1.7, 1.7;
+  through << 0.5, 1.5, 1.5, 2.5;
+  CHECK(sceto_examples::path_clearance(solids, 0.05, beside, 0.4) == Approx(0.1 - 0.05).margin(1e-9));
+  CHECK(sceto_examples::path_clearance(solids, 0.05, through, 0.4) < 0.0);
+  for (const auto& sample : {Eigen::Vector2d(0.5, 1.5), Eigen::Vector2d(1.5, 2.5)}) {
+    CHECK(solids[0].distance(sample.x(), sample.y(), 0.4) > 0.05);  // every sample is clear
+  }
+}
