@@ -63,6 +63,17 @@ sceto_add_test(test_quadrature detail/test_quadrature.cpp)
 sceto_add_test(test_transcription detail/test_transcription.cpp)
 sceto_add_test(test_segment_minimum detail/test_segment_minimum.cpp)
 
+# The Crazyflie protocol layer, one test per header.
+foreach(header IN ITEMS little_endian crtp setpoints high_level cpx syslink packet_description)
+  sceto_add_test(test_crazyflie_${header} crazyflie/test_${header}.cpp)
+endforeach()
+# Payload limits of fixed-size packets hold at compile time: 30 CRTP bytes compile, 31 do not.
+add_test(NAME crazyflie.payload_limit_at_compile_time
+  COMMAND "${CMAKE_COMMAND}" "-DCOMPILER=${CMAKE_CXX_COMPILER}" "-DINCLUDE_DIR=${SCETO_INCLUDE_DIR}"
+          "-DEIGEN_INCLUDE_DIRS=$<JOIN:$<TARGET_PROPERTY:Eigen3::Eigen,INTERFACE_INCLUDE_DIRECTORIES>,|>"
+          "-DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}/crazyflie/payload_limit.cpp"
+          -P "${CMAKE_CURRENT_SOURCE_DIR}/crazyflie/check_payload_limit.cmake")
+
 # The metric's vectorised trigonometry must stay exact under the flags users reach for.
 foreach(name IN ITEMS test_trig test_metric)
   get_target_property(sources ${name} SOURCES)
@@ -86,7 +97,8 @@ add_test(NAME readme_example COMMAND readme_example)
 
 # Every public header compiles on its own (the single header is one file by construction).
 if(NOT SCETO_USE_SINGLE_INCLUDE)
-  file(GLOB sceto_public_headers RELATIVE "${PROJECT_SOURCE_DIR}/include" "${PROJECT_SOURCE_DIR}/include/sceto/*.hpp")
+  file(GLOB sceto_public_headers RELATIVE "${PROJECT_SOURCE_DIR}/include" "${PROJECT_SOURCE_DIR}/include/sceto/*.hpp"
+       "${PROJECT_SOURCE_DIR}/include/sceto/crazyflie/*.hpp")
   set(sceto_header_sources)
   foreach(header IN LISTS sceto_public_headers)
     string(MAKE_C_IDENTIFIER "${header}" header_id)

@@ -16,3 +16,5 @@
 #include <sceto/solver_settings.hpp>
 #include <sceto/solver.hpp>
 #include <sceto/dense_problem.hpp>
+
+#include <sceto/crazyflie.hpp>

@@ -3497,4 +3497,1008 @@ inline DenseResult solve(const DenseProblem& problem, const Eigen::VectorXd& ini
 
 }  // namespace sceto
 // end file include/sceto/dense_problem.hpp
+
+// begin file include/sceto/crazyflie.hpp
+
+// The Crazyflie protocol layer: CRTP packets, the commands sceto's flights send, and the CPX
+// and syslink framings of a wired UART link. Standard library only, no operating-system calls;
+// examples/sceto_crazyflie.cpp puts it on a serial port.
+
+// begin file include/sceto/crazyflie/little_endian.hpp
+
+// Little-endian packing of packet fields. The Crazyflie's packet structs are packed and
+// little-endian (Bitcraze firmware/client library, CRTP protocol version 12), so every field
+// is built byte by byte from its bit pattern: the host's byte order and struct layout never
+// reach the wire.
+
+#include <cstdint>
+#include <cstring>
+#include <limits>
+
+namespace sceto::crazyflie {
+
+static_assert(std::numeric_limits<float>::is_iec559 && sizeof(float) == 4,
+              "the Crazyflie's f32 fields are IEEE 754 binary32");
+
+inline void put_u32(std::uint8_t* out, std::uint32_t value) {
+  out[0] = static_cast<std::uint8_t>(value);
+  out[1] = static_cast<std::uint8_t>(value >> 8);
+  out[2] = static_cast<std::uint8_t>(value >> 16);
+  out[3] = static_cast<std::uint8_t>(value >> 24);
+}
+
+inline void put_f32(std::uint8_t* out, float value) {
+  std::uint32_t bits = 0;
+  std::memcpy(&bits, &value, sizeof bits);
+  put_u32(out, bits);
+}
+
+inline std::uint32_t get_u32(const std::uint8_t* in) {
+  return static_cast<std::uint32_t>(in[0]) | static_cast<std::uint32_t>(in[1]) << 8 |
+         static_cast<std::uint32_t>(in[2]) << 16 | static_cast<std::uint32_t>(in[3]) << 24;
+}
+
+inline float get_f32(const std::uint8_t* in) {
+  const std::uint32_t bits = get_u32(in);
+  float value = 0.0f;
+  std::memcpy(&value, &bits, sizeof value);
+  return value;
+}
+
+}  // namespace sceto::crazyflie
+// end file include/sceto/crazyflie/little_endian.hpp
+// begin file include/sceto/crazyflie/crtp.hpp
+
+// A CRTP packet, the Crazyflie's own packet: a port and a channel packed into one header
+// byte, and up to 30 bytes of payload (Bitcraze firmware/client library, CRTP protocol
+// version 12).
+
+#include <algorithm>
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+namespace sceto::crazyflie {
+
+// The ports this library speaks to; the rest of the port numbers pass through as numbers.
+namespace crtp_port {
+constexpr std::uint8_t console = 0;
+constexpr std::uint8_t generic_setpoint = 7;
+constexpr std::uint8_t high_level_commander = 8;
+constexpr std::uint8_t link = 15;
+}  // namespace crtp_port
+
+namespace detail {
+
+// "0x3a", for messages about bytes on the wire.
+inline std::string hex_byte(std::uint8_t byte) {
+  const char* const digits = "0123456789abcdef";
+  return std::string("0x") + digits[byte >> 4] + digits[byte & 0x0F];
+}
+
+}  // namespace detail
+
+class CrtpPacket {
+ public:
+  static constexpr std::size_t max_payload_size = 30;
+  static constexpr std::uint8_t max_port = 15;
+  static constexpr std::uint8_t max_channel = 3;
+  // Bits 3-2 of the header are reserved; clients set both for the legacy bootloader.
+  static constexpr std::uint8_t reserved_header_bits = 0x0C;
+
+  CrtpPacket() = default;
+
+  // A payload whose size is known at compile time is checked at compile time.
+  template <std::size_t N>
+  CrtpPacket(std::uint8_t port, std::uint8_t channel, const std::array<std::uint8_t, N>& payload)
+      : CrtpPacket(port, channel) {
+    static_assert(N <= max_payload_size, "a CRTP payload holds at most 30 bytes");
+    std::copy(payload.begin(), payload.end(), payload_.begin());
+    size_ = N;
+  }
+
+  // Throws std::length_error for more than 30 bytes, std::invalid_argument for a port above 15
+  // or a channel above 3.
+  CrtpPacket(std::uint8_t port, std::uint8_t channel, const std::uint8_t* payload, std::size_t size)
+      : CrtpPacket(port, channel) {
+    if (size > max_payload_size) {
+      throw std::length_error("CRTP payload of " + std::to_string(size) + " bytes exceeds the limit of " +
+                              std::to_string(max_payload_size));
+    }
+    std::copy(payload, payload + size, payload_.begin());
+    size_ = size;
+  }
+
+  // The packet a header byte and its payload describe; the reserved bits are not checked.
+  static CrtpPacket from_header(std::uint8_t header, const std::uint8_t* payload, std::size_t size) {
+    return CrtpPacket(static_cast<std::uint8_t>(header >> 4), static_cast<std::uint8_t>(header & 0x03), payload,
+                      size);
+  }
+
+  std::uint8_t port() const { return port_; }
+  std::uint8_t channel() const { return channel_; }
+  std::uint8_t header() const { return static_cast<std::uint8_t>(port_ << 4 | reserved_header_bits | channel_); }
+  const std::uint8_t* payload() const { return payload_.data(); }
+  std::size_t payload_size() const { return size_; }
+
+  friend bool operator==(const CrtpPacket& a, const CrtpPacket& b) {
+    return a.port_ == b.port_ && a.channel_ == b.channel_ && a.size_ == b.size_ &&
+           std::equal(a.payload_.begin(), a.payload_.begin() + static_cast<std::ptrdiff_t>(a.size_),
+                      b.payload_.begin());
+  }
+  friend bool operator!=(const CrtpPacket& a, const CrtpPacket& b) { return !(a == b); }
+
+ private:
+  CrtpPacket(std::uint8_t port, std::uint8_t channel) : port_(port), channel_(channel) {
+    if (port > max_port) throw std::invalid_argument("CRTP port " + std::to_string(port) + " exceeds 15");
+    if (channel > max_channel) throw std::invalid_argument("CRTP channel " + std::to_string(channel) + " exceeds 3");
+  }
+
+  std::uint8_t port_ = 0;
+  std::uint8_t channel_ = 0;
+  std::array<std::uint8_t, max_payload_size> payload_{};
+  std::size_t size_ = 0;
+};
+
+// Whether a packet carries a command of the given type: its port, channel, payload size and
+// first payload byte (the command's type) all match.
+template <class Command>
+bool carries(const CrtpPacket& packet) {
+  return packet.port() == Command::port && packet.channel() == Command::channel &&
+         packet.payload_size() == Command::payload_size && packet.payload()[0] == Command::type;
+}
+
+// The packet of a command type that states its port, channel and fixed payload size, such as
+// PositionSetpoint; the size is checked against the CRTP limit at compile time.
+template <class Command>
+CrtpPacket to_packet(const Command& command) {
+  static_assert(Command::payload_size <= CrtpPacket::max_payload_size, "a CRTP payload holds at most 30 bytes");
+  return CrtpPacket(Command::port, Command::channel, command.payload());
+}
+
+}  // namespace sceto::crazyflie
+// end file include/sceto/crazyflie/crtp.hpp
+// begin file include/sceto/crazyflie/setpoints.hpp
+
+// Generic setpoints (CRTP port 7, channel 0: byte 0 is the setpoint type, then the packed
+// struct) and the meta command that ends a setpoint stream (port 7, channel 1), after the
+// Bitcraze firmware/client library, CRTP protocol version 12. The firmware's watchdog levels
+// the Crazyflie out when the newest setpoint is older than 500 ms and stops the motors after
+// 2000 ms, so a stream must run at 10 Hz or faster.
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+
+
+namespace sceto::crazyflie {
+
+namespace detail {
+
+// The payload of a setpoint made of a type byte and four f32 fields.
+inline std::array<std::uint8_t, 17> four_float_payload(std::uint8_t type, float a, float b, float c, float d) {
+  std::array<std::uint8_t, 17> bytes{};
+  bytes[0] = type;
+  put_f32(&bytes[1], a);
+  put_f32(&bytes[5], b);
+  put_f32(&bytes[9], c);
+  put_f32(&bytes[13], d);
+  return bytes;
+}
+
+}  // namespace detail
+
+// Type 0: stops the motors at once.
+struct StopSetpoint {
+  static constexpr std::uint8_t port = crtp_port::generic_setpoint;
+  static constexpr std::uint8_t channel = 0;
+  static constexpr std::uint8_t type = 0;
+  static constexpr std::size_t payload_size = 1;
+
+  std::array<std::uint8_t, payload_size> payload() const { return {type}; }
+  static std::optional<StopSetpoint> from_packet(const CrtpPacket& packet) {
+    if (!carries<StopSetpoint>(packet)) return std::nullopt;
+    return StopSetpoint{};
+  }
+  friend bool operator==(const StopSetpoint&, const StopSetpoint&) { return true; }
+};
+
+// Type 7: a position in the world frame (m) and a yaw in DEGREES.
+struct PositionSetpoint {
+  static constexpr std::uint8_t port = crtp_port::generic_setpoint;
+  static constexpr std::uint8_t channel = 0;
+  static constexpr std::uint8_t type = 7;
+  static constexpr std::size_t payload_size = 17;
+
+  float x = 0.0f;
+  float y = 0.0f;
+  float z = 0.0f;
+  float yaw_degrees = 0.0f;
+
+  std::array<std::uint8_t, payload_size> payload() const {
+    return detail::four_float_payload(type, x, y, z, yaw_degrees);
+  }
+  static std::optional<PositionSetpoint> from_packet(const CrtpPacket& packet) {
+    if (!carries<PositionSetpoint>(packet)) return std::nullopt;
+    const std::uint8_t* p = packet.payload();
+    return PositionSetpoint{get_f32(p + 1), get_f32(p + 5), get_f32(p + 9), get_f32(p + 13)};
+  }
+  friend bool operator==(const PositionSetpoint& a, const PositionSetpoint& b) {
+    return a.x == b.x && a.y == b.y && a.z == b.z && a.yaw_degrees == b.yaw_degrees;
+  }
+};
+
+// Type 8: a velocity in the world frame (m/s) and a yaw rate (deg/s).
+struct VelocityWorldSetpoint {
+  static constexpr std::uint8_t port = crtp_port::generic_setpoint;
+  static constexpr std::uint8_t channel = 0;
+  static constexpr std::uint8_t type = 8;
+  static constexpr std::size_t payload_size = 17;
+
+  float vx = 0.0f;
+  float vy = 0.0f;
+  float vz = 0.0f;
+  float yaw_rate_degrees = 0.0f;
+
+  std::array<std::uint8_t, payload_size> payload() const {
+    return detail::four_float_payload(type, vx, vy, vz, yaw_rate_degrees);
+  }
+  static std::optional<VelocityWorldSetpoint> from_packet(const CrtpPacket& packet) {
+    if (!carries<VelocityWorldSetpoint>(packet)) return std::nullopt;
+    const std::uint8_t* p = packet.payload();
+    return VelocityWorldSetpoint{get_f32(p + 1), get_f32(p + 5), get_f32(p + 9), get_f32(p + 13)};
+  }
+  friend bool operator==(const VelocityWorldSetpoint& a, const VelocityWorldSetpoint& b) {
+    return a.vx == b.vx && a.vy == b.vy && a.vz == b.vz && a.yaw_rate_degrees == b.yaw_rate_degrees;
+  }
+};
+
+// Type 10: a velocity in the body frame (m/s), a yaw rate (deg/s) and a height above the
+// ground (m).
+struct HoverSetpoint {
+  static constexpr std::uint8_t port = crtp_port::generic_setpoint;
+  static constexpr std::uint8_t channel = 0;
+  static constexpr std::uint8_t type = 10;
+  static constexpr std::size_t payload_size = 17;
+
+  float vx = 0.0f;
+  float vy = 0.0f;
+  float yaw_rate_degrees = 0.0f;
+  float z = 0.0f;
+
+  std::array<std::uint8_t, payload_size> payload() const {
+    return detail::four_float_payload(type, vx, vy, yaw_rate_degrees, z);
+  }
+  static std::optional<HoverSetpoint> from_packet(const CrtpPacket& packet) {
+    if (!carries<HoverSetpoint>(packet)) return std::nullopt;
+    const std::uint8_t* p = packet.payload();
+    return HoverSetpoint{get_f32(p + 1), get_f32(p + 5), get_f32(p + 9), get_f32(p + 13)};
+  }
+  friend bool operator==(const HoverSetpoint& a, const HoverSetpoint& b) {
+    return a.vx == b.vx && a.vy == b.vy && a.yaw_rate_degrees == b.yaw_rate_degrees && a.z == b.z;
+  }
+};
+
+// Meta command 0 on channel 1: the setpoint stream has ended, and control returns to the
+// high-level commander once the last setpoint has been valid for remain_valid_ms.
+struct NotifySetpointStop {
+  static constexpr std::uint8_t port = crtp_port::generic_setpoint;
+  static constexpr std::uint8_t channel = 1;
+  static constexpr std::uint8_t type = 0;
+  static constexpr std::size_t payload_size = 5;
+
+  std::uint32_t remain_valid_ms = 0;
+
+  std::array<std::uint8_t, payload_size> payload() const {
+    std::array<std::uint8_t, payload_size> bytes{};
+    bytes[0] = type;
+    put_u32(&bytes[1], remain_valid_ms);
+    return bytes;
+  }
+  static std::optional<NotifySetpointStop> from_packet(const CrtpPacket& packet) {
+    if (!carries<NotifySetpointStop>(packet)) return std::nullopt;
+    return NotifySetpointStop{get_u32(packet.payload() + 1)};
+  }
+  friend bool operator==(const NotifySetpointStop& a, const NotifySetpointStop& b) {
+    return a.remain_valid_ms == b.remain_valid_ms;
+  }
+};
+
+}  // namespace sceto::crazyflie
+// end file include/sceto/crazyflie/setpoints.hpp
+// begin file include/sceto/crazyflie/high_level.hpp
+
+// High-level commander commands (CRTP port 8, channel 0: byte 0 is the command id, then the
+// packed struct), after the Bitcraze firmware/client library, CRTP protocol version 12. The
+// Crazyflie plans these motions on board; unlike the generic setpoints, yaw is in RADIANS.
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+
+
+namespace sceto::crazyflie {
+
+// Takeoff (command 7) and land (command 8) share one layout: rise or sink to height (m) over
+// duration (s), turning to yaw unless use_current_yaw. group_mask 0 addresses every Crazyflie.
+template <std::uint8_t CommandId>
+struct HighLevelVerticalMotion {
+  static constexpr std::uint8_t port = crtp_port::high_level_commander;
+  static constexpr std::uint8_t channel = 0;
+  static constexpr std::uint8_t type = CommandId;
+  static constexpr std::size_t payload_size = 15;
+
+  std::uint8_t group_mask = 0;
+  float height = 0.0f;
+  float yaw_radians = 0.0f;
+  bool use_current_yaw = false;
+  float duration_seconds = 0.0f;
+
+  std::array<std::uint8_t, payload_size> payload() const {
+    std::array<std::uint8_t, payload_size> bytes{};
+    bytes[0] = type;
+    bytes[1] = group_mask;
+    put_f32(&bytes[2], height);
+    put_f32(&bytes[6], yaw_radians);
+    bytes[10] = use_current_yaw ? 1 : 0;
+    put_f32(&bytes[11], duration_seconds);
+    return bytes;
+  }
+  static std::optional<HighLevelVerticalMotion> from_packet(const CrtpPacket& packet) {
+    if (!carries<HighLevelVerticalMotion>(packet)) return std::nullopt;
+    const std::uint8_t* p = packet.payload();
+    return HighLevelVerticalMotion{p[1], get_f32(p + 2), get_f32(p + 6), p[10] != 0, get_f32(p + 11)};
+  }
+  friend bool operator==(const HighLevelVerticalMotion& a, const HighLevelVerticalMotion& b) {
+    return a.group_mask == b.group_mask && a.height == b.height && a.yaw_radians == b.yaw_radians &&
+           a.use_current_yaw == b.use_current_yaw && a.duration_seconds == b.duration_seconds;
+  }
+};
+
+using HighLevelTakeoff = HighLevelVerticalMotion<7>;
+using HighLevelLand = HighLevelVerticalMotion<8>;
+
+// Command 3: stops the motors of the addressed group.
+struct HighLevelStop {
+  static constexpr std::uint8_t port = crtp_port::high_level_commander;
+  static constexpr std::uint8_t channel = 0;
+  static constexpr std::uint8_t type = 3;
+  static constexpr std::size_t payload_size = 2;
+
+  std::uint8_t group_mask = 0;
+
+  std::array<std::uint8_t, payload_size> payload() const { return {type, group_mask}; }
+  static std::optional<HighLevelStop> from_packet(const CrtpPacket& packet) {
+    if (!carries<HighLevelStop>(packet)) return std::nullopt;
+    return HighLevelStop{packet.payload()[1]};
+  }
+  friend bool operator==(const HighLevelStop& a, const HighLevelStop& b) { return a.group_mask == b.group_mask; }
+};
+
+// Command 12: fly to (x, y, z) (m) and yaw (rad) in duration (s), relative to the current
+// position when relative, on a straight line when linear.
+struct HighLevelGoTo {
+  static constexpr std::uint8_t port = crtp_port::high_level_commander;
+  static constexpr std::uint8_t channel = 0;
+  static constexpr std::uint8_t type = 12;
+  static constexpr std::size_t payload_size = 24;
+
+  std::uint8_t group_mask = 0;
+  bool relative = false;
+  bool linear = false;
+  float x = 0.0f;
+  float y = 0.0f;
+  float z = 0.0f;
+  float yaw_radians = 0.0f;
+  float duration_seconds = 0.0f;
+
+  std::array<std::uint8_t, payload_size> payload() const {
+    std::array<std::uint8_t, payload_size> bytes{};
+    bytes[0] = type;
+    bytes[1] = group_mask;
+    bytes[2] = relative ? 1 : 0;
+    bytes[3] = linear ? 1 : 0;
+    put_f32(&bytes[4], x);
+    put_f32(&bytes[8], y);
+    put_f32(&bytes[12], z);
+    put_f32(&bytes[16], yaw_radians);
+    put_f32(&bytes[20], duration_seconds);
+    return bytes;
+  }
+  static std::optional<HighLevelGoTo> from_packet(const CrtpPacket& packet) {
+    if (!carries<HighLevelGoTo>(packet)) return std::nullopt;
+    const std::uint8_t* p = packet.payload();
+    return HighLevelGoTo{p[1],           p[2] != 0,      p[3] != 0,       get_f32(p + 4),
+                         get_f32(p + 8), get_f32(p + 12), get_f32(p + 16), get_f32(p + 20)};
+  }
+  friend bool operator==(const HighLevelGoTo& a, const HighLevelGoTo& b) {
+    return a.group_mask == b.group_mask && a.relative == b.relative && a.linear == b.linear && a.x == b.x &&
+           a.y == b.y && a.z == b.z && a.yaw_radians == b.yaw_radians && a.duration_seconds == b.duration_seconds;
+  }
+};
+
+}  // namespace sceto::crazyflie
+// end file include/sceto/crazyflie/high_level.hpp
+// begin file include/sceto/crazyflie/cpx.hpp
+
+// CPX, the Crazyflie Packet eXchange, as a wired host speaks it over the Crazyflie's UART2
+// with current firmware (Bitcraze firmware/client library, CRTP protocol version 12): frames
+// of 0xFF, a length, up to 100 payload bytes and an XOR checksum; the payload starts with a
+// two-byte CPX header that routes it. "FF 00" is clear-to-send: the receiver sends it after
+// every frame and the sender waits for it before the next. The firmware halts on a bad
+// checksum, so the encoder below is the only way frames are made.
+
+#include <algorithm>
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+
+namespace sceto::crazyflie {
+
+namespace cpx_target {
+constexpr std::uint8_t stm32 = 1;  // the flight controller
+constexpr std::uint8_t esp32 = 2;
+constexpr std::uint8_t host = 3;
+constexpr std::uint8_t gap8 = 4;
+}  // namespace cpx_target
+
+namespace cpx_function {
+constexpr std::uint8_t system = 1;
+constexpr std::uint8_t console = 2;
+constexpr std::uint8_t crtp = 3;
+}  // namespace cpx_function
+
+inline std::string cpx_target_name(std::uint8_t target) {
+  switch (target) {
+    case cpx_target::stm32: return "STM32";
+    case cpx_target::esp32: return "ESP32";
+    case cpx_target::host: return "HOST";
+    case cpx_target::gap8: return "GAP8";
+    default: return "target" + std::to_string(target);
+  }
+}
+
+inline std::string cpx_function_name(std::uint8_t function) {
+  switch (function) {
+    case cpx_function::system: return "SYSTEM";
+    case cpx_function::console: return "CONSOLE";
+    case cpx_function::crtp: return "CRTP";
+    default: return "function" + std::to_string(function);
+  }
+}
+
+// Byte 0: destination (bits 0-2) | source << 3 | last packet << 6; byte 1: function
+// (bits 0-5) | version << 6.
+struct CpxHeader {
+  static constexpr std::size_t size = 2;
+
+  std::uint8_t destination = cpx_target::stm32;
+  std::uint8_t source = cpx_target::host;
+  bool last_packet = false;
+  std::uint8_t function = cpx_function::crtp;
+  std::uint8_t version = 0;
+
+  // Throws std::invalid_argument when a field does not fit its bits.
+  std::array<std::uint8_t, size> bytes() const {
+    if (destination > 7 || source > 7) throw std::invalid_argument("CPX targets are 3-bit numbers");
+    if (function > 63) throw std::invalid_argument("CPX functions are 6-bit numbers");
+    if (version > 3) throw std::invalid_argument("CPX versions are 2-bit numbers");
+    return {static_cast<std::uint8_t>(destination | source << 3 | (last_packet ? 1 : 0) << 6),
+            static_cast<std::uint8_t>(function | version << 6)};
+  }
+  static CpxHeader from_bytes(std::uint8_t routing, std::uint8_t function_and_version) {
+    return CpxHeader{static_cast<std::uint8_t>(routing & 0x07), static_cast<std::uint8_t>(routing >> 3 & 0x07),
+                     (routing & 0x40) != 0, static_cast<std::uint8_t>(function_and_version & 0x3F),
+                     static_cast<std::uint8_t>(function_and_version >> 6)};
+  }
+  friend bool operator==(const CpxHeader& a, const CpxHeader& b) {
+    return a.destination == b.destination && a.source == b.source && a.last_packet == b.last_packet &&
+           a.function == b.function && a.version == b.version;
+  }
+};
+
+// A CPX header and the data after it; header and data together fill at most 100 bytes.
+class CpxPacket {
+ public:
+  static constexpr std::size_t max_payload_size = 100;
+  static constexpr std::size_t max_data_size = max_payload_size - CpxHeader::size;
+
+  CpxPacket() = default;
+
+  template <std::size_t N>
+  CpxPacket(const CpxHeader& header, const std::array<std::uint8_t, N>& data) : header_(header) {
+    static_assert(N <= max_data_size, "a CPX packet holds at most 98 bytes after its header");
+    std::copy(data.begin(), data.end(), data_.begin());
+    size_ = N;
+  }
+
+  // Throws std::length_error for more than 98 bytes of data.
+  CpxPacket(const CpxHeader& header, const std::uint8_t* data, std::size_t size) : header_(header) {
+    if (size > max_data_size) {
+      throw std::length_error("CPX data of " + std::to_string(size) + " bytes exceeds the limit of " +
+                              std::to_string(max_data_size));
+    }
+    std::copy(data, data + size, data_.begin());
+    size_ = size;
+  }
+
+  const CpxHeader& header() const { return header_; }
+  const std::uint8_t* data() const { return data_.data(); }
+  std::size_t data_size() const { return size_; }
+
+  friend bool operator==(const CpxPacket& a, const CpxPacket& b) {
+    return a.header_ == b.header_ && a.size_ == b.size_ &&
+           std::equal(a.data_.begin(), a.data_.begin() + static_cast<std::ptrdiff_t>(a.size_), b.data_.begin());
+  }
+  friend bool operator!=(const CpxPacket& a, const CpxPacket& b) { return !(a == b); }
+
+ private:
+  CpxHeader header_{};
+  std::array<std::uint8_t, max_data_size> data_{};
+  std::size_t size_ = 0;
+};
+
+constexpr std::uint8_t cpx_start_byte = 0xFF;
+constexpr std::array<std::uint8_t, 2> cpx_clear_to_send{cpx_start_byte, 0x00};
+
+// XOR of the start byte, the length and every payload byte.
+inline std::uint8_t cpx_checksum(const std::uint8_t* payload, std::size_t size) {
+  std::uint8_t checksum = static_cast<std::uint8_t>(cpx_start_byte ^ size);
+  for (std::size_t i = 0; i < size; ++i) checksum = static_cast<std::uint8_t>(checksum ^ payload[i]);
+  return checksum;
+}
+
+// 0xFF, length, CPX header, data, checksum.
+inline std::vector<std::uint8_t> cpx_frame(const CpxPacket& packet) {
+  const auto header = packet.header().bytes();
+  std::array<std::uint8_t, 3 + CpxPacket::max_payload_size> bytes{};
+  const std::size_t length = header.size() + packet.data_size();
+  bytes[0] = cpx_start_byte;
+  bytes[1] = static_cast<std::uint8_t>(length);
+  bytes[2] = header[0];
+  bytes[3] = header[1];
+  std::copy(packet.data(), packet.data() + packet.data_size(), bytes.begin() + 4);
+  bytes[2 + length] = cpx_checksum(bytes.data() + 2, length);
+  return std::vector<std::uint8_t>(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(3 + length));
+}
+
+// A CRTP packet from the host to the flight controller: CPX header 0x19 0x03, the CRTP header
+// byte, the CRTP payload.
+inline CpxPacket cpx_packet_from_crtp(const CrtpPacket& crtp) {
+  static_assert(1 + CrtpPacket::max_payload_size <= CpxPacket::max_data_size, "every CRTP packet fits CPX");
+  std::array<std::uint8_t, 1 + CrtpPacket::max_payload_size> data{};
+  data[0] = crtp.header();
+  std::copy(crtp.payload(), crtp.payload() + crtp.payload_size(), data.begin() + 1);
+  return CpxPacket(CpxHeader{cpx_target::stm32, cpx_target::host, false, cpx_function::crtp, 0}, data.data(),
+                   1 + crtp.payload_size());
+}
+
+// The CRTP packet a CPX packet of function CRTP carries.
+inline std::optional<CrtpPacket> crtp_from_cpx(const CpxPacket& packet) {
+  if (packet.header().function != cpx_function::crtp || packet.data_size() == 0) return std::nullopt;
+  return CrtpPacket::from_header(packet.data()[0], packet.data() + 1, packet.data_size() - 1);
+}
+
+// The two SYSTEM packets a host sends before any CRTP traffic: route CRTP over this link, then
+// a client has connected.
+inline CpxPacket cpx_route_crtp_to_link() {
+  return CpxPacket(CpxHeader{cpx_target::stm32, cpx_target::host, false, cpx_function::system, 0},
+                   std::array<std::uint8_t, 2>{0x21, 0x01});
+}
+inline CpxPacket cpx_client_connected() {
+  return CpxPacket(CpxHeader{cpx_target::stm32, cpx_target::host, false, cpx_function::system, 0},
+                   std::array<std::uint8_t, 2>{0x20, 0x01});
+}
+
+// What a CPX byte stream holds, in order: clear-to-send tokens, packets, and errors; offset is
+// the stream offset of the frame's (or the offending byte's) first byte.
+struct CpxStreamEvent {
+  enum class Kind { clear_to_send, packet, error };
+  Kind kind = Kind::error;
+  std::size_t offset = 0;
+  CpxPacket packet;   // Kind::packet
+  std::string error;  // Kind::error
+};
+
+// Splits a byte stream, fed in pieces of any size, into frames. Bad bytes never throw: a bad
+// checksum, an oversized length, bytes between frames and a frame the stream cuts short are
+// reported as errors, and decoding resumes at the next frame.
+class CpxStreamDecoder {
+ public:
+  void feed(const std::uint8_t* bytes, std::size_t size, std::vector<CpxStreamEvent>& events) {
+    for (std::size_t i = 0; i < size; ++i, ++offset_) consume(bytes[i], events);
+  }
+
+  // Reports a frame the end of the stream cut short.
+  void finish(std::vector<CpxStreamEvent>& events) {
+    if (state_ == State::start) return;
+    const std::string expected =
+        state_ == State::length ? "its length" : std::to_string(3 + length_) + " bytes";
+    error(events, frame_start_,
+          "truncated frame: the stream ends " + std::to_string(offset_ - frame_start_) + " bytes into a frame of " +
+              expected);
+    state_ = State::start;
+  }
+
+  // Bytes fed so far.
+  std::size_t offset() const { return offset_; }
+
+ private:
+  enum class State { start, length, payload, checksum };
+
+  void consume(std::uint8_t byte, std::vector<CpxStreamEvent>& events) {
+    switch (state_) {
+      case State::start:
+        if (byte == cpx_start_byte) {
+          frame_start_ = offset_;
+          skipping_ = false;
+          state_ = State::length;
+        } else if (!skipping_) {
+          error(events, offset_, "byte " + detail::hex_byte(byte) + " outside a frame; skipping to the next 0xFF");
+          skipping_ = true;
+        }
+        return;
+      case State::length:
+        if (byte == 0) {
+          events.push_back({CpxStreamEvent::Kind::clear_to_send, frame_start_, {}, {}});
+          state_ = State::start;
+        } else if (byte > CpxPacket::max_payload_size) {
+          error(events, frame_start_,
+                "frame length " + std::to_string(byte) + " exceeds the CPX limit of " +
+                    std::to_string(CpxPacket::max_payload_size));
+          state_ = State::start;
+        } else {
+          length_ = byte;
+          received_ = 0;
+          state_ = State::payload;
+        }
+        return;
+      case State::payload:
+        payload_[received_++] = byte;
+        if (received_ == length_) state_ = State::checksum;
+        return;
+      case State::checksum: {
+        state_ = State::start;
+        const std::uint8_t expected = cpx_checksum(payload_.data(), length_);
+        if (byte != expected) {
+          error(events, frame_start_,
+                "bad checksum " + detail::hex_byte(byte) + " (expected " + detail::hex_byte(expected) + ")");
+        } else if (length_ < CpxHeader::size) {
+          error(events, frame_start_, "frame of 1 byte has no room for the 2-byte CPX header");
+        } else {
+          const CpxHeader header = CpxHeader::from_bytes(payload_[0], payload_[1]);
+          events.push_back({CpxStreamEvent::Kind::packet, frame_start_,
+                            CpxPacket(header, payload_.data() + CpxHeader::size, length_ - CpxHeader::size), {}});
+        }
+        return;
+      }
+    }
+  }
+
+  static void error(std::vector<CpxStreamEvent>& events, std::size_t offset, std::string message) {
+    events.push_back({CpxStreamEvent::Kind::error, offset, {}, std::move(message)});
+  }
+
+  State state_ = State::start;
+  bool skipping_ = false;
+  std::size_t offset_ = 0;
+  std::size_t frame_start_ = 0;
+  std::size_t length_ = 0;
+  std::size_t received_ = 0;
+  std::array<std::uint8_t, CpxPacket::max_payload_size> payload_{};
+};
+
+}  // namespace sceto::crazyflie
+// end file include/sceto/crazyflie/cpx.hpp
+// begin file include/sceto/crazyflie/syslink.hpp
+
+// Syslink framing of CRTP, as firmware before 2022.09 took it over UART2 at 512 000 baud
+// (Bitcraze firmware/client library, CRTP protocol version 12): 0xBC 0xCF, type 0x00 (a raw
+// radio packet, that is CRTP), length = 1 + data length, the CRTP header and data, then two
+// checksum bytes (c0 += b, c1 += c0, mod 256, over type, length, header and data). There is
+// no flow control.
+
+#include <algorithm>
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+
+namespace sceto::crazyflie {
+
+constexpr std::array<std::uint8_t, 2> syslink_start{0xBC, 0xCF};
+constexpr std::uint8_t syslink_radio_raw = 0x00;
+// A CRTP header byte and its payload.
+constexpr std::size_t syslink_max_crtp_length = 1 + CrtpPacket::max_payload_size;
+
+// The two running sums over the bytes from type to the end of the data.
+inline std::array<std::uint8_t, 2> syslink_checksum(const std::uint8_t* bytes, std::size_t size) {
+  std::uint8_t c0 = 0;
+  std::uint8_t c1 = 0;
+  for (std::size_t i = 0; i < size; ++i) {
+    c0 = static_cast<std::uint8_t>(c0 + bytes[i]);
+    c1 = static_cast<std::uint8_t>(c1 + c0);
+  }
+  return {c0, c1};
+}
+
+inline std::vector<std::uint8_t> syslink_frame(const CrtpPacket& packet) {
+  std::array<std::uint8_t, 6 + syslink_max_crtp_length> bytes{};
+  const std::size_t length = 1 + packet.payload_size();
+  bytes[0] = syslink_start[0];
+  bytes[1] = syslink_start[1];
+  bytes[2] = syslink_radio_raw;
+  bytes[3] = static_cast<std::uint8_t>(length);
+  bytes[4] = packet.header();
+  std::copy(packet.payload(), packet.payload() + packet.payload_size(), bytes.begin() + 5);
+  const auto checksum = syslink_checksum(bytes.data() + 2, 2 + length);
+  bytes[4 + length] = checksum[0];
+  bytes[5 + length] = checksum[1];
+  return std::vector<std::uint8_t>(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(6 + length));
+}
+
+// What a syslink byte stream holds, in order: CRTP packets and errors; offset is the stream
+// offset of the frame's (or the offending byte's) first byte.
+struct SyslinkStreamEvent {
+  enum class Kind { packet, error };
+  Kind kind = Kind::error;
+  std::size_t offset = 0;
+  CrtpPacket packet;  // Kind::packet
+  std::string error;  // Kind::error
+};
+
+// Splits a byte stream, fed in pieces of any size, into CRTP packets. Bad bytes never throw:
+// a bad checksum, a frame of another type, an impossible length, bytes between frames and a
+// frame the stream cuts short are reported as errors, and decoding resumes at the next frame.
+class SyslinkStreamDecoder {
+ public:
+  void feed(const std::uint8_t* bytes, std::size_t size, std::vector<SyslinkStreamEvent>& events) {
+    for (std::size_t i = 0; i < size; ++i, ++offset_) consume(bytes[i], events);
+  }
+
+  // Reports a frame the end of the stream cut short.
+  void finish(std::vector<SyslinkStreamEvent>& events) {
+    if (state_ == State::start) return;
+    const bool length_known = state_ != State::second_start && state_ != State::type && state_ != State::length;
+    error(events, frame_start_,
+          "truncated frame: the stream ends " + std::to_string(offset_ - frame_start_) + " bytes into a frame" +
+              (length_known ? " of " + std::to_string(6 + length_) + " bytes" : ""));
+    state_ = State::start;
+  }
+
+  // Bytes fed so far.
+  std::size_t offset() const { return offset_; }
+
+ private:
+  enum class State { start, second_start, type, length, data, first_checksum, second_checksum };
+
+  void consume(std::uint8_t byte, std::vector<SyslinkStreamEvent>& events) {
+    switch (state_) {
+      case State::start:
+        if (byte == syslink_start[0]) {
+          begin_frame();
+        } else if (!skipping_) {
+          error(events, offset_, "byte " + detail::hex_byte(byte) + " outside a frame; skipping to the next 0xBC 0xCF");
+          skipping_ = true;
+        }
+        return;
+      case State::second_start:
+        if (byte == syslink_start[1]) {
+          state_ = State::type;
+        } else {
+          error(events, frame_start_, "0xBC not followed by 0xCF");
+          if (byte == syslink_start[0]) {
+            begin_frame();
+          } else {
+            state_ = State::start;
+            skipping_ = true;
+          }
+        }
+        return;
+      case State::type:
+        body_[0] = byte;
+        state_ = State::length;
+        return;
+      case State::length:
+        if (byte > syslink_max_crtp_length) {
+          error(events, frame_start_,
+                "frame length " + std::to_string(byte) + " exceeds " + std::to_string(syslink_max_crtp_length) +
+                    " (a CRTP header and 30 bytes)");
+          state_ = State::start;
+          return;
+        }
+        body_[1] = byte;
+        length_ = byte;
+        received_ = 0;
+        state_ = length_ == 0 ? State::first_checksum : State::data;
+        return;
+      case State::data:
+        body_[2 + received_++] = byte;
+        if (received_ == length_) state_ = State::first_checksum;
+        return;
+      case State::first_checksum:
+        first_checksum_ = byte;
+        state_ = State::second_checksum;
+        return;
+      case State::second_checksum:
+        state_ = State::start;
+        finish_frame(byte, events);
+        return;
+    }
+  }
+
+  void begin_frame() {
+    frame_start_ = offset_;
+    skipping_ = false;
+    state_ = State::second_start;
+  }
+
+  void finish_frame(std::uint8_t second_checksum, std::vector<SyslinkStreamEvent>& events) {
+    const auto expected = syslink_checksum(body_.data(), 2 + length_);
+    if (first_checksum_ != expected[0] || second_checksum != expected[1]) {
+      error(events, frame_start_,
+            "bad checksum " + detail::hex_byte(first_checksum_) + " " + detail::hex_byte(second_checksum) +
+                " (expected " + detail::hex_byte(expected[0]) + " " + detail::hex_byte(expected[1]) + ")");
+    } else if (body_[0] != syslink_radio_raw) {
+      error(events, frame_start_, "frame type " + detail::hex_byte(body_[0]) + " is not CRTP (type 0x00)");
+    } else if (length_ == 0) {
+      error(events, frame_start_, "empty frame has no CRTP header");
+    } else {
+      events.push_back({SyslinkStreamEvent::Kind::packet, frame_start_,
+                        CrtpPacket::from_header(body_[2], body_.data() + 3, length_ - 1), {}});
+    }
+  }
+
+  static void error(std::vector<SyslinkStreamEvent>& events, std::size_t offset, std::string message) {
+    events.push_back({SyslinkStreamEvent::Kind::error, offset, {}, std::move(message)});
+  }
+
+  State state_ = State::start;
+  bool skipping_ = false;
+  std::size_t offset_ = 0;
+  std::size_t frame_start_ = 0;
+  std::size_t length_ = 0;
+  std::size_t received_ = 0;
+  std::uint8_t first_checksum_ = 0;
+  // Type, length, CRTP header and data: the bytes the checksum covers.
+  std::array<std::uint8_t, 2 + syslink_max_crtp_length> body_{};
+};
+
+}  // namespace sceto::crazyflie
+// end file include/sceto/crazyflie/syslink.hpp
+// begin file include/sceto/crazyflie/packet_description.hpp
+
+// A CRTP packet in words: which command it is and its field values, for checking streams in
+// tests and for printing them. Layouts as in setpoints.hpp and high_level.hpp.
+
+#include <charconv>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+
+namespace sceto::crazyflie {
+
+struct PacketValue {
+  std::string name;
+  double value = 0.0;  // f32 fields convert exactly
+  friend bool operator==(const PacketValue& a, const PacketValue& b) { return a.name == b.name && a.value == b.value; }
+};
+
+struct PacketDescription {
+  std::uint8_t port = 0;
+  std::uint8_t channel = 0;
+  std::optional<std::uint8_t> type;  // byte 0, when the packet has one
+  // "position", "hover", "velocity-world", "stop", "notify-setpoint-stop", "takeoff", "land",
+  // "go-to", "high-level-stop", or "unknown" for any other port, type or size.
+  std::string kind = "unknown";
+  std::vector<PacketValue> values;  // in the order of the packet's fields
+  std::vector<std::uint8_t> payload;
+};
+
+namespace detail {
+
+inline std::vector<PacketValue> vertical_motion_values(std::uint8_t group_mask, float height, float yaw,
+                                                       bool use_current_yaw, float duration) {
+  return {{"group_mask", static_cast<double>(group_mask)},
+          {"height", height},
+          {"yaw", yaw},
+          {"use_current_yaw", use_current_yaw ? 1.0 : 0.0},
+          {"duration", duration}};
+}
+
+}  // namespace detail
+
+inline PacketDescription describe(const CrtpPacket& packet) {
+  PacketDescription d;
+  d.port = packet.port();
+  d.channel = packet.channel();
+  d.payload.assign(packet.payload(), packet.payload() + packet.payload_size());
+  if (packet.payload_size() > 0) d.type = packet.payload()[0];
+  if (const auto s = PositionSetpoint::from_packet(packet)) {
+    d.kind = "position";
+    d.values = {{"x", s->x}, {"y", s->y}, {"z", s->z}, {"yaw", s->yaw_degrees}};
+  } else if (const auto s = HoverSetpoint::from_packet(packet)) {
+    d.kind = "hover";
+    d.values = {{"vx", s->vx}, {"vy", s->vy}, {"yawrate", s->yaw_rate_degrees}, {"z", s->z}};
+  } else if (const auto s = VelocityWorldSetpoint::from_packet(packet)) {
+    d.kind = "velocity-world";
+    d.values = {{"vx", s->vx}, {"vy", s->vy}, {"vz", s->vz}, {"yawrate", s->yaw_rate_degrees}};
+  } else if (StopSetpoint::from_packet(packet)) {
+    d.kind = "stop";
+  } else if (const auto s = NotifySetpointStop::from_packet(packet)) {
+    d.kind = "notify-setpoint-stop";
+    d.values = {{"remain_valid_ms", static_cast<double>(s->remain_valid_ms)}};
+  } else if (const auto s = HighLevelTakeoff::from_packet(packet)) {
+    d.kind = "takeoff";
+    d.values = detail::vertical_motion_values(s->group_mask, s->height, s->yaw_radians, s->use_current_yaw,
+                                              s->duration_seconds);
+  } else if (const auto s = HighLevelLand::from_packet(packet)) {
+    d.kind = "land";
+    d.values = detail::vertical_motion_values(s->group_mask, s->height, s->yaw_radians, s->use_current_yaw,
+                                              s->duration_seconds);
+  } else if (const auto s = HighLevelStop::from_packet(packet)) {
+    d.kind = "high-level-stop";
+    d.values = {{"group_mask", static_cast<double>(s->group_mask)}};
+  } else if (const auto s = HighLevelGoTo::from_packet(packet)) {
+    d.kind = "go-to";
+    d.values = {{"group_mask", static_cast<double>(s->group_mask)},
+                {"relative", s->relative ? 1.0 : 0.0},
+                {"linear", s->linear ? 1.0 : 0.0},
+                {"x", s->x},
+                {"y", s->y},
+                {"z", s->z},
+                {"yaw", s->yaw_radians},
+                {"duration", s->duration_seconds}};
+  }
+  return d;
+}
+
+// Integers as integers, anything else as the shortest text that reads back as the same f32
+// (0.1f prints as 0.1, not 0.100000001).
+inline std::string format_packet_value(double value) {
+  if (std::isfinite(value) && value == std::floor(value) && std::fabs(value) < 1e15) {
+    return std::to_string(static_cast<long long>(value));
+  }
+  char text[32];
+  const auto result = std::to_chars(text, text + sizeof text, static_cast<float>(value));
+  return std::string(text, result.ptr);
+}
+
+// "port 7 ch 0  position x=0.1 y=0 z=0.4 yaw=0"; an unknown packet lists its payload bytes.
+inline std::string to_string(const PacketDescription& d) {
+  std::string text = "port " + std::to_string(d.port) + " ch " + std::to_string(d.channel) + "  " + d.kind;
+  if (d.kind == "unknown") {
+    text += ", " + std::to_string(d.payload.size()) + " bytes";
+    const char* const digits = "0123456789abcdef";
+    for (std::size_t i = 0; i < d.payload.size(); ++i) {
+      text += i == 0 ? ": " : " ";
+      text += digits[d.payload[i] >> 4];
+      text += digits[d.payload[i] & 0x0F];
+    }
+    return text;
+  }
+  for (const PacketValue& value : d.values) text += " " + value.name + "=" + format_packet_value(value.value);
+  return text;
+}
+
+}  // namespace sceto::crazyflie
+// end file include/sceto/crazyflie/packet_description.hpp
+// end file include/sceto/crazyflie.hpp
 // end file include/sceto/sceto.hpp
