@@ -33,6 +33,17 @@ foreach(program IN ITEMS sceto-plan sceto-gamma-sweep)
   target_link_libraries(${program} PRIVATE sceto_scenario_planner CLI11::CLI11 sceto_project_options)
 endforeach()
 
+# sceto-crazyflie needs no solver: the protocol headers, the plan reader and a serial port. The
+# tests fly it in-process over a pseudo-terminal, so its parts form a library of their own.
+add_library(sceto_crazyflie_host STATIC serial_port.cpp serial_custom_baud.cpp)
+target_include_directories(sceto_crazyflie_host PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
+target_link_libraries(sceto_crazyflie_host PUBLIC sceto::sceto nlohmann_json::nlohmann_json
+                                           PRIVATE sceto_project_options)
+add_executable(sceto-crazyflie sceto_crazyflie.cpp)
+target_link_libraries(sceto-crazyflie PRIVATE sceto_crazyflie_host CLI11::CLI11 sceto_project_options)
+
 if(SCETO_BUILD_TESTS)
   include("${PROJECT_SOURCE_DIR}/tests/examples/cli_tests.cmake")
+  include("${PROJECT_SOURCE_DIR}/tests/examples/crazyflie_cli_tests.cmake")
 endif()
+

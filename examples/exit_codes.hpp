@@ -1,11 +1,13 @@
 #pragma once
 
-// The exit codes both example programs share, as README.md documents them.
+// The exit codes the example programs share, as README.md documents them.
 namespace sceto_examples {
 
 constexpr int exit_success = 0;        // converged and certified
 constexpr int exit_write_failure = 1;  // an output file could not be written
 constexpr int exit_bad_input = 2;      // nothing written
 constexpr int exit_not_certified = 3;  // files written, labelled as not converged or not certified
+constexpr int exit_link_lost = 4;      // sceto-crazyflie: the link failed in flight, streaming stopped
+constexpr int exit_interrupted = 130;  // sceto-crazyflie: Ctrl-C, landed or stopped (128 + SIGINT, as shells report it)
 
 }  // namespace sceto_examples

@@ -1,4 +1,5 @@
 find_package(Catch2 2.13 REQUIRED)
+find_package(Threads REQUIRED)
 
 # One Catch2 main for every test program, compiled once; it is Catch2's code, not ours, so
 # it takes the sanitizers but not our warning flags.
@@ -73,6 +74,12 @@ add_test(NAME crazyflie.payload_limit_at_compile_time
           "-DEIGEN_INCLUDE_DIRS=$<JOIN:$<TARGET_PROPERTY:Eigen3::Eigen,INTERFACE_INCLUDE_DIRECTORIES>,|>"
           "-DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}/crazyflie/payload_limit.cpp"
           -P "${CMAKE_CURRENT_SOURCE_DIR}/crazyflie/check_payload_limit.cmake")
+# The flight over a pseudo-terminal, in-process, with the program's own link and serial port.
+if(SCETO_BUILD_EXAMPLES)
+  sceto_add_test(test_crazyflie_flight crazyflie/test_flight.cpp)
+  target_link_libraries(test_crazyflie_flight PRIVATE sceto_crazyflie_host Threads::Threads)
+  set_tests_properties(test_crazyflie_flight PROPERTIES TIMEOUT 60)
+endif()
 
 # The metric's vectorised trigonometry must stay exact under the flags users reach for.
 foreach(name IN ITEMS test_trig test_metric)

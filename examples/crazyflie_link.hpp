@@ -1,0 +1,135 @@
+#pragma once
+
+// The link to a Crazyflie: a byte stream (a serial port, or a recording for --dry-run) and
+// the framing on it, CPX with its clear-to-send flow control or syslink without any
+// (Bitcraze firmware/client library, CRTP protocol version 12).
+
+#include <array>
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <sceto/sceto.hpp>
+
+namespace sceto_examples {
+
+// The Crazyflie stopped answering, or the device failed or closed: streaming cannot go on.
+class LinkLost : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class ByteLink {
+ public:
+  virtual ~ByteLink() = default;
+  // Writes every byte or throws LinkLost.
+  virtual void write(const std::uint8_t* bytes, std::size_t size) = 0;
+  // Reads what arrives within timeout, at most capacity bytes; 0 when nothing did. Throws
+  // LinkLost when the device fails or closes.
+  virtual std::size_t read(std::uint8_t* buffer, std::size_t capacity, std::chrono::milliseconds timeout) = 0;
+};
+
+// What --dry-run writes: every byte the device would receive, from a Crazyflie that grants
+// clear-to-send whenever asked.
+class RecordingLink : public ByteLink {
+ public:
+  void write(const std::uint8_t* bytes, std::size_t size) override { bytes_.insert(bytes_.end(), bytes, bytes + size); }
+  std::size_t read(std::uint8_t* buffer, std::size_t capacity, std::chrono::milliseconds) override {
+    if (capacity < sceto::crazyflie::cpx_clear_to_send.size()) return 0;
+    buffer[0] = sceto::crazyflie::cpx_clear_to_send[0];
+    buffer[1] = sceto::crazyflie::cpx_clear_to_send[1];
+    return sceto::crazyflie::cpx_clear_to_send.size();
+  }
+  const std::vector<std::uint8_t>& bytes() const { return bytes_; }
+
+ private:
+  std::vector<std::uint8_t> bytes_;
+};
+
+// Sends CRTP packets to the flight controller in some framing.
+class CrtpLink {
+ public:
+  virtual ~CrtpLink() = default;
+  virtual void send(const sceto::crazyflie::CrtpPacket& packet) = 0;
+};
+
+// CPX over UART2: the host waits for the Crazyflie's clear-to-send before every frame and
+// answers every frame the Crazyflie sends with one of its own.
+class CpxLink : public CrtpLink {
+ public:
+  CpxLink(ByteLink& bytes, std::chrono::milliseconds clear_to_send_timeout)
+      : bytes_(bytes), clear_to_send_timeout_(clear_to_send_timeout) {}
+
+  // The start-up: wait for the Crazyflie's FF 00 and answer FF 00, then the two SYSTEM
+  // packets that route CRTP over this link and announce the client.
+  void connect(std::chrono::milliseconds handshake_timeout) {
+    wait_for_clear_to_send(handshake_timeout, "after opening the link");
+    bytes_.write(sceto::crazyflie::cpx_clear_to_send.data(), sceto::crazyflie::cpx_clear_to_send.size());
+    send(sceto::crazyflie::cpx_route_crtp_to_link());
+    send(sceto::crazyflie::cpx_client_connected());
+  }
+
+  void send(const sceto::crazyflie::CrtpPacket& packet) override {
+    send(sceto::crazyflie::cpx_packet_from_crtp(packet));
+  }
+
+  void send(const sceto::crazyflie::CpxPacket& packet) {
+    wait_for_clear_to_send(clear_to_send_timeout_, nullptr);
+    const std::vector<std::uint8_t> frame = sceto::crazyflie::cpx_frame(packet);
+    clear_to_send_ = false;
+    bytes_.write(frame.data(), frame.size());
+    ++frames_sent_;
+  }
+
+  std::size_t frames_sent() const { return frames_sent_; }
+
+ private:
+  void wait_for_clear_to_send(std::chrono::milliseconds timeout, const char* when) {
+    using Clock = std::chrono::steady_clock;
+    const Clock::time_point deadline = Clock::now() + timeout;
+    std::array<std::uint8_t, 128> buffer{};
+    while (!clear_to_send_) {
+      const auto remaining = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
+      if (remaining.count() <= 0) {
+        throw LinkLost("no clear-to-send from the Crazyflie within " + std::to_string(timeout.count()) + " ms " +
+                       (when ? std::string(when) : "after frame " + std::to_string(frames_sent_)));
+      }
+      const std::size_t size = bytes_.read(buffer.data(), buffer.size(), remaining);
+      events_.clear();
+      decoder_.feed(buffer.data(), size, events_);
+      for (const auto& event : events_) {
+        if (event.kind == sceto::crazyflie::CpxStreamEvent::Kind::clear_to_send) {
+          clear_to_send_ = true;
+        } else if (event.kind == sceto::crazyflie::CpxStreamEvent::Kind::packet) {
+          // A frame from the Crazyflie (console text, say): let it send the next one.
+          bytes_.write(sceto::crazyflie::cpx_clear_to_send.data(), sceto::crazyflie::cpx_clear_to_send.size());
+        }
+      }
+    }
+  }
+
+  ByteLink& bytes_;
+  std::chrono::milliseconds clear_to_send_timeout_;
+  sceto::crazyflie::CpxStreamDecoder decoder_;
+  std::vector<sceto::crazyflie::CpxStreamEvent> events_;
+  bool clear_to_send_ = false;
+  std::size_t frames_sent_ = 0;
+};
+
+// Syslink over UART2 (firmware before 2022.09): frames go out as they come.
+class SyslinkLink : public CrtpLink {
+ public:
+  explicit SyslinkLink(ByteLink& bytes) : bytes_(bytes) {}
+  void send(const sceto::crazyflie::CrtpPacket& packet) override {
+    const std::vector<std::uint8_t> frame = sceto::crazyflie::syslink_frame(packet);
+    bytes_.write(frame.data(), frame.size());
+  }
+
+ private:
+  ByteLink& bytes_;
+};
+
+}  // namespace sceto_examples

@@ -1,0 +1,261 @@
+#pragma once
+
+// The plan a Crazyflie flies, read from sceto-plan's plan.csv and checked in full before the
+// first byte goes out: a row that cannot be flown safely is reported by its line (the header
+// is line 1) and nothing is sent.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "json_reader.hpp"
+
+namespace sceto_examples {
+
+struct FlightSample {
+  int line = 0;  // in the file, the header being line 1
+  double t = 0.0;
+  double x = 0.0;
+  double y = 0.0;
+};
+
+// One robot's samples, in file order.
+struct FlightPlan {
+  std::vector<FlightSample> samples;
+  double dt = 0.0;  // the spacing of t, checked to be even
+};
+
+// The workspace the positions must stay in (m).
+struct Geofence {
+  double x_min = 0.0;
+  double x_max = 0.0;
+  double y_min = 0.0;
+  double y_max = 0.0;
+};
+
+struct FlightLimits {
+  std::optional<Geofence> geofence;  // no workspace check without one
+  double max_speed = 2.0;            // m/s between consecutive samples
+  // The firmware's watchdog wants setpoints at 10 Hz or faster (Bitcraze firmware/client
+  // library, CRTP protocol version 12).
+  double max_interval = 0.1;
+};
+
+namespace detail {
+
+inline std::string format_number(double value) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", value);
+  return text;
+}
+
+inline std::vector<std::string> split_fields(const std::string& line) {
+  std::vector<std::string> fields(1);
+  for (const char c : line) {
+    if (c == ',') {
+      fields.emplace_back();
+    } else {
+      fields.back() += c;
+    }
+  }
+  return fields;
+}
+
+inline std::string at_line(int line) { return "line " + std::to_string(line) + ": "; }
+
+// The whole field as a finite number; empty, malformed and non-finite fields are errors.
+inline double parse_number(const std::string& field, const std::string& name, int line) {
+  if (field.empty()) throw InputError(at_line(line) + "missing value for " + name);
+  char* end = nullptr;
+  const double value = std::strtod(field.c_str(), &end);
+  if (end != field.c_str() + field.size()) {
+    throw InputError(at_line(line) + name + ": '" + field + "' is not a number");
+  }
+  if (!std::isfinite(value)) throw InputError(at_line(line) + name + " is " + field + ", not a finite number");
+  return value;
+}
+
+inline long parse_integer(const std::string& field, const std::string& name, int line) {
+  const double value = parse_number(field, name, line);
+  if (value != std::floor(value) || value < 0 || value > 1e9) {
+    throw InputError(at_line(line) + name + ": '" + field + "' is not a non-negative integer");
+  }
+  return static_cast<long>(value);
+}
+
+}  // namespace detail
+
+// Reads the samples of one robot from plan.csv text: header step,t,x,y,ux,uy or
+// step,t,x,y,vx,vy,ux,uy, with an optional robot column anywhere (robot 0 when there is none).
+// Every row must have every field, as finite numbers; only a robot's last sample may leave
+// its control fields empty. Throws InputError naming the line.
+inline FlightPlan read_flight_plan(const std::string& text, int robot) {
+  std::vector<std::string> lines;
+  std::string current;
+  for (const char c : text) {
+    if (c == '\n') {
+      lines.push_back(current);
+      current.clear();
+    } else if (c != '\r') {
+      current += c;
+    }
+  }
+  if (!current.empty()) lines.push_back(current);
+  if (lines.empty()) throw InputError(detail::at_line(1) + "the file is empty, expected a header");
+
+  const std::vector<std::string> header = detail::split_fields(lines[0]);
+  int robot_column = -1;
+  std::vector<std::string> names;
+  for (std::size_t i = 0; i < header.size(); ++i) {
+    if (header[i] == "robot" && robot_column < 0) {
+      robot_column = static_cast<int>(i);
+    } else {
+      names.push_back(header[i]);
+    }
+  }
+  const std::vector<std::string> single = {"step", "t", "x", "y", "ux", "uy"};
+  const std::vector<std::string> with_velocity = {"step", "t", "x", "y", "vx", "vy", "ux", "uy"};
+  if (names != single && names != with_velocity) {
+    throw InputError(detail::at_line(1) +
+                     "expected the header step,t,x,y,ux,uy or step,t,x,y,vx,vy,ux,uy (with an optional robot "
+                     "column), got '" + lines[0] + "'");
+  }
+  if (robot_column < 0 && robot != 0) {
+    throw InputError("--robot " + std::to_string(robot) + ": the plan has no robot column, so its only robot is 0");
+  }
+
+  struct Row {
+    FlightSample sample;
+    long step = 0;
+    bool has_control = false;
+  };
+  std::vector<Row> rows;
+  std::set<long> robots;
+  for (std::size_t index = 1; index < lines.size(); ++index) {
+    const int line = static_cast<int>(index) + 1;
+    const std::vector<std::string> fields = detail::split_fields(lines[index]);
+    if (fields.size() != header.size()) {
+      throw InputError(detail::at_line(line) + "expected " + std::to_string(header.size()) + " fields, got " +
+                       std::to_string(fields.size()));
+    }
+    long row_robot = 0;
+    std::vector<std::string> values;
+    for (std::size_t i = 0; i < fields.size(); ++i) {
+      if (static_cast<int>(i) == robot_column) {
+        row_robot = detail::parse_integer(fields[i], "robot", line);
+      } else {
+        values.push_back(fields[i]);
+      }
+    }
+    robots.insert(row_robot);
+    Row row;
+    row.sample.line = line;
+    row.step = detail::parse_integer(values[0], "step", line);
+    row.sample.t = detail::parse_number(values[1], "t", line);
+    row.sample.x = detail::parse_number(values[2], "x", line);
+    row.sample.y = detail::parse_number(values[3], "y", line);
+    for (std::size_t i = 4; i + 2 < values.size(); ++i) detail::parse_number(values[i], names[i], line);
+    const std::string& ux = values[values.size() - 2];
+    const std::string& uy = values[values.size() - 1];
+    row.has_control = !ux.empty() || !uy.empty();
+    if (row.has_control) {
+      detail::parse_number(ux, "ux", line);
+      detail::parse_number(uy, "uy", line);
+    }
+    if (row_robot == robot) rows.push_back(row);
+  }
+
+  if (rows.empty()) {
+    std::string list;
+    for (const long r : robots) list += (list.empty() ? "" : ", ") + std::to_string(r);
+    throw InputError("--robot " + std::to_string(robot) + ": the plan has no rows for robot " + std::to_string(robot) +
+                     (list.empty() ? std::string(" (it has no rows at all)") : " (its robots are " + list + ")"));
+  }
+  if (rows.size() < 2) {
+    throw InputError(detail::at_line(rows[0].sample.line) + "robot " + std::to_string(robot) +
+                     " has a single sample; a flight needs at least two");
+  }
+  FlightPlan plan;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const Row& row = rows[i];
+    if (i > 0 && row.step != rows[i - 1].step + 1) {
+      throw InputError(detail::at_line(row.sample.line) + "step " + std::to_string(row.step) + " follows step " +
+                       std::to_string(rows[i - 1].step) + "; steps must count up by one");
+    }
+    if (i + 1 < rows.size() && !row.has_control) {
+      throw InputError(detail::at_line(row.sample.line) + "missing value for ux (only the last sample has no control)");
+    }
+    plan.samples.push_back(row.sample);
+  }
+  plan.dt = plan.samples[1].t - plan.samples[0].t;
+  return plan;
+}
+
+// Checks that the plan can be flown: time increasing in even steps no longer than the
+// firmware's setpoint interval, every position inside the geofence, and every move between
+// consecutive samples no faster than the speed limit. Throws InputError naming the line of the
+// first sample that fails.
+inline void check_flight_plan(const FlightPlan& plan, const FlightLimits& limits) {
+  using detail::at_line;
+  using detail::format_number;
+  for (std::size_t i = 0; i < plan.samples.size(); ++i) {
+    const FlightSample& s = plan.samples[i];
+    if (i > 0) {
+      const FlightSample& previous = plan.samples[i - 1];
+      const double step = s.t - previous.t;
+      if (!(step > 0.0)) {
+        throw InputError(at_line(s.line) + "t = " + format_number(s.t) + " does not increase on the previous sample's " +
+                         format_number(previous.t));
+      }
+      if (std::fabs(step - plan.dt) > 1e-6 * std::max(1.0, plan.dt)) {
+        throw InputError(at_line(s.line) + "the time step " + format_number(step) + " s differs from the plan's first, " +
+                         format_number(plan.dt) + " s; the samples must be evenly spaced");
+      }
+      if (step > limits.max_interval + 1e-9) {
+        throw InputError(at_line(s.line) + "the time step " + format_number(step) + " s is longer than " +
+                         format_number(limits.max_interval) + " s; the Crazyflie needs setpoints at 10 Hz or faster");
+      }
+    }
+    if (limits.geofence) {
+      const Geofence& g = *limits.geofence;
+      if (s.x < g.x_min || s.x > g.x_max || s.y < g.y_min || s.y > g.y_max) {
+        throw InputError(at_line(s.line) + "(x, y) = (" + format_number(s.x) + ", " + format_number(s.y) +
+                         ") lies outside the geofence x in [" + format_number(g.x_min) + ", " + format_number(g.x_max) +
+                         "], y in [" + format_number(g.y_min) + ", " + format_number(g.y_max) + "]");
+      }
+    }
+    if (i > 0) {
+      const FlightSample& previous = plan.samples[i - 1];
+      const double speed = std::hypot(s.x - previous.x, s.y - previous.y) / (s.t - previous.t);
+      if (speed > limits.max_speed) {
+        throw InputError(at_line(s.line) + "the move from the previous sample takes " + format_number(speed) +
+                         " m/s, faster than --max-speed " + format_number(limits.max_speed) + " m/s");
+      }
+    }
+  }
+}
+
+// "xmin,xmax,ymin,ymax" in metres; throws InputError.
+inline Geofence parse_geofence(const std::string& text) {
+  const std::vector<std::string> fields = detail::split_fields(text);
+  if (fields.size() != 4) throw InputError("--geofence: expected xmin,xmax,ymin,ymax, got '" + text + "'");
+  double v[4];
+  for (int i = 0; i < 4; ++i) {
+    char* end = nullptr;
+    v[i] = std::strtod(fields[static_cast<std::size_t>(i)].c_str(), &end);
+    if (fields[static_cast<std::size_t>(i)].empty() || *end != '\0' || !std::isfinite(v[i])) {
+      throw InputError("--geofence: '" + fields[static_cast<std::size_t>(i)] + "' is not a finite number");
+    }
+  }
+  if (!(v[0] < v[1]) || !(v[2] < v[3])) {
+    throw InputError("--geofence: expected xmin < xmax and ymin < ymax, got '" + text + "'");
+  }
+  return Geofence{v[0], v[1], v[2], v[3]};
+}
+
+}  // namespace sceto_examples

@@ -1,0 +1,251 @@
+// sceto-crazyflie: flies a plan written by sceto-plan on a Crazyflie wired to a serial port
+// (CPX over UART2 for current firmware, syslink for firmware before 2022.09), or writes the
+// bytes it would send (--dry-run), or prints such a stream frame by frame (--decode).
+//
+// The whole plan is checked before the device is opened. Exit codes: 0 flown (or written, or
+// decoded without errors); 2 bad input (an unreadable or unsafe plan, a bad option, a --dry-run
+// FILE that exists, a stream with framing errors), nothing sent or written; 1 the device could
+// not be opened or configured, or the --dry-run FILE not written; 4 the link failed in flight and streaming stopped; 130
+// Ctrl-C, after landing (or, on a second Ctrl-C, stopping the motors).
+
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <memory>
+#include <optional>
+#include <string>
+#include <system_error>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include <sceto/sceto.hpp>
+
+#include "crazyflie_flight.hpp"
+#include "crazyflie_link.hpp"
+#include "crazyflie_stream.hpp"
+#include "exit_codes.hpp"
+#include "flight_plan.hpp"
+#include "json_reader.hpp"
+#include "serial_port.hpp"
+
+namespace {
+
+using namespace sceto_examples;
+
+// Wait for clear-to-send at most this long before each frame (CPX).
+constexpr std::chrono::milliseconds clear_to_send_timeout{500};
+// The Crazyflie's first clear-to-send may take a moment after the port opens.
+constexpr std::chrono::milliseconds handshake_timeout{3000};
+constexpr unsigned cpx_baud = 576000;
+constexpr unsigned syslink_baud = 512000;
+
+volatile std::sig_atomic_t interrupt_count = 0;
+
+extern "C" void count_interrupt(int) { interrupt_count = interrupt_count + 1; }
+
+// Counts Ctrl-C presses while it lives; without SA_RESTART, so that a blocked read returns.
+class InterruptCounter {
+ public:
+  InterruptCounter() {
+    struct sigaction action {};
+    action.sa_handler = count_interrupt;
+    sigemptyset(&action.sa_mask);
+    sigaction(SIGINT, &action, &previous_);
+  }
+  ~InterruptCounter() { sigaction(SIGINT, &previous_, nullptr); }
+  InterruptCounter(const InterruptCounter&) = delete;
+  InterruptCounter& operator=(const InterruptCounter&) = delete;
+
+ private:
+  struct sigaction previous_ {};
+};
+
+std::vector<std::uint8_t> read_file(const std::string& path) {
+  std::error_code error;
+  if (std::filesystem::is_directory(path, error)) throw InputError("is a directory");
+  std::ifstream file(path, std::ios::binary);
+  if (!file) throw InputError("cannot open the file");
+  std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  if (file.bad()) throw InputError("cannot read the file");
+  return bytes;
+}
+
+void write_file(const std::string& path, const std::vector<std::uint8_t>& bytes) {
+  std::ofstream file(path, std::ios::binary | std::ios::trunc);
+  file.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  file.close();
+  if (!file) throw std::runtime_error("cannot write " + path);
+}
+
+struct Options {
+  std::string plan;
+  std::string device = "/dev/ttyUSB0";
+  unsigned baud = cpx_baud;
+  std::string framing = "cpx";
+  double altitude = 0.4;
+  int robot = 0;
+  std::string geofence;
+  double max_speed = 2.0;
+  std::string dry_run;
+  bool force = false;
+  std::string decode;
+  double time_scale = 1.0;
+};
+
+int decode(const Options& options, bool framing_given) {
+  std::vector<std::uint8_t> stream;
+  try {
+    stream = read_file(options.decode);
+  } catch (const std::exception& error) {
+    std::fprintf(stderr, "sceto-crazyflie: %s: %s\n", options.decode.c_str(), error.what());
+    return exit_bad_input;
+  }
+  const Framing framing = framing_given ? (options.framing == "syslink" ? Framing::syslink : Framing::cpx)
+                                        : detect_framing(stream);
+  const DecodedStream decoded = decode_stream(stream, framing);
+  for (const std::string& line : decoded.lines) std::printf("%s\n", line.c_str());
+  if (decoded.errors > 0) {
+    std::fprintf(stderr, "sceto-crazyflie: %s: %d framing error%s in %zu bytes\n", options.decode.c_str(),
+                 decoded.errors, decoded.errors == 1 ? "" : "s", stream.size());
+    return exit_bad_input;
+  }
+  return exit_success;
+}
+
+void check_options(const Options& options) {
+  if (!(options.altitude > 0.0 && options.altitude <= 2.0)) {
+    throw InputError("--altitude: must lie in (0, 2] m, got " + detail::format_number(options.altitude));
+  }
+  if (!(options.max_speed > 0.0 && std::isfinite(options.max_speed))) {
+    throw InputError("--max-speed: must be a positive number of m/s, got " + detail::format_number(options.max_speed));
+  }
+  if (!(options.time_scale > 0.0 && options.time_scale <= 1.0)) {
+    throw InputError("--time-scale: must lie in (0, 1], got " + detail::format_number(options.time_scale));
+  }
+  if (options.baud == 0) throw InputError("--baud: must be positive");
+  if (options.robot < 0) throw InputError("--robot: must be a robot index, 0 or more");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options options;
+  CLI::App app{"Flies a plan.csv written by sceto-plan on a Crazyflie wired to a serial port (CPX or syslink over\n"
+               "UART2): take-off, the plan as position setpoints, landing. The whole plan is checked first."};
+  auto* plan_option = app.add_option("--plan", options.plan, "plan.csv written by sceto-plan");
+  app.add_option("--device", options.device, "Serial device wired to the Crazyflie's UART2")->capture_default_str();
+  auto* baud_option = app.add_option("--baud", options.baud, "Baud rate; default 576000 for cpx, 512000 for syslink");
+  auto* framing_option = app.add_option("--framing", options.framing, "cpx (current firmware) or syslink (before 2022.09)")
+                             ->capture_default_str()
+                             ->check(CLI::IsMember({"cpx", "syslink"}));
+  app.add_option("--altitude", options.altitude, "Flight height in m")->capture_default_str();
+  app.add_option("--robot", options.robot, "Which robot of a multi-robot plan to fly")->capture_default_str();
+  app.add_option("--geofence", options.geofence, "xmin,xmax,ymin,ymax in m: every sample must lie inside");
+  app.add_option("--max-speed", options.max_speed, "Fastest allowed move between samples, m/s")->capture_default_str();
+  auto* dry_run_option =
+      app.add_option("--dry-run", options.dry_run, "Write the bytes the device would receive to FILE; open no device");
+  app.add_flag("--force", options.force, "Overwrite an existing --dry-run FILE");
+  auto* decode_option = app.add_option("--decode", options.decode, "Print a recorded stream (e.g. a --dry-run FILE) frame by frame");
+  app.add_option("--time-scale", options.time_scale, "Multiply every wait by this factor in (0, 1], for tests")
+      ->capture_default_str();
+  decode_option->excludes(plan_option)->excludes(dry_run_option);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& error) {
+    if (error.get_exit_code() == 0) return app.exit(error);  // --help
+    std::fprintf(stderr, "sceto-crazyflie: %s (see --help)\n", error.what());
+    return exit_bad_input;
+  }
+  if (decode_option->count() > 0) return decode(options, framing_option->count() > 0);
+  const bool syslink = options.framing == "syslink";
+  if (baud_option->count() == 0) options.baud = syslink ? syslink_baud : cpx_baud;
+
+  FlightPlan plan;
+  FlightLimits limits;
+  try {
+    if (options.plan.empty()) throw InputError("--plan FILE is required (or --decode FILE)");
+    check_options(options);
+    limits.max_speed = options.max_speed;
+    if (!options.geofence.empty()) limits.geofence = parse_geofence(options.geofence);
+  } catch (const std::exception& error) {
+    std::fprintf(stderr, "sceto-crazyflie: %s\n", error.what());
+    return exit_bad_input;
+  }
+  try {
+    const std::vector<std::uint8_t> text = read_file(options.plan);
+    plan = read_flight_plan(std::string(text.begin(), text.end()), options.robot);
+    check_flight_plan(plan, limits);
+  } catch (const std::exception& error) {
+    std::fprintf(stderr, "sceto-crazyflie: %s: %s\n", options.plan.c_str(), error.what());
+    return exit_bad_input;
+  }
+  const bool dry_run = dry_run_option->count() > 0;
+  std::error_code exists_error;
+  if (dry_run && !options.force && std::filesystem::exists(options.dry_run, exists_error)) {
+    std::fprintf(stderr, "sceto-crazyflie: %s already exists; pass --force to overwrite it\n", options.dry_run.c_str());
+    return exit_bad_input;
+  }
+
+  std::vector<PlanPosition> positions;
+  for (const FlightSample& sample : plan.samples) positions.push_back({sample.x, sample.y});
+  std::unique_ptr<ByteLink> bytes;
+  try {
+    if (dry_run) {
+      bytes = std::make_unique<RecordingLink>();
+    } else {
+      bytes = std::make_unique<SerialPort>(options.device, options.baud);
+    }
+  } catch (const std::exception& error) {
+    std::fprintf(stderr, "sceto-crazyflie: %s\n", error.what());
+    return exit_write_failure;
+  }
+  const std::string destination =
+      dry_run ? "dry run to " + options.dry_run : options.device + " at " + std::to_string(options.baud) + " baud";
+  std::printf("sceto-crazyflie: %s: %zu samples of robot %d, %g s apart, at %g m; %s, %s\n", options.plan.c_str(),
+              positions.size(), options.robot, plan.dt, options.altitude, syslink ? "syslink" : "cpx",
+              destination.c_str());
+  std::fflush(stdout);
+
+  FlightReport report;
+  {
+    const InterruptCounter interrupts;
+    NoPacing no_pacing;
+    RealTimePacer real_time(options.time_scale);
+    Pacer& pacer = dry_run ? static_cast<Pacer&>(no_pacing) : real_time;
+    try {
+      std::unique_ptr<CrtpLink> link;
+      if (syslink) {
+        link = std::make_unique<SyslinkLink>(*bytes);
+      } else {
+        auto cpx = std::make_unique<CpxLink>(*bytes, clear_to_send_timeout);
+        cpx->connect(handshake_timeout);
+        link = std::move(cpx);
+      }
+      report = fly_plan(*link, positions, plan.dt, FlightSettings{options.altitude}, pacer, interrupt_count);
+    } catch (const LinkLost& error) {
+      std::fprintf(stderr, "sceto-crazyflie: link lost: %s\n", error.what());
+      return exit_link_lost;
+    }
+  }
+
+  if (dry_run) {
+    try {
+      write_file(options.dry_run, static_cast<const RecordingLink&>(*bytes).bytes());
+    } catch (const std::exception& error) {
+      std::fprintf(stderr, "sceto-crazyflie: %s\n", error.what());
+      return exit_write_failure;
+    }
+  }
+  const char* const endings[] = {"flown", "landed early on Ctrl-C", "motors stopped on a second Ctrl-C",
+                                 "not started, Ctrl-C before take-off"};
+  std::printf("sceto-crazyflie: %s: %d take-off, %d position and %d landing setpoints%s\n",
+              endings[static_cast<int>(report.end)], report.takeoff_setpoints, report.plan_setpoints,
+              report.landing_setpoints, report.end == FlightEnd::not_started ? "" : ", stop, notify-setpoint-stop");
+  return report.end == FlightEnd::completed ? exit_success : exit_interrupted;
+}

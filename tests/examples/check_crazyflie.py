@@ -1,0 +1,305 @@
+#!/usr/bin/env python3
+"""Runs sceto-crazyflie as a user would and checks what it does, without a Crazyflie.
+
+  dry-run     --dry-run writes a stream that --decode lists as the expected flight: the host's
+              clear-to-send answer and the two SYSTEM bring-up packets (CPX), 15 take-off hover
+              setpoints, the plan's positions in order at --altitude, 5 landing hover setpoints
+              sinking, stop, notify-setpoint-stop; a second run without --force exits with 2
+              and leaves the file byte for byte, with --force it writes it again
+  bad-plan    the program exits with 2, prints one line on stderr matching a pattern, and the
+              --dry-run file is not created
+  corrupt     a dry-run stream with one byte flipped decodes with an error naming the byte
+              offset of the frame and a bad checksum, and exits with 2
+  no-device   flying to a device that does not exist exits with 1, naming the device
+  interrupt   flying to a pseudo-terminal whose other end plays the Crazyflie (clear-to-send
+              after every frame), Ctrl-C (SIGINT) during the plan lands at once: hover setpoints
+              sinking, stop, notify-setpoint-stop, exit code 130; --presses 2 sends a second
+              Ctrl-C after the first landing setpoint, which stops the motors at once
+
+Each check works in its own fresh directory, --work-dir. Arguments after -- go to the program.
+"""
+
+import argparse
+import csv
+import hashlib
+import os
+import re
+import select
+import shutil
+import signal
+import struct
+import subprocess
+import sys
+import time
+import tty
+
+
+def fail(message):
+    print("FAIL: " + message)
+    sys.exit(1)
+
+
+def run(program, arguments):
+    command = [program] + arguments
+    print("running: " + " ".join(command))
+    result = subprocess.run(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, timeout=30)
+    print("exit code: %d" % result.returncode)
+    print("stdout:\n" + result.stdout)
+    print("stderr:\n" + result.stderr)
+    return result
+
+
+def fresh_directory(path):
+    shutil.rmtree(path, ignore_errors=True)
+    os.makedirs(path)
+
+
+def as_f32(value):
+    return struct.unpack("<f", struct.pack("<f", value))[0]
+
+
+def plan_positions(path, robot):
+    with open(path, newline="") as file:
+        rows = list(csv.DictReader(file))
+    return [(float(row["x"]), float(row["y"])) for row in rows if int(row.get("robot", "0")) == robot]
+
+
+def values(line):
+    return {key: as_f32(float(value)) for key, value in re.findall(r"(\w+)=(\S+)", line)}
+
+
+def check_flight_listing(lines, positions, altitude, framing):
+    # Each line: offset, then the frame.
+    frames = [re.sub(r"^\s*\d+\s+", "", line) for line in lines]
+    if any(frame.startswith("error") for frame in frames):
+        fail("the dry-run stream has framing errors")
+    if framing == "cpx":
+        expected_start = ["clear-to-send", "cpx  STM32<-HOST SYSTEM  21 01", "cpx  STM32<-HOST SYSTEM  20 01"]
+        for index, prefix in enumerate(expected_start):
+            if not frames[index].startswith(prefix):
+                fail("frame %d is %r, expected %r" % (index, frames[index], prefix))
+        frames = frames[3:]
+        crtp_prefix = "cpx  STM32<-HOST CRTP  "
+    else:
+        crtp_prefix = "syslink  "
+    for index, frame in enumerate(frames):
+        if not frame.startswith(crtp_prefix):
+            fail("frame %r does not carry CRTP in %s framing" % (frame, framing))
+    packets = [frame[len(crtp_prefix):] for frame in frames]
+    expected_count = 15 + len(positions) + 5 + 2
+    if len(packets) != expected_count:
+        fail("%d CRTP packets, expected %d" % (len(packets), expected_count))
+    for index in range(15):
+        if "hover" not in packets[index] or values(packets[index])["z"] != as_f32(altitude):
+            fail("take-off setpoint %d is %r" % (index, packets[index]))
+    for k, (x, y) in enumerate(positions):
+        packet = packets[15 + k]
+        v = values(packet)
+        if not packet.startswith("port 7 ch 0  position") or (v["x"], v["y"], v["z"], v["yaw"]) != (
+                as_f32(x), as_f32(y), as_f32(altitude), 0.0):
+            fail("plan sample %d: %r, expected x=%r y=%r z=%r" % (k, packet, x, y, altitude))
+    landing = packets[15 + len(positions):15 + len(positions) + 5]
+    heights = [values(packet)["z"] for packet in landing]
+    if not all("hover" in packet for packet in landing) or heights != sorted(heights, reverse=True) \
+            or heights[0] != as_f32(altitude) or not heights[-1] < altitude:
+        fail("landing setpoints %r do not sink from the altitude" % landing)
+    if packets[-2] != "port 7 ch 0  stop" or not packets[-1].startswith("port 7 ch 1  notify-setpoint-stop"):
+        fail("the flight does not end with stop and notify-setpoint-stop: %r" % packets[-2:])
+
+
+def sha256(path):
+    with open(path, "rb") as file:
+        return hashlib.sha256(file.read()).hexdigest()
+
+
+def command_dry_run(options):
+    fresh_directory(options.work_dir)
+    stream = os.path.join(options.work_dir, "flight.bin")
+    result = run(options.program, options.arguments + ["--dry-run", stream])
+    if result.returncode != 0:
+        fail("exit code %d, expected 0" % result.returncode)
+    if not os.path.isfile(stream):
+        fail("--dry-run wrote no file")
+    decoded = run(options.program, ["--decode", stream])
+    if decoded.returncode != 0:
+        fail("--decode exited with %d" % decoded.returncode)
+    check_flight_listing(decoded.stdout.strip().splitlines(), plan_positions(options.plan, options.robot),
+                         options.altitude, options.framing)
+
+    before = sha256(stream)
+    again = run(options.program, options.arguments + ["--dry-run", stream])
+    if again.returncode != 2 or "--force" not in again.stderr:
+        fail("a second dry run without --force should exit with 2 and suggest --force")
+    if sha256(stream) != before:
+        fail("the refused run changed the file")
+    with open(stream, "wb") as file:
+        file.write(b"stale")
+    forced = run(options.program, options.arguments + ["--dry-run", stream, "--force"])
+    if forced.returncode != 0 or sha256(stream) != before:
+        fail("the run with --force did not write the same stream again")
+
+
+def command_bad_plan(options):
+    fresh_directory(options.work_dir)
+    stream = os.path.join(options.work_dir, "flight.bin")
+    result = run(options.program, options.arguments + ["--dry-run", stream])
+    if result.returncode != 2:
+        fail("exit code %d, expected 2" % result.returncode)
+    lines = result.stderr.strip().splitlines()
+    if len(lines) != 1:
+        fail("expected one line on stderr, got %d" % len(lines))
+    if not re.search(options.expect, lines[0]):
+        fail("stderr does not match %r" % options.expect)
+    if result.stdout:
+        fail("a refused plan should print nothing on stdout")
+    if os.path.exists(stream):
+        fail("the --dry-run file was created")
+
+
+def command_corrupt(options):
+    fresh_directory(options.work_dir)
+    stream = os.path.join(options.work_dir, "flight.bin")
+    if run(options.program, options.arguments + ["--dry-run", stream]).returncode != 0:
+        fail("the dry run failed")
+    with open(stream, "rb") as file:
+        data = bytearray(file.read())
+    # The first take-off setpoint starts after FF 00 and the two 7-byte bring-up frames; flip
+    # a byte of its height.
+    data[16 + 20] ^= 0x40
+    with open(stream, "wb") as file:
+        file.write(data)
+    decoded = run(options.program, ["--decode", stream])
+    if decoded.returncode != 2:
+        fail("exit code %d, expected 2" % decoded.returncode)
+    if not re.search(r"^\s*16  error: bad checksum", decoded.stdout, re.MULTILINE):
+        fail("the listing does not report a bad checksum at byte 16")
+    if "1 framing error" not in decoded.stderr:
+        fail("stderr does not count the framing error")
+    # Every other frame still decodes.
+    if decoded.stdout.count("hover") != 14 + 5:
+        fail("the frames around the corrupted one should still decode")
+
+
+def command_no_device(options):
+    result = run(options.program, options.arguments + ["--device", "/nonexistent/ttyUSB9"])
+    if result.returncode != 1:
+        fail("exit code %d, expected 1" % result.returncode)
+    if "cannot open /nonexistent/ttyUSB9" not in result.stderr:
+        fail("stderr does not name the device")
+
+
+def read_cpx_frames(master, on_frame, seconds):
+    """Answers clear-to-send, then reads CPX frames (checking each checksum), calling
+    on_frame(index, payload) and answering each with FF 00, until notify-setpoint-stop arrives,
+    the program closes its end, or the time is up."""
+    os.write(master, b"\xff\x00")
+    buffer = b""
+    index = 0
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline:
+        ready, _, _ = select.select([master], [], [], 0.1)
+        if not ready:
+            continue
+        try:
+            chunk = os.read(master, 256)
+        except OSError:
+            return  # the program closed the device
+        if not chunk:
+            return
+        buffer += chunk
+        while len(buffer) >= 2:
+            if buffer[0] != 0xFF:
+                fail("byte 0x%02x outside a frame" % buffer[0])
+            length = buffer[1]
+            if length == 0:
+                buffer = buffer[2:]  # the host's clear-to-send answer
+                continue
+            if len(buffer) < length + 3:
+                break
+            payload, checksum = buffer[2:2 + length], buffer[2 + length]
+            expected = 0xFF ^ length
+            for byte in payload:
+                expected ^= byte
+            if checksum != expected:
+                fail("frame %d: bad checksum" % index)
+            buffer = buffer[length + 3:]
+            on_frame(index, payload)
+            index += 1
+            os.write(master, b"\xff\x00")
+            if payload[2:4] == b"\x7d\x00":
+                return
+
+
+def command_interrupt(options):
+    master, slave = os.openpty()
+    tty.setraw(slave)
+    command = [options.program] + options.arguments + ["--device", os.ttyname(slave)]
+    print("running: " + " ".join(command))
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    packets = []
+    # Two SYSTEM frames, 15 take-off setpoints, then Ctrl-C after the second plan sample.
+    press_at = [2 + 15 + 2]
+
+    def on_frame(index, payload):
+        packets.append(bytes(payload[2:]))  # the CRTP header and payload, after the CPX header
+        if index + 1 == press_at[0]:
+            process.send_signal(signal.SIGINT)
+            if options.presses == 2:
+                press_at[0] = -1
+        elif options.presses == 2 and press_at[0] == -1 and payload[3:4] == b"\x0a" and payload[2] == 0x7C \
+                and len(packets) > 2 + 15 + 2:
+            process.send_signal(signal.SIGINT)
+            press_at[0] = -2
+
+    try:
+        read_cpx_frames(master, on_frame, 20)
+        stdout, stderr = process.communicate(timeout=20)
+    finally:
+        if process.poll() is None:
+            process.kill()
+        os.close(master)
+        os.close(slave)
+    print("exit code: %d\nstdout:\n%s\nstderr:\n%s" % (process.returncode, stdout, stderr))
+    if process.returncode != 130:
+        fail("exit code %d, expected 130" % process.returncode)
+    crtp = packets[2:]
+    kinds = ["stop" if p == b"\x7c\x00" else "notify" if p[:2] == b"\x7d\x00" else
+             "position" if p[:2] == b"\x7c\x07" else "hover" if p[:2] == b"\x7c\x0a" else "other" for p in crtp]
+    print("received: " + " ".join(kinds))
+    positions = kinds.count("position")
+    if not 2 <= positions < 4:
+        fail("%d position setpoints: Ctrl-C after the second should have ended the plan early" % positions)
+    after = kinds[15 + positions:]
+    landing = len(after) - 2
+    # The second Ctrl-C goes out when the first landing setpoint arrives; the program sees it
+    # before the next setpoint unless this script was slow to send it.
+    expected_landing = [5] if options.presses == 1 else range(1, 5)
+    if landing not in expected_landing or after != ["hover"] * landing + ["stop", "notify"]:
+        fail("after Ctrl-C: %s, expected %s landing hover setpoints, stop, notify" % (after, list(expected_landing)))
+    heights = [struct.unpack("<f", p[14:18])[0] for p in crtp[15 + positions:15 + positions + landing]]
+    if heights != sorted(heights, reverse=True):
+        fail("the landing setpoints do not sink: %s" % heights)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("check", choices=("dry-run", "bad-plan", "corrupt", "no-device", "interrupt"))
+    parser.add_argument("--program", required=True)
+    parser.add_argument("--work-dir", required=True)
+    parser.add_argument("--plan", help="dry-run: the plan the arguments fly, to compare positions with")
+    parser.add_argument("--robot", type=int, default=0, help="dry-run: the robot the arguments fly")
+    parser.add_argument("--altitude", type=float, default=0.4, help="dry-run: the altitude the arguments fly at")
+    parser.add_argument("--framing", default="cpx", choices=("cpx", "syslink"))
+    parser.add_argument("--expect", help="bad-plan: a pattern the message must match")
+    parser.add_argument("--presses", type=int, default=1, choices=(1, 2), help="interrupt: Ctrl-C presses")
+    argv = sys.argv[1:]
+    split = argv.index("--") if "--" in argv else len(argv)
+    options = parser.parse_args(argv[:split])
+    options.arguments = argv[split + 1:]
+    {"dry-run": command_dry_run, "bad-plan": command_bad_plan, "corrupt": command_corrupt,
+     "no-device": command_no_device, "interrupt": command_interrupt}[options.check](options)
+    print("PASS")
+
+
+if __name__ == "__main__":
+    main()

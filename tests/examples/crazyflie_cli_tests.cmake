@@ -1,0 +1,60 @@
+# End-to-end tests of sceto-crazyflie without a Crazyflie, by check_crazyflie.py: dry runs
+# decoded and compared with the plan, refused plans, a corrupted stream, a missing device.
+# Included from examples/CMakeLists.txt, where the program is defined.
+
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+set(sceto_crazyflie_check "${CMAKE_CURRENT_LIST_DIR}/check_crazyflie.py")
+set(sceto_crazyflie_plans "${PROJECT_SOURCE_DIR}/tests/fixtures/crazyflie")
+set(sceto_crazyflie_work "${PROJECT_BINARY_DIR}/cli_tests")
+
+# sceto_crazyflie_test(name check [check options...] -- [program arguments...])
+function(sceto_crazyflie_test name check)
+  add_test(NAME sceto-crazyflie.${name}
+    COMMAND "${Python3_EXECUTABLE}" "${sceto_crazyflie_check}" ${check} --program $<TARGET_FILE:sceto-crazyflie>
+            --work-dir "${sceto_crazyflie_work}/sceto-crazyflie.${name}" ${ARGN})
+  set_tests_properties(sceto-crazyflie.${name} PROPERTIES LABELS cli TIMEOUT 60)
+endfunction()
+
+sceto_crazyflie_test(dry_run_cpx dry-run --plan "${sceto_crazyflie_plans}/short_plan.csv"
+  -- --plan "${sceto_crazyflie_plans}/short_plan.csv")
+sceto_crazyflie_test(dry_run_syslink dry-run --plan "${sceto_crazyflie_plans}/short_plan.csv" --framing syslink
+  --altitude 0.5 -- --plan "${sceto_crazyflie_plans}/short_plan.csv" --framing syslink --altitude 0.5)
+sceto_crazyflie_test(dry_run_double_integrator dry-run --plan "${sceto_crazyflie_plans}/double_integrator_plan.csv"
+  -- --plan "${sceto_crazyflie_plans}/double_integrator_plan.csv" --geofence 0,1,0,1)
+sceto_crazyflie_test(dry_run_robot_1 dry-run --plan "${sceto_crazyflie_plans}/two_robots.csv" --robot 1
+  -- --plan "${sceto_crazyflie_plans}/two_robots.csv" --robot 1)
+sceto_crazyflie_test(corrupt_stream corrupt -- --plan "${sceto_crazyflie_plans}/short_plan.csv")
+sceto_crazyflie_test(no_device no-device -- --plan "${sceto_crazyflie_plans}/short_plan.csv")
+
+# Refused plans: exit code 2, one message naming the line, no --dry-run file. The patterns
+# avoid ';' and unbalanced brackets, which CMake's lists would split on or glue together.
+# sceto_crazyflie_bad_plan(case pattern plan [more program arguments...])
+function(sceto_crazyflie_bad_plan case pattern plan)
+  sceto_crazyflie_test(bad_plan.${case} bad-plan "--expect=${pattern}"
+    -- --plan "${sceto_crazyflie_plans}/${plan}" ${ARGN})
+endfunction()
+sceto_crazyflie_bad_plan(nan "nan\\.csv: line 3: x is nan, not a finite number" nan.csv)
+sceto_crazyflie_bad_plan(outside_geofence
+  "outside_geofence\\.csv: line 5: .x, y. = .3\\.6, 1. lies outside the geofence x in .0, 3\\.5., y in .-1, 3\\.5."
+  outside_geofence.csv --geofence 0,3.5,-1,3.5)
+sceto_crazyflie_bad_plan(too_fast "too_fast\\.csv: line 4: the move from the previous sample takes 5 m/s, faster than --max-speed 2 m/s"
+  too_fast.csv)
+sceto_crazyflie_bad_plan(speed_limit_option "short_plan\\.csv: line 5: .* takes 1\\.41421 m/s, faster than --max-speed 1\\.2 m/s"
+  short_plan.csv --max-speed 1.2)
+sceto_crazyflie_bad_plan(wrong_header "wrong_header\\.csv: line 1: expected the header step,t,x,y,ux,uy" wrong_header.csv)
+sceto_crazyflie_bad_plan(missing_field "missing_field\\.csv: line 3: expected 6 fields, got 5" missing_field.csv)
+sceto_crazyflie_bad_plan(uneven_time "uneven_time\\.csv: line 4: the time step 0\\.15 s differs from the plan's first, 0\\.1 s"
+  uneven_time.csv)
+sceto_crazyflie_bad_plan(missing_file "no_such_plan\\.csv: cannot open the file" no_such_plan.csv)
+sceto_crazyflie_bad_plan(robot_not_in_plan "two_robots\\.csv: --robot 2: the plan has no rows for robot 2 .its robots are 0, 1."
+  two_robots.csv --robot 2)
+sceto_crazyflie_bad_plan(robot_without_column "short_plan\\.csv: --robot 1: the plan has no robot column"
+  short_plan.csv --robot 1)
+sceto_crazyflie_bad_plan(bad_geofence "--geofence: expected xmin < xmax and ymin < ymax" short_plan.csv --geofence 1,0,0,1)
+sceto_crazyflie_bad_plan(bad_altitude "--altitude: must lie in .0, 2. m, got -0\\.4" short_plan.csv --altitude -0.4)
+
+# Ctrl-C in flight, against a pseudo-terminal that plays the Crazyflie, with the waits scaled down.
+sceto_crazyflie_test(interrupt_lands interrupt
+  -- --plan "${sceto_crazyflie_plans}/short_plan.csv" --time-scale 0.2)
+sceto_crazyflie_test(second_interrupt_stops interrupt --presses 2
+  -- --plan "${sceto_crazyflie_plans}/short_plan.csv" --time-scale 0.2)
