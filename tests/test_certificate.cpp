@@ -4,6 +4,7 @@
 
 #include <sceto/certificate.hpp>
 #include <sceto/dynamics.hpp>
+#include <sceto/team.hpp>
 
 #include "lab_fixture.hpp"
 
@@ -153,4 +154,68 @@ TEST_CASE("dynamics, boundary and control-bound violations are reported by step"
     plan.controls.conservativeResize(2, 9);
     CHECK_THROWS_WITH(sceto::certify(problem, plan), Contains("11 states and 9 controls"));
   }
+}
+
+namespace {
+
+using Pair = sceto::Team<Model, 2>;
+using PairProblem = sceto::Problem<Pair, Basis>;
+
+// Two robots swapping ends of a corridor.
+PairProblem swap(int horizon, const Pair::State& start, const Pair::State& goal, double separation = 0.2) {
+  PairProblem problem(Pair(Model(0.1)), sceto::Workspace<2>({0.0, 0.0}, {4.0, 4.0}), sceto::TargetMeasure<Basis>::uniform(),
+                      horizon);
+  problem.set_start(start).set_goal(goal).set_control_bound(20.0).set_safety(sceto::SafetyConstraint::dcbf, 1.0);
+  problem.set_separation(separation);
+  return problem;
+}
+
+sceto::Plan<Pair> team_through(const Eigen::Matrix2Xd& first, const Eigen::Matrix2Xd& second) {
+  sceto::Plan<Pair> plan{Eigen::Matrix4Xd(4, first.cols()), Eigen::Matrix4Xd(4, first.cols() - 1)};
+  plan.states << first, second;
+  for (Eigen::Index t = 0; t + 1 < first.cols(); ++t) plan.controls.col(t) = (plan.states.col(t + 1) - plan.states.col(t)) / 0.1;
+  return plan;
+}
+
+}  // namespace
+
+TEST_CASE("two robots that pass each other at a distance are certified with their closest approach") {
+  // Robot 0 runs along y = 1.8, robot 1 back along y = 2.2: 0.4 m apart where they pass.
+  const Pair::State start(0.5, 1.8, 3.5, 2.2), goal(3.5, 1.8, 0.5, 2.2);
+  const PairProblem problem = swap(21, start, goal);
+  const auto certificate = sceto::certify(problem, team_through(line({0.5, 1.8}, {3.5, 1.8}, 21), line({3.5, 2.2}, {0.5, 2.2}, 21)));
+  for (const auto& failure : certificate.failures) INFO(failure);
+  CHECK(certificate.certified);
+  CHECK(certificate.min_separation.name == "robots 0 and 1");
+  CHECK(certificate.min_separation.value == Approx(0.4).margin(1e-9));
+  CHECK(certificate.separation_values.rows() == 1);
+  CHECK(certificate.separation_values(0, 10) == Approx(0.4 / 0.2 - 1.0).margin(1e-9));
+}
+
+TEST_CASE("robots that swap through each other between samples are caught on the segments") {
+  // Head on along y = 2 with an even number of samples: at t = 9 and t = 10 they are 3 / 19 m
+  // apart either side of the meeting point, beyond the 0.1 m separation at every sample, and
+  // they pass through each other in between.
+  const Pair::State start(0.5, 2.0, 3.5, 2.0), goal(3.5, 2.0, 0.5, 2.0);
+  const PairProblem problem = swap(20, start, goal, 0.1);
+  const auto plan = team_through(line({0.5, 2.0}, {3.5, 2.0}, 20), line({3.5, 2.0}, {0.5, 2.0}, 20));
+  const auto certificate = sceto::certify(problem, plan);
+  CHECK_FALSE(certificate.certified);
+  CHECK(certificate.separation_values.minCoeff() > 0.0);
+  CHECK(certificate.min_separation.value == Approx(0.0).margin(1e-9));
+  CHECK(certificate.min_separation.step == 9);
+  REQUIRE_FALSE(certificate.failures.empty());
+  CHECK_THAT(certificate.failures.back(), Contains("robots 0 and 1") || Contains("separation"));
+}
+
+TEST_CASE("each robot of a team is checked against every obstacle") {
+  Pair::State start(0.5, 2.0, 0.5, 0.5), goal(3.5, 2.0, 3.5, 0.5);
+  PairProblem problem = swap(20, start, goal);
+  problem.add_obstacle(sceto::DiskBarrier<2>({2.0, 2.0}, 0.3, 0.1, "post"));
+  // Robot 0 flies straight through the post; robot 1 well below it.
+  const auto certificate = sceto::certify(problem, team_through(line({0.5, 2.0}, {3.5, 2.0}, 20), line({0.5, 0.5}, {3.5, 0.5}, 20)));
+  CHECK_FALSE(certificate.certified);
+  CHECK(certificate.barrier_values.rows() == 2);
+  CHECK(certificate.min_segment.name == "post (robot 0)");
+  CHECK(certificate.barrier_values.row(1).minCoeff() > 0.0);
 }

@@ -5,6 +5,7 @@
 
 #include <sceto/problem.hpp>
 #include <sceto/dynamics.hpp>
+#include <sceto/team.hpp>
 
 #include "lab_fixture.hpp"
 
@@ -125,4 +126,59 @@ TEST_CASE("bad problems are rejected with a message naming the problem") {
     sceto::Plan<Model> plan{Eigen::Matrix2Xd::Zero(2, 9), Eigen::Matrix2Xd::Zero(2, 9)};
     CHECK_THROWS_WITH(problem.check_plan(plan, "solve"), Contains("9 states") && Contains("needs 10"));
   }
+}
+
+namespace {
+
+using Pair = sceto::Team<Model, 2>;
+using PairProblem = sceto::Problem<Pair, Basis>;
+
+PairProblem open_pair(const Pair::State& start, const Pair::State& goal) {
+  PairProblem problem(Pair(Model(0.1)), sceto::Workspace<2>({-1.0, -1.0}, {1.0, 1.0}), sceto::TargetMeasure<Basis>::uniform(), 40);
+  problem.set_start(start).set_goal(goal).set_control_bound(6.0).set_separation(0.1);
+  return problem;
+}
+
+}  // namespace
+
+TEST_CASE("a team's samples together give the average of the robots' coefficients") {
+  const PairProblem problem = open_pair({-0.8, 0.0, 0.8, 0.0}, {0.8, 0.0, -0.8, 0.0});
+  const auto plan = problem.initial_guess();
+  const auto joint = PairProblem::joint_positions(plan.states);
+  REQUIRE(joint.cols() == 80);
+  const Eigen::Matrix2Xd first = plan.states.topRows<2>(), second = plan.states.bottomRows<2>();
+  CHECK(joint.leftCols(40) == first);
+  CHECK(joint.rightCols(40) == second);
+  const auto& metric = problem.metric();
+  const auto average = metric.coefficients(std::vector<Eigen::Matrix2Xd>{first, second});
+  CHECK((metric.coefficients(joint) - average).cwiseAbs().maxCoeff() <= 1e-15);
+  CHECK((average - 0.5 * (metric.coefficients(first) + metric.coefficients(second))).cwiseAbs().maxCoeff() <= 1e-15);
+  CHECK(problem.weights().ergodic == 10.0);  // the paper's multi-robot weight
+}
+
+TEST_CASE("a head-on swap starts from lines bent to each robot's left") {
+  const PairProblem problem = open_pair({-0.8, 0.0, 0.8, 0.0}, {0.8, 0.0, -0.8, 0.0});
+  const auto straight = problem.straight_line_guess();
+  const auto bent = problem.initial_guess();
+  // Robot 0 flies +x and bends to +y, robot 1 flies -x and bends to -y, by the separation.
+  CHECK(bent.states(1, 20) == Approx(0.1).epsilon(1e-2));
+  CHECK(bent.states(3, 20) == Approx(-0.1).epsilon(1e-2));
+  CHECK(bent.states.row(0) == straight.states.row(0));
+  double closest = 1e9;
+  for (int t = 0; t < 40; ++t) closest = std::min(closest, (bent.states.col(t).head<2>() - bent.states.col(t).tail<2>()).norm());
+  CHECK(closest >= 0.1);
+  // Lines that never meet stay straight.
+  const PairProblem apart = open_pair({-0.8, -0.5, -0.8, 0.5}, {0.8, -0.5, 0.8, 0.5});
+  CHECK(apart.initial_guess().states == apart.straight_line_guess().states);
+}
+
+TEST_CASE("bad teams are rejected with a message naming the robots") {
+  CHECK_THROWS_WITH(open_pair({-0.8, 0.0, -0.75, 0.0}, {0.8, 0.0, -0.8, 0.0}).validate(),
+                    Contains("starts of robots 0 and 1 lie 0.05") && Contains("apart, closer than the separation 0.1"));
+  CHECK_THROWS_WITH(open_pair({-0.8, 0.0, 0.8, 0.0}, {0.8, 0.0, 1.5, 0.0}).validate(),
+                    Contains("goal of robot 1 position (1.5, 0) lies outside the workspace"));
+  PairProblem blocked = open_pair({-0.8, 0.0, 0.8, 0.0}, {0.8, 0.0, -0.8, 0.0});
+  blocked.add_obstacle(sceto::DiskBarrier<2>({0.8, 0.0}, 0.1, 0.1, "post"));
+  CHECK_THROWS_WITH(blocked.validate(), Contains("start of robot 1 lies inside obstacle 'post'"));
+  CHECK_THROWS_WITH(cluttered_lab().set_separation(0.1), Contains("a separation needs a team of at least two robots"));
 }

@@ -9,6 +9,7 @@
 #include <sceto/certificate.hpp>
 #include <sceto/dynamics.hpp>
 #include <sceto/solver.hpp>
+#include <sceto/team.hpp>
 
 #include "lab_fixture.hpp"
 
@@ -171,4 +172,32 @@ TEST_CASE("bad solver input is a clear std::invalid_argument") {
     guess.states(0, 7) = nan;
     CHECK_THROWS_WITH(sceto::solve(problem, guess), Contains("plan states") && Contains("finite"));
   }
+}
+
+TEST_CASE("two robots swapping ends head on converge to a certified plan that keeps them apart") {
+  using Pair = sceto::Team<Model, 2>;
+  sceto::Problem<Pair, Basis> problem(Pair(Model(0.1)), sceto::Workspace<2>({-1.0, -1.0}, {1.0, 1.0}),
+                                      sceto::TargetMeasure<Basis>::uniform(), 60);
+  problem.set_start({-0.8, 0.0, 0.8, 0.0}).set_goal({0.8, 0.0, -0.8, 0.0}).set_control_bound(6.0);
+  problem.set_safety(sceto::SafetyConstraint::dcbf, 0.2).set_separation(0.1);
+  const auto result = sceto::solve(problem);
+  INFO(result.report.reason);
+  CHECK(result.report.status == sceto::SolverStatus::converged);
+  const auto certificate = sceto::certify(problem, result.plan);
+  for (const auto& failure : certificate.failures) INFO(failure);
+  CHECK(certificate.certified);
+  // Independently of the certificate: the distance at every sample and, finely sampled, along
+  // every pair of simultaneous segments.
+  double closest = 1e9;
+  for (int t = 0; t + 1 < 60; ++t) {
+    for (int i = 0; i <= 200; ++i) {
+      const double s = i / 200.0;
+      const Eigen::Vector4d x = (1.0 - s) * result.plan.states.col(t) + s * result.plan.states.col(t + 1);
+      closest = std::min(closest, (x.head<2>() - x.tail<2>()).norm());
+    }
+  }
+  CHECK(closest >= 0.1 - 1e-6);
+  CHECK(certificate.min_separation.value == Approx(closest).margin(1e-6));
+  CHECK(result.ergodic_metric ==
+        Approx(problem.metric().value(sceto::Problem<Pair, Basis>::joint_positions(result.plan.states))).epsilon(1e-12));
 }

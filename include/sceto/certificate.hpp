@@ -38,7 +38,10 @@ struct CertificateEntry {
 //     segment is convex and a golden-section search finds its minimum (to 1e-12 in the segment
 //     parameter): the segment check is exact up to that tolerance, not sampled;
 //   - the dynamics residual, the start and goal residuals, control-bound violations, and with a
-//     workspace constraint, how far positions leave the box.
+//     workspace constraint, how far positions leave the box;
+//   - for a team, all of the above per robot, and with a separation, h_ij per pair at the
+//     samples, its DCBF margins, and its minimum along the segments both robots fly at once
+//     (also convex, so golden-section search is exact to its tolerance).
 // certified is true only when every check holds within its tolerance. Samples must clear the
 // obstacles whatever the safety mode, and so must the segments; the DCBF margins count only
 // for problems in DCBF mode.
@@ -46,9 +49,9 @@ struct Certificate {
   bool certified = false;
   CertificateTolerances tolerances;
 
-  Eigen::MatrixXd barrier_values;   // obstacles x T: h(x_t)
-  Eigen::MatrixXd dcbf_margins;     // obstacles x (T-1)
-  Eigen::MatrixXd segment_minima;   // obstacles x (T-1): min over the segment from x_t to x_{t+1}
+  Eigen::MatrixXd barrier_values;   // (robots obstacles) x T: h(x_t), robot after robot
+  Eigen::MatrixXd dcbf_margins;     // (robots obstacles) x (T-1)
+  Eigen::MatrixXd segment_minima;   // (robots obstacles) x (T-1): min over the segment from x_t to x_{t+1}
   Eigen::VectorXd dynamics_residuals;  // T-1: max entry of |x_{t+1} - f(x_t, u_t)|
   Eigen::VectorXd control_violations;  // T-1: largest excess of u_t over its bounds (0 inside)
   double start_residual = 0.0;
@@ -60,6 +63,16 @@ struct Certificate {
   CertificateEntry min_segment;      // smallest h along a segment; step t is the segment x_t -> x_{t+1}
   CertificateEntry max_dynamics_residual;
   CertificateEntry max_control_violation;
+
+  // A team with a separation: per robot pair (in the order of Problem::robot_pairs()) h_ij at
+  // the samples, its DCBF margins, and its minimum along the simultaneous segments; and the
+  // smallest distance in metres between two robots over samples and segments, named
+  // "robots i and j".
+  Eigen::MatrixXd separation_values;          // pairs x T
+  Eigen::MatrixXd separation_margins;         // pairs x (T-1)
+  Eigen::MatrixXd separation_segment_minima;  // pairs x (T-1)
+  CertificateEntry min_separation;
+  CertificateEntry min_separation_margin;
 
   // One line per failed check, naming the worst entry.
   std::vector<std::string> failures;
@@ -92,9 +105,6 @@ Certificate certify(const Problem<Model, Basis>& problem, const Plan<Model>& pla
 
   Certificate certificate;
   certificate.tolerances = tolerances;
-  certificate.barrier_values.resize(count, horizon);
-  certificate.dcbf_margins.resize(count, horizon - 1);
-  certificate.segment_minima.resize(count, horizon - 1);
   certificate.dynamics_residuals.resize(horizon - 1);
   certificate.control_violations.resize(horizon - 1);
 
@@ -110,29 +120,73 @@ Certificate certify(const Problem<Model, Basis>& problem, const Plan<Model>& pla
   }
   certificate.start_residual = (plan.states.col(0) - *problem.start()).cwiseAbs().maxCoeff();
   if (problem.goal()) certificate.goal_residual = (plan.states.col(horizon - 1) - *problem.goal()).cwiseAbs().maxCoeff();
-  for (int t = 0; t < horizon; ++t) {
-    const Position w = problem.workspace().to_unit(ProblemType::position(plan.states.col(t)));
-    certificate.workspace_violation =
-        std::max({certificate.workspace_violation, (w.array() - 1.0).maxCoeff(), (-w.array()).maxCoeff()});
+  constexpr int robots = ProblemType::robots;
+  for (int r = 0; r < robots; ++r) {
+    for (int t = 0; t < horizon; ++t) {
+      const Position w = problem.workspace().to_unit(ProblemType::position(plan.states.col(t), r));
+      certificate.workspace_violation =
+          std::max({certificate.workspace_violation, (w.array() - 1.0).maxCoeff(), (-w.array()).maxCoeff()});
+    }
   }
 
-  for (int i = 0; i < count; ++i) {
-    const auto& obstacle = obstacles[i];
-    for (int t = 0; t < horizon; ++t) {
-      const double h = obstacle.value(ProblemType::position(plan.states.col(t)));
-      certificate.barrier_values(i, t) = h;
-      detail::track_minimum(certificate.min_barrier, obstacle.name(), t, h);
+  certificate.barrier_values.resize(robots * count, horizon);
+  certificate.dcbf_margins.resize(robots * count, horizon - 1);
+  certificate.segment_minima.resize(robots * count, horizon - 1);
+  for (int r = 0; r < robots; ++r) {
+    for (int i = 0; i < count; ++i) {
+      const auto& obstacle = obstacles[i];
+      const int row = r * count + i;
+      const std::string name = robots > 1 ? obstacle.name() + " (robot " + std::to_string(r) + ")" : obstacle.name();
+      for (int t = 0; t < horizon; ++t) {
+        const double h = obstacle.value(ProblemType::position(plan.states.col(t), r));
+        certificate.barrier_values(row, t) = h;
+        detail::track_minimum(certificate.min_barrier, name, t, h);
+      }
+      for (int t = 0; t + 1 < horizon; ++t) {
+        const double margin =
+            problem.dcbf().margin(certificate.barrier_values(row, t), certificate.barrier_values(row, t + 1));
+        certificate.dcbf_margins(row, t) = margin;
+        detail::track_minimum(certificate.min_dcbf_margin, name, t, margin);
+        const Position from = ProblemType::position(plan.states.col(t), r);
+        const Position to = ProblemType::position(plan.states.col(t + 1), r);
+        const double lowest = detail::convex_minimum_on_unit_interval(
+            [&](double s) { return obstacle.value(Position(from + s * (to - from))); }).value;
+        certificate.segment_minima(row, t) = lowest;
+        detail::track_minimum(certificate.min_segment, name, t, lowest);
+      }
     }
-    for (int t = 0; t + 1 < horizon; ++t) {
-      const double margin = problem.dcbf().margin(certificate.barrier_values(i, t), certificate.barrier_values(i, t + 1));
-      certificate.dcbf_margins(i, t) = margin;
-      detail::track_minimum(certificate.min_dcbf_margin, obstacle.name(), t, margin);
-      const Position from = ProblemType::position(plan.states.col(t));
-      const Position to = ProblemType::position(plan.states.col(t + 1));
-      const double lowest = detail::convex_minimum_on_unit_interval(
-          [&](double s) { return obstacle.value(Position(from + s * (to - from))); }).value;
-      certificate.segment_minima(i, t) = lowest;
-      detail::track_minimum(certificate.min_segment, obstacle.name(), t, lowest);
+  }
+
+  const auto pairs = ProblemType::robot_pairs();
+  const bool separated = problem.separation().has_value() && problem.safety() != SafetyConstraint::none;
+  if (separated) {
+    const double d = problem.separation()->minimum_distance();
+    const int pair_count = static_cast<int>(pairs.size());
+    certificate.separation_values.resize(pair_count, horizon);
+    certificate.separation_margins.resize(pair_count, horizon - 1);
+    certificate.separation_segment_minima.resize(pair_count, horizon - 1);
+    for (int q = 0; q < pair_count; ++q) {
+      const auto [a, b] = pairs[static_cast<std::size_t>(q)];
+      const std::string name = "robots " + std::to_string(a) + " and " + std::to_string(b);
+      const auto offset = [&](int t) {
+        return Position(ProblemType::position(plan.states.col(t), a) - ProblemType::position(plan.states.col(t), b));
+      };
+      for (int t = 0; t < horizon; ++t) {
+        const double distance = offset(t).norm();
+        certificate.separation_values(q, t) = distance / d - 1.0;
+        detail::track_minimum(certificate.min_separation, name, t, distance);
+      }
+      for (int t = 0; t + 1 < horizon; ++t) {
+        const double margin =
+            problem.dcbf().margin(certificate.separation_values(q, t), certificate.separation_values(q, t + 1));
+        certificate.separation_margins(q, t) = margin;
+        detail::track_minimum(certificate.min_separation_margin, name, t, margin);
+        const Position from = offset(t), to = offset(t + 1);
+        const double closest = detail::convex_minimum_on_unit_interval(
+            [&](double s) { return Position(from + s * (to - from)).norm(); }).value;
+        certificate.separation_segment_minima(q, t) = closest / d - 1.0;
+        detail::track_minimum(certificate.min_separation, name, t, closest);
+      }
     }
   }
 
@@ -166,6 +220,16 @@ Certificate certify(const Problem<Model, Basis>& problem, const Plan<Model>& pla
     }
     if (certificate.min_segment.value < -tolerances.barrier) {
       failures.push_back("the segment after a sample crosses obstacle " + entry_text(certificate.min_segment));
+    }
+  }
+  if (separated) {
+    const double d = problem.separation()->minimum_distance();
+    if (certificate.min_separation.value < d * (1.0 - tolerances.barrier)) {
+      failures.push_back("two robots come closer than the separation " + detail::format_number(d) + ": " +
+                         entry_text(certificate.min_separation));
+    }
+    if (problem.safety() == SafetyConstraint::dcbf && certificate.min_separation_margin.value < -tolerances.barrier) {
+      failures.push_back("DCBF condition violated for the separation of " + entry_text(certificate.min_separation_margin));
     }
   }
   certificate.certified = failures.empty();

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -15,6 +16,7 @@
 #include <sceto/detail/validation.hpp>
 #include <sceto/measure.hpp>
 #include <sceto/metric.hpp>
+#include <sceto/team.hpp>
 #include <sceto/workspace.hpp>
 
 namespace sceto {
@@ -50,12 +52,19 @@ struct Plan {
 //               lower <= u_t <= upper,  and per obstacle the DCBF or distance condition.
 // Setters validate what they are given; validate() checks how the parts fit together and is
 // called by the solver and the certificate.
+//
+// With a Team model, the obstacle conditions hold for every robot, the ergodic metric is that of
+// the robots' averaged coefficients (their samples together), and set_separation adds, for
+// every pair of robots, the same kind of condition (DCBF or distance) on
+// h_ij = ||p_i - p_j|| / d - 1 (Lerch, Dong, Abraham, ICRA 2023, Sec. IV; every pair, where the
+// authors' code constrained one).
 template <class Model, class Basis>
 class Problem {
  public:
   static constexpr int state_dim = Model::state_dim;
   static constexpr int control_dim = Model::control_dim;
   static constexpr int position_dim = Model::position_dim;
+  static constexpr int robots = robot_count<Model>;
   static_assert(position_dim == Basis::dim, "the basis must span the model's position space");
 
   using ModelType = Model;
@@ -66,11 +75,13 @@ class Problem {
   using Obstacle = ObstacleBarrier<position_dim>;
   using ControlWeight = Eigen::Matrix<double, control_dim, control_dim>;
   using PlanType = Plan<Model>;
+  using Positions = Eigen::Matrix<double, position_dim, Eigen::Dynamic>;
+  using Separation = SeparationBarrier<position_dim>;
 
-  // Defaults are the paper's single-robot weights: 5 E + 0.1 mean(u^2) + the workspace
+  // Defaults are the paper's weights: 5 E (10 E for a team) + 0.1 mean(u^2) + the workspace
   // penalty, where mean(u^2) averages over all control entries, i.e. R = (0.1 / m) I.
   struct Weights {
-    double ergodic = 5.0;
+    double ergodic = robots > 1 ? 10.0 : 5.0;
     ControlWeight control = ControlWeight::Identity() * (0.1 / control_dim);
     double workspace_penalty = 1.0;
   };
@@ -129,6 +140,14 @@ class Problem {
     return *this;
   }
 
+  // Every pair of robots stays minimum_distance apart (centre to centre), by the safety mode's
+  // condition on h_ij; only for a Team of at least two robots.
+  Problem& set_separation(double minimum_distance) {
+    if (robots < 2) detail::throw_invalid("Problem", "a separation needs a team of at least two robots");
+    separation_ = Separation(minimum_distance);
+    return *this;
+  }
+
   // Also sets the default for segment safety: on for DCBF mode, off otherwise (the paper's
   // ETO baseline constrains samples only). Call set_segment_safety afterwards to override.
   Problem& set_safety(SafetyConstraint safety, double gamma = 0.2) {
@@ -184,8 +203,27 @@ class Problem {
   const Dcbf& dcbf() const { return dcbf_; }
   WorkspaceBound workspace_bound() const { return workspace_bound_; }
   const Weights& weights() const { return weights_; }
+  const std::optional<Separation>& separation() const { return separation_; }
 
-  static Position position(const State& x) { return x.template head<position_dim>(); }
+  // Robot r's position in a state.
+  static Position position(const State& x, int robot = 0) {
+    return x.template segment<position_dim>(robot_state_offset<Model>(robot));
+  }
+
+  // Every robot's position at every sample, robot after robot (column r T + t): the samples
+  // whose ergodic metric is the team's.
+  template <class Derived>
+  static Positions joint_positions(const Eigen::MatrixBase<Derived>& states) {
+    const Eigen::Index T = states.cols();
+    Positions positions(position_dim, robots * T);
+    for (int r = 0; r < robots; ++r) {
+      for (Eigen::Index t = 0; t < T; ++t) positions.col(r * T + t) = position(states.col(t), r);
+    }
+    return positions;
+  }
+
+  // The label of robot r in messages: empty for a single robot.
+  static std::string robot_label(int robot) { return robots > 1 ? " of robot " + std::to_string(robot) : ""; }
 
   // Checks that the parts fit together: a start is set, and start and goal lie in the
   // workspace and outside every obstacle (naming the obstacle and its h).
@@ -193,6 +231,15 @@ class Problem {
     if (!start_) detail::throw_invalid("Problem", "no start state is set");
     check_endpoint(*start_, "start");
     if (goal_) check_endpoint(*goal_, "goal");
+  }
+
+  // The robot pairs (i, j), i < j, and h_ij of a state.
+  static std::vector<std::pair<int, int>> robot_pairs() {
+    std::vector<std::pair<int, int>> pairs;
+    for (int i = 0; i < robots; ++i) {
+      for (int j = i + 1; j < robots; ++j) pairs.emplace_back(i, j);
+    }
+    return pairs;
   }
 
   // The straight line from start to goal (or the start held, with a free end) and zero
@@ -215,31 +262,58 @@ class Problem {
   // the line points along it, nothing pushes the path to either side, and the solver stalls;
   // such a line is bent sideways by a half sine whose amplitude is a quarter of the obstacle's
   // smallest buffered half extent (the inverse of its Lipschitz constant).
+  //
+  // A team's straight lines are bent the same way per robot, and where two robots' lines come
+  // closer than the separation (a head-on swap, say), each of the two is bent to its own left
+  // by the separation, so that the pair starts out passing each other rather than meeting.
   PlanType initial_guess() const {
     PlanType plan = straight_line_guess();
     if (!goal_ || position_dim < 2 || safety_ == SafetyConstraint::none) return plan;
-    const Position line = position(*goal_) - position(*start_);
-    if (!(line.norm() > 0.0)) return plan;
-    const Position direction = line.normalized();
-    double bend = 0.0;
-    for (const auto& obstacle : obstacles_) {
-      bool inside = false, along_symmetry = true;
-      for (int t = 0; t < horizon_; ++t) {
-        Position gradient;
-        if (obstacle.value(position(plan.states.col(t)), gradient) >= 0.0) continue;
-        inside = true;
-        const Position across = gradient - gradient.dot(direction) * direction;
-        along_symmetry = along_symmetry && across.norm() <= 1e-2 * gradient.norm();
-      }
-      if (inside && along_symmetry) bend = std::max(bend, 0.25 / obstacle.lipschitz_constant());
-    }
-    if (bend == 0.0) return plan;
-    int axis = 0;
-    direction.cwiseAbs().minCoeff(&axis);
-    const Position side = (Position::Unit(axis) - direction[axis] * direction).normalized();
     const double pi = std::acos(-1.0);
-    for (int t = 1; t + 1 < horizon_; ++t) {
-      plan.states.col(t).template head<position_dim>() += bend * std::sin(pi * t / (horizon_ - 1)) * side;
+    std::vector<double> bends(robots, 0.0);
+    std::vector<Position> sides(robots, Position::Zero());
+    for (int r = 0; r < robots; ++r) {
+      const Position line = position(*goal_, r) - position(*start_, r);
+      if (!(line.norm() > 0.0)) continue;
+      const Position direction = line.normalized();
+      for (const auto& obstacle : obstacles_) {
+        bool inside = false, along_symmetry = true;
+        for (int t = 0; t < horizon_; ++t) {
+          Position gradient;
+          if (obstacle.value(position(plan.states.col(t), r), gradient) >= 0.0) continue;
+          inside = true;
+          const Position across = gradient - gradient.dot(direction) * direction;
+          along_symmetry = along_symmetry && across.norm() <= 1e-2 * gradient.norm();
+        }
+        if (inside && along_symmetry) bends[r] = std::max(bends[r], 0.25 / obstacle.lipschitz_constant());
+      }
+      if (position_dim == 2) {
+        sides[r][0] = -direction[1];
+        sides[r][1] = direction[0];
+      } else {
+        int axis = 0;
+        direction.cwiseAbs().minCoeff(&axis);
+        sides[r] = (Position::Unit(axis) - direction[axis] * direction).normalized();
+      }
+    }
+    if (separation_) {
+      for (const auto& [i, j] : robot_pairs()) {
+        double closest = std::numeric_limits<double>::infinity();
+        for (int t = 0; t < horizon_; ++t) {
+          closest = std::min(closest, (position(plan.states.col(t), i) - position(plan.states.col(t), j)).norm());
+        }
+        if (closest < separation_->minimum_distance()) {
+          bends[i] = std::max(bends[i], separation_->minimum_distance());
+          bends[j] = std::max(bends[j], separation_->minimum_distance());
+        }
+      }
+    }
+    for (int r = 0; r < robots; ++r) {
+      if (bends[r] == 0.0) continue;
+      for (int t = 1; t + 1 < horizon_; ++t) {
+        plan.states.col(t).template segment<position_dim>(robot_state_offset<Model>(r)) +=
+            bends[r] * std::sin(pi * t / (horizon_ - 1)) * sides[r];
+      }
     }
     return plan;
   }
@@ -257,18 +331,31 @@ class Problem {
 
  private:
   void check_endpoint(const State& x, const char* which) const {
-    const Position p = position(x);
-    if (!workspace_.contains(p)) {
-      detail::throw_invalid("Problem", std::string(which) + " position (" + detail::format_number(p[0]) +
-                                           (position_dim > 1 ? ", " + detail::format_number(p[1]) : std::string()) +
-                                           (position_dim > 2 ? ", ..." : "") + ") lies outside the workspace");
+    for (int r = 0; r < robots; ++r) {
+      const Position p = position(x, r);
+      const std::string what = std::string(which) + robot_label(r);
+      if (!workspace_.contains(p)) {
+        detail::throw_invalid("Problem", what + " position (" + detail::format_number(p[0]) +
+                                             (position_dim > 1 ? ", " + detail::format_number(p[1]) : std::string()) +
+                                             (position_dim > 2 ? ", ..." : "") + ") lies outside the workspace");
+      }
+      if (safety_ == SafetyConstraint::none) continue;
+      for (const auto& obstacle : obstacles_) {
+        const double h = obstacle.value(p);
+        if (h < 0.0) {
+          detail::throw_invalid("Problem", what + " lies inside obstacle '" + obstacle.name() + "' (h = " +
+                                               detail::format_number(h) + " < 0)");
+        }
+      }
     }
-    if (safety_ == SafetyConstraint::none) return;
-    for (const auto& obstacle : obstacles_) {
-      const double h = obstacle.value(p);
-      if (h < 0.0) {
-        detail::throw_invalid("Problem", std::string(which) + " lies inside obstacle '" + obstacle.name() +
-                                             "' (h = " + detail::format_number(h) + " < 0)");
+    if (!separation_ || safety_ == SafetyConstraint::none) return;
+    for (const auto& [i, j] : robot_pairs()) {
+      const double distance = (position(x, i) - position(x, j)).norm();
+      if (distance < separation_->minimum_distance()) {
+        detail::throw_invalid("Problem", std::string(which) + "s of robots " + std::to_string(i) + " and " +
+                                             std::to_string(j) + " lie " + detail::format_number(distance) +
+                                             " apart, closer than the separation " +
+                                             detail::format_number(separation_->minimum_distance()));
       }
     }
   }
@@ -288,6 +375,7 @@ class Problem {
   Dcbf dcbf_{0.2};
   WorkspaceBound workspace_bound_ = WorkspaceBound::penalty;
   Weights weights_{};
+  std::optional<Separation> separation_;
 };
 
 }  // namespace sceto

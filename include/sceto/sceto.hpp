@@ -10,6 +10,7 @@
 #include <sceto/metric.hpp>
 #include <sceto/workspace.hpp>
 #include <sceto/dynamics.hpp>
+#include <sceto/team.hpp>
 #include <sceto/barrier.hpp>
 #include <sceto/problem.hpp>
 #include <sceto/certificate.hpp>

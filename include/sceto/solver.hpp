@@ -51,7 +51,11 @@ class Solver {
     transcription_.pack(guess, z_);
     result.report = core_.solve(z_);
     transcription_.unpack(z_, result.plan);
-    result.ergodic_metric = problem_.metric().value(result.plan.states.template topRows<Model::position_dim>());
+    if constexpr (ProblemType::robots == 1) {
+      result.ergodic_metric = problem_.metric().value(result.plan.states.template topRows<Model::position_dim>());
+    } else {
+      result.ergodic_metric = problem_.metric().value(ProblemType::joint_positions(result.plan.states));
+    }
   }
 
  private:

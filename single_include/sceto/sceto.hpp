@@ -1266,6 +1266,107 @@ Eigen::Matrix<double, Model::position_dim, 1> position_of(const typename Model::
 
 }  // namespace sceto
 // end file include/sceto/dynamics.hpp
+// begin file include/sceto/team.hpp
+
+#include <array>
+#include <type_traits>
+
+#include <Eigen/Core>
+
+
+namespace sceto {
+
+// N robots of one model planned as one: the state stacks the robots' states (robot r's in
+// entries r n .. r n + n - 1) and the control their controls, and each robot moves by its own
+// dynamics, so A and B are block diagonal. The count is a compile-time constant, like every
+// other size in sceto: a time step's variables, N (n + m) of them (16 for four planar single
+// integrators, 32 for eight), then form a fixed-size block, and the solver's banded
+// factorisation runs on fixed-size matrices without heap allocation. A program that plans
+// teams of several sizes instantiates the sizes it supports.
+//
+// Everything that looks at positions (the ergodic metric, obstacles, the workspace, pairwise
+// separation) reads each robot's position from the first position_dim entries of its state.
+template <class Robot, int N>
+class Team {
+ public:
+  static_assert(N >= 1, "a team has at least one robot");
+  using RobotModel = Robot;
+  static constexpr int robots = N;
+  static constexpr int robot_state_dim = Robot::state_dim;
+  static constexpr int robot_control_dim = Robot::control_dim;
+  static constexpr int state_dim = N * Robot::state_dim;
+  static constexpr int control_dim = N * Robot::control_dim;
+  static constexpr int position_dim = Robot::position_dim;
+  using State = Eigen::Matrix<double, state_dim, 1>;
+  using Control = Eigen::Matrix<double, control_dim, 1>;
+  using StateJacobian = Eigen::Matrix<double, state_dim, state_dim>;
+  using ControlJacobian = Eigen::Matrix<double, state_dim, control_dim>;
+
+  explicit Team(const Robot& robot) : robot_(robot) {}
+
+  const Robot& robot() const { return robot_; }
+
+  State step(const State& x, const Control& u) const {
+    State next;
+    for (int r = 0; r < N; ++r) {
+      next.template segment<robot_state_dim>(r * robot_state_dim) =
+          robot_.step(x.template segment<robot_state_dim>(r * robot_state_dim),
+                      u.template segment<robot_control_dim>(r * robot_control_dim));
+    }
+    return next;
+  }
+
+  State step(const State& x, const Control& u, StateJacobian& A, ControlJacobian& B) const {
+    A.setZero();
+    B.setZero();
+    State next;
+    typename Robot::StateJacobian robot_A;
+    typename Robot::ControlJacobian robot_B;
+    for (int r = 0; r < N; ++r) {
+      next.template segment<robot_state_dim>(r * robot_state_dim) =
+          robot_.step(x.template segment<robot_state_dim>(r * robot_state_dim),
+                      u.template segment<robot_control_dim>(r * robot_control_dim), robot_A, robot_B);
+      A.template block<robot_state_dim, robot_state_dim>(r * robot_state_dim, r * robot_state_dim) = robot_A;
+      B.template block<robot_state_dim, robot_control_dim>(r * robot_state_dim, r * robot_control_dim) = robot_B;
+    }
+    return next;
+  }
+
+  // The team's state from the robots' states, and robot r's state back from it.
+  static State stack(const std::array<typename Robot::State, N>& states) {
+    State x;
+    for (int r = 0; r < N; ++r) x.template segment<robot_state_dim>(r * robot_state_dim) = states[r];
+    return x;
+  }
+
+ private:
+  Robot robot_;
+};
+
+// How many robots a model moves (1 for every single-robot model), the model of one of them,
+// and where robot r's state begins within the model's state.
+template <class Model, class = void>
+struct RobotsOf {
+  static constexpr int count = 1;
+  using Robot = Model;
+};
+
+template <class Model>
+struct RobotsOf<Model, std::void_t<typename Model::RobotModel>> {
+  static constexpr int count = Model::robots;
+  using Robot = typename Model::RobotModel;
+};
+
+template <class Model>
+constexpr int robot_count = RobotsOf<Model>::count;
+
+template <class Model>
+constexpr int robot_state_offset(int robot) {
+  return robot * RobotsOf<Model>::Robot::state_dim;
+}
+
+}  // namespace sceto
+// end file include/sceto/team.hpp
 // begin file include/sceto/barrier.hpp
 
 #include <cmath>
@@ -1679,6 +1780,7 @@ class Dcbf {
 // end file include/sceto/barrier.hpp
 // begin file include/sceto/problem.hpp
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -1723,12 +1825,19 @@ struct Plan {
 //               lower <= u_t <= upper,  and per obstacle the DCBF or distance condition.
 // Setters validate what they are given; validate() checks how the parts fit together and is
 // called by the solver and the certificate.
+//
+// With a Team model, the obstacle conditions hold for every robot, the ergodic metric is that of
+// the robots' averaged coefficients (their samples together), and set_separation adds, for
+// every pair of robots, the same kind of condition (DCBF or distance) on
+// h_ij = ||p_i - p_j|| / d - 1 (Lerch, Dong, Abraham, ICRA 2023, Sec. IV; every pair, where the
+// authors' code constrained one).
 template <class Model, class Basis>
 class Problem {
  public:
   static constexpr int state_dim = Model::state_dim;
   static constexpr int control_dim = Model::control_dim;
   static constexpr int position_dim = Model::position_dim;
+  static constexpr int robots = robot_count<Model>;
   static_assert(position_dim == Basis::dim, "the basis must span the model's position space");
 
   using ModelType = Model;
@@ -1739,11 +1848,13 @@ class Problem {
   using Obstacle = ObstacleBarrier<position_dim>;
   using ControlWeight = Eigen::Matrix<double, control_dim, control_dim>;
   using PlanType = Plan<Model>;
+  using Positions = Eigen::Matrix<double, position_dim, Eigen::Dynamic>;
+  using Separation = SeparationBarrier<position_dim>;
 
-  // Defaults are the paper's single-robot weights: 5 E + 0.1 mean(u^2) + the workspace
+  // Defaults are the paper's weights: 5 E (10 E for a team) + 0.1 mean(u^2) + the workspace
   // penalty, where mean(u^2) averages over all control entries, i.e. R = (0.1 / m) I.
   struct Weights {
-    double ergodic = 5.0;
+    double ergodic = robots > 1 ? 10.0 : 5.0;
     ControlWeight control = ControlWeight::Identity() * (0.1 / control_dim);
     double workspace_penalty = 1.0;
   };
@@ -1802,6 +1913,14 @@ class Problem {
     return *this;
   }
 
+  // Every pair of robots stays minimum_distance apart (centre to centre), by the safety mode's
+  // condition on h_ij; only for a Team of at least two robots.
+  Problem& set_separation(double minimum_distance) {
+    if (robots < 2) detail::throw_invalid("Problem", "a separation needs a team of at least two robots");
+    separation_ = Separation(minimum_distance);
+    return *this;
+  }
+
   // Also sets the default for segment safety: on for DCBF mode, off otherwise (the paper's
   // ETO baseline constrains samples only). Call set_segment_safety afterwards to override.
   Problem& set_safety(SafetyConstraint safety, double gamma = 0.2) {
@@ -1857,8 +1976,27 @@ class Problem {
   const Dcbf& dcbf() const { return dcbf_; }
   WorkspaceBound workspace_bound() const { return workspace_bound_; }
   const Weights& weights() const { return weights_; }
+  const std::optional<Separation>& separation() const { return separation_; }
 
-  static Position position(const State& x) { return x.template head<position_dim>(); }
+  // Robot r's position in a state.
+  static Position position(const State& x, int robot = 0) {
+    return x.template segment<position_dim>(robot_state_offset<Model>(robot));
+  }
+
+  // Every robot's position at every sample, robot after robot (column r T + t): the samples
+  // whose ergodic metric is the team's.
+  template <class Derived>
+  static Positions joint_positions(const Eigen::MatrixBase<Derived>& states) {
+    const Eigen::Index T = states.cols();
+    Positions positions(position_dim, robots * T);
+    for (int r = 0; r < robots; ++r) {
+      for (Eigen::Index t = 0; t < T; ++t) positions.col(r * T + t) = position(states.col(t), r);
+    }
+    return positions;
+  }
+
+  // The label of robot r in messages: empty for a single robot.
+  static std::string robot_label(int robot) { return robots > 1 ? " of robot " + std::to_string(robot) : ""; }
 
   // Checks that the parts fit together: a start is set, and start and goal lie in the
   // workspace and outside every obstacle (naming the obstacle and its h).
@@ -1866,6 +2004,15 @@ class Problem {
     if (!start_) detail::throw_invalid("Problem", "no start state is set");
     check_endpoint(*start_, "start");
     if (goal_) check_endpoint(*goal_, "goal");
+  }
+
+  // The robot pairs (i, j), i < j, and h_ij of a state.
+  static std::vector<std::pair<int, int>> robot_pairs() {
+    std::vector<std::pair<int, int>> pairs;
+    for (int i = 0; i < robots; ++i) {
+      for (int j = i + 1; j < robots; ++j) pairs.emplace_back(i, j);
+    }
+    return pairs;
   }
 
   // The straight line from start to goal (or the start held, with a free end) and zero
@@ -1888,31 +2035,58 @@ class Problem {
   // the line points along it, nothing pushes the path to either side, and the solver stalls;
   // such a line is bent sideways by a half sine whose amplitude is a quarter of the obstacle's
   // smallest buffered half extent (the inverse of its Lipschitz constant).
+  //
+  // A team's straight lines are bent the same way per robot, and where two robots' lines come
+  // closer than the separation (a head-on swap, say), each of the two is bent to its own left
+  // by the separation, so that the pair starts out passing each other rather than meeting.
   PlanType initial_guess() const {
     PlanType plan = straight_line_guess();
     if (!goal_ || position_dim < 2 || safety_ == SafetyConstraint::none) return plan;
-    const Position line = position(*goal_) - position(*start_);
-    if (!(line.norm() > 0.0)) return plan;
-    const Position direction = line.normalized();
-    double bend = 0.0;
-    for (const auto& obstacle : obstacles_) {
-      bool inside = false, along_symmetry = true;
-      for (int t = 0; t < horizon_; ++t) {
-        Position gradient;
-        if (obstacle.value(position(plan.states.col(t)), gradient) >= 0.0) continue;
-        inside = true;
-        const Position across = gradient - gradient.dot(direction) * direction;
-        along_symmetry = along_symmetry && across.norm() <= 1e-2 * gradient.norm();
-      }
-      if (inside && along_symmetry) bend = std::max(bend, 0.25 / obstacle.lipschitz_constant());
-    }
-    if (bend == 0.0) return plan;
-    int axis = 0;
-    direction.cwiseAbs().minCoeff(&axis);
-    const Position side = (Position::Unit(axis) - direction[axis] * direction).normalized();
     const double pi = std::acos(-1.0);
-    for (int t = 1; t + 1 < horizon_; ++t) {
-      plan.states.col(t).template head<position_dim>() += bend * std::sin(pi * t / (horizon_ - 1)) * side;
+    std::vector<double> bends(robots, 0.0);
+    std::vector<Position> sides(robots, Position::Zero());
+    for (int r = 0; r < robots; ++r) {
+      const Position line = position(*goal_, r) - position(*start_, r);
+      if (!(line.norm() > 0.0)) continue;
+      const Position direction = line.normalized();
+      for (const auto& obstacle : obstacles_) {
+        bool inside = false, along_symmetry = true;
+        for (int t = 0; t < horizon_; ++t) {
+          Position gradient;
+          if (obstacle.value(position(plan.states.col(t), r), gradient) >= 0.0) continue;
+          inside = true;
+          const Position across = gradient - gradient.dot(direction) * direction;
+          along_symmetry = along_symmetry && across.norm() <= 1e-2 * gradient.norm();
+        }
+        if (inside && along_symmetry) bends[r] = std::max(bends[r], 0.25 / obstacle.lipschitz_constant());
+      }
+      if (position_dim == 2) {
+        sides[r][0] = -direction[1];
+        sides[r][1] = direction[0];
+      } else {
+        int axis = 0;
+        direction.cwiseAbs().minCoeff(&axis);
+        sides[r] = (Position::Unit(axis) - direction[axis] * direction).normalized();
+      }
+    }
+    if (separation_) {
+      for (const auto& [i, j] : robot_pairs()) {
+        double closest = std::numeric_limits<double>::infinity();
+        for (int t = 0; t < horizon_; ++t) {
+          closest = std::min(closest, (position(plan.states.col(t), i) - position(plan.states.col(t), j)).norm());
+        }
+        if (closest < separation_->minimum_distance()) {
+          bends[i] = std::max(bends[i], separation_->minimum_distance());
+          bends[j] = std::max(bends[j], separation_->minimum_distance());
+        }
+      }
+    }
+    for (int r = 0; r < robots; ++r) {
+      if (bends[r] == 0.0) continue;
+      for (int t = 1; t + 1 < horizon_; ++t) {
+        plan.states.col(t).template segment<position_dim>(robot_state_offset<Model>(r)) +=
+            bends[r] * std::sin(pi * t / (horizon_ - 1)) * sides[r];
+      }
     }
     return plan;
   }
@@ -1930,18 +2104,31 @@ class Problem {
 
  private:
   void check_endpoint(const State& x, const char* which) const {
-    const Position p = position(x);
-    if (!workspace_.contains(p)) {
-      detail::throw_invalid("Problem", std::string(which) + " position (" + detail::format_number(p[0]) +
-                                           (position_dim > 1 ? ", " + detail::format_number(p[1]) : std::string()) +
-                                           (position_dim > 2 ? ", ..." : "") + ") lies outside the workspace");
+    for (int r = 0; r < robots; ++r) {
+      const Position p = position(x, r);
+      const std::string what = std::string(which) + robot_label(r);
+      if (!workspace_.contains(p)) {
+        detail::throw_invalid("Problem", what + " position (" + detail::format_number(p[0]) +
+                                             (position_dim > 1 ? ", " + detail::format_number(p[1]) : std::string()) +
+                                             (position_dim > 2 ? ", ..." : "") + ") lies outside the workspace");
+      }
+      if (safety_ == SafetyConstraint::none) continue;
+      for (const auto& obstacle : obstacles_) {
+        const double h = obstacle.value(p);
+        if (h < 0.0) {
+          detail::throw_invalid("Problem", what + " lies inside obstacle '" + obstacle.name() + "' (h = " +
+                                               detail::format_number(h) + " < 0)");
+        }
+      }
     }
-    if (safety_ == SafetyConstraint::none) return;
-    for (const auto& obstacle : obstacles_) {
-      const double h = obstacle.value(p);
-      if (h < 0.0) {
-        detail::throw_invalid("Problem", std::string(which) + " lies inside obstacle '" + obstacle.name() +
-                                             "' (h = " + detail::format_number(h) + " < 0)");
+    if (!separation_ || safety_ == SafetyConstraint::none) return;
+    for (const auto& [i, j] : robot_pairs()) {
+      const double distance = (position(x, i) - position(x, j)).norm();
+      if (distance < separation_->minimum_distance()) {
+        detail::throw_invalid("Problem", std::string(which) + "s of robots " + std::to_string(i) + " and " +
+                                             std::to_string(j) + " lie " + detail::format_number(distance) +
+                                             " apart, closer than the separation " +
+                                             detail::format_number(separation_->minimum_distance()));
       }
     }
   }
@@ -1961,6 +2148,7 @@ class Problem {
   Dcbf dcbf_{0.2};
   WorkspaceBound workspace_bound_ = WorkspaceBound::penalty;
   Weights weights_{};
+  std::optional<Separation> separation_;
 };
 
 }  // namespace sceto
@@ -2088,7 +2276,10 @@ struct CertificateEntry {
 //     segment is convex and a golden-section search finds its minimum (to 1e-12 in the segment
 //     parameter): the segment check is exact up to that tolerance, not sampled;
 //   - the dynamics residual, the start and goal residuals, control-bound violations, and with a
-//     workspace constraint, how far positions leave the box.
+//     workspace constraint, how far positions leave the box;
+//   - for a team, all of the above per robot, and with a separation, h_ij per pair at the
+//     samples, its DCBF margins, and its minimum along the segments both robots fly at once
+//     (also convex, so golden-section search is exact to its tolerance).
 // certified is true only when every check holds within its tolerance. Samples must clear the
 // obstacles whatever the safety mode, and so must the segments; the DCBF margins count only
 // for problems in DCBF mode.
@@ -2096,9 +2287,9 @@ struct Certificate {
   bool certified = false;
   CertificateTolerances tolerances;
 
-  Eigen::MatrixXd barrier_values;   // obstacles x T: h(x_t)
-  Eigen::MatrixXd dcbf_margins;     // obstacles x (T-1)
-  Eigen::MatrixXd segment_minima;   // obstacles x (T-1): min over the segment from x_t to x_{t+1}
+  Eigen::MatrixXd barrier_values;   // (robots obstacles) x T: h(x_t), robot after robot
+  Eigen::MatrixXd dcbf_margins;     // (robots obstacles) x (T-1)
+  Eigen::MatrixXd segment_minima;   // (robots obstacles) x (T-1): min over the segment from x_t to x_{t+1}
   Eigen::VectorXd dynamics_residuals;  // T-1: max entry of |x_{t+1} - f(x_t, u_t)|
   Eigen::VectorXd control_violations;  // T-1: largest excess of u_t over its bounds (0 inside)
   double start_residual = 0.0;
@@ -2110,6 +2301,16 @@ struct Certificate {
   CertificateEntry min_segment;      // smallest h along a segment; step t is the segment x_t -> x_{t+1}
   CertificateEntry max_dynamics_residual;
   CertificateEntry max_control_violation;
+
+  // A team with a separation: per robot pair (in the order of Problem::robot_pairs()) h_ij at
+  // the samples, its DCBF margins, and its minimum along the simultaneous segments; and the
+  // smallest distance in metres between two robots over samples and segments, named
+  // "robots i and j".
+  Eigen::MatrixXd separation_values;          // pairs x T
+  Eigen::MatrixXd separation_margins;         // pairs x (T-1)
+  Eigen::MatrixXd separation_segment_minima;  // pairs x (T-1)
+  CertificateEntry min_separation;
+  CertificateEntry min_separation_margin;
 
   // One line per failed check, naming the worst entry.
   std::vector<std::string> failures;
@@ -2142,9 +2343,6 @@ Certificate certify(const Problem<Model, Basis>& problem, const Plan<Model>& pla
 
   Certificate certificate;
   certificate.tolerances = tolerances;
-  certificate.barrier_values.resize(count, horizon);
-  certificate.dcbf_margins.resize(count, horizon - 1);
-  certificate.segment_minima.resize(count, horizon - 1);
   certificate.dynamics_residuals.resize(horizon - 1);
   certificate.control_violations.resize(horizon - 1);
 
@@ -2160,29 +2358,73 @@ Certificate certify(const Problem<Model, Basis>& problem, const Plan<Model>& pla
   }
   certificate.start_residual = (plan.states.col(0) - *problem.start()).cwiseAbs().maxCoeff();
   if (problem.goal()) certificate.goal_residual = (plan.states.col(horizon - 1) - *problem.goal()).cwiseAbs().maxCoeff();
-  for (int t = 0; t < horizon; ++t) {
-    const Position w = problem.workspace().to_unit(ProblemType::position(plan.states.col(t)));
-    certificate.workspace_violation =
-        std::max({certificate.workspace_violation, (w.array() - 1.0).maxCoeff(), (-w.array()).maxCoeff()});
+  constexpr int robots = ProblemType::robots;
+  for (int r = 0; r < robots; ++r) {
+    for (int t = 0; t < horizon; ++t) {
+      const Position w = problem.workspace().to_unit(ProblemType::position(plan.states.col(t), r));
+      certificate.workspace_violation =
+          std::max({certificate.workspace_violation, (w.array() - 1.0).maxCoeff(), (-w.array()).maxCoeff()});
+    }
   }
 
-  for (int i = 0; i < count; ++i) {
-    const auto& obstacle = obstacles[i];
-    for (int t = 0; t < horizon; ++t) {
-      const double h = obstacle.value(ProblemType::position(plan.states.col(t)));
-      certificate.barrier_values(i, t) = h;
-      detail::track_minimum(certificate.min_barrier, obstacle.name(), t, h);
+  certificate.barrier_values.resize(robots * count, horizon);
+  certificate.dcbf_margins.resize(robots * count, horizon - 1);
+  certificate.segment_minima.resize(robots * count, horizon - 1);
+  for (int r = 0; r < robots; ++r) {
+    for (int i = 0; i < count; ++i) {
+      const auto& obstacle = obstacles[i];
+      const int row = r * count + i;
+      const std::string name = robots > 1 ? obstacle.name() + " (robot " + std::to_string(r) + ")" : obstacle.name();
+      for (int t = 0; t < horizon; ++t) {
+        const double h = obstacle.value(ProblemType::position(plan.states.col(t), r));
+        certificate.barrier_values(row, t) = h;
+        detail::track_minimum(certificate.min_barrier, name, t, h);
+      }
+      for (int t = 0; t + 1 < horizon; ++t) {
+        const double margin =
+            problem.dcbf().margin(certificate.barrier_values(row, t), certificate.barrier_values(row, t + 1));
+        certificate.dcbf_margins(row, t) = margin;
+        detail::track_minimum(certificate.min_dcbf_margin, name, t, margin);
+        const Position from = ProblemType::position(plan.states.col(t), r);
+        const Position to = ProblemType::position(plan.states.col(t + 1), r);
+        const double lowest = detail::convex_minimum_on_unit_interval(
+            [&](double s) { return obstacle.value(Position(from + s * (to - from))); }).value;
+        certificate.segment_minima(row, t) = lowest;
+        detail::track_minimum(certificate.min_segment, name, t, lowest);
+      }
     }
-    for (int t = 0; t + 1 < horizon; ++t) {
-      const double margin = problem.dcbf().margin(certificate.barrier_values(i, t), certificate.barrier_values(i, t + 1));
-      certificate.dcbf_margins(i, t) = margin;
-      detail::track_minimum(certificate.min_dcbf_margin, obstacle.name(), t, margin);
-      const Position from = ProblemType::position(plan.states.col(t));
-      const Position to = ProblemType::position(plan.states.col(t + 1));
-      const double lowest = detail::convex_minimum_on_unit_interval(
-          [&](double s) { return obstacle.value(Position(from + s * (to - from))); }).value;
-      certificate.segment_minima(i, t) = lowest;
-      detail::track_minimum(certificate.min_segment, obstacle.name(), t, lowest);
+  }
+
+  const auto pairs = ProblemType::robot_pairs();
+  const bool separated = problem.separation().has_value() && problem.safety() != SafetyConstraint::none;
+  if (separated) {
+    const double d = problem.separation()->minimum_distance();
+    const int pair_count = static_cast<int>(pairs.size());
+    certificate.separation_values.resize(pair_count, horizon);
+    certificate.separation_margins.resize(pair_count, horizon - 1);
+    certificate.separation_segment_minima.resize(pair_count, horizon - 1);
+    for (int q = 0; q < pair_count; ++q) {
+      const auto [a, b] = pairs[static_cast<std::size_t>(q)];
+      const std::string name = "robots " + std::to_string(a) + " and " + std::to_string(b);
+      const auto offset = [&](int t) {
+        return Position(ProblemType::position(plan.states.col(t), a) - ProblemType::position(plan.states.col(t), b));
+      };
+      for (int t = 0; t < horizon; ++t) {
+        const double distance = offset(t).norm();
+        certificate.separation_values(q, t) = distance / d - 1.0;
+        detail::track_minimum(certificate.min_separation, name, t, distance);
+      }
+      for (int t = 0; t + 1 < horizon; ++t) {
+        const double margin =
+            problem.dcbf().margin(certificate.separation_values(q, t), certificate.separation_values(q, t + 1));
+        certificate.separation_margins(q, t) = margin;
+        detail::track_minimum(certificate.min_separation_margin, name, t, margin);
+        const Position from = offset(t), to = offset(t + 1);
+        const double closest = detail::convex_minimum_on_unit_interval(
+            [&](double s) { return Position(from + s * (to - from)).norm(); }).value;
+        certificate.separation_segment_minima(q, t) = closest / d - 1.0;
+        detail::track_minimum(certificate.min_separation, name, t, closest);
+      }
     }
   }
 
@@ -2216,6 +2458,16 @@ Certificate certify(const Problem<Model, Basis>& problem, const Plan<Model>& pla
     }
     if (certificate.min_segment.value < -tolerances.barrier) {
       failures.push_back("the segment after a sample crosses obstacle " + entry_text(certificate.min_segment));
+    }
+  }
+  if (separated) {
+    const double d = problem.separation()->minimum_distance();
+    if (certificate.min_separation.value < d * (1.0 - tolerances.barrier)) {
+      failures.push_back("two robots come closer than the separation " + detail::format_number(d) + ": " +
+                         entry_text(certificate.min_separation));
+    }
+    if (problem.safety() == SafetyConstraint::dcbf && certificate.min_separation_margin.value < -tolerances.barrier) {
+      failures.push_back("DCBF condition violated for the separation of " + entry_text(certificate.min_separation_margin));
     }
   }
   certificate.certified = failures.empty();
@@ -2677,7 +2929,9 @@ class AugmentedLagrangian {
 // end file include/sceto/detail/augmented_lagrangian.hpp
 // begin file include/sceto/detail/transcription.hpp
 
+#include <algorithm>
 #include <cmath>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Cholesky>
@@ -2780,7 +3034,11 @@ namespace sceto::detail {
 // and x_{T-1} - goal. Inequalities g <= 0: finite control bounds, the obstacle conditions
 // (DCBF (1 - gamma) h(x_t) - h(x_{t+1}), or distance -h(x_t)), and with a workspace
 // constraint w - 1 and -w. With segment safety, also -min_s h((1 - s) p_t + s p_{t+1}) per
-// obstacle and step. Every term couples at most two consecutive blocks except the
+// obstacle and step. A team of robots has one such set of obstacle rows per robot, and per pair
+// of robots a separation row of the same kind (DCBF or distance) and, with segment safety, the
+// separation's minimum along the two robots' simultaneous straight segments, which is exact in
+// closed form (the norm of an affine function of the segment parameter). Every term couples at
+// most two consecutive blocks except the
 // ergodic metric, whose Gauss-Newton Hessian 2 w_E J^T Lambda J has rank K^V; a Newton step
 // factorises the block-tridiagonal part and adds the low-rank part by the Woodbury identity.
 template <class Model, class Basis>
@@ -2791,6 +3049,8 @@ class TranscribedProblem {
   static constexpr int P = Model::position_dim;
   static constexpr int block = n + m;
   static constexpr int modes = Basis::num_modes;
+  static constexpr int robots = robot_count<Model>;
+  static constexpr int robot_n = RobotsOf<Model>::Robot::state_dim;
   using ProblemType = Problem<Model, Basis>;
   using Metric = ErgodicMetric<Basis>;
   using Block = Eigen::Matrix<double, block, block>;
@@ -2800,6 +3060,7 @@ class TranscribedProblem {
       : problem_(problem),
         horizon_(problem.horizon()),
         obstacles_(static_cast<int>(problem.obstacles().size())),
+        barriers_(robots * obstacles_),
         capacitance_factor_(modes) {
     problem.validate();
     const int T = horizon_;
@@ -2808,29 +3069,43 @@ class TranscribedProblem {
       if (std::isfinite(problem.control_lower()[i])) bounds_.push_back({i, -1.0, problem.control_lower()[i]});
     }
     equalities_ = (T - 1) * n + n + (problem.goal() ? n : 0);
-    barrier_rows_ = problem.safety() != SafetyConstraint::none ? obstacles_ * (T - 1) : 0;
-    segment_rows_ = problem.segment_safety() ? obstacles_ * (T - 1) : 0;
-    workspace_rows_ = problem.workspace_bound() == WorkspaceBound::constraint ? 2 * P * T : 0;
-    inequalities_ = static_cast<int>(bounds_.size()) * (T - 1) + barrier_rows_ + segment_rows_ + workspace_rows_;
+    barrier_rows_ = problem.safety() != SafetyConstraint::none ? barriers_ * (T - 1) : 0;
+    segment_rows_ = problem.segment_safety() ? barriers_ * (T - 1) : 0;
+    if (problem.separation() && problem.safety() != SafetyConstraint::none) {
+      for (int i = 0; i < robots; ++i) {
+        for (int j = i + 1; j < robots; ++j) pairs_.emplace_back(i, j);
+      }
+    }
+    const int pairs = static_cast<int>(pairs_.size());
+    separation_rows_ = pairs * (T - 1);
+    separation_segment_rows_ = problem.segment_safety() ? pairs * (T - 1) : 0;
+    workspace_rows_ = problem.workspace_bound() == WorkspaceBound::constraint ? 2 * P * T * robots : 0;
+    inequalities_ = static_cast<int>(bounds_.size()) * (T - 1) + barrier_rows_ + segment_rows_ + separation_rows_ +
+                    separation_segment_rows_ + workspace_rows_;
 
-    positions_.resize(P, T);
-    position_gradient_.resize(P, T);
-    curvature_.resize(P * P, T);
-    cache_ = typename Metric::Cache(T);
-    trial_cache_ = typename Metric::Cache(T);
-    coefficient_jacobian_.resize(modes, P * T);
-    barrier_values_.resize(obstacles_, T);
-    barrier_gradients_.resize(P, obstacles_ * T);
-    trial_barrier_gradients_.resize(P, obstacles_ * T);
-    segment_from_.resize(P, obstacles_ * (T - 1));
-    segment_to_.resize(P, obstacles_ * (T - 1));
+    const int samples = robots * T;
+    positions_.resize(P, samples);
+    position_gradient_.resize(P, samples);
+    curvature_.resize(P * P, samples);
+    cache_ = typename Metric::Cache(samples);
+    trial_cache_ = typename Metric::Cache(samples);
+    coefficient_jacobian_.resize(modes, P * samples);
+    barrier_values_.resize(barriers_, T);
+    barrier_gradients_.resize(P, barriers_ * T);
+    trial_barrier_gradients_.resize(P, barriers_ * T);
+    segment_from_.resize(P, barriers_ * (T - 1));
+    segment_to_.resize(P, barriers_ * (T - 1));
+    separation_values_.resize(pairs, T);
+    separation_gradients_.resize(P, pairs * T);
+    pair_now_.resize(P, separation_rows_ + separation_segment_rows_);
+    pair_next_.resize(P, separation_rows_ + separation_segment_rows_);
     A_.resize(T - 1);
     B_.resize(T - 1);
     matrix_.resize(T);
-    low_rank_.resize(T * P, modes);
+    low_rank_.resize(samples * P, modes);
     solved_low_rank_.resize(T * block, modes);
-    solved_positions_.resize(T * P, modes);
-    direction_positions_.resize(T * P);
+    solved_positions_.resize(samples * P, modes);
+    direction_positions_.resize(samples * P);
     capacitance_.setZero(modes, modes);
     projected_.resize(modes);
     weights_sqrt_ = (2.0 * problem.weights().ergodic * problem.metric().basis().weights()).cwiseSqrt();
@@ -2892,30 +3167,40 @@ class TranscribedProblem {
       for (const auto& bound : bounds_) out[t * block + n + bound.index] += bound.sign * y_in[j++];
     }
     const double keep = 1.0 - problem_.dcbf().gamma();
-    for (int o = 0; o < obstacles_ && barrier_rows_ > 0; ++o) {
+    for (int k = 0; k < barriers_ && barrier_rows_ > 0; ++k) {
+      const int r = k / std::max(obstacles_, 1);
       for (int t = 0; t + 1 < T; ++t) {
         const double y = y_in[j++];
         if (problem_.safety() == SafetyConstraint::dcbf) {
-          out.template segment<P>(t * block) += keep * y * barrier_gradients_.col(o * T + t);
-          out.template segment<P>((t + 1) * block) -= y * barrier_gradients_.col(o * T + t + 1);
-        } else {
-          out.template segment<P>((t + 1) * block) -= y * barrier_gradients_.col(o * T + t + 1);
+          out.template segment<P>(position_index(t, r)) += keep * y * barrier_gradients_.col(k * T + t);
         }
+        out.template segment<P>(position_index(t + 1, r)) -= y * barrier_gradients_.col(k * T + t + 1);
       }
     }
-    for (int o = 0; o < obstacles_ && segment_rows_ > 0; ++o) {
+    for (int k = 0; k < barriers_ && segment_rows_ > 0; ++k) {
+      const int r = k / std::max(obstacles_, 1);
       for (int t = 0; t + 1 < T; ++t) {
         const double y = y_in[j++];
-        out.template segment<P>(t * block) += y * segment_from_.col(o * (T - 1) + t);
-        out.template segment<P>((t + 1) * block) += y * segment_to_.col(o * (T - 1) + t);
+        out.template segment<P>(position_index(t, r)) += y * segment_from_.col(k * (T - 1) + t);
+        out.template segment<P>(position_index(t + 1, r)) += y * segment_to_.col(k * (T - 1) + t);
       }
+    }
+    for (int row = 0; row < separation_rows_ + separation_segment_rows_; ++row) {
+      const double y = y_in[j++];
+      const auto [i, k, t] = pair_row(row);
+      out.template segment<P>(position_index(t, i)) += y * pair_now_.col(row);
+      out.template segment<P>(position_index(t, k)) -= y * pair_now_.col(row);
+      out.template segment<P>(position_index(t + 1, i)) += y * pair_next_.col(row);
+      out.template segment<P>(position_index(t + 1, k)) -= y * pair_next_.col(row);
     }
     if (workspace_rows_ > 0) {
       const Position& scale = problem_.workspace().inverse_extent();
       for (int t = 0; t < T; ++t) {
-        for (int a = 0; a < P; ++a) {
-          out[t * block + a] += scale[a] * (y_in[j] - y_in[j + 1]);
-          j += 2;
+        for (int r = 0; r < robots; ++r) {
+          for (int a = 0; a < P; ++a) {
+            out[position_index(t, r) + a] += scale[a] * (y_in[j] - y_in[j + 1]);
+            j += 2;
+          }
         }
       }
     }
@@ -2929,27 +3214,37 @@ class TranscribedProblem {
       for (const auto& bound : bounds_) out[j++] += bound.sign * d[t * block + n + bound.index];
     }
     const double keep = 1.0 - problem_.dcbf().gamma();
-    for (int o = 0; o < obstacles_ && barrier_rows_ > 0; ++o) {
+    for (int k = 0; k < barriers_ && barrier_rows_ > 0; ++k) {
+      const int r = k / std::max(obstacles_, 1);
       for (int t = 0; t + 1 < T; ++t) {
-        double change = -barrier_gradients_.col(o * T + t + 1).dot(d.template segment<P>((t + 1) * block));
+        double change = -barrier_gradients_.col(k * T + t + 1).dot(d.template segment<P>(position_index(t + 1, r)));
         if (problem_.safety() == SafetyConstraint::dcbf) {
-          change += keep * barrier_gradients_.col(o * T + t).dot(d.template segment<P>(t * block));
+          change += keep * barrier_gradients_.col(k * T + t).dot(d.template segment<P>(position_index(t, r)));
         }
         out[j++] += change;
       }
     }
-    for (int o = 0; o < obstacles_ && segment_rows_ > 0; ++o) {
+    for (int k = 0; k < barriers_ && segment_rows_ > 0; ++k) {
+      const int r = k / std::max(obstacles_, 1);
       for (int t = 0; t + 1 < T; ++t) {
-        out[j++] += segment_from_.col(o * (T - 1) + t).dot(d.template segment<P>(t * block)) +
-                    segment_to_.col(o * (T - 1) + t).dot(d.template segment<P>((t + 1) * block));
+        out[j++] += segment_from_.col(k * (T - 1) + t).dot(d.template segment<P>(position_index(t, r))) +
+                    segment_to_.col(k * (T - 1) + t).dot(d.template segment<P>(position_index(t + 1, r)));
       }
+    }
+    for (int row = 0; row < separation_rows_ + separation_segment_rows_; ++row) {
+      const auto [i, k, t] = pair_row(row);
+      out[j++] += pair_now_.col(row).dot(d.template segment<P>(position_index(t, i)) - d.template segment<P>(position_index(t, k))) +
+                  pair_next_.col(row).dot(d.template segment<P>(position_index(t + 1, i)) -
+                                          d.template segment<P>(position_index(t + 1, k)));
     }
     if (workspace_rows_ > 0) {
       const Position& scale = problem_.workspace().inverse_extent();
       for (int t = 0; t < T; ++t) {
-        for (int a = 0; a < P; ++a) {
-          out[j++] += scale[a] * d[t * block + a];
-          out[j++] -= scale[a] * d[t * block + a];
+        for (int r = 0; r < robots; ++r) {
+          for (int a = 0; a < P; ++a) {
+            out[j++] += scale[a] * d[position_index(t, r) + a];
+            out[j++] -= scale[a] * d[position_index(t, r) + a];
+          }
         }
       }
     }
@@ -2959,10 +3254,14 @@ class TranscribedProblem {
   void apply_newton_matrix(const Eigen::VectorXd& d, Eigen::VectorXd& out) {
     matrix_.multiply(d, out);
     if (problem_.weights().ergodic > 0.0) {
-      for (int t = 0; t < horizon_; ++t) direction_positions_.template segment<P>(t * P) = d.template segment<P>(t * block);
+      gather_positions(d, direction_positions_);
       projected_.noalias() = low_rank_.transpose() * direction_positions_;
       direction_positions_.noalias() = low_rank_ * projected_;
-      for (int t = 0; t < horizon_; ++t) out.template segment<P>(t * block) += direction_positions_.template segment<P>(t * P);
+      for (int t = 0; t < horizon_; ++t) {
+        for (int r = 0; r < robots; ++r) {
+          out.template segment<P>(position_index(t, r)) += direction_positions_.template segment<P>(sample(t, r) * P);
+        }
+      }
     }
   }
 
@@ -2978,13 +3277,18 @@ class TranscribedProblem {
       // products are coefficient-wise (lazy), since Eigen's blocked product would allocate.
       solved_low_rank_.setZero();
       for (int t = 0; t < horizon_; ++t) {
-        solved_low_rank_.template middleRows<P>(t * block) = low_rank_.template middleRows<P>(t * P);
+        for (int r = 0; r < robots; ++r) {
+          solved_low_rank_.template middleRows<P>(position_index(t, r)) = low_rank_.template middleRows<P>(sample(t, r) * P);
+        }
       }
       matrix_.solve_in_place(solved_low_rank_);
       for (int t = 0; t < horizon_; ++t) {
-        solved_positions_.template middleRows<P>(t * P) = solved_low_rank_.template middleRows<P>(t * block);
-        direction_positions_.template segment<P>(t * P) = direction.template segment<P>(t * block);
+        for (int r = 0; r < robots; ++r) {
+          solved_positions_.template middleRows<P>(sample(t, r) * P) =
+              solved_low_rank_.template middleRows<P>(position_index(t, r));
+        }
       }
+      gather_positions(direction, direction_positions_);
       capacitance_.template triangularView<Eigen::Lower>() = low_rank_.transpose().lazyProduct(solved_positions_);
       capacitance_.diagonal().array() += 1.0;
       capacitance_factor_.compute(capacitance_);
@@ -3003,16 +3307,46 @@ class TranscribedProblem {
     double value;
   };
 
+  // Where robot r's position at step t sits in z, and its column in the metric's samples
+  // (robot-major, so that the metric of all samples is that of the robots' averaged c_k).
+  static Eigen::Index position_index(int t, int r) { return static_cast<Eigen::Index>(t) * block + r * robot_n; }
+  int sample(int t, int r) const { return r * horizon_ + t; }
+
+  void gather_positions(const Eigen::VectorXd& z, Eigen::VectorXd& out) const {
+    for (int t = 0; t < horizon_; ++t) {
+      for (int r = 0; r < robots; ++r) out.template segment<P>(sample(t, r) * P) = z.template segment<P>(position_index(t, r));
+    }
+  }
+
+  struct PairRow {
+    int first;
+    int second;
+    int step;
+  };
+  // The robots and step of a separation row (DCBF or distance rows first, then segment rows).
+  PairRow pair_row(int row) const {
+    const int per_kind = static_cast<int>(pairs_.size()) * (horizon_ - 1);
+    const int within = row < separation_rows_ ? row : row - per_kind;
+    const auto& pair = pairs_[static_cast<std::size_t>(within / (horizon_ - 1))];
+    return {pair.first, pair.second, within % (horizon_ - 1)};
+  }
+
   double objective(const Eigen::VectorXd& z, typename Metric::Cache& cache, Eigen::VectorXd* gradient) {
     const int T = horizon_;
     const auto& weights = problem_.weights();
-    for (int t = 0; t < T; ++t) positions_.col(t) = z.template segment<P>(t * block);
+    for (int t = 0; t < T; ++t) {
+      for (int r = 0; r < robots; ++r) positions_.col(sample(t, r)) = z.template segment<P>(position_index(t, r));
+    }
     double f = 0.0;
     if (weights.ergodic > 0.0) {
       f += weights.ergodic * problem_.metric().evaluate(positions_, cache);
       if (gradient) {
         problem_.metric().gradient(cache, position_gradient_);
-        for (int t = 0; t < T; ++t) gradient->template segment<P>(t * block) += weights.ergodic * position_gradient_.col(t);
+        for (int t = 0; t < T; ++t) {
+          for (int r = 0; r < robots; ++r) {
+            gradient->template segment<P>(position_index(t, r)) += weights.ergodic * position_gradient_.col(sample(t, r));
+          }
+        }
       }
     }
     const double control_scale = 1.0 / (T - 1);
@@ -3024,11 +3358,14 @@ class TranscribedProblem {
     if (problem_.workspace_bound() == WorkspaceBound::penalty && weights.workspace_penalty > 0.0) {
       const auto& ws = problem_.workspace();
       for (int t = 0; t < T; ++t) {
-        for (int a = 0; a < P; ++a) {
-          const double w = (z[t * block + a] - ws.lower()[a]) * ws.inverse_extent()[a];
-          const double outside = std::max(0.0, w - 1.0) - std::max(0.0, -w);
-          f += weights.workspace_penalty * outside * outside;
-          if (gradient) (*gradient)[t * block + a] += 2.0 * weights.workspace_penalty * outside * ws.inverse_extent()[a];
+        for (int r = 0; r < robots; ++r) {
+          for (int a = 0; a < P; ++a) {
+            const Eigen::Index index = position_index(t, r) + a;
+            const double w = (z[index] - ws.lower()[a]) * ws.inverse_extent()[a];
+            const double outside = std::max(0.0, w - 1.0) - std::max(0.0, -w);
+            f += weights.workspace_penalty * outside * outside;
+            if (gradient) (*gradient)[index] += 2.0 * weights.workspace_penalty * outside * ws.inverse_extent()[a];
+          }
         }
       }
     }
@@ -3059,38 +3396,40 @@ class TranscribedProblem {
     auto& gradients = derivatives ? barrier_gradients_ : trial_barrier_gradients_;
     if (barrier_rows_ > 0 || segment_rows_ > 0) {
       const auto& obstacles = problem_.obstacles();
-      for (int o = 0; o < obstacles_; ++o) {
+      for (int k = 0; k < barriers_; ++k) {
+        const int o = k % obstacles_, r = k / obstacles_;
         for (int t = 0; t < T; ++t) {
           Position g;
-          barrier_values_(o, t) = obstacles[o].value(Position(z.template segment<P>(t * block)), g);
-          gradients.col(o * T + t) = g;
+          barrier_values_(k, t) = obstacles[o].value(Position(z.template segment<P>(position_index(t, r))), g);
+          gradients.col(k * T + t) = g;
         }
       }
     }
     if (barrier_rows_ > 0) {
-      for (int o = 0; o < obstacles_; ++o) {
+      for (int k = 0; k < barriers_; ++k) {
         const double keep = 1.0 - problem_.dcbf().gamma();
         for (int t = 0; t + 1 < T; ++t) {
-          in[j++] = problem_.safety() == SafetyConstraint::dcbf ? keep * barrier_values_(o, t) - barrier_values_(o, t + 1)
-                                                                : -barrier_values_(o, t + 1);
+          in[j++] = problem_.safety() == SafetyConstraint::dcbf ? keep * barrier_values_(k, t) - barrier_values_(k, t + 1)
+                                                                : -barrier_values_(k, t + 1);
         }
       }
     }
     if (segment_rows_ > 0) {
       const auto& obstacles = problem_.obstacles();
-      for (int o = 0; o < obstacles_; ++o) {
+      for (int k = 0; k < barriers_; ++k) {
+        const int o = k % obstacles_, r = k / obstacles_;
         for (int t = 0; t + 1 < T; ++t) {
-          const Position from = z.template segment<P>(t * block);
-          const Position step = z.template segment<P>((t + 1) * block) - from;
+          const Position from = z.template segment<P>(position_index(t, r));
+          const Position step = z.template segment<P>(position_index(t + 1, r)) - from;
           // h is Lipschitz, so the segment's minimum is at least the lower endpoint value less
           // L |step| / 2. Far from the obstacle (that bound above 1) the constraint is inactive
           // by a wide margin, and the bound, with its own gradient, stands in for the exact
           // minimum, which would cost a line search per segment.
           const double lipschitz = obstacles[o].lipschitz_constant();
           const double length = step.norm();
-          const bool start_lower = barrier_values_(o, t) <= barrier_values_(o, t + 1);
-          const double bound = (start_lower ? barrier_values_(o, t) : barrier_values_(o, t + 1)) - 0.5 * lipschitz * length;
-          const Eigen::Index column = o * (T - 1) + t;
+          const bool start_lower = barrier_values_(k, t) <= barrier_values_(k, t + 1);
+          const double bound = (start_lower ? barrier_values_(k, t) : barrier_values_(k, t + 1)) - 0.5 * lipschitz * length;
+          const Eigen::Index column = k * (T - 1) + t;
           if (bound > 1.0) {
             in[j++] = -bound;
             if (derivatives) {
@@ -3098,17 +3437,17 @@ class TranscribedProblem {
               segment_from_.col(column) = -stretch;
               segment_to_.col(column) = stretch;
               if (start_lower) {
-                segment_from_.col(column) -= gradients.col(o * T + t);
+                segment_from_.col(column) -= gradients.col(k * T + t);
               } else {
-                segment_to_.col(column) -= gradients.col(o * T + t + 1);
+                segment_to_.col(column) -= gradients.col(k * T + t + 1);
               }
             }
             continue;
           }
           Position lowest_gradient;
           const SegmentMinimum lowest = convex_minimum_from_slopes(
-              barrier_values_(o, t), gradients.col(o * T + t).dot(step), barrier_values_(o, t + 1),
-              gradients.col(o * T + t + 1).dot(step), [&](double s, double& slope) {
+              barrier_values_(k, t), gradients.col(k * T + t).dot(step), barrier_values_(k, t + 1),
+              gradients.col(k * T + t + 1).dot(step), [&](double s, double& slope) {
                 Position g;
                 const double h = obstacles[o].value(Position(from + s * step), g);
                 slope = g.dot(step);
@@ -3124,13 +3463,72 @@ class TranscribedProblem {
         }
       }
     }
+    if (separation_rows_ > 0) separation_constraints(z, in, j, derivatives);
     if (workspace_rows_ > 0) {
       const auto& ws = problem_.workspace();
       for (int t = 0; t < T; ++t) {
-        for (int a = 0; a < P; ++a) {
-          const double w = (z[t * block + a] - ws.lower()[a]) * ws.inverse_extent()[a];
-          in[j++] = w - 1.0;
-          in[j++] = -w;
+        for (int r = 0; r < robots; ++r) {
+          for (int a = 0; a < P; ++a) {
+            const double w = (z[position_index(t, r) + a] - ws.lower()[a]) * ws.inverse_extent()[a];
+            in[j++] = w - 1.0;
+            in[j++] = -w;
+          }
+        }
+      }
+    }
+  }
+
+  // The separation rows of every pair (i, j): h_ij = ||p_i - p_j|| / d - 1 in the DCBF or
+  // distance form, then, with segment safety, -min_s h_ij along the simultaneous segments. Each
+  // row's gradient in p_i at t and t + 1 is kept (pair_now_, pair_next_); in p_j it is the
+  // negative.
+  void separation_constraints(const Eigen::VectorXd& z, Eigen::VectorXd& in, Eigen::Index& j, bool derivatives) {
+    const int T = horizon_;
+    const auto& separation = *problem_.separation();
+    const double inverse_distance = 1.0 / separation.minimum_distance();
+    const double keep = 1.0 - problem_.dcbf().gamma();
+    const bool dcbf = problem_.safety() == SafetyConstraint::dcbf;
+    const int pairs = static_cast<int>(pairs_.size());
+    for (int q = 0; q < pairs; ++q) {
+      const auto [a, b] = pairs_[static_cast<std::size_t>(q)];
+      for (int t = 0; t < T; ++t) {
+        const Position offset = z.template segment<P>(position_index(t, a)) - z.template segment<P>(position_index(t, b));
+        const double distance = offset.norm();
+        separation_values_(q, t) = distance * inverse_distance - 1.0;
+        if (derivatives) {
+          separation_gradients_.col(q * T + t) =
+              distance > 0.0 ? Position(offset * (inverse_distance / distance)) : Position::Zero();
+        }
+      }
+    }
+    for (int q = 0; q < pairs; ++q) {
+      for (int t = 0; t + 1 < T; ++t) {
+        const int row = q * (T - 1) + t;
+        in[j++] = dcbf ? keep * separation_values_(q, t) - separation_values_(q, t + 1) : -separation_values_(q, t + 1);
+        if (derivatives) {
+          pair_now_.col(row) = dcbf ? Position(keep * separation_gradients_.col(q * T + t)) : Position::Zero();
+          pair_next_.col(row) = -separation_gradients_.col(q * T + t + 1);
+        }
+      }
+    }
+    for (int q = 0; q < pairs && separation_segment_rows_ > 0; ++q) {
+      const auto [a, b] = pairs_[static_cast<std::size_t>(q)];
+      for (int t = 0; t + 1 < T; ++t) {
+        // The offset p_i - p_j moves linearly, r(s) = r_0 + s (r_1 - r_0); its norm is least at
+        // the projection of the origin onto that segment.
+        const Position from = z.template segment<P>(position_index(t, a)) - z.template segment<P>(position_index(t, b));
+        const Position change =
+            z.template segment<P>(position_index(t + 1, a)) - z.template segment<P>(position_index(t + 1, b)) - from;
+        const double length_squared = change.squaredNorm();
+        const double s = length_squared > 0.0 ? std::clamp(-from.dot(change) / length_squared, 0.0, 1.0) : 0.0;
+        const Position closest = from + s * change;
+        const double distance = closest.norm();
+        in[j++] = 1.0 - distance * inverse_distance;
+        if (derivatives) {
+          const int row = separation_rows_ + q * (T - 1) + t;
+          const Position g = distance > 0.0 ? Position(closest * (inverse_distance / distance)) : Position::Zero();
+          pair_now_.col(row) = -(1.0 - s) * g;
+          pair_next_.col(row) = -s * g;
         }
       }
     }
@@ -3155,10 +3553,13 @@ class TranscribedProblem {
     if (problem_.workspace_bound() == WorkspaceBound::penalty && weights.workspace_penalty > 0.0) {
       const auto& ws = problem_.workspace();
       for (int t = 0; t < T; ++t) {
-        for (int a = 0; a < P; ++a) {
-          const double w = (positions_(a, t) - ws.lower()[a]) * ws.inverse_extent()[a];
-          if (w > 1.0 || w < 0.0) {
-            matrix_.diagonal[t](a, a) += 2.0 * weights.workspace_penalty * ws.inverse_extent()[a] * ws.inverse_extent()[a];
+        for (int r = 0; r < robots; ++r) {
+          for (int a = 0; a < P; ++a) {
+            const double w = (positions_(a, sample(t, r)) - ws.lower()[a]) * ws.inverse_extent()[a];
+            if (w > 1.0 || w < 0.0) {
+              matrix_.diagonal[t](r * robot_n + a, r * robot_n + a) +=
+                  2.0 * weights.workspace_penalty * ws.inverse_extent()[a] * ws.inverse_extent()[a];
+            }
           }
         }
       }
@@ -3184,36 +3585,59 @@ class TranscribedProblem {
       for (const auto& bound : bounds_) matrix_.diagonal[t](n + bound.index, n + bound.index) += w_in[j++];
     }
     const double keep = 1.0 - problem_.dcbf().gamma();
-    for (int o = 0; o < obstacles_ && barrier_rows_ > 0; ++o) {
+    for (int k = 0; k < barriers_ && barrier_rows_ > 0; ++k) {
+      const int at = (k / std::max(obstacles_, 1)) * robot_n;
       for (int t = 0; t + 1 < T; ++t) {
         const double w = w_in[j++];
         if (w == 0.0) continue;
-        const Position next = -barrier_gradients_.col(o * T + t + 1);
-        matrix_.diagonal[t + 1].template topLeftCorner<P, P>().noalias() += w * next * next.transpose();
+        const Position next = -barrier_gradients_.col(k * T + t + 1);
+        matrix_.diagonal[t + 1].template block<P, P>(at, at).noalias() += w * next * next.transpose();
         if (problem_.safety() == SafetyConstraint::dcbf) {
-          const Position now = keep * barrier_gradients_.col(o * T + t);
-          matrix_.diagonal[t].template topLeftCorner<P, P>().noalias() += w * now * now.transpose();
-          matrix_.sub_diagonal[t].template topLeftCorner<P, P>().noalias() += w * next * now.transpose();
+          const Position now = keep * barrier_gradients_.col(k * T + t);
+          matrix_.diagonal[t].template block<P, P>(at, at).noalias() += w * now * now.transpose();
+          matrix_.sub_diagonal[t].template block<P, P>(at, at).noalias() += w * next * now.transpose();
         }
       }
     }
-    for (int o = 0; o < obstacles_ && segment_rows_ > 0; ++o) {
+    for (int k = 0; k < barriers_ && segment_rows_ > 0; ++k) {
+      const int at = (k / std::max(obstacles_, 1)) * robot_n;
       for (int t = 0; t + 1 < T; ++t) {
         const double w = w_in[j++];
         if (w == 0.0) continue;
-        const Position now = segment_from_.col(o * (T - 1) + t);
-        const Position next = segment_to_.col(o * (T - 1) + t);
-        matrix_.diagonal[t].template topLeftCorner<P, P>().noalias() += w * now * now.transpose();
-        matrix_.diagonal[t + 1].template topLeftCorner<P, P>().noalias() += w * next * next.transpose();
-        matrix_.sub_diagonal[t].template topLeftCorner<P, P>().noalias() += w * next * now.transpose();
+        const Position now = segment_from_.col(k * (T - 1) + t);
+        const Position next = segment_to_.col(k * (T - 1) + t);
+        matrix_.diagonal[t].template block<P, P>(at, at).noalias() += w * now * now.transpose();
+        matrix_.diagonal[t + 1].template block<P, P>(at, at).noalias() += w * next * next.transpose();
+        matrix_.sub_diagonal[t].template block<P, P>(at, at).noalias() += w * next * now.transpose();
       }
+    }
+    for (int row = 0; row < separation_rows_ + separation_segment_rows_; ++row) {
+      const double w = w_in[j++];
+      if (w == 0.0) continue;
+      // The row is (now, -now) on (p_i, p_j) at t and (next, -next) at t + 1.
+      const auto [a, b, t] = pair_row(row);
+      const int at_a = a * robot_n, at_b = b * robot_n;
+      const Eigen::Matrix<double, P, P> now_now = w * pair_now_.col(row) * pair_now_.col(row).transpose();
+      const Eigen::Matrix<double, P, P> next_next = w * pair_next_.col(row) * pair_next_.col(row).transpose();
+      const Eigen::Matrix<double, P, P> next_now = w * pair_next_.col(row) * pair_now_.col(row).transpose();
+      const auto add_pair_outer = [&](Block& d, const Eigen::Matrix<double, P, P>& outer) {
+        d.template block<P, P>(at_a, at_a) += outer;
+        d.template block<P, P>(at_b, at_b) += outer;
+        d.template block<P, P>(at_a, at_b) -= outer;
+        d.template block<P, P>(at_b, at_a) -= outer;
+      };
+      add_pair_outer(matrix_.diagonal[t], now_now);
+      add_pair_outer(matrix_.diagonal[t + 1], next_next);
+      add_pair_outer(matrix_.sub_diagonal[t], next_now);
     }
     if (workspace_rows_ > 0) {
       const Position& scale = problem_.workspace().inverse_extent();
       for (int t = 0; t < T; ++t) {
-        for (int a = 0; a < P; ++a) {
-          matrix_.diagonal[t](a, a) += (w_in[j] + w_in[j + 1]) * scale[a] * scale[a];
-          j += 2;
+        for (int r = 0; r < robots; ++r) {
+          for (int a = 0; a < P; ++a) {
+            matrix_.diagonal[t](r * robot_n + a, r * robot_n + a) += (w_in[j] + w_in[j + 1]) * scale[a] * scale[a];
+            j += 2;
+          }
         }
       }
     }
@@ -3222,9 +3646,9 @@ class TranscribedProblem {
 
     if (weights.ergodic > 0.0) {
       problem_.metric().coefficient_jacobian(cache_, coefficient_jacobian_);
-      for (int t = 0; t < T; ++t) {
+      for (int column = 0; column < robots * T; ++column) {
         for (int a = 0; a < P; ++a) {
-          low_rank_.row(t * P + a) = coefficient_jacobian_.col(P * t + a).cwiseProduct(weights_sqrt_).transpose();
+          low_rank_.row(column * P + a) = coefficient_jacobian_.col(P * column + a).cwiseProduct(weights_sqrt_).transpose();
         }
       }
     }
@@ -3247,15 +3671,16 @@ class TranscribedProblem {
       const double keep = 1.0 - problem_.dcbf().gamma();
       const bool dcbf = problem_.safety() == SafetyConstraint::dcbf;
       const auto& obstacles = problem_.obstacles();
-      for (int o = 0; o < obstacles_; ++o) {
+      for (int k = 0; k < barriers_; ++k) {
+        const int o = k % obstacles_, r = k / obstacles_;
         for (int t = 0; t < T; ++t) {
           // The coefficient of h(x_t) in sum_j y_j g_j.
-          const Eigen::Index row = first + static_cast<Eigen::Index>(o) * (T - 1);
+          const Eigen::Index row = first + static_cast<Eigen::Index>(k) * (T - 1);
           double weight = 0.0;
           if (dcbf && t + 1 < T) weight += keep * y_in[row + t];
           if (t > 0) weight -= y_in[row + t - 1];
           if (weight == 0.0) continue;
-          const Position p = positions_.col(t);
+          const Position p = positions_.col(sample(t, r));
           Eigen::Matrix<double, P, P> hessian;
           constexpr double step = 1e-6;
           for (int a = 0; a < P; ++a) {
@@ -3266,15 +3691,17 @@ class TranscribedProblem {
             obstacles[o].value(minus, g_minus);
             hessian.col(a) = (g_plus - g_minus) / (2.0 * step);
           }
-          Eigen::Map<Eigen::Matrix<double, P, P>>(curvature_.col(t).data()) += weight * 0.5 * (hessian + hessian.transpose());
+          Eigen::Map<Eigen::Matrix<double, P, P>>(curvature_.col(sample(t, r)).data()) +=
+              weight * 0.5 * (hessian + hessian.transpose());
         }
       }
     }
-    for (int t = 0; t < T; ++t) {
-      const Eigen::Matrix<double, P, P> block = Eigen::Map<const Eigen::Matrix<double, P, P>>(curvature_.col(t).data());
+    for (int column = 0; column < robots * T; ++column) {
+      const int t = column % T, r = column / T;
+      const Eigen::Matrix<double, P, P> block = Eigen::Map<const Eigen::Matrix<double, P, P>>(curvature_.col(column).data());
       const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, P, P>> spectrum(block);
       const Eigen::Matrix<double, P, 1> clipped = spectrum.eigenvalues().cwiseMax(0.0);
-      matrix_.diagonal[t].template topLeftCorner<P, P>().noalias() +=
+      matrix_.diagonal[t].template block<P, P>(r * robot_n, r * robot_n).noalias() +=
           spectrum.eigenvectors() * clipped.asDiagonal() * spectrum.eigenvectors().transpose();
     }
   }
@@ -3282,11 +3709,15 @@ class TranscribedProblem {
   const ProblemType& problem_;
   int horizon_;
   int obstacles_;
+  int barriers_;  // robot-obstacle pairs k = r * obstacles + o
   std::vector<Bound> bounds_;
+  std::vector<std::pair<int, int>> pairs_;  // robot pairs (i, j), i < j, with a separation
   int equalities_ = 0;
   int inequalities_ = 0;
   int barrier_rows_ = 0;
   int segment_rows_ = 0;
+  int separation_rows_ = 0;
+  int separation_segment_rows_ = 0;
   int workspace_rows_ = 0;
 
   typename Metric::Positions positions_, position_gradient_;
@@ -3298,10 +3729,13 @@ class TranscribedProblem {
   Eigen::Matrix<double, P, Eigen::Dynamic> barrier_gradients_, trial_barrier_gradients_;
   // dg/dp_t and dg/dp_{t+1} of each segment constraint.
   Eigen::Matrix<double, P, Eigen::Dynamic> segment_from_, segment_to_;
+  // h_ij per pair and sample, dh_ij/dp_i, and each separation row's gradient in p_i at t and t + 1.
+  Eigen::MatrixXd separation_values_;
+  Eigen::Matrix<double, P, Eigen::Dynamic> separation_gradients_, pair_now_, pair_next_;
   std::vector<typename Model::StateJacobian> A_;
   std::vector<typename Model::ControlJacobian> B_;
   BlockTridiagonal<block> matrix_;
-  // The ergodic factor U on the position rows only (T P x K^V), and B^-1 U on all rows.
+  // The ergodic factor U on the position rows only (N T P x K^V), and B^-1 U on all rows.
   Eigen::MatrixXd low_rank_, solved_low_rank_, solved_positions_, capacitance_;
   Eigen::VectorXd direction_positions_;
   Eigen::LLT<Eigen::MatrixXd> capacitance_factor_;
@@ -3355,7 +3789,11 @@ class Solver {
     transcription_.pack(guess, z_);
     result.report = core_.solve(z_);
     transcription_.unpack(z_, result.plan);
-    result.ergodic_metric = problem_.metric().value(result.plan.states.template topRows<Model::position_dim>());
+    if constexpr (ProblemType::robots == 1) {
+      result.ergodic_metric = problem_.metric().value(result.plan.states.template topRows<Model::position_dim>());
+    } else {
+      result.ergodic_metric = problem_.metric().value(ProblemType::joint_positions(result.plan.states));
+    }
   }
 
  private:

@@ -4,6 +4,7 @@
 
 #include <sceto/detail/transcription.hpp>
 #include <sceto/dynamics.hpp>
+#include <sceto/team.hpp>
 
 #include "finite_difference.hpp"
 #include "lab_fixture.hpp"
@@ -13,7 +14,23 @@ namespace {
 using Model = sceto::DoubleIntegrator<2>;
 using Basis = sceto::CosineBasis<2, 4>;
 using LabProblem = sceto::Problem<Model, Basis>;
-using Transcribed = sceto::detail::TranscribedProblem<Model, Basis>;
+
+using TeamModel = sceto::Team<sceto::DoubleIntegrator<2>, 3>;
+using TeamProblem = sceto::Problem<TeamModel, Basis>;
+
+// Three robots in the lab with a separation larger than their random positions keep, so that
+// the pair rows are active and inactive in a mix.
+TeamProblem small_team(sceto::SafetyConstraint safety, sceto::WorkspaceBound bound) {
+  TeamProblem problem(TeamModel(Model(0.1)), sceto::Workspace<2>({0.0, -1.0}, {3.5, 3.5}),
+                      sceto::TargetMeasure<Basis>::uniform(), 10);
+  TeamModel::State start, goal;
+  start << 0.1, 0.0, 0.0, 0.0, 3.3, -0.8, 0.0, 0.0, 0.5, -0.8, 0.0, 0.0;
+  goal << 2.0, 3.2, 0.0, 0.0, 0.2, 3.3, 0.0, 0.0, 3.0, 3.3, 0.0, 0.0;
+  problem.set_start(start).set_goal(goal).set_control_bound(6.0).set_separation(0.8);
+  problem.set_safety(safety, 0.3).set_workspace_bound(bound);
+  for (const auto& obstacle : sceto_test::cluttered_lab_obstacles()) problem.add_obstacle(obstacle);
+  return problem;
+}
 
 LabProblem small_lab(sceto::SafetyConstraint safety, sceto::WorkspaceBound bound) {
   LabProblem problem(Model(0.1), sceto::Workspace<2>({0.0, -1.0}, {3.5, 3.5}), sceto::TargetMeasure<Basis>::uniform(), 12);
@@ -25,11 +42,9 @@ LabProblem small_lab(sceto::SafetyConstraint safety, sceto::WorkspaceBound bound
 
 }  // namespace
 
-TEST_CASE("the transcribed objective gradient and constraint Jacobians match finite differences") {
-  for (auto safety : {sceto::SafetyConstraint::dcbf, sceto::SafetyConstraint::distance}) {
-    for (auto bound : {sceto::WorkspaceBound::penalty, sceto::WorkspaceBound::constraint}) {
-      const LabProblem problem = small_lab(safety, bound);
-      Transcribed nlp(problem);
+template <class ProblemType>
+void check_derivatives(const ProblemType& problem) {
+      sceto::detail::TranscribedProblem<typename ProblemType::ModelType, typename ProblemType::BasisType> nlp(problem);
       std::mt19937 rng(3);
       const Eigen::VectorXd z = sceto_test::random_vector(rng, nlp.size(), -1.2, 3.8);
       Eigen::VectorXd gradient(nlp.size()), eq(nlp.equalities()), in(nlp.inequalities());
@@ -55,14 +70,35 @@ TEST_CASE("the transcribed objective gradient and constraint Jacobians match fin
           },
           z);
       CHECK(sceto_test::relative_error(product, numeric_product) <= 1e-6);
+}
+
+TEST_CASE("the transcribed objective gradient and constraint Jacobians match finite differences") {
+  for (auto safety : {sceto::SafetyConstraint::dcbf, sceto::SafetyConstraint::distance}) {
+    for (auto bound : {sceto::WorkspaceBound::penalty, sceto::WorkspaceBound::constraint}) {
+      check_derivatives(small_lab(safety, bound));
     }
   }
 }
 
-TEST_CASE("the inequality Jacobian product and the Newton matrix product agree with their counterparts") {
+TEST_CASE("a team's gradients and Jacobians, pairwise separation rows included, match finite differences") {
   for (auto safety : {sceto::SafetyConstraint::dcbf, sceto::SafetyConstraint::distance}) {
-    const LabProblem problem = small_lab(safety, sceto::WorkspaceBound::constraint);
-    Transcribed nlp(problem);
+    for (auto bound : {sceto::WorkspaceBound::penalty, sceto::WorkspaceBound::constraint}) {
+      const TeamProblem problem = small_team(safety, bound);
+      check_derivatives(problem);
+      sceto::detail::TranscribedProblem<TeamModel, Basis> nlp(problem);
+      // Rows: bounds, obstacle conditions and segments per robot, then per pair the separation
+      // and, in DCBF mode (segment safety), its segment minima, then the workspace.
+      const int T = problem.horizon(), pairs = 3, obstacles = 13;
+      const int segment_rows = safety == sceto::SafetyConstraint::dcbf ? 1 : 0;
+      const int workspace_rows = bound == sceto::WorkspaceBound::constraint ? 2 * 2 * T * 3 : 0;
+      CHECK(nlp.inequalities() == 12 * (T - 1) + (1 + segment_rows) * (3 * obstacles + pairs) * (T - 1) + workspace_rows);
+    }
+  }
+}
+
+template <class ProblemType>
+void check_products(const ProblemType& problem) {
+    sceto::detail::TranscribedProblem<typename ProblemType::ModelType, typename ProblemType::BasisType> nlp(problem);
     std::mt19937 rng(5);
     const Eigen::VectorXd z = sceto_test::random_vector(rng, nlp.size(), -1.2, 3.8);
     Eigen::VectorXd gradient(nlp.size()), eq(nlp.equalities()), in(nlp.inequalities());
@@ -94,5 +130,28 @@ TEST_CASE("the inequality Jacobian product and the Newton matrix product agree w
     REQUIRE(nlp.newton_direction(multipliers, w_eq, w_in, 1e-6, rhs, direction));
     nlp.apply_newton_matrix(direction, product);
     CHECK((product - rhs).cwiseAbs().maxCoeff() <= 1e-8 * (1.0 + rhs.cwiseAbs().maxCoeff()));
+
+    // The inequality part of the Newton matrix is G^T W G: assembled with and without the
+    // weights W, the two matrices differ by exactly that.
+    Eigen::VectorXd without_weights(nlp.size());
+    REQUIRE(nlp.newton_direction(multipliers, w_eq, Eigen::VectorXd::Zero(nlp.inequalities()), 1e-6, rhs, direction));
+    nlp.apply_newton_matrix(d, without_weights);
+    REQUIRE(nlp.newton_direction(multipliers, w_eq, w_in, 1e-6, rhs, direction));
+    nlp.apply_newton_matrix(d, product);
+    const Eigen::VectorXd weighted = w_in.cwiseProduct(jacobian_d);
+    Eigen::VectorXd expected = Eigen::VectorXd::Zero(nlp.size());
+    nlp.add_jacobian_transpose(Eigen::VectorXd::Zero(nlp.equalities()), weighted, expected);
+    CHECK(sceto_test::relative_error(Eigen::VectorXd(product - without_weights), expected) <= 1e-10);
+}
+
+TEST_CASE("the inequality Jacobian product and the Newton matrix product agree with their counterparts") {
+  for (auto safety : {sceto::SafetyConstraint::dcbf, sceto::SafetyConstraint::distance}) {
+    check_products(small_lab(safety, sceto::WorkspaceBound::constraint));
+  }
+}
+
+TEST_CASE("a team's Newton matrix holds the pairwise rows' G^T W G") {
+  for (auto safety : {sceto::SafetyConstraint::dcbf, sceto::SafetyConstraint::distance}) {
+    check_products(small_team(safety, sceto::WorkspaceBound::constraint));
   }
 }

@@ -1,6 +1,8 @@
 #pragma once
 
+#include <algorithm>
 #include <cmath>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Cholesky>
@@ -11,6 +13,7 @@
 #include <sceto/detail/segment_minimum.hpp>
 #include <sceto/metric.hpp>
 #include <sceto/problem.hpp>
+#include <sceto/team.hpp>
 
 namespace sceto::detail {
 
@@ -20,7 +23,11 @@ namespace sceto::detail {
 // and x_{T-1} - goal. Inequalities g <= 0: finite control bounds, the obstacle conditions
 // (DCBF (1 - gamma) h(x_t) - h(x_{t+1}), or distance -h(x_t)), and with a workspace
 // constraint w - 1 and -w. With segment safety, also -min_s h((1 - s) p_t + s p_{t+1}) per
-// obstacle and step. Every term couples at most two consecutive blocks except the
+// obstacle and step. A team of robots has one such set of obstacle rows per robot, and per pair
+// of robots a separation row of the same kind (DCBF or distance) and, with segment safety, the
+// separation's minimum along the two robots' simultaneous straight segments, which is exact in
+// closed form (the norm of an affine function of the segment parameter). Every term couples at
+// most two consecutive blocks except the
 // ergodic metric, whose Gauss-Newton Hessian 2 w_E J^T Lambda J has rank K^V; a Newton step
 // factorises the block-tridiagonal part and adds the low-rank part by the Woodbury identity.
 template <class Model, class Basis>
@@ -31,6 +38,8 @@ class TranscribedProblem {
   static constexpr int P = Model::position_dim;
   static constexpr int block = n + m;
   static constexpr int modes = Basis::num_modes;
+  static constexpr int robots = robot_count<Model>;
+  static constexpr int robot_n = RobotsOf<Model>::Robot::state_dim;
   using ProblemType = Problem<Model, Basis>;
   using Metric = ErgodicMetric<Basis>;
   using Block = Eigen::Matrix<double, block, block>;
@@ -40,6 +49,7 @@ class TranscribedProblem {
       : problem_(problem),
         horizon_(problem.horizon()),
         obstacles_(static_cast<int>(problem.obstacles().size())),
+        barriers_(robots * obstacles_),
         capacitance_factor_(modes) {
     problem.validate();
     const int T = horizon_;
@@ -48,29 +58,43 @@ class TranscribedProblem {
       if (std::isfinite(problem.control_lower()[i])) bounds_.push_back({i, -1.0, problem.control_lower()[i]});
     }
     equalities_ = (T - 1) * n + n + (problem.goal() ? n : 0);
-    barrier_rows_ = problem.safety() != SafetyConstraint::none ? obstacles_ * (T - 1) : 0;
-    segment_rows_ = problem.segment_safety() ? obstacles_ * (T - 1) : 0;
-    workspace_rows_ = problem.workspace_bound() == WorkspaceBound::constraint ? 2 * P * T : 0;
-    inequalities_ = static_cast<int>(bounds_.size()) * (T - 1) + barrier_rows_ + segment_rows_ + workspace_rows_;
+    barrier_rows_ = problem.safety() != SafetyConstraint::none ? barriers_ * (T - 1) : 0;
+    segment_rows_ = problem.segment_safety() ? barriers_ * (T - 1) : 0;
+    if (problem.separation() && problem.safety() != SafetyConstraint::none) {
+      for (int i = 0; i < robots; ++i) {
+        for (int j = i + 1; j < robots; ++j) pairs_.emplace_back(i, j);
+      }
+    }
+    const int pairs = static_cast<int>(pairs_.size());
+    separation_rows_ = pairs * (T - 1);
+    separation_segment_rows_ = problem.segment_safety() ? pairs * (T - 1) : 0;
+    workspace_rows_ = problem.workspace_bound() == WorkspaceBound::constraint ? 2 * P * T * robots : 0;
+    inequalities_ = static_cast<int>(bounds_.size()) * (T - 1) + barrier_rows_ + segment_rows_ + separation_rows_ +
+                    separation_segment_rows_ + workspace_rows_;
 
-    positions_.resize(P, T);
-    position_gradient_.resize(P, T);
-    curvature_.resize(P * P, T);
-    cache_ = typename Metric::Cache(T);
-    trial_cache_ = typename Metric::Cache(T);
-    coefficient_jacobian_.resize(modes, P * T);
-    barrier_values_.resize(obstacles_, T);
-    barrier_gradients_.resize(P, obstacles_ * T);
-    trial_barrier_gradients_.resize(P, obstacles_ * T);
-    segment_from_.resize(P, obstacles_ * (T - 1));
-    segment_to_.resize(P, obstacles_ * (T - 1));
+    const int samples = robots * T;
+    positions_.resize(P, samples);
+    position_gradient_.resize(P, samples);
+    curvature_.resize(P * P, samples);
+    cache_ = typename Metric::Cache(samples);
+    trial_cache_ = typename Metric::Cache(samples);
+    coefficient_jacobian_.resize(modes, P * samples);
+    barrier_values_.resize(barriers_, T);
+    barrier_gradients_.resize(P, barriers_ * T);
+    trial_barrier_gradients_.resize(P, barriers_ * T);
+    segment_from_.resize(P, barriers_ * (T - 1));
+    segment_to_.resize(P, barriers_ * (T - 1));
+    separation_values_.resize(pairs, T);
+    separation_gradients_.resize(P, pairs * T);
+    pair_now_.resize(P, separation_rows_ + separation_segment_rows_);
+    pair_next_.resize(P, separation_rows_ + separation_segment_rows_);
     A_.resize(T - 1);
     B_.resize(T - 1);
     matrix_.resize(T);
-    low_rank_.resize(T * P, modes);
+    low_rank_.resize(samples * P, modes);
     solved_low_rank_.resize(T * block, modes);
-    solved_positions_.resize(T * P, modes);
-    direction_positions_.resize(T * P);
+    solved_positions_.resize(samples * P, modes);
+    direction_positions_.resize(samples * P);
     capacitance_.setZero(modes, modes);
     projected_.resize(modes);
     weights_sqrt_ = (2.0 * problem.weights().ergodic * problem.metric().basis().weights()).cwiseSqrt();
@@ -132,30 +156,40 @@ class TranscribedProblem {
       for (const auto& bound : bounds_) out[t * block + n + bound.index] += bound.sign * y_in[j++];
     }
     const double keep = 1.0 - problem_.dcbf().gamma();
-    for (int o = 0; o < obstacles_ && barrier_rows_ > 0; ++o) {
+    for (int k = 0; k < barriers_ && barrier_rows_ > 0; ++k) {
+      const int r = k / std::max(obstacles_, 1);
       for (int t = 0; t + 1 < T; ++t) {
         const double y = y_in[j++];
         if (problem_.safety() == SafetyConstraint::dcbf) {
-          out.template segment<P>(t * block) += keep * y * barrier_gradients_.col(o * T + t);
-          out.template segment<P>((t + 1) * block) -= y * barrier_gradients_.col(o * T + t + 1);
-        } else {
-          out.template segment<P>((t + 1) * block) -= y * barrier_gradients_.col(o * T + t + 1);
+          out.template segment<P>(position_index(t, r)) += keep * y * barrier_gradients_.col(k * T + t);
         }
+        out.template segment<P>(position_index(t + 1, r)) -= y * barrier_gradients_.col(k * T + t + 1);
       }
     }
-    for (int o = 0; o < obstacles_ && segment_rows_ > 0; ++o) {
+    for (int k = 0; k < barriers_ && segment_rows_ > 0; ++k) {
+      const int r = k / std::max(obstacles_, 1);
       for (int t = 0; t + 1 < T; ++t) {
         const double y = y_in[j++];
-        out.template segment<P>(t * block) += y * segment_from_.col(o * (T - 1) + t);
-        out.template segment<P>((t + 1) * block) += y * segment_to_.col(o * (T - 1) + t);
+        out.template segment<P>(position_index(t, r)) += y * segment_from_.col(k * (T - 1) + t);
+        out.template segment<P>(position_index(t + 1, r)) += y * segment_to_.col(k * (T - 1) + t);
       }
+    }
+    for (int row = 0; row < separation_rows_ + separation_segment_rows_; ++row) {
+      const double y = y_in[j++];
+      const auto [i, k, t] = pair_row(row);
+      out.template segment<P>(position_index(t, i)) += y * pair_now_.col(row);
+      out.template segment<P>(position_index(t, k)) -= y * pair_now_.col(row);
+      out.template segment<P>(position_index(t + 1, i)) += y * pair_next_.col(row);
+      out.template segment<P>(position_index(t + 1, k)) -= y * pair_next_.col(row);
     }
     if (workspace_rows_ > 0) {
       const Position& scale = problem_.workspace().inverse_extent();
       for (int t = 0; t < T; ++t) {
-        for (int a = 0; a < P; ++a) {
-          out[t * block + a] += scale[a] * (y_in[j] - y_in[j + 1]);
-          j += 2;
+        for (int r = 0; r < robots; ++r) {
+          for (int a = 0; a < P; ++a) {
+            out[position_index(t, r) + a] += scale[a] * (y_in[j] - y_in[j + 1]);
+            j += 2;
+          }
         }
       }
     }
@@ -169,27 +203,37 @@ class TranscribedProblem {
       for (const auto& bound : bounds_) out[j++] += bound.sign * d[t * block + n + bound.index];
     }
     const double keep = 1.0 - problem_.dcbf().gamma();
-    for (int o = 0; o < obstacles_ && barrier_rows_ > 0; ++o) {
+    for (int k = 0; k < barriers_ && barrier_rows_ > 0; ++k) {
+      const int r = k / std::max(obstacles_, 1);
       for (int t = 0; t + 1 < T; ++t) {
-        double change = -barrier_gradients_.col(o * T + t + 1).dot(d.template segment<P>((t + 1) * block));
+        double change = -barrier_gradients_.col(k * T + t + 1).dot(d.template segment<P>(position_index(t + 1, r)));
         if (problem_.safety() == SafetyConstraint::dcbf) {
-          change += keep * barrier_gradients_.col(o * T + t).dot(d.template segment<P>(t * block));
+          change += keep * barrier_gradients_.col(k * T + t).dot(d.template segment<P>(position_index(t, r)));
         }
         out[j++] += change;
       }
     }
-    for (int o = 0; o < obstacles_ && segment_rows_ > 0; ++o) {
+    for (int k = 0; k < barriers_ && segment_rows_ > 0; ++k) {
+      const int r = k / std::max(obstacles_, 1);
       for (int t = 0; t + 1 < T; ++t) {
-        out[j++] += segment_from_.col(o * (T - 1) + t).dot(d.template segment<P>(t * block)) +
-                    segment_to_.col(o * (T - 1) + t).dot(d.template segment<P>((t + 1) * block));
+        out[j++] += segment_from_.col(k * (T - 1) + t).dot(d.template segment<P>(position_index(t, r))) +
+                    segment_to_.col(k * (T - 1) + t).dot(d.template segment<P>(position_index(t + 1, r)));
       }
+    }
+    for (int row = 0; row < separation_rows_ + separation_segment_rows_; ++row) {
+      const auto [i, k, t] = pair_row(row);
+      out[j++] += pair_now_.col(row).dot(d.template segment<P>(position_index(t, i)) - d.template segment<P>(position_index(t, k))) +
+                  pair_next_.col(row).dot(d.template segment<P>(position_index(t + 1, i)) -
+                                          d.template segment<P>(position_index(t + 1, k)));
     }
     if (workspace_rows_ > 0) {
       const Position& scale = problem_.workspace().inverse_extent();
       for (int t = 0; t < T; ++t) {
-        for (int a = 0; a < P; ++a) {
-          out[j++] += scale[a] * d[t * block + a];
-          out[j++] -= scale[a] * d[t * block + a];
+        for (int r = 0; r < robots; ++r) {
+          for (int a = 0; a < P; ++a) {
+            out[j++] += scale[a] * d[position_index(t, r) + a];
+            out[j++] -= scale[a] * d[position_index(t, r) + a];
+          }
         }
       }
     }
@@ -199,10 +243,14 @@ class TranscribedProblem {
   void apply_newton_matrix(const Eigen::VectorXd& d, Eigen::VectorXd& out) {
     matrix_.multiply(d, out);
     if (problem_.weights().ergodic > 0.0) {
-      for (int t = 0; t < horizon_; ++t) direction_positions_.template segment<P>(t * P) = d.template segment<P>(t * block);
+      gather_positions(d, direction_positions_);
       projected_.noalias() = low_rank_.transpose() * direction_positions_;
       direction_positions_.noalias() = low_rank_ * projected_;
-      for (int t = 0; t < horizon_; ++t) out.template segment<P>(t * block) += direction_positions_.template segment<P>(t * P);
+      for (int t = 0; t < horizon_; ++t) {
+        for (int r = 0; r < robots; ++r) {
+          out.template segment<P>(position_index(t, r)) += direction_positions_.template segment<P>(sample(t, r) * P);
+        }
+      }
     }
   }
 
@@ -218,13 +266,18 @@ class TranscribedProblem {
       // products are coefficient-wise (lazy), since Eigen's blocked product would allocate.
       solved_low_rank_.setZero();
       for (int t = 0; t < horizon_; ++t) {
-        solved_low_rank_.template middleRows<P>(t * block) = low_rank_.template middleRows<P>(t * P);
+        for (int r = 0; r < robots; ++r) {
+          solved_low_rank_.template middleRows<P>(position_index(t, r)) = low_rank_.template middleRows<P>(sample(t, r) * P);
+        }
       }
       matrix_.solve_in_place(solved_low_rank_);
       for (int t = 0; t < horizon_; ++t) {
-        solved_positions_.template middleRows<P>(t * P) = solved_low_rank_.template middleRows<P>(t * block);
-        direction_positions_.template segment<P>(t * P) = direction.template segment<P>(t * block);
+        for (int r = 0; r < robots; ++r) {
+          solved_positions_.template middleRows<P>(sample(t, r) * P) =
+              solved_low_rank_.template middleRows<P>(position_index(t, r));
+        }
       }
+      gather_positions(direction, direction_positions_);
       capacitance_.template triangularView<Eigen::Lower>() = low_rank_.transpose().lazyProduct(solved_positions_);
       capacitance_.diagonal().array() += 1.0;
       capacitance_factor_.compute(capacitance_);
@@ -243,16 +296,46 @@ class TranscribedProblem {
     double value;
   };
 
+  // Where robot r's position at step t sits in z, and its column in the metric's samples
+  // (robot-major, so that the metric of all samples is that of the robots' averaged c_k).
+  static Eigen::Index position_index(int t, int r) { return static_cast<Eigen::Index>(t) * block + r * robot_n; }
+  int sample(int t, int r) const { return r * horizon_ + t; }
+
+  void gather_positions(const Eigen::VectorXd& z, Eigen::VectorXd& out) const {
+    for (int t = 0; t < horizon_; ++t) {
+      for (int r = 0; r < robots; ++r) out.template segment<P>(sample(t, r) * P) = z.template segment<P>(position_index(t, r));
+    }
+  }
+
+  struct PairRow {
+    int first;
+    int second;
+    int step;
+  };
+  // The robots and step of a separation row (DCBF or distance rows first, then segment rows).
+  PairRow pair_row(int row) const {
+    const int per_kind = static_cast<int>(pairs_.size()) * (horizon_ - 1);
+    const int within = row < separation_rows_ ? row : row - per_kind;
+    const auto& pair = pairs_[static_cast<std::size_t>(within / (horizon_ - 1))];
+    return {pair.first, pair.second, within % (horizon_ - 1)};
+  }
+
   double objective(const Eigen::VectorXd& z, typename Metric::Cache& cache, Eigen::VectorXd* gradient) {
     const int T = horizon_;
     const auto& weights = problem_.weights();
-    for (int t = 0; t < T; ++t) positions_.col(t) = z.template segment<P>(t * block);
+    for (int t = 0; t < T; ++t) {
+      for (int r = 0; r < robots; ++r) positions_.col(sample(t, r)) = z.template segment<P>(position_index(t, r));
+    }
     double f = 0.0;
     if (weights.ergodic > 0.0) {
       f += weights.ergodic * problem_.metric().evaluate(positions_, cache);
       if (gradient) {
         problem_.metric().gradient(cache, position_gradient_);
-        for (int t = 0; t < T; ++t) gradient->template segment<P>(t * block) += weights.ergodic * position_gradient_.col(t);
+        for (int t = 0; t < T; ++t) {
+          for (int r = 0; r < robots; ++r) {
+            gradient->template segment<P>(position_index(t, r)) += weights.ergodic * position_gradient_.col(sample(t, r));
+          }
+        }
       }
     }
     const double control_scale = 1.0 / (T - 1);
@@ -264,11 +347,14 @@ class TranscribedProblem {
     if (problem_.workspace_bound() == WorkspaceBound::penalty && weights.workspace_penalty > 0.0) {
       const auto& ws = problem_.workspace();
       for (int t = 0; t < T; ++t) {
-        for (int a = 0; a < P; ++a) {
-          const double w = (z[t * block + a] - ws.lower()[a]) * ws.inverse_extent()[a];
-          const double outside = std::max(0.0, w - 1.0) - std::max(0.0, -w);
-          f += weights.workspace_penalty * outside * outside;
-          if (gradient) (*gradient)[t * block + a] += 2.0 * weights.workspace_penalty * outside * ws.inverse_extent()[a];
+        for (int r = 0; r < robots; ++r) {
+          for (int a = 0; a < P; ++a) {
+            const Eigen::Index index = position_index(t, r) + a;
+            const double w = (z[index] - ws.lower()[a]) * ws.inverse_extent()[a];
+            const double outside = std::max(0.0, w - 1.0) - std::max(0.0, -w);
+            f += weights.workspace_penalty * outside * outside;
+            if (gradient) (*gradient)[index] += 2.0 * weights.workspace_penalty * outside * ws.inverse_extent()[a];
+          }
         }
       }
     }
@@ -299,38 +385,40 @@ class TranscribedProblem {
     auto& gradients = derivatives ? barrier_gradients_ : trial_barrier_gradients_;
     if (barrier_rows_ > 0 || segment_rows_ > 0) {
       const auto& obstacles = problem_.obstacles();
-      for (int o = 0; o < obstacles_; ++o) {
+      for (int k = 0; k < barriers_; ++k) {
+        const int o = k % obstacles_, r = k / obstacles_;
         for (int t = 0; t < T; ++t) {
           Position g;
-          barrier_values_(o, t) = obstacles[o].value(Position(z.template segment<P>(t * block)), g);
-          gradients.col(o * T + t) = g;
+          barrier_values_(k, t) = obstacles[o].value(Position(z.template segment<P>(position_index(t, r))), g);
+          gradients.col(k * T + t) = g;
         }
       }
     }
     if (barrier_rows_ > 0) {
-      for (int o = 0; o < obstacles_; ++o) {
+      for (int k = 0; k < barriers_; ++k) {
         const double keep = 1.0 - problem_.dcbf().gamma();
         for (int t = 0; t + 1 < T; ++t) {
-          in[j++] = problem_.safety() == SafetyConstraint::dcbf ? keep * barrier_values_(o, t) - barrier_values_(o, t + 1)
-                                                                : -barrier_values_(o, t + 1);
+          in[j++] = problem_.safety() == SafetyConstraint::dcbf ? keep * barrier_values_(k, t) - barrier_values_(k, t + 1)
+                                                                : -barrier_values_(k, t + 1);
         }
       }
     }
     if (segment_rows_ > 0) {
       const auto& obstacles = problem_.obstacles();
-      for (int o = 0; o < obstacles_; ++o) {
+      for (int k = 0; k < barriers_; ++k) {
+        const int o = k % obstacles_, r = k / obstacles_;
         for (int t = 0; t + 1 < T; ++t) {
-          const Position from = z.template segment<P>(t * block);
-          const Position step = z.template segment<P>((t + 1) * block) - from;
+          const Position from = z.template segment<P>(position_index(t, r));
+          const Position step = z.template segment<P>(position_index(t + 1, r)) - from;
           // h is Lipschitz, so the segment's minimum is at least the lower endpoint value less
           // L |step| / 2. Far from the obstacle (that bound above 1) the constraint is inactive
           // by a wide margin, and the bound, with its own gradient, stands in for the exact
           // minimum, which would cost a line search per segment.
           const double lipschitz = obstacles[o].lipschitz_constant();
           const double length = step.norm();
-          const bool start_lower = barrier_values_(o, t) <= barrier_values_(o, t + 1);
-          const double bound = (start_lower ? barrier_values_(o, t) : barrier_values_(o, t + 1)) - 0.5 * lipschitz * length;
-          const Eigen::Index column = o * (T - 1) + t;
+          const bool start_lower = barrier_values_(k, t) <= barrier_values_(k, t + 1);
+          const double bound = (start_lower ? barrier_values_(k, t) : barrier_values_(k, t + 1)) - 0.5 * lipschitz * length;
+          const Eigen::Index column = k * (T - 1) + t;
           if (bound > 1.0) {
             in[j++] = -bound;
             if (derivatives) {
@@ -338,17 +426,17 @@ class TranscribedProblem {
               segment_from_.col(column) = -stretch;
               segment_to_.col(column) = stretch;
               if (start_lower) {
-                segment_from_.col(column) -= gradients.col(o * T + t);
+                segment_from_.col(column) -= gradients.col(k * T + t);
               } else {
-                segment_to_.col(column) -= gradients.col(o * T + t + 1);
+                segment_to_.col(column) -= gradients.col(k * T + t + 1);
               }
             }
             continue;
           }
           Position lowest_gradient;
           const SegmentMinimum lowest = convex_minimum_from_slopes(
-              barrier_values_(o, t), gradients.col(o * T + t).dot(step), barrier_values_(o, t + 1),
-              gradients.col(o * T + t + 1).dot(step), [&](double s, double& slope) {
+              barrier_values_(k, t), gradients.col(k * T + t).dot(step), barrier_values_(k, t + 1),
+              gradients.col(k * T + t + 1).dot(step), [&](double s, double& slope) {
                 Position g;
                 const double h = obstacles[o].value(Position(from + s * step), g);
                 slope = g.dot(step);
@@ -364,13 +452,72 @@ class TranscribedProblem {
         }
       }
     }
+    if (separation_rows_ > 0) separation_constraints(z, in, j, derivatives);
     if (workspace_rows_ > 0) {
       const auto& ws = problem_.workspace();
       for (int t = 0; t < T; ++t) {
-        for (int a = 0; a < P; ++a) {
-          const double w = (z[t * block + a] - ws.lower()[a]) * ws.inverse_extent()[a];
-          in[j++] = w - 1.0;
-          in[j++] = -w;
+        for (int r = 0; r < robots; ++r) {
+          for (int a = 0; a < P; ++a) {
+            const double w = (z[position_index(t, r) + a] - ws.lower()[a]) * ws.inverse_extent()[a];
+            in[j++] = w - 1.0;
+            in[j++] = -w;
+          }
+        }
+      }
+    }
+  }
+
+  // The separation rows of every pair (i, j): h_ij = ||p_i - p_j|| / d - 1 in the DCBF or
+  // distance form, then, with segment safety, -min_s h_ij along the simultaneous segments. Each
+  // row's gradient in p_i at t and t + 1 is kept (pair_now_, pair_next_); in p_j it is the
+  // negative.
+  void separation_constraints(const Eigen::VectorXd& z, Eigen::VectorXd& in, Eigen::Index& j, bool derivatives) {
+    const int T = horizon_;
+    const auto& separation = *problem_.separation();
+    const double inverse_distance = 1.0 / separation.minimum_distance();
+    const double keep = 1.0 - problem_.dcbf().gamma();
+    const bool dcbf = problem_.safety() == SafetyConstraint::dcbf;
+    const int pairs = static_cast<int>(pairs_.size());
+    for (int q = 0; q < pairs; ++q) {
+      const auto [a, b] = pairs_[static_cast<std::size_t>(q)];
+      for (int t = 0; t < T; ++t) {
+        const Position offset = z.template segment<P>(position_index(t, a)) - z.template segment<P>(position_index(t, b));
+        const double distance = offset.norm();
+        separation_values_(q, t) = distance * inverse_distance - 1.0;
+        if (derivatives) {
+          separation_gradients_.col(q * T + t) =
+              distance > 0.0 ? Position(offset * (inverse_distance / distance)) : Position::Zero();
+        }
+      }
+    }
+    for (int q = 0; q < pairs; ++q) {
+      for (int t = 0; t + 1 < T; ++t) {
+        const int row = q * (T - 1) + t;
+        in[j++] = dcbf ? keep * separation_values_(q, t) - separation_values_(q, t + 1) : -separation_values_(q, t + 1);
+        if (derivatives) {
+          pair_now_.col(row) = dcbf ? Position(keep * separation_gradients_.col(q * T + t)) : Position::Zero();
+          pair_next_.col(row) = -separation_gradients_.col(q * T + t + 1);
+        }
+      }
+    }
+    for (int q = 0; q < pairs && separation_segment_rows_ > 0; ++q) {
+      const auto [a, b] = pairs_[static_cast<std::size_t>(q)];
+      for (int t = 0; t + 1 < T; ++t) {
+        // The offset p_i - p_j moves linearly, r(s) = r_0 + s (r_1 - r_0); its norm is least at
+        // the projection of the origin onto that segment.
+        const Position from = z.template segment<P>(position_index(t, a)) - z.template segment<P>(position_index(t, b));
+        const Position change =
+            z.template segment<P>(position_index(t + 1, a)) - z.template segment<P>(position_index(t + 1, b)) - from;
+        const double length_squared = change.squaredNorm();
+        const double s = length_squared > 0.0 ? std::clamp(-from.dot(change) / length_squared, 0.0, 1.0) : 0.0;
+        const Position closest = from + s * change;
+        const double distance = closest.norm();
+        in[j++] = 1.0 - distance * inverse_distance;
+        if (derivatives) {
+          const int row = separation_rows_ + q * (T - 1) + t;
+          const Position g = distance > 0.0 ? Position(closest * (inverse_distance / distance)) : Position::Zero();
+          pair_now_.col(row) = -(1.0 - s) * g;
+          pair_next_.col(row) = -s * g;
         }
       }
     }
@@ -395,10 +542,13 @@ class TranscribedProblem {
     if (problem_.workspace_bound() == WorkspaceBound::penalty && weights.workspace_penalty > 0.0) {
       const auto& ws = problem_.workspace();
       for (int t = 0; t < T; ++t) {
-        for (int a = 0; a < P; ++a) {
-          const double w = (positions_(a, t) - ws.lower()[a]) * ws.inverse_extent()[a];
-          if (w > 1.0 || w < 0.0) {
-            matrix_.diagonal[t](a, a) += 2.0 * weights.workspace_penalty * ws.inverse_extent()[a] * ws.inverse_extent()[a];
+        for (int r = 0; r < robots; ++r) {
+          for (int a = 0; a < P; ++a) {
+            const double w = (positions_(a, sample(t, r)) - ws.lower()[a]) * ws.inverse_extent()[a];
+            if (w > 1.0 || w < 0.0) {
+              matrix_.diagonal[t](r * robot_n + a, r * robot_n + a) +=
+                  2.0 * weights.workspace_penalty * ws.inverse_extent()[a] * ws.inverse_extent()[a];
+            }
           }
         }
       }
@@ -424,36 +574,59 @@ class TranscribedProblem {
       for (const auto& bound : bounds_) matrix_.diagonal[t](n + bound.index, n + bound.index) += w_in[j++];
     }
     const double keep = 1.0 - problem_.dcbf().gamma();
-    for (int o = 0; o < obstacles_ && barrier_rows_ > 0; ++o) {
+    for (int k = 0; k < barriers_ && barrier_rows_ > 0; ++k) {
+      const int at = (k / std::max(obstacles_, 1)) * robot_n;
       for (int t = 0; t + 1 < T; ++t) {
         const double w = w_in[j++];
         if (w == 0.0) continue;
-        const Position next = -barrier_gradients_.col(o * T + t + 1);
-        matrix_.diagonal[t + 1].template topLeftCorner<P, P>().noalias() += w * next * next.transpose();
+        const Position next = -barrier_gradients_.col(k * T + t + 1);
+        matrix_.diagonal[t + 1].template block<P, P>(at, at).noalias() += w * next * next.transpose();
         if (problem_.safety() == SafetyConstraint::dcbf) {
-          const Position now = keep * barrier_gradients_.col(o * T + t);
-          matrix_.diagonal[t].template topLeftCorner<P, P>().noalias() += w * now * now.transpose();
-          matrix_.sub_diagonal[t].template topLeftCorner<P, P>().noalias() += w * next * now.transpose();
+          const Position now = keep * barrier_gradients_.col(k * T + t);
+          matrix_.diagonal[t].template block<P, P>(at, at).noalias() += w * now * now.transpose();
+          matrix_.sub_diagonal[t].template block<P, P>(at, at).noalias() += w * next * now.transpose();
         }
       }
     }
-    for (int o = 0; o < obstacles_ && segment_rows_ > 0; ++o) {
+    for (int k = 0; k < barriers_ && segment_rows_ > 0; ++k) {
+      const int at = (k / std::max(obstacles_, 1)) * robot_n;
       for (int t = 0; t + 1 < T; ++t) {
         const double w = w_in[j++];
         if (w == 0.0) continue;
-        const Position now = segment_from_.col(o * (T - 1) + t);
-        const Position next = segment_to_.col(o * (T - 1) + t);
-        matrix_.diagonal[t].template topLeftCorner<P, P>().noalias() += w * now * now.transpose();
-        matrix_.diagonal[t + 1].template topLeftCorner<P, P>().noalias() += w * next * next.transpose();
-        matrix_.sub_diagonal[t].template topLeftCorner<P, P>().noalias() += w * next * now.transpose();
+        const Position now = segment_from_.col(k * (T - 1) + t);
+        const Position next = segment_to_.col(k * (T - 1) + t);
+        matrix_.diagonal[t].template block<P, P>(at, at).noalias() += w * now * now.transpose();
+        matrix_.diagonal[t + 1].template block<P, P>(at, at).noalias() += w * next * next.transpose();
+        matrix_.sub_diagonal[t].template block<P, P>(at, at).noalias() += w * next * now.transpose();
       }
+    }
+    for (int row = 0; row < separation_rows_ + separation_segment_rows_; ++row) {
+      const double w = w_in[j++];
+      if (w == 0.0) continue;
+      // The row is (now, -now) on (p_i, p_j) at t and (next, -next) at t + 1.
+      const auto [a, b, t] = pair_row(row);
+      const int at_a = a * robot_n, at_b = b * robot_n;
+      const Eigen::Matrix<double, P, P> now_now = w * pair_now_.col(row) * pair_now_.col(row).transpose();
+      const Eigen::Matrix<double, P, P> next_next = w * pair_next_.col(row) * pair_next_.col(row).transpose();
+      const Eigen::Matrix<double, P, P> next_now = w * pair_next_.col(row) * pair_now_.col(row).transpose();
+      const auto add_pair_outer = [&](Block& d, const Eigen::Matrix<double, P, P>& outer) {
+        d.template block<P, P>(at_a, at_a) += outer;
+        d.template block<P, P>(at_b, at_b) += outer;
+        d.template block<P, P>(at_a, at_b) -= outer;
+        d.template block<P, P>(at_b, at_a) -= outer;
+      };
+      add_pair_outer(matrix_.diagonal[t], now_now);
+      add_pair_outer(matrix_.diagonal[t + 1], next_next);
+      add_pair_outer(matrix_.sub_diagonal[t], next_now);
     }
     if (workspace_rows_ > 0) {
       const Position& scale = problem_.workspace().inverse_extent();
       for (int t = 0; t < T; ++t) {
-        for (int a = 0; a < P; ++a) {
-          matrix_.diagonal[t](a, a) += (w_in[j] + w_in[j + 1]) * scale[a] * scale[a];
-          j += 2;
+        for (int r = 0; r < robots; ++r) {
+          for (int a = 0; a < P; ++a) {
+            matrix_.diagonal[t](r * robot_n + a, r * robot_n + a) += (w_in[j] + w_in[j + 1]) * scale[a] * scale[a];
+            j += 2;
+          }
         }
       }
     }
@@ -462,9 +635,9 @@ class TranscribedProblem {
 
     if (weights.ergodic > 0.0) {
       problem_.metric().coefficient_jacobian(cache_, coefficient_jacobian_);
-      for (int t = 0; t < T; ++t) {
+      for (int column = 0; column < robots * T; ++column) {
         for (int a = 0; a < P; ++a) {
-          low_rank_.row(t * P + a) = coefficient_jacobian_.col(P * t + a).cwiseProduct(weights_sqrt_).transpose();
+          low_rank_.row(column * P + a) = coefficient_jacobian_.col(P * column + a).cwiseProduct(weights_sqrt_).transpose();
         }
       }
     }
@@ -487,15 +660,16 @@ class TranscribedProblem {
       const double keep = 1.0 - problem_.dcbf().gamma();
       const bool dcbf = problem_.safety() == SafetyConstraint::dcbf;
       const auto& obstacles = problem_.obstacles();
-      for (int o = 0; o < obstacles_; ++o) {
+      for (int k = 0; k < barriers_; ++k) {
+        const int o = k % obstacles_, r = k / obstacles_;
         for (int t = 0; t < T; ++t) {
           // The coefficient of h(x_t) in sum_j y_j g_j.
-          const Eigen::Index row = first + static_cast<Eigen::Index>(o) * (T - 1);
+          const Eigen::Index row = first + static_cast<Eigen::Index>(k) * (T - 1);
           double weight = 0.0;
           if (dcbf && t + 1 < T) weight += keep * y_in[row + t];
           if (t > 0) weight -= y_in[row + t - 1];
           if (weight == 0.0) continue;
-          const Position p = positions_.col(t);
+          const Position p = positions_.col(sample(t, r));
           Eigen::Matrix<double, P, P> hessian;
           constexpr double step = 1e-6;
           for (int a = 0; a < P; ++a) {
@@ -506,15 +680,17 @@ class TranscribedProblem {
             obstacles[o].value(minus, g_minus);
             hessian.col(a) = (g_plus - g_minus) / (2.0 * step);
           }
-          Eigen::Map<Eigen::Matrix<double, P, P>>(curvature_.col(t).data()) += weight * 0.5 * (hessian + hessian.transpose());
+          Eigen::Map<Eigen::Matrix<double, P, P>>(curvature_.col(sample(t, r)).data()) +=
+              weight * 0.5 * (hessian + hessian.transpose());
         }
       }
     }
-    for (int t = 0; t < T; ++t) {
-      const Eigen::Matrix<double, P, P> block = Eigen::Map<const Eigen::Matrix<double, P, P>>(curvature_.col(t).data());
+    for (int column = 0; column < robots * T; ++column) {
+      const int t = column % T, r = column / T;
+      const Eigen::Matrix<double, P, P> block = Eigen::Map<const Eigen::Matrix<double, P, P>>(curvature_.col(column).data());
       const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, P, P>> spectrum(block);
       const Eigen::Matrix<double, P, 1> clipped = spectrum.eigenvalues().cwiseMax(0.0);
-      matrix_.diagonal[t].template topLeftCorner<P, P>().noalias() +=
+      matrix_.diagonal[t].template block<P, P>(r * robot_n, r * robot_n).noalias() +=
           spectrum.eigenvectors() * clipped.asDiagonal() * spectrum.eigenvectors().transpose();
     }
   }
@@ -522,11 +698,15 @@ class TranscribedProblem {
   const ProblemType& problem_;
   int horizon_;
   int obstacles_;
+  int barriers_;  // robot-obstacle pairs k = r * obstacles + o
   std::vector<Bound> bounds_;
+  std::vector<std::pair<int, int>> pairs_;  // robot pairs (i, j), i < j, with a separation
   int equalities_ = 0;
   int inequalities_ = 0;
   int barrier_rows_ = 0;
   int segment_rows_ = 0;
+  int separation_rows_ = 0;
+  int separation_segment_rows_ = 0;
   int workspace_rows_ = 0;
 
   typename Metric::Positions positions_, position_gradient_;
@@ -538,10 +718,13 @@ class TranscribedProblem {
   Eigen::Matrix<double, P, Eigen::Dynamic> barrier_gradients_, trial_barrier_gradients_;
   // dg/dp_t and dg/dp_{t+1} of each segment constraint.
   Eigen::Matrix<double, P, Eigen::Dynamic> segment_from_, segment_to_;
+  // h_ij per pair and sample, dh_ij/dp_i, and each separation row's gradient in p_i at t and t + 1.
+  Eigen::MatrixXd separation_values_;
+  Eigen::Matrix<double, P, Eigen::Dynamic> separation_gradients_, pair_now_, pair_next_;
   std::vector<typename Model::StateJacobian> A_;
   std::vector<typename Model::ControlJacobian> B_;
   BlockTridiagonal<block> matrix_;
-  // The ergodic factor U on the position rows only (T P x K^V), and B^-1 U on all rows.
+  // The ergodic factor U on the position rows only (N T P x K^V), and B^-1 U on all rows.
   Eigen::MatrixXd low_rank_, solved_low_rank_, solved_positions_, capacitance_;
   Eigen::VectorXd direction_positions_;
   Eigen::LLT<Eigen::MatrixXd> capacitance_factor_;
