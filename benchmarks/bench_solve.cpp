@@ -1,5 +1,11 @@
 // Whole solves of the SC-ETO paper's cluttered lab: start (0.1, 0), goal (2, 3.2), gamma = 0.2,
-// T = 200, dt = 0.1 s, |u| <= 6 m/s, 8 x 8 modes, uniform target (Lerch, Dong, Abraham, ICRA 2023).
+// T = 200, dt = 0.1 s, |u| <= 6 m/s, 8 x 8 modes, uniform target (Lerch, Dong, Abraham, ICRA 2023);
+// its four-drone flight (examples/data/four_drones.json); and how a team's solve grows with its
+// size: N robots on a circle in an open workspace, each flying to the opposite point.
+#include <algorithm>
+#include <cmath>
+#include <type_traits>
+
 #include <benchmark/benchmark.h>
 
 #include <sceto/sceto.hpp>
@@ -19,6 +25,19 @@ sceto::Problem<Model, Basis> cluttered_lab(sceto::SafetyConstraint safety) {
   return problem;
 }
 
+template <class Model>
+void report(benchmark::State& state, const sceto::Problem<Model, Basis>& problem, const sceto::PlanResult<Model>& result) {
+  const auto certificate = sceto::certify(problem, result.plan);
+  state.counters["iterations"] = result.report.inner_iterations;
+  state.counters["outer"] = result.report.outer_iterations;
+  state.counters["ms_per_iteration"] = result.report.solve_time_ms / std::max(result.report.inner_iterations, 1);
+  state.counters["ergodic_metric"] = result.ergodic_metric;
+  state.counters["max_violation"] = result.report.max_violation;
+  state.counters["converged"] = result.report.status == sceto::SolverStatus::converged;
+  state.counters["certified"] = certificate.certified;
+  if constexpr (sceto::robot_count<Model> > 1) state.counters["min_separation"] = certificate.min_separation.value;
+}
+
 void solve_lab(benchmark::State& state, sceto::SafetyConstraint safety, sceto::InnerMethod inner) {
   const auto problem = cluttered_lab(safety);
   sceto::SolverSettings settings;
@@ -28,13 +47,52 @@ void solve_lab(benchmark::State& state, sceto::SafetyConstraint safety, sceto::I
     result = sceto::solve(problem, settings);
     benchmark::DoNotOptimize(result.plan.states.data());
   }
-  const auto certificate = sceto::certify(problem, result.plan);
-  state.counters["iterations"] = result.report.inner_iterations;
-  state.counters["outer"] = result.report.outer_iterations;
-  state.counters["ergodic_metric"] = result.ergodic_metric;
-  state.counters["max_violation"] = result.report.max_violation;
-  state.counters["converged"] = result.report.status == sceto::SolverStatus::converged;
-  state.counters["certified"] = certificate.certified;
+  report(state, problem, result);
+}
+
+template <class Model>
+void solve_team(benchmark::State& state, const sceto::Problem<Model, Basis>& problem) {
+  sceto::PlanResult<Model> result;
+  for (auto _ : state) {
+    result = sceto::solve(problem, sceto::SolverSettings{});
+    benchmark::DoNotOptimize(result.plan.states.data());
+  }
+  report(state, problem, result);
+}
+
+// The paper's four drones: two pairs start at opposite corners of the cluttered lab and each
+// drone ends at the opposite corner, 0.1 m between centres.
+void solve_four_drones(benchmark::State& state) {
+  using Team = sceto::Team<Model, 4>;
+  sceto::Problem<Team, Basis> problem(Team(Model(0.1)), sceto::Workspace<2>({0.0, -1.0}, {3.5, 3.5}),
+                                      sceto::TargetMeasure<Basis>::uniform(), 200);
+  problem.set_start(Team::stack({Model::State(0.2, -0.8), {0.5, -0.8}, {3.3, -0.8}, {3.0, -0.8}}))
+      .set_goal(Team::stack({Model::State(3.3, 3.3), {3.0, 3.3}, {0.2, 3.3}, {0.5, 3.3}}))
+      .set_control_bound(6.0)
+      .set_safety(sceto::SafetyConstraint::dcbf, 0.2)
+      .set_separation(0.1);
+  for (const auto& obstacle : sceto_test::cluttered_lab_obstacles()) problem.add_obstacle(obstacle);
+  solve_team(state, problem);
+}
+
+// N robots evenly on a circle of radius 1.5 m about the centre of a 4 m x 4 m room without
+// obstacles, each flying to the point opposite its start, 0.1 m between centres; T = 200.
+template <int N>
+void solve_antipodal(benchmark::State& state) {
+  using Team = std::conditional_t<N == 1, Model, sceto::Team<Model, N>>;
+  const double pi = std::acos(-1.0);
+  typename Team::State start, goal;
+  for (int r = 0; r < N; ++r) {
+    const double angle = 2.0 * pi * r / N;
+    start.template segment<2>(2 * r) << 2.0 + 1.5 * std::cos(angle), 2.0 + 1.5 * std::sin(angle);
+    goal.template segment<2>(2 * r) << 2.0 - 1.5 * std::cos(angle), 2.0 - 1.5 * std::sin(angle);
+  }
+  // For N = 1, Team is the robot's own model and this a copy.
+  sceto::Problem<Team, Basis> problem(Team(Model(0.1)), sceto::Workspace<2>({0.0, 0.0}, {4.0, 4.0}),
+                                      sceto::TargetMeasure<Basis>::uniform(), 200);
+  problem.set_start(start).set_goal(goal).set_control_bound(6.0).set_safety(sceto::SafetyConstraint::dcbf, 0.2);
+  if constexpr (N > 1) problem.set_separation(0.1);
+  solve_team(state, problem);
 }
 
 }  // namespace
@@ -46,6 +104,14 @@ int main(int argc, char** argv) {
   register_solve("solve/cluttered_lab/sc-eto/second-order", sceto::SafetyConstraint::dcbf, sceto::InnerMethod::second_order);
   register_solve("solve/cluttered_lab/sc-eto/first-order", sceto::SafetyConstraint::dcbf, sceto::InnerMethod::first_order);
   register_solve("solve/cluttered_lab/eto/second-order", sceto::SafetyConstraint::distance, sceto::InnerMethod::second_order);
+  const auto register_team = [](const char* name, void (*solve)(benchmark::State&)) {
+    benchmark::RegisterBenchmark(name, solve)->Unit(benchmark::kMillisecond)->Iterations(1);
+  };
+  register_team("solve/four_drones/sc-eto", solve_four_drones);
+  register_team("solve/antipodal/robots/1", solve_antipodal<1>);
+  register_team("solve/antipodal/robots/2", solve_antipodal<2>);
+  register_team("solve/antipodal/robots/4", solve_antipodal<4>);
+  register_team("solve/antipodal/robots/8", solve_antipodal<8>);
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();

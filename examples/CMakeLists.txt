@@ -21,7 +21,7 @@ configure_file(embedded_scenarios.hpp.in "${sceto_generated_dir}/embedded_scenar
 # The solver's instantiations for every supported model and basis, compiled once for both
 # programs, one translation unit per model so that they build in parallel.
 add_library(sceto_scenario_planner STATIC
-  scenario_planner.cpp single_integrator_planner.cpp double_integrator_planner.cpp)
+  scenario_planner.cpp single_integrator_planner.cpp double_integrator_planner.cpp team_planner.cpp)
 target_include_directories(sceto_scenario_planner PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(sceto_scenario_planner PUBLIC sceto::sceto nlohmann_json::nlohmann_json
                                              PRIVATE sceto_project_options)

@@ -12,6 +12,7 @@
 
 #include <Eigen/Core>
 
+#include "closest_approach.hpp"
 #include "scenario.hpp"
 #include "svg.hpp"
 
@@ -77,10 +78,19 @@ inline void draw_obstacles(SvgDocument& svg, const PlotFrame& frame, const std::
   }
 }
 
-inline void draw_start_goal(SvgDocument& svg, const PlotFrame& frame, const RobotSpec& robot) {
-  svg.circle(frame(robot.start[0], robot.start[1]), 6, "fill=\"white\" stroke=\"black\" stroke-width=\"2\"");
+inline void draw_start_goal(SvgDocument& svg, const PlotFrame& frame, const RobotSpec& robot,
+                            const std::string& colour = "black") {
+  svg.circle(frame(robot.start[0], robot.start[1]), 6, "fill=\"white\" stroke=\"" + colour + "\" stroke-width=\"2\"");
   const PixelPoint goal = frame(robot.goal[0], robot.goal[1]);
-  svg.rect({goal.x - 6, goal.y - 6}, 12, 12, "fill=\"black\" stroke=\"black\"");
+  svg.rect({goal.x - 6, goal.y - 6}, 12, 12, "fill=\"" + colour + "\" stroke=\"" + colour + "\"");
+}
+
+// Distinct colours for the robots of a team (the Okabe-Ito palette, readable with colour
+// vision deficiencies), repeating after eight robots.
+inline std::string robot_colour(int robot) {
+  static const char* const palette[] = {"#0072b2", "#d55e00", "#009e73", "#cc79a7",
+                                        "#e69f00", "#56b4e9", "#f0e442", "#000000"};
+  return palette[robot % 8];
 }
 
 // Swatches for start, goal, obstacle and buffer, from the top y; returns the y below them.
@@ -126,7 +136,7 @@ inline std::string plan_figure(const Scenario& scenario, const Eigen::Matrix2Xd&
     svg.line(frame(positions(0, t), positions(1, t)), frame(positions(0, t + 1), positions(1, t + 1)),
              "stroke=\"" + colour_ramp(s) + "\" stroke-width=\"2.2\" stroke-linecap=\"round\"");
   }
-  detail::draw_start_goal(svg, frame, scenario.robot);
+  detail::draw_start_goal(svg, frame, scenario.robots.front());
 
   const double x = layout.legend_x;
   double y = frame.top_left().y + 14;
@@ -162,6 +172,73 @@ inline std::string plan_figure(const Scenario& scenario, const Eigen::Matrix2Xd&
   return svg.str();
 }
 
+// A team's plan: one colour per robot, each pair's closest approach marked by a line between
+// the two robots at that moment, and the legend stating gamma, the separation, E and the verdict.
+inline std::string team_plan_figure(const Scenario& scenario, const PlanOutcome& outcome, const PlanFigureFacts& facts) {
+  auto layout = detail::workspace_layout(scenario, 270);
+  SvgDocument& svg = layout.svg;
+  const PlotFrame& frame = layout.frame;
+  draw_axes(svg, frame, "x (m)", "y (m)");
+  detail::draw_obstacles(svg, frame, scenario.obstacles);
+  for (int r = 0; r < outcome.robots; ++r) {
+    const Eigen::Matrix2Xd path = outcome.positions(r);
+    std::vector<PixelPoint> points;
+    for (Eigen::Index t = 0; t < path.cols(); ++t) points.push_back(frame(path(0, t), path(1, t)));
+    svg.polyline(points, "stroke=\"" + detail::robot_colour(r) + "\" stroke-width=\"2\" stroke-opacity=\"0.85\"");
+  }
+  for (int r = 0; r < outcome.robots; ++r) {
+    detail::draw_start_goal(svg, frame, scenario.robots[static_cast<std::size_t>(r)], detail::robot_colour(r));
+  }
+  const std::vector<ClosestApproach> approaches = closest_approaches(outcome);
+  for (const ClosestApproach& closest : approaches) {
+    const PixelPoint a = frame(closest.position_a.x(), closest.position_a.y());
+    const PixelPoint b = frame(closest.position_b.x(), closest.position_b.y());
+    svg.line(a, b, "stroke=\"black\" stroke-width=\"1.5\"");
+    svg.circle(a, 3, "fill=\"" + detail::robot_colour(closest.robot_a) + "\" stroke=\"black\"");
+    svg.circle(b, 3, "fill=\"" + detail::robot_colour(closest.robot_b) + "\" stroke=\"black\"");
+  }
+
+  const double x = layout.legend_x;
+  double y = frame.top_left().y + 14;
+  svg.text({x, y}, facts.title, "start", 15, "font-weight=\"bold\"");
+  y += 24;
+  if (facts.gamma_applies) {
+    svg.text({x, y}, "\u03b3 = " + detail::short_number(facts.gamma, "%g"));
+    y += 20;
+  }
+  svg.text({x, y}, "separation " + detail::short_number(scenario.separation, "%g") + " m");
+  y += 20;
+  svg.text({x, y}, "joint E = " + detail::short_number(facts.ergodic_metric, "%.5g"));
+  y += 20;
+  svg.text({x, y}, facts.certified ? "certified" : "NOT certified", "start", 13,
+           std::string("font-weight=\"bold\" fill=\"") + (facts.certified ? "#1e8449" : "#c0392b") + "\"");
+  y += 20;
+  if (!facts.converged) {
+    svg.text({x, y}, "not converged (" + facts.status + ")", "start", 13, "font-weight=\"bold\" fill=\"#c0392b\"");
+    y += 20;
+  }
+  y += 10;
+  for (int r = 0; r < outcome.robots; ++r) {
+    svg.line({x, y - 4}, {x + 22, y - 4}, "stroke=\"" + detail::robot_colour(r) + "\" stroke-width=\"3\"");
+    svg.text({x + 30, y}, "robot " + std::to_string(r) + ", own E = " +
+                              detail::short_number(outcome.robot_ergodic_metrics[static_cast<std::size_t>(r)], "%.3g"));
+    y += 20;
+  }
+  y += 6;
+  svg.line({x, y - 4}, {x + 22, y - 4}, "stroke=\"black\" stroke-width=\"1.5\"");
+  svg.text({x + 30, y}, "closest approach of a pair:");
+  y += 20;
+  for (const ClosestApproach& closest : approaches) {
+    svg.text({x + 30, y}, std::to_string(closest.robot_a) + " and " + std::to_string(closest.robot_b) + ": " +
+                              detail::short_number(closest.distance, "%.3f") + " m at " +
+                              detail::short_number(closest.step * scenario.dt, "%.1f") + " s", "start", 12);
+    y += 18;
+  }
+  y += 10;
+  detail::draw_shape_legend(svg, x, y);
+  return svg.str();
+}
+
 // One trajectory of a gamma sweep.
 struct SweepTrajectory {
   double gamma;
@@ -185,7 +262,7 @@ inline std::string sweep_trajectories_figure(const Scenario& scenario, const std
     svg.polyline(points, "stroke=\"" + shade(i) + "\" stroke-width=\"1.8\" stroke-opacity=\"0.9\"" +
                              (runs[i].certified && runs[i].converged ? "" : " stroke-dasharray=\"4,3\""));
   }
-  detail::draw_start_goal(svg, frame, scenario.robot);
+  detail::draw_start_goal(svg, frame, scenario.robots.front());
 
   const double x = layout.legend_x;
   double y = frame.top_left().y + 14;

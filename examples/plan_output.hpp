@@ -3,11 +3,13 @@
 // The files sceto-plan writes for a plan: the samples as CSV and the solver's and
 // certificate's findings as JSON.
 
+#include <algorithm>
 #include <cstdio>
 #include <string>
 
 #include <sceto/sceto.hpp>
 
+#include "closest_approach.hpp"
 #include "json_writer.hpp"
 #include "scenario.hpp"
 #include "scenario_planner.hpp"
@@ -16,26 +18,34 @@ namespace sceto_examples {
 
 // One row per sample: step, time, the state (x, y, and vx, vy for the double integrator) and
 // the control u_t applied from it. The last sample has no control (a plan of T states has T-1
-// controls), so its control fields are empty.
+// controls), so its control fields are empty. A team's plan leads with a robot column (0-based)
+// and lists robot 0's samples, then robot 1's, and so on.
 inline std::string plan_csv(const PlanOutcome& outcome, double dt) {
-  const bool with_velocity = outcome.states.rows() == 4;
-  std::string csv = with_velocity ? "step,t,x,y,vx,vy,ux,uy\n" : "step,t,x,y,ux,uy\n";
+  const bool team = outcome.robots > 1;
+  const bool with_velocity = outcome.robot_state_dim() == 4;
+  std::string csv = team ? "robot," : "";
+  csv += with_velocity ? "step,t,x,y,vx,vy,ux,uy\n" : "step,t,x,y,ux,uy\n";
   char field[40];
   const auto append = [&](double value) {
     std::snprintf(field, sizeof field, ",%.17g", value);
     csv += field;
   };
-  for (Eigen::Index t = 0; t < outcome.states.cols(); ++t) {
-    csv += std::to_string(t);
-    append(static_cast<double>(t) * dt);
-    for (Eigen::Index i = 0; i < outcome.states.rows(); ++i) append(outcome.states(i, t));
-    if (t < outcome.controls.cols()) {
-      append(outcome.controls(0, t));
-      append(outcome.controls(1, t));
-    } else {
-      csv += ",,";
+  for (int r = 0; r < outcome.robots; ++r) {
+    const Eigen::MatrixXd states = outcome.robot_states(r);
+    const Eigen::Matrix2Xd controls = outcome.robot_controls(r);
+    for (Eigen::Index t = 0; t < states.cols(); ++t) {
+      if (team) csv += std::to_string(r) + ',';
+      csv += std::to_string(t);
+      append(static_cast<double>(t) * dt);
+      for (Eigen::Index i = 0; i < states.rows(); ++i) append(states(i, t));
+      if (t < controls.cols()) {
+        append(controls(0, t));
+        append(controls(1, t));
+      } else {
+        csv += ",,";
+      }
+      csv += '\n';
     }
-    csv += '\n';
   }
   return csv;
 }
@@ -63,6 +73,33 @@ inline void write_entry(JsonWriter& json, const char* key, const sceto::Certific
   json.end_object();
 }
 
+// One robot's own figures: its E as if it explored alone, its path, and its closest call with
+// an obstacle at the samples and along the segments.
+inline void write_robot(JsonWriter& json, const PlanOutcome& outcome, int robot, double dt) {
+  const Eigen::Matrix2Xd positions = outcome.positions(robot);
+  double length = 0.0, fastest = 0.0;
+  for (Eigen::Index t = 0; t + 1 < positions.cols(); ++t) {
+    const double step = (positions.col(t + 1) - positions.col(t)).norm();
+    length += step;
+    fastest = std::max(fastest, step / dt);
+  }
+  const sceto::Certificate& certificate = outcome.certificate;
+  const Eigen::Index obstacles = certificate.barrier_values.rows() / outcome.robots;
+  json.begin_object();
+  json.key("robot").value(robot);
+  json.key("ergodic_metric").value(outcome.robot_ergodic_metrics[static_cast<std::size_t>(robot)]);
+  json.key("path_length").value(length);
+  json.key("max_speed").value(fastest);
+  if (obstacles > 0) {
+    json.key("min_barrier").value(certificate.barrier_values.middleRows(robot * obstacles, obstacles).minCoeff());
+    json.key("min_segment").value(certificate.segment_minima.middleRows(robot * obstacles, obstacles).minCoeff());
+  } else {
+    json.key("min_barrier").null();
+    json.key("min_segment").null();
+  }
+  json.end_object();
+}
+
 }  // namespace detail
 
 inline std::string summary_json(const PlanRequest& request, const PlanOutcome& outcome) {
@@ -75,7 +112,8 @@ inline std::string summary_json(const PlanRequest& request, const PlanOutcome& o
   json.key("method").value(to_string(scenario.method));
   json.key("gamma").value(scenario.gamma);
   json.key("inner").value(to_string(request.inner));
-  json.key("dynamics").value(to_string(scenario.robot.dynamics));
+  json.key("dynamics").value(to_string(scenario.robots.front().dynamics));
+  json.key("robots").value(outcome.robots);
   json.key("horizon").value(scenario.horizon);
   json.key("dt").value(scenario.dt);
   json.key("modes_per_axis").value(scenario.modes_per_axis);
@@ -97,6 +135,20 @@ inline std::string summary_json(const PlanRequest& request, const PlanOutcome& o
   detail::write_entry(json, "max_control_violation", certificate.max_control_violation);
   json.key("start_residual").value(certificate.start_residual);
   json.key("goal_residual").value(certificate.goal_residual);
+  if (outcome.robots > 1) {
+    json.key("separation").value(scenario.separation);
+    detail::write_entry(json, "min_separation", certificate.min_separation);
+    detail::write_entry(json, "min_separation_margin", certificate.min_separation_margin);
+    json.key("closest_approaches").begin_array();
+    for (const ClosestApproach& closest : closest_approaches(outcome)) {
+      json.begin_object().key("robots").begin_array().value(closest.robot_a).value(closest.robot_b).end_array();
+      json.key("distance").value(closest.distance).key("step").value(closest.step).end_object();
+    }
+    json.end_array();
+  }
+  json.key("per_robot").begin_array();
+  for (int r = 0; r < outcome.robots; ++r) detail::write_robot(json, outcome, r, scenario.dt);
+  json.end_array();
   json.key("failures").begin_array();
   for (const auto& failure : certificate.failures) json.value(failure);
   json.end_array();

@@ -72,7 +72,10 @@ struct Scenario {
   Vec2 workspace_lower{};
   Vec2 workspace_upper{};
   std::vector<ObstacleSpec> obstacles;
-  RobotSpec robot;
+  // One robot, or a team: every robot of a team has the same dynamics and control bound.
+  std::vector<RobotSpec> robots;
+  // Least distance between any two robots' centres, in metres; teams only (0 for one robot).
+  double separation = 0.0;
   int horizon = 200;
   double dt = 0.1;
   SafetyMethod method = SafetyMethod::sc_eto;
@@ -87,6 +90,13 @@ inline const std::vector<int>& supported_modes_per_axis() {
   static const std::vector<int> modes{4, 8, 12, 16};
   return modes;
 }
+
+// Team sizes that the programs are compiled for: a Team<Robot, N> of single integrators with
+// the default 8 x 8 modes for every N in [2, max_team_size]. Each size instantiates the whole
+// solver, so the programs carry the sizes the shipped scenarios and benchmarks use rather than
+// every combination of model, modes and N; a library user instantiates any other directly.
+constexpr int max_team_size = 4;
+constexpr int team_modes_per_axis = 8;
 
 // A horizon beyond this is almost surely a typing mistake, and would take very long to plan.
 constexpr int max_horizon = 100000;
@@ -205,9 +215,8 @@ inline TargetSpec read_target(const JsonValue& value) {
   return target;
 }
 
-inline WeightsSpec read_weights(const JsonValue& value) {
+inline WeightsSpec read_weights(const JsonValue& value, WeightsSpec weights) {
   value.expect_object({"ergodic", "control", "workspace_penalty"});
-  WeightsSpec weights;
   if (value.has("ergodic")) weights.ergodic = read_non_negative(value.at("ergodic"));
   if (value.has("control")) weights.control = read_non_negative(value.at("control"));
   if (value.has("workspace_penalty")) weights.workspace_penalty = read_non_negative(value.at("workspace_penalty"));
@@ -220,8 +229,8 @@ inline WeightsSpec read_weights(const JsonValue& value) {
 inline Scenario parse_scenario(const std::string& text) {
   const nlohmann::json document = parse_json(text);
   const JsonValue root(document, "");
-  root.expect_object({"description", "source", "workspace", "obstacles", "robot", "horizon", "dt", "safety",
-                      "modes_per_axis", "target", "weights"});
+  root.expect_object({"description", "source", "workspace", "obstacles", "robot", "robots", "separation", "horizon",
+                      "dt", "safety", "modes_per_axis", "target", "weights"});
   Scenario scenario;
   if (root.has("description")) scenario.description = root.at("description").string();
   if (root.has("source")) scenario.source = root.at("source").string();
@@ -248,7 +257,39 @@ inline Scenario parse_scenario(const std::string& text) {
     }
   }
 
-  scenario.robot = detail::read_robot(root.at("robot"));
+  if (root.has("robot") == root.has("robots")) {
+    root.fail(root.has("robot") ? "give either 'robot' or 'robots', not both"
+                                : "missing 'robot' (one robot) or 'robots' (a team)");
+  }
+  if (root.has("robot")) {
+    scenario.robots.push_back(detail::read_robot(root.at("robot")));
+  } else {
+    const JsonValue robots = root.at("robots");
+    const auto entries = robots.elements();
+    if (entries.empty()) robots.fail("must hold at least one robot");
+    for (std::size_t i = 0; i < entries.size(); ++i) {
+      scenario.robots.push_back(detail::read_robot(entries[i]));
+      const RobotSpec& first = scenario.robots.front();
+      const RobotSpec& robot = scenario.robots.back();
+      if (robot.dynamics != first.dynamics) {
+        entries[i].fail(std::string("dynamics ") + to_string(robot.dynamics) + " differs from robots[0]'s " +
+                        to_string(first.dynamics) + "; a team's robots share one model");
+      }
+      if (robot.control_bound != first.control_bound) {
+        entries[i].fail("control_bound " + detail::format(robot.control_bound) + " differs from robots[0]'s " +
+                        detail::format(first.control_bound) + "; a team's robots share one bound");
+      }
+    }
+  }
+  const int team_size = static_cast<int>(scenario.robots.size());
+  if (root.has("separation")) {
+    const JsonValue separation = root.at("separation");
+    if (team_size < 2) separation.fail("applies to a team of at least two robots");
+    scenario.separation = detail::read_positive(separation);
+  } else if (team_size >= 2) {
+    root.fail("a team of " + std::to_string(team_size) +
+              " robots needs 'separation', the least distance in metres between two robots' centres");
+  }
 
   if (root.has("horizon")) {
     const JsonValue horizon = root.at("horizon");
@@ -285,8 +326,26 @@ inline Scenario parse_scenario(const std::string& text) {
     scenario.modes_per_axis = static_cast<int>(k);
   }
 
+  if (team_size >= 2) {
+    const JsonValue robots = root.at("robots");
+    if (team_size > max_team_size) {
+      robots.fail("holds " + std::to_string(team_size) + " robots; the programs plan teams of at most " +
+                  std::to_string(max_team_size));
+    }
+    if (scenario.robots.front().dynamics != DynamicsKind::single_integrator) {
+      robots.fail("the programs plan teams of single integrators only");
+    }
+    if (scenario.modes_per_axis != team_modes_per_axis) {
+      root.at("modes_per_axis")
+          .fail("the programs plan teams with " + std::to_string(team_modes_per_axis) + " modes per axis only, got " +
+                std::to_string(scenario.modes_per_axis));
+    }
+    // The paper weighs the ergodic metric twice as much for a team (PAPER_FACTS: multi-robot 10 E).
+    scenario.weights.ergodic = 10.0;
+  }
+
   if (root.has("target")) scenario.target = detail::read_target(root.at("target"));
-  if (root.has("weights")) scenario.weights = detail::read_weights(root.at("weights"));
+  if (root.has("weights")) scenario.weights = detail::read_weights(root.at("weights"), scenario.weights);
   return scenario;
 }
 

@@ -4,6 +4,7 @@
 // fix the dynamics model and the number of cosine modes per axis at compile time.
 
 #include <memory>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -13,17 +14,26 @@
 
 namespace sceto_examples {
 
-// A finished plan with its solver report and independent certificate, in run-time sizes.
+// A finished plan with its solver report and independent certificate, in run-time sizes. A
+// team's states stack the robots' (robot r's in rows r n .. r n + n - 1, its position first),
+// and so do its controls.
 struct PlanOutcome {
   sceto::SolverReport report;
-  Eigen::MatrixXd states;    // state_dim x T; the first two rows are the position
-  Eigen::MatrixXd controls;  // 2 x (T-1)
-  double ergodic_metric = 0.0;
+  int robots = 1;
+  Eigen::MatrixXd states;    // (robots n) x T
+  Eigen::MatrixXd controls;  // (robots 2) x (T-1)
+  double ergodic_metric = 0.0;  // of the robots' averaged coefficients, for a team
+  std::vector<double> robot_ergodic_metrics;  // each robot's own E, as if it explored alone
   sceto::Certificate certificate;
 
   bool converged() const { return report.status == sceto::SolverStatus::converged; }
   bool certified() const { return certificate.certified; }
-  Eigen::Matrix2Xd positions() const { return states.topRows<2>(); }
+  Eigen::Index robot_state_dim() const { return states.rows() / robots; }
+  Eigen::Matrix2Xd positions(int robot = 0) const { return states.middleRows<2>(robot * robot_state_dim()); }
+  Eigen::MatrixXd robot_states(int robot) const {
+    return states.middleRows(robot * robot_state_dim(), robot_state_dim());
+  }
+  Eigen::Matrix2Xd robot_controls(int robot) const { return controls.middleRows<2>(2 * robot); }
 };
 
 class ScenarioPlanner {

@@ -64,8 +64,8 @@ class ProgressBar {
 sceto_examples::TrialRecord run_trial(const sceto_examples::Scenario& lab, const sceto_examples::FlightSimulator& simulator,
                                       int trial, const sceto_examples::StartGoalPair& pair, SafetyMethod method) {
   sceto_examples::Scenario scenario = lab;
-  scenario.robot.start = pair.start;
-  scenario.robot.goal = pair.goal;
+  scenario.robots.front().start = pair.start;
+  scenario.robots.front().goal = pair.goal;
   scenario.method = method;
   const auto outcome = sceto_examples::make_planner(scenario)->plan(sceto::SolverSettings{});
   sceto_examples::TrialRecord record;

@@ -18,6 +18,7 @@
 
 #include <sceto/sceto.hpp>
 
+#include "closest_approach.hpp"
 #include "embedded_scenarios.hpp"
 #include "exit_codes.hpp"
 #include "figures.hpp"
@@ -44,7 +45,7 @@ struct Options {
   bool quiet = false;
 };
 
-void print_summary(const sceto_examples::PlanOutcome& outcome, const std::filesystem::path& out) {
+void print_summary(const sceto_examples::PlanOutcome& outcome, double dt, const std::filesystem::path& out) {
   const auto& report = outcome.report;
   std::printf("  status          %s", sceto::to_string(report.status));
   if (report.reason != sceto::to_string(report.status)) std::printf(": %s", report.reason.c_str());
@@ -53,6 +54,12 @@ void print_summary(const sceto_examples::PlanOutcome& outcome, const std::filesy
               report.solve_time_ms);
   std::printf("  ergodic metric  E = %.17g\n", outcome.ergodic_metric);
   std::printf("  max violation   %.3g\n", report.max_violation);
+  if (outcome.robots > 1) {
+    for (const auto& closest : sceto_examples::closest_approaches(outcome)) {
+      std::printf("  robots %d and %d  closest approach %.4f m at %.1f s\n", closest.robot_a, closest.robot_b,
+                  closest.distance, closest.step * dt);
+    }
+  }
   if (outcome.certified()) {
     std::printf("  certificate     certified (smallest h along a segment %.6g)\n", outcome.certificate.min_segment.value);
   } else {
@@ -128,6 +135,9 @@ int main(int argc, char** argv) {
     std::printf("sceto-plan: %s, %s", scenario_name.c_str(),
                 scenario.method == sceto_examples::SafetyMethod::sc_eto ? "SC-ETO" : "ETO baseline");
     if (scenario.method == sceto_examples::SafetyMethod::sc_eto) std::printf(", gamma %g", scenario.gamma);
+    if (scenario.robots.size() > 1) {
+      std::printf(", %zu robots at least %g m apart", scenario.robots.size(), scenario.separation);
+    }
     std::printf(", %s inner solver\n", sceto_examples::to_string(request.inner));
     std::fflush(stdout);
   }
@@ -138,6 +148,7 @@ int main(int argc, char** argv) {
 
   sceto_examples::PlanFigureFacts facts;
   facts.title = scenario.method == sceto_examples::SafetyMethod::sc_eto ? "SC-ETO plan" : "ETO plan (distance constraints)";
+  if (outcome.robots > 1) facts.title += ", " + std::to_string(outcome.robots) + " robots";
   facts.gamma = scenario.gamma;
   facts.gamma_applies = scenario.method == sceto_examples::SafetyMethod::sc_eto;
   facts.ergodic_metric = outcome.ergodic_metric;
@@ -148,13 +159,14 @@ int main(int argc, char** argv) {
     sceto_examples::create_output_directory(out);
     sceto_examples::write_text_file(out / "plan.csv", sceto_examples::plan_csv(outcome, scenario.dt));
     sceto_examples::write_text_file(out / "summary.json", sceto_examples::summary_json(request, outcome));
-    sceto_examples::write_text_file(out / "plan.svg",
-                                    sceto_examples::plan_figure(scenario, outcome.positions(), facts));
+    sceto_examples::write_text_file(out / "plan.svg", outcome.robots > 1
+                                                          ? sceto_examples::team_plan_figure(scenario, outcome, facts)
+                                                          : sceto_examples::plan_figure(scenario, outcome.positions(), facts));
   } catch (const std::exception& error) {
     std::fprintf(stderr, "sceto-plan: %s\n", error.what());
     return exit_write_failure;
   }
 
-  if (!options.quiet) print_summary(outcome, out);
+  if (!options.quiet) print_summary(outcome, scenario.dt, out);
   return outcome.converged() && outcome.certified() ? exit_success : exit_not_certified;
 }

@@ -1,9 +1,9 @@
 #pragma once
 
-// The planner for one dynamics model and cosine basis, chosen at compile time. Each model's
-// instantiations live in their own translation unit (single_integrator_planner.cpp,
-// double_integrator_planner.cpp), so that the solver, instantiated for every supported number
-// of modes, compiles in parallel.
+// The planner for one dynamics model (a robot's, or a Team of them) and cosine basis, chosen at
+// compile time. Each model's instantiations live in their own translation unit
+// (single_integrator_planner.cpp, double_integrator_planner.cpp, team_planner.cpp), so that
+// the solver, instantiated for every supported number of modes or robots, compiles in parallel.
 
 #include <memory>
 #include <string>
@@ -16,7 +16,6 @@
 #include "scenario_planner.hpp"
 
 namespace sceto_examples::planner_detail {
-
 
 inline Eigen::Vector2d vector(const Vec2& v) { return {v[0], v[1]}; }
 
@@ -49,6 +48,8 @@ template <class Model, class Basis>
 class TypedPlanner final : public ScenarioPlanner {
  public:
   using ProblemType = sceto::Problem<Model, Basis>;
+  using Robot = typename sceto::RobotsOf<Model>::Robot;
+  static constexpr int robots = sceto::robot_count<Model>;
 
   explicit TypedPlanner(const Scenario& scenario)
       : problem_(make_problem(scenario)) {
@@ -59,25 +60,53 @@ class TypedPlanner final : public ScenarioPlanner {
     const sceto::PlanResult<Model> result = sceto::solve(problem_, settings);
     PlanOutcome outcome;
     outcome.report = result.report;
+    outcome.robots = robots;
     outcome.states = result.plan.states;
     outcome.controls = result.plan.controls;
     outcome.ergodic_metric = result.ergodic_metric;
+    for (int r = 0; r < robots; ++r) {
+      outcome.robot_ergodic_metrics.push_back(problem_.metric().value(
+          result.plan.states.template middleRows<Robot::position_dim>(sceto::robot_state_offset<Model>(r))));
+    }
     outcome.certificate = sceto::certify(problem_, result.plan);
     return outcome;
   }
 
  private:
+  static Model make_model(double dt) {
+    if constexpr (robots > 1) {
+      return Model(Robot(dt));
+    } else {
+      return Model(dt);
+    }
+  }
+
+  // The model's state with every robot at its start (or goal).
+  static typename Model::State boundary_state(const Scenario& scenario, bool goal) {
+    typename Model::State x;
+    for (int r = 0; r < robots; ++r) {
+      const RobotSpec& robot = scenario.robots[static_cast<std::size_t>(r)];
+      x.template segment<Robot::state_dim>(sceto::robot_state_offset<Model>(r)) =
+          goal ? robot_state<Robot>(robot.goal, robot.goal_velocity) : robot_state<Robot>(robot.start, robot.start_velocity);
+    }
+    return x;
+  }
+
   static ProblemType make_problem(const Scenario& scenario) {
+    if (scenario.robots.size() != static_cast<std::size_t>(robots)) {
+      throw InputError("the scenario has " + std::to_string(scenario.robots.size()) + " robots, the planner " +
+                       std::to_string(robots));
+    }
     const sceto::Workspace<2> workspace(vector(scenario.workspace_lower), vector(scenario.workspace_upper));
-    ProblemType problem(Model(scenario.dt), workspace, target_measure<Basis>(scenario.target, workspace),
+    ProblemType problem(make_model(scenario.dt), workspace, target_measure<Basis>(scenario.target, workspace),
                         scenario.horizon);
-    const RobotSpec& robot = scenario.robot;
-    problem.set_start(robot_state<Model>(robot.start, robot.start_velocity))
-        .set_goal(robot_state<Model>(robot.goal, robot.goal_velocity))
-        .set_control_bound(robot.control_bound)
+    problem.set_start(boundary_state(scenario, false))
+        .set_goal(boundary_state(scenario, true))
+        .set_control_bound(scenario.robots.front().control_bound)
         .set_safety(scenario.method == SafetyMethod::sc_eto ? sceto::SafetyConstraint::dcbf
                                                             : sceto::SafetyConstraint::distance,
                     scenario.gamma);
+    if constexpr (robots > 1) problem.set_separation(scenario.separation);
     for (const auto& obstacle : scenario.obstacles) {
       if (obstacle.shape == ObstacleShape::superellipse) {
         problem.add_obstacle(sceto::SuperellipseBarrier<2>(vector(obstacle.centre), vector(obstacle.half_extents),
@@ -111,5 +140,6 @@ std::unique_ptr<ScenarioPlanner> planner_for_model(const Scenario& scenario) {
 
 std::unique_ptr<ScenarioPlanner> make_single_integrator_planner(const Scenario& scenario);
 std::unique_ptr<ScenarioPlanner> make_double_integrator_planner(const Scenario& scenario);
+std::unique_ptr<ScenarioPlanner> make_team_planner(const Scenario& scenario);
 
 }  // namespace sceto_examples::planner_detail

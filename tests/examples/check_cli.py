@@ -20,6 +20,7 @@ import argparse
 import csv
 import hashlib
 import json
+import math
 import os
 import re
 import shutil
@@ -119,6 +120,81 @@ def command_plan(options):
     check_plan_files(out_dir, options.rows, options.expect_exit)
 
 
+def pair_distances(paths):
+    """The least centre distance of every pair over the samples and, exactly, along the
+    segments both robots fly at once: their offset moves linearly along a segment."""
+    closest = {}
+    robots = sorted(paths)
+    for i, a in enumerate(robots):
+        for b in robots[i + 1:]:
+            pa, pb = paths[a], paths[b]
+            best = math.inf
+            for t in range(len(pa) - 1):
+                d0 = (pa[t][0] - pb[t][0], pa[t][1] - pb[t][1])
+                d1 = (pa[t + 1][0] - pb[t + 1][0], pa[t + 1][1] - pb[t + 1][1])
+                change = (d1[0] - d0[0], d1[1] - d0[1])
+                squared = change[0] ** 2 + change[1] ** 2
+                s = min(1.0, max(0.0, -(d0[0] * change[0] + d0[1] * change[1]) / squared)) if squared > 0 else 0.0
+                best = min(best, math.hypot(d0[0] + s * change[0], d0[1] + s * change[1]),
+                           math.hypot(*d0), math.hypot(*d1))
+            closest[(a, b)] = best
+    return closest
+
+
+def command_team_plan(options):
+    out_dir = fresh_directory(options.work_dir)
+    result = run(options.program, options.arguments, out_dir)
+    if result.returncode != 0:
+        fail("exit code %d, expected 0" % result.returncode)
+    with open(os.path.join(out_dir, "summary.json")) as file:
+        summary = json.load(file)
+    if not (summary["converged"] and summary["certified"]):
+        fail("the team's plan is not converged and certified: %s" % summary["failures"])
+    if summary["robots"] != options.robots or len(summary["per_robot"]) != options.robots:
+        fail("summary.json: robots %s, per_robot %d entries, expected %d"
+             % (summary["robots"], len(summary["per_robot"]), options.robots))
+    separation = summary["separation"]
+
+    with open(os.path.join(out_dir, "plan.csv"), newline="") as file:
+        table = list(csv.reader(file))
+    header, body = table[0], table[1:]
+    if header != ["robot", "step", "t", "x", "y", "ux", "uy"]:
+        fail("plan.csv: unexpected header %s" % header)
+    if len(body) != options.robots * options.rows:
+        fail("plan.csv has %d rows, expected %d robots of %d" % (len(body), options.robots, options.rows))
+    paths = {}
+    for index, row in enumerate(body):
+        robot, step = int(row[0]), int(row[1])
+        if robot != index // options.rows or step != index % options.rows:
+            fail("plan.csv: row %d is robot %d step %d, out of order" % (index, robot, step))
+        paths.setdefault(robot, []).append((float(row[3]), float(row[4])))
+
+    # Independently of the certificate: every pair at least the separation apart at every
+    # sample and along every segment, and the summary's minimum the one found here.
+    closest = pair_distances(paths)
+    tolerance = 1e-6
+    for (a, b), distance in closest.items():
+        if distance < separation - tolerance:
+            fail("robots %d and %d come %.9g m apart, closer than the separation %g" % (a, b, distance, separation))
+    reported = {tuple(entry["robots"]): entry["distance"] for entry in summary["closest_approaches"]}
+    if set(reported) != set(closest):
+        fail("summary.json: closest_approaches lists the pairs %s, expected %s" % (sorted(reported), sorted(closest)))
+    for pair, distance in closest.items():
+        if abs(reported[pair] - distance) > 1e-9:
+            fail("summary.json: robots %s come %.12g m apart, the plan says %.12g" % (pair, reported[pair], distance))
+    if abs(summary["min_separation"]["value"] - min(closest.values())) > 1e-6:
+        fail("summary.json: min_separation %.12g, the plan's closest pair %.12g"
+             % (summary["min_separation"]["value"], min(closest.values())))
+
+    root = ElementTree.parse(os.path.join(out_dir, "plan.svg")).getroot()
+    texts = " ".join(element.text or "" for element in root.iter("{http://www.w3.org/2000/svg}text"))
+    for robot in range(options.robots):
+        if "robot %d" % robot not in texts:
+            fail("plan.svg does not name robot %d in its legend" % robot)
+    if "closest approach" not in texts or "certified" not in texts:
+        fail("plan.svg does not mark the closest approaches and the verdict")
+
+
 def command_bad_input(options):
     out_dir = fresh_directory(options.work_dir)
     if options.existing:
@@ -213,10 +289,11 @@ def command_monte_carlo(options):
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("check", choices=("plan", "bad-input", "no-overwrite", "monte-carlo"))
+    parser.add_argument("check", choices=("plan", "team-plan", "bad-input", "no-overwrite", "monte-carlo"))
     parser.add_argument("--program", required=True)
     parser.add_argument("--work-dir", required=True)
-    parser.add_argument("--rows", type=int, help="plan: samples expected in plan.csv")
+    parser.add_argument("--rows", type=int, help="plan, team-plan: samples expected in plan.csv (per robot)")
+    parser.add_argument("--robots", type=int, help="team-plan: the robots of the team")
     parser.add_argument("--expect-exit", type=int, default=0, help="plan: the expected exit code")
     parser.add_argument("--trials", type=int, help="monte-carlo: the number of trials asked for")
     parser.add_argument("--expect", help="bad-input: a pattern the message must match")
@@ -226,7 +303,7 @@ def main():
     split = argv.index("--") if "--" in argv else len(argv)
     options = parser.parse_args(argv[:split])
     options.arguments = argv[split + 1:]
-    commands = {"plan": command_plan, "bad-input": command_bad_input, "no-overwrite": command_no_overwrite,
+    commands = {"plan": command_plan, "team-plan": command_team_plan, "bad-input": command_bad_input, "no-overwrite": command_no_overwrite,
                 "monte-carlo": command_monte_carlo}
     commands[options.check](options)
     print("PASS")

@@ -23,6 +23,14 @@ sceto_cli_test(sceto-plan.short_room plan sceto-plan --rows 40 --expect-exit 0
   -- --scenario "${sceto_cli_scenarios}/short_room.json")
 sceto_cli_test(sceto-plan.double_integrator_gaussian plan sceto-plan --rows 30 --expect-exit 0
   -- --scenario "${sceto_cli_scenarios}/double_integrator_gaussian.json")
+# Teams: every pair apart at every sample and along every segment, checked from plan.csv. The
+# paper's four drones are a full-size solve (optimised build only).
+if(NOT SCETO_SANITIZE)
+  sceto_cli_test(sceto-plan.four_drones team-plan sceto-plan --robots 4 --rows 200
+    -- --scenario "${PROJECT_SOURCE_DIR}/examples/data/four_drones.json")
+endif()
+sceto_cli_test(sceto-plan.team_swap team-plan sceto-plan --robots 2 --rows 40
+  -- --scenario "${sceto_cli_scenarios}/team_swap.json")
 sceto_cli_test(sceto-plan.no_overwrite no-overwrite sceto-plan
   -- --scenario "${sceto_cli_scenarios}/short_room.json" --quiet)
 
@@ -54,6 +62,19 @@ sceto_cli_bad_input(start_outside_workspace
   start_outside_workspace.json)
 sceto_cli_bad_input(start_inside_obstacle "start_inside_obstacle\\.json: .*start lies inside obstacle 'block'"
   start_inside_obstacle.json)
+sceto_cli_bad_input(team_without_separation
+  "team_without_separation\\.json: the document: a team of 2 robots needs 'separation'" team_without_separation.json)
+sceto_cli_bad_input(separation_single_robot
+  "separation_single_robot\\.json: separation: applies to a team of at least two robots" separation_single_robot.json)
+sceto_cli_bad_input(team_mixed_dynamics
+  "team_mixed_dynamics\\.json: robots\\[1\\]: dynamics double_integrator differs from robots\\[0\\]'s single_integrator"
+  team_mixed_dynamics.json)
+sceto_cli_bad_input(team_too_large "team_too_large\\.json: robots: holds 5 robots.* at most 4" team_too_large.json)
+sceto_cli_bad_input(team_starts_too_close
+  "team_starts_too_close\\.json: .*starts of robots 0 and 1 lie 0\\.05.* closer than the separation 0\\.1"
+  team_starts_too_close.json)
+sceto_cli_bad_input(robot_and_robots "robot_and_robots\\.json: the document: give either 'robot' or 'robots', not both"
+  robot_and_robots.json)
 sceto_cli_test(sceto-plan.bad_input.unknown_method bad-input sceto-plan "--expect=--method"
   -- --method dcbf)
 sceto_cli_test(sceto-plan.bad_input.existing_outputs bad-input sceto-plan --existing summary.json
