@@ -76,14 +76,17 @@ void solve_four_drones(benchmark::State& state) {
 }
 
 // N robots evenly on a circle of radius 1.5 m about the centre of a 4 m x 4 m room without
-// obstacles, each flying to the point opposite its start, 0.1 m between centres; T = 200.
+// obstacles, each flying to the point opposite its start, 0.1 m between centres; T = 200. The
+// circle is turned by 0.3 rad: a straight line through the centre along an axis or diagonal
+// is symmetric under a reflection of the room that the cosine basis shares, so the ergodic
+// gradient across it vanishes and a lone robot would stay on it.
 template <int N>
 void solve_antipodal(benchmark::State& state) {
   using Team = std::conditional_t<N == 1, Model, sceto::Team<Model, N>>;
   const double pi = std::acos(-1.0);
   typename Team::State start, goal;
   for (int r = 0; r < N; ++r) {
-    const double angle = 2.0 * pi * r / N;
+    const double angle = 0.3 + 2.0 * pi * r / N;
     start.template segment<2>(2 * r) << 2.0 + 1.5 * std::cos(angle), 2.0 + 1.5 * std::sin(angle);
     goal.template segment<2>(2 * r) << 2.0 - 1.5 * std::cos(angle), 2.0 - 1.5 * std::sin(angle);
   }
