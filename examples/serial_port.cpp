@@ -76,6 +76,9 @@ SerialPort::SerialPort(const std::string& device, unsigned baud) : device_(devic
     } else {
       baud_ = set_custom_baud(fd_, baud, device);
     }
+    // Bytes that arrived before the port was opened are stale: an old FF 00 taken for the
+    // Crazyflie's clear-to-send would send a frame it is not ready for.
+    if (::tcflush(fd_, TCIFLUSH) != 0) throw SerialPortError(describe_errno("cannot discard the input of", device));
   } catch (...) {
     ::close(fd_);
     throw;

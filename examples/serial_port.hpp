@@ -22,7 +22,8 @@ class SerialPortError : public std::runtime_error {
 
 class SerialPort : public ByteLink {
  public:
-  // Throws SerialPortError naming the device and the reason.
+  // Opens and configures the device and discards what it had received before. Throws
+  // SerialPortError naming the device and the reason.
   SerialPort(const std::string& device, unsigned baud);
   ~SerialPort() override;
   SerialPort(const SerialPort&) = delete;

@@ -34,8 +34,8 @@ const std::vector<ex::PlanPosition> test_plan = {{0.1, 0.0},  {0.2, 0.05}, {0.3,
                                                  {0.6, 0.45}, {0.7, 0.6},  {0.75, 0.8}, {0.8, 1.0}, {0.85, 1.2}};
 constexpr double test_altitude = 0.4;
 
-// Both ends of a pseudo-terminal; the slave end is held open (raw) so that what the test
-// writes before the program opens the device waits in its input queue.
+// Both ends of a pseudo-terminal, the slave end held open (raw). SerialPort discards what
+// arrived before it opened the device, so the Crazyflie's side starts writing only after that.
 struct PseudoTerminal {
   int master = -1;
   int slave = -1;
@@ -202,11 +202,11 @@ class InterruptingLink : public ex::CrtpLink {
 TEST_CASE("a plan flown over CPX on a pseudo-terminal at 576000 baud") {
   PseudoTerminal pty;
   CrazyflieLog log;
-  Joined crazyflie{std::thread([&] { play_cpx_crazyflie(pty.master, 1000, log); })};
-
   // The pty takes the rate through cfsetspeed with B576000; the port reads it back.
   ex::SerialPort port(pty.slave_path, 576000);
   CHECK(port.baud() == 576000);
+  Joined crazyflie{std::thread([&] { play_cpx_crazyflie(pty.master, 1000, log); })};
+
   ex::CpxLink link(port, 500ms);
   link.connect(3000ms);
   ex::RealTimePacer pacer(0.01);
@@ -236,11 +236,10 @@ TEST_CASE("a plan flown over CPX on a pseudo-terminal at 576000 baud") {
 TEST_CASE("a plan flown over syslink on a pseudo-terminal at 512000 baud") {
   PseudoTerminal pty;
   CrazyflieLog log;
-  Joined crazyflie{std::thread([&] { play_syslink_crazyflie(pty.master, log); })};
-
   // 512000 has no Bxxx constant, so this goes through termios2 with BOTHER.
   ex::SerialPort port(pty.slave_path, 512000);
   CHECK(port.baud() == 512000);
+  Joined crazyflie{std::thread([&] { play_syslink_crazyflie(pty.master, log); })};
   ex::SyslinkLink link(port);
   ex::RealTimePacer pacer(0.01);
   volatile std::sig_atomic_t interrupts = 0;
@@ -258,9 +257,9 @@ TEST_CASE("a Crazyflie that stops granting clear-to-send mid-flight loses the li
   // Two bring-up frames, 15 take-off setpoints and plan samples 0 to 2 are answered; sample 3
   // arrives and is not, so sample 4 is never sent.
   const std::size_t answered = 2 + 15 + 3;
+  ex::SerialPort port(pty.slave_path, 576000);
   Joined crazyflie{std::thread([&] { play_cpx_crazyflie(pty.master, answered, log); })};
 
-  ex::SerialPort port(pty.slave_path, 576000);
   ex::CpxLink link(port, 500ms);
   link.connect(3000ms);
   ex::RealTimePacer pacer(0.01);
@@ -289,6 +288,18 @@ TEST_CASE("no clear-to-send after opening the link fails the start-up") {
   ex::SerialPort port(pty.slave_path, 576000);
   ex::CpxLink link(port, 500ms);
   CHECK_THROWS_WITH(link.connect(100ms), Catch::Contains("within 100 ms after opening the link"));
+  pollfd sent{pty.master, POLLIN, 0};
+  CHECK(::poll(&sent, 1, 0) == 0);  // the host sent nothing
+}
+
+TEST_CASE("a clear-to-send that arrived before the device was opened is stale and discarded") {
+  PseudoTerminal pty;
+  write_all(pty.master, cf::cpx_clear_to_send.data(), cf::cpx_clear_to_send.size());
+  pollfd queued{pty.slave, POLLIN, 0};
+  REQUIRE(::poll(&queued, 1, 1000) == 1);  // the FF 00 waits in the device's input queue
+  ex::SerialPort port(pty.slave_path, 576000);
+  ex::CpxLink link(port, 500ms);
+  CHECK_THROWS_WITH(link.connect(200ms), Catch::Contains("within 200 ms after opening the link"));
   pollfd sent{pty.master, POLLIN, 0};
   CHECK(::poll(&sent, 1, 0) == 0);  // the host sent nothing
 }

@@ -11,10 +11,14 @@
   corrupt     a dry-run stream with one byte flipped decodes with an error naming the byte
               offset of the frame and a bad checksum, and exits with 2
   no-device   flying to a device that does not exist exits with 1, naming the device
-  interrupt   flying to a pseudo-terminal whose other end plays the Crazyflie (clear-to-send
-              after every frame), Ctrl-C (SIGINT) during the plan lands at once: hover setpoints
-              sinking, stop, notify-setpoint-stop, exit code 130; --presses 2 sends a second
-              Ctrl-C after the first landing setpoint, which stops the motors at once
+
+The checks below fly to a pseudo-terminal whose other end plays the Crazyflie: it sends its
+first clear-to-send once the program has opened the device (the program discards what arrived
+before) and announced the flight on stdout, and one after every frame.
+
+  interrupt   Ctrl-C (SIGINT) during the plan lands at once: hover setpoints sinking, stop,
+              notify-setpoint-stop, exit code 130; --presses 2 sends a second Ctrl-C after the
+              first landing setpoint, which stops the motors at once
 
 Each check works in its own fresh directory, --work-dir. Arguments after -- go to the program.
 """
@@ -188,10 +192,64 @@ def command_no_device(options):
         fail("stderr does not name the device")
 
 
-def read_cpx_frames(master, on_frame, seconds):
-    """Answers clear-to-send, then reads CPX frames (checking each checksum), calling
+def open_pty():
+    master, slave = os.openpty()
+    tty.setraw(slave)
+    return master, slave
+
+
+def stop_process(process):
+    if process.poll() is None:
+        process.kill()
+        process.wait()
+
+
+def report(process, stdout, stderr):
+    print("exit code: %d\nstdout:\n%s\nstderr:\n%s" % (process.returncode, stdout.decode(errors="replace"),
+                                                     stderr.decode(errors="replace")))
+
+
+def start_on_pty(options):
+    """Starts the program on a fresh pseudo-terminal; returns once it has opened the device and
+    said so on stdout, with (master, slave, process, the first stdout line)."""
+    master, slave = open_pty()
+    command = [options.program] + options.arguments + ["--device", os.ttyname(slave)]
+    print("running: " + " ".join(command))
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    first = b""
+    deadline = time.monotonic() + 10
+    while b"\n" not in first and time.monotonic() < deadline and process.poll() is None:
+        ready, _, _ = select.select([process.stdout], [], [], 0.1)
+        if ready:
+            chunk = os.read(process.stdout.fileno(), 4096)
+            if not chunk:
+                break
+            first += chunk
+    if b"\n" not in first:
+        stop_process(process)
+        os.close(master)
+        os.close(slave)
+        fail("the program did not announce the flight on stdout: %r" % first)
+    return master, slave, process, first
+
+
+def finish(process, master, slave, first):
+    """Waits for the program to end; returns (stdout, stderr) as text."""
+    try:
+        stdout, stderr = process.communicate(timeout=20)
+    finally:
+        stop_process(process)
+        os.close(master)
+        os.close(slave)
+    stdout = first + stdout
+    report(process, stdout, stderr)
+    return stdout.decode(errors="replace"), stderr.decode(errors="replace")
+
+
+def read_cpx_frames(master, process, on_frame, seconds):
+    """Sends clear-to-send, then reads CPX frames (checking each checksum), calling
     on_frame(index, payload) and answering each with FF 00, until notify-setpoint-stop arrives,
-    the program closes its end, or the time is up."""
+    the program has ended and sent everything, or the time is up."""
     os.write(master, b"\xff\x00")
     buffer = b""
     index = 0
@@ -199,6 +257,8 @@ def read_cpx_frames(master, on_frame, seconds):
     while time.monotonic() < deadline:
         ready, _, _ = select.select([master], [], [], 0.1)
         if not ready:
+            if process.poll() is not None:
+                return
             continue
         try:
             chunk = os.read(master, 256)
@@ -231,11 +291,7 @@ def read_cpx_frames(master, on_frame, seconds):
 
 
 def command_interrupt(options):
-    master, slave = os.openpty()
-    tty.setraw(slave)
-    command = [options.program] + options.arguments + ["--device", os.ttyname(slave)]
-    print("running: " + " ".join(command))
-    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    master, slave, process, first = start_on_pty(options)
     packets = []
     # Two SYSTEM frames, 15 take-off setpoints, then Ctrl-C after the second plan sample.
     press_at = [2 + 15 + 2]
@@ -252,14 +308,9 @@ def command_interrupt(options):
             press_at[0] = -2
 
     try:
-        read_cpx_frames(master, on_frame, 20)
-        stdout, stderr = process.communicate(timeout=20)
+        read_cpx_frames(master, process, on_frame, 20)
     finally:
-        if process.poll() is None:
-            process.kill()
-        os.close(master)
-        os.close(slave)
-    print("exit code: %d\nstdout:\n%s\nstderr:\n%s" % (process.returncode, stdout, stderr))
+        finish(process, master, slave, first)
     if process.returncode != 130:
         fail("exit code %d, expected 130" % process.returncode)
     crtp = packets[2:]
@@ -283,7 +334,14 @@ def command_interrupt(options):
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("check", choices=("dry-run", "bad-plan", "corrupt", "no-device", "interrupt"))
+    checks = {
+        "dry-run": command_dry_run,
+        "bad-plan": command_bad_plan,
+        "corrupt": command_corrupt,
+        "no-device": command_no_device,
+        "interrupt": command_interrupt,
+    }
+    parser.add_argument("check", choices=sorted(checks))
     parser.add_argument("--program", required=True)
     parser.add_argument("--work-dir", required=True)
     parser.add_argument("--plan", help="dry-run: the plan the arguments fly, to compare positions with")
@@ -296,8 +354,7 @@ def main():
     split = argv.index("--") if "--" in argv else len(argv)
     options = parser.parse_args(argv[:split])
     options.arguments = argv[split + 1:]
-    {"dry-run": command_dry_run, "bad-plan": command_bad_plan, "corrupt": command_corrupt,
-     "no-device": command_no_device, "interrupt": command_interrupt}[options.check](options)
+    checks[options.check](options)
     print("PASS")
 
 

@@ -1,5 +1,6 @@
 # End-to-end tests of sceto-crazyflie without a Crazyflie, by check_crazyflie.py: dry runs
-# decoded and compared with the plan, refused plans, a corrupted stream, a missing device.
+# decoded and compared with the plan, refused plans, corrupted streams, a missing device, and
+# flights against a pseudo-terminal that plays the Crazyflie.
 # Included from examples/CMakeLists.txt, where the program is defined.
 
 find_package(Python3 COMPONENTS Interpreter REQUIRED)
