@@ -318,7 +318,7 @@ def command_interrupt(options):
              "position" if p[:2] == b"\x7c\x07" else "hover" if p[:2] == b"\x7c\x0a" else "other" for p in crtp]
     print("received: " + " ".join(kinds))
     positions = kinds.count("position")
-    if not 2 <= positions < 4:
+    if not 2 <= positions < options.plan_samples:
         fail("%d position setpoints: Ctrl-C after the second should have ended the plan early" % positions)
     after = kinds[15 + positions:]
     landing = len(after) - 2
@@ -350,6 +350,7 @@ def main():
     parser.add_argument("--framing", default="cpx", choices=("cpx", "syslink"))
     parser.add_argument("--expect", help="bad-plan: a pattern the message must match")
     parser.add_argument("--presses", type=int, default=1, choices=(1, 2), help="interrupt: Ctrl-C presses")
+    parser.add_argument("--plan-samples", type=int, default=4, help="interrupt: samples in the flown plan")
     argv = sys.argv[1:]
     split = argv.index("--") if "--" in argv else len(argv)
     options = parser.parse_args(argv[:split])

@@ -54,8 +54,9 @@ sceto_crazyflie_bad_plan(robot_without_column "short_plan\\.csv: --robot 1: the 
 sceto_crazyflie_bad_plan(bad_geofence "--geofence: expected xmin < xmax and ymin < ymax" short_plan.csv --geofence 1,0,0,1)
 sceto_crazyflie_bad_plan(bad_altitude "--altitude: must lie in .0, 2. m, got -0\\.4" short_plan.csv --altitude -0.4)
 
-# Ctrl-C in flight, against a pseudo-terminal that plays the Crazyflie, with the waits scaled down.
+# Against a pseudo-terminal that plays the Crazyflie, at the plan's own pace: 0.1 s between
+# setpoints leaves Ctrl-C room on a loaded machine.
 sceto_crazyflie_test(interrupt_lands interrupt
-  -- --plan "${sceto_crazyflie_plans}/short_plan.csv" --time-scale 0.2)
+  -- --plan "${sceto_crazyflie_plans}/short_plan.csv")
 sceto_crazyflie_test(second_interrupt_stops interrupt --presses 2
-  -- --plan "${sceto_crazyflie_plans}/short_plan.csv" --time-scale 0.2)
+  -- --plan "${sceto_crazyflie_plans}/short_plan.csv")
