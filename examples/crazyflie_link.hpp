@@ -4,8 +4,10 @@
 // the framing on it, CPX with its clear-to-send flow control or syslink without any
 // (Bitcraze firmware/client library, CRTP protocol version 12).
 
+#include <algorithm>
 #include <array>
 #include <chrono>
+#include <csignal>
 #include <cstddef>
 #include <cstdint>
 #include <stdexcept>
@@ -60,16 +62,23 @@ class CrtpLink {
 // answers every frame the Crazyflie sends with one of its own.
 class CpxLink : public CrtpLink {
  public:
+  static constexpr std::chrono::milliseconds interrupt_poll{50};
+
   CpxLink(ByteLink& bytes, std::chrono::milliseconds clear_to_send_timeout)
       : bytes_(bytes), clear_to_send_timeout_(clear_to_send_timeout) {}
 
   // The start-up: wait for the Crazyflie's FF 00 and answer FF 00, then the two SYSTEM
-  // packets that route CRTP over this link and announce the client.
-  void connect(std::chrono::milliseconds handshake_timeout) {
-    wait_for_clear_to_send(handshake_timeout, "after opening the link");
+  // packets that route CRTP over this link and announce the client. interrupts counts Ctrl-C
+  // presses; every wait here ends as soon as it is non-zero, and connect returns false then,
+  // having sent nothing more. Throws LinkLost when a clear-to-send does not come in time.
+  bool connect(std::chrono::milliseconds handshake_timeout, const volatile std::sig_atomic_t& interrupts) {
+    if (!wait_for_clear_to_send(handshake_timeout, "after opening the link", &interrupts)) return false;
     bytes_.write(sceto::crazyflie::cpx_clear_to_send.data(), sceto::crazyflie::cpx_clear_to_send.size());
-    send(sceto::crazyflie::cpx_route_crtp_to_link());
-    send(sceto::crazyflie::cpx_client_connected());
+    for (const auto& packet : {sceto::crazyflie::cpx_route_crtp_to_link(), sceto::crazyflie::cpx_client_connected()}) {
+      if (!wait_for_clear_to_send(clear_to_send_timeout_, nullptr, &interrupts)) return false;
+      write_frame(packet);
+    }
+    return true;
   }
 
   void send(const sceto::crazyflie::CrtpPacket& packet) override {
@@ -77,27 +86,37 @@ class CpxLink : public CrtpLink {
   }
 
   void send(const sceto::crazyflie::CpxPacket& packet) {
-    wait_for_clear_to_send(clear_to_send_timeout_, nullptr);
+    wait_for_clear_to_send(clear_to_send_timeout_, nullptr, nullptr);
+    write_frame(packet);
+  }
+
+  std::size_t frames_sent() const { return frames_sent_; }
+
+ private:
+  void write_frame(const sceto::crazyflie::CpxPacket& packet) {
     const std::vector<std::uint8_t> frame = sceto::crazyflie::cpx_frame(packet);
     clear_to_send_ = false;
     bytes_.write(frame.data(), frame.size());
     ++frames_sent_;
   }
 
-  std::size_t frames_sent() const { return frames_sent_; }
-
- private:
-  void wait_for_clear_to_send(std::chrono::milliseconds timeout, const char* when) {
+  // Returns true once clear-to-send has come, false as soon as *interrupts (when given) is
+  // non-zero; throws LinkLost when timeout passes first. With interrupts, reads wait at most
+  // 50 ms, so that a Ctrl-C landing just before a read is seen soon after all.
+  bool wait_for_clear_to_send(std::chrono::milliseconds timeout, const char* when,
+                              const volatile std::sig_atomic_t* interrupts) {
     using Clock = std::chrono::steady_clock;
     const Clock::time_point deadline = Clock::now() + timeout;
     std::array<std::uint8_t, 128> buffer{};
     while (!clear_to_send_) {
+      if (interrupts != nullptr && *interrupts > 0) return false;
       const auto remaining = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
       if (remaining.count() <= 0) {
         throw LinkLost("no clear-to-send from the Crazyflie within " + std::to_string(timeout.count()) + " ms " +
                        (when ? std::string(when) : "after frame " + std::to_string(frames_sent_)));
       }
-      const std::size_t size = bytes_.read(buffer.data(), buffer.size(), remaining);
+      const std::size_t size =
+          bytes_.read(buffer.data(), buffer.size(), interrupts != nullptr ? std::min(remaining, interrupt_poll) : remaining);
       events_.clear();
       decoder_.feed(buffer.data(), size, events_);
       for (const auto& event : events_) {
@@ -109,6 +128,7 @@ class CpxLink : public CrtpLink {
         }
       }
     }
+    return true;
   }
 
   ByteLink& bytes_;

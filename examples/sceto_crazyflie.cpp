@@ -5,8 +5,9 @@
 // The whole plan is checked before the device is opened. Exit codes: 0 flown (or written, or
 // decoded without errors); 2 bad input (an unreadable or unsafe plan, a bad option, a --dry-run
 // FILE that exists, a stream with framing errors), nothing sent or written; 1 the device could
-// not be opened or configured, or the --dry-run FILE not written; 4 the link failed in flight and streaming stopped; 130
-// Ctrl-C, after landing (or, on a second Ctrl-C, stopping the motors).
+// not be opened or configured, or the --dry-run FILE not written; 4 the link failed (no
+// clear-to-send at the handshake, or in flight) and streaming stopped; 130 Ctrl-C, after
+// landing (or, on a second Ctrl-C, stopping the motors), or before take-off with nothing sent.
 
 #include <chrono>
 #include <cmath>
@@ -205,6 +206,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "sceto-crazyflie: %s\n", error.what());
     return exit_write_failure;
   }
+  // Ctrl-C is counted from before the flight is announced, so that one pressed during the
+  // handshake, however early, ends the program with nothing flown.
+  const InterruptCounter interrupts;
   const std::string destination =
       dry_run ? "dry run to " + options.dry_run : options.device + " at " + std::to_string(options.baud) + " baud";
   std::printf("sceto-crazyflie: %s: %zu samples of robot %d, %g s apart, at %g m; %s, %s\n", options.plan.c_str(),
@@ -214,20 +218,22 @@ int main(int argc, char** argv) {
 
   FlightReport report;
   {
-    const InterruptCounter interrupts;
     NoPacing no_pacing;
     RealTimePacer real_time(options.time_scale);
     Pacer& pacer = dry_run ? static_cast<Pacer&>(no_pacing) : real_time;
     try {
       std::unique_ptr<CrtpLink> link;
+      bool connected = true;
       if (syslink) {
         link = std::make_unique<SyslinkLink>(*bytes);
       } else {
         auto cpx = std::make_unique<CpxLink>(*bytes, clear_to_send_timeout);
-        cpx->connect(handshake_timeout);
+        connected = cpx->connect(handshake_timeout, interrupt_count);
         link = std::move(cpx);
       }
-      report = fly_plan(*link, positions, plan.dt, FlightSettings{options.altitude}, pacer, interrupt_count);
+      if (connected) {
+        report = fly_plan(*link, positions, plan.dt, FlightSettings{options.altitude}, pacer, interrupt_count);
+      }
     } catch (const LinkLost& error) {
       std::fprintf(stderr, "sceto-crazyflie: link lost: %s\n", error.what());
       return exit_link_lost;

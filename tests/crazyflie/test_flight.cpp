@@ -147,6 +147,27 @@ void play_syslink_crazyflie(int master, CrazyflieLog& log) {
   });
 }
 
+// A Crazyflie that sends nothing: each read waits its timeout and returns nothing; during read
+// number press_during it presses Ctrl-C (counts an interrupt).
+class SilentByteLink : public ex::ByteLink {
+ public:
+  SilentByteLink(volatile std::sig_atomic_t& interrupts, std::size_t press_during)
+      : interrupts_(interrupts), press_during_(press_during) {}
+  void write(const std::uint8_t*, std::size_t size) override { written += size; }
+  std::size_t read(std::uint8_t*, std::size_t, std::chrono::milliseconds timeout) override {
+    timeouts.push_back(timeout);
+    std::this_thread::sleep_for(timeout);
+    if (timeouts.size() == press_during_) interrupts_ = interrupts_ + 1;
+    return 0;
+  }
+  std::vector<std::chrono::milliseconds> timeouts;
+  std::size_t written = 0;
+
+ private:
+  volatile std::sig_atomic_t& interrupts_;
+  std::size_t press_during_;
+};
+
 // Joins the Crazyflie's thread however the test leaves its scope.
 struct Joined {
   std::thread thread;
@@ -208,9 +229,9 @@ TEST_CASE("a plan flown over CPX on a pseudo-terminal at 576000 baud") {
   Joined crazyflie{std::thread([&] { play_cpx_crazyflie(pty.master, 1000, log); })};
 
   ex::CpxLink link(port, 500ms);
-  link.connect(3000ms);
-  ex::RealTimePacer pacer(0.01);
   volatile std::sig_atomic_t interrupts = 0;
+  REQUIRE(link.connect(3000ms, interrupts));
+  ex::RealTimePacer pacer(0.01);
   const auto start = std::chrono::steady_clock::now();
   const ex::FlightReport report = ex::fly_plan(link, test_plan, 0.1, ex::FlightSettings{test_altitude}, pacer, interrupts);
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -261,9 +282,9 @@ TEST_CASE("a Crazyflie that stops granting clear-to-send mid-flight loses the li
   Joined crazyflie{std::thread([&] { play_cpx_crazyflie(pty.master, answered, log); })};
 
   ex::CpxLink link(port, 500ms);
-  link.connect(3000ms);
-  ex::RealTimePacer pacer(0.01);
   volatile std::sig_atomic_t interrupts = 0;
+  REQUIRE(link.connect(3000ms, interrupts));
+  ex::RealTimePacer pacer(0.01);
   const auto start = std::chrono::steady_clock::now();
   std::string message;
   try {
@@ -287,7 +308,8 @@ TEST_CASE("no clear-to-send after opening the link fails the start-up") {
   PseudoTerminal pty;
   ex::SerialPort port(pty.slave_path, 576000);
   ex::CpxLink link(port, 500ms);
-  CHECK_THROWS_WITH(link.connect(100ms), Catch::Contains("within 100 ms after opening the link"));
+  volatile std::sig_atomic_t interrupts = 0;
+  CHECK_THROWS_WITH(link.connect(100ms, interrupts), Catch::Contains("within 100 ms after opening the link"));
   pollfd sent{pty.master, POLLIN, 0};
   CHECK(::poll(&sent, 1, 0) == 0);  // the host sent nothing
 }
@@ -299,9 +321,22 @@ TEST_CASE("a clear-to-send that arrived before the device was opened is stale an
   REQUIRE(::poll(&queued, 1, 1000) == 1);  // the FF 00 waits in the device's input queue
   ex::SerialPort port(pty.slave_path, 576000);
   ex::CpxLink link(port, 500ms);
-  CHECK_THROWS_WITH(link.connect(200ms), Catch::Contains("within 200 ms after opening the link"));
+  volatile std::sig_atomic_t interrupts = 0;
+  CHECK_THROWS_WITH(link.connect(200ms, interrupts), Catch::Contains("within 200 ms after opening the link"));
   pollfd sent{pty.master, POLLIN, 0};
   CHECK(::poll(&sent, 1, 0) == 0);  // the host sent nothing
+}
+
+TEST_CASE("Ctrl-C while waiting for the first clear-to-send ends the start-up at once, sending nothing") {
+  volatile std::sig_atomic_t interrupts = 0;
+  // A Crazyflie that never answers; Ctrl-C comes during the third read, as a signal that
+  // lands just before a read starts, so that the read does not return early.
+  SilentByteLink bytes(interrupts, 3);
+  ex::CpxLink link(bytes, 500ms);
+  CHECK_FALSE(link.connect(5000ms, interrupts));
+  CHECK(bytes.timeouts.size() == 3);
+  for (const auto timeout : bytes.timeouts) CHECK(timeout <= ex::CpxLink::interrupt_poll);
+  CHECK(bytes.written == 0);
 }
 
 TEST_CASE("a device that is not there, or not a terminal, is refused with its name") {
@@ -313,9 +348,9 @@ TEST_CASE("a device that is not there, or not a terminal, is refused with its na
 TEST_CASE("the dry run records the host's handshake answer and the bring-up before the flight") {
   ex::RecordingLink bytes;
   ex::CpxLink link(bytes, 500ms);
-  link.connect(500ms);
-  ex::NoPacing pacer;
   volatile std::sig_atomic_t interrupts = 0;
+  REQUIRE(link.connect(500ms, interrupts));
+  ex::NoPacing pacer;
   ex::fly_plan(link, test_plan, 0.1, ex::FlightSettings{test_altitude}, pacer, interrupts);
   const std::vector<std::uint8_t> start(bytes.bytes().begin(), bytes.bytes().begin() + 16);
   CHECK(start == std::vector<std::uint8_t>{0xFF, 0x00, 0xFF, 0x04, 0x19, 0x01, 0x21, 0x01, 0xC3, 0xFF, 0x04, 0x19,

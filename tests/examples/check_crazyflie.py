@@ -19,6 +19,9 @@ before) and announced the flight on stdout, and one after every frame.
   interrupt   Ctrl-C (SIGINT) during the plan lands at once: hover setpoints sinking, stop,
               notify-setpoint-stop, exit code 130; --presses 2 sends a second Ctrl-C after the
               first landing setpoint, which stops the motors at once
+  handshake-interrupt
+              no clear-to-send ever comes; Ctrl-C during the wait ends the program at once with
+              exit code 130, and no byte arrives
 
 Each check works in its own fresh directory, --work-dir. Arguments after -- go to the program.
 """
@@ -198,6 +201,26 @@ def open_pty():
     return master, slave
 
 
+def drain(master, seconds):
+    """What arrives on the master end within seconds."""
+    data = b""
+    deadline = time.monotonic() + seconds
+    while True:
+        remaining = deadline - time.monotonic()
+        if remaining <= 0:
+            return data
+        ready, _, _ = select.select([master], [], [], remaining)
+        if not ready:
+            return data
+        try:
+            chunk = os.read(master, 4096)
+        except OSError:
+            return data
+        if not chunk:
+            return data
+        data += chunk
+
+
 def stop_process(process):
     if process.poll() is None:
         process.kill()
@@ -332,6 +355,31 @@ def command_interrupt(options):
         fail("the landing setpoints do not sink: %s" % heights)
 
 
+def command_handshake_interrupt(options):
+    master, slave, process, first = start_on_pty(options)
+    pressed = time.monotonic()
+    try:
+        # The program counts Ctrl-C from before its announcement, so the press is seen whenever
+        # it lands; the pause only lets it land inside the wait for clear-to-send.
+        time.sleep(0.2)
+        process.send_signal(signal.SIGINT)
+        pressed = time.monotonic()
+        process.wait(timeout=20)
+        ended = time.monotonic()
+        received = drain(master, 0.2)
+    finally:
+        stdout, _ = finish(process, master, slave, first)
+    if process.returncode != 130:
+        fail("exit code %d, expected 130" % process.returncode)
+    print("ended %.3f s after Ctrl-C" % (ended - pressed))
+    if ended - pressed > 1.5:
+        fail("the program took %.3f s after Ctrl-C to end; the handshake wait should end at once" % (ended - pressed))
+    if received:
+        fail("%d bytes arrived, expected none before the Crazyflie's clear-to-send" % len(received))
+    if "not started" not in stdout:
+        fail("stdout does not say the flight did not start")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     checks = {
@@ -340,6 +388,7 @@ def main():
         "corrupt": command_corrupt,
         "no-device": command_no_device,
         "interrupt": command_interrupt,
+        "handshake-interrupt": command_handshake_interrupt,
     }
     parser.add_argument("check", choices=sorted(checks))
     parser.add_argument("--program", required=True)

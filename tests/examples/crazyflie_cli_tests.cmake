@@ -60,3 +60,5 @@ sceto_crazyflie_test(interrupt_lands interrupt
   -- --plan "${sceto_crazyflie_plans}/short_plan.csv")
 sceto_crazyflie_test(second_interrupt_stops interrupt --presses 2
   -- --plan "${sceto_crazyflie_plans}/short_plan.csv")
+sceto_crazyflie_test(interrupt_during_handshake handshake-interrupt
+  -- --plan "${sceto_crazyflie_plans}/short_plan.csv")
