@@ -30,13 +30,16 @@ struct FlightSettings {
 class Pacer {
  public:
   virtual ~Pacer() = default;
+  // Time 0 of the schedule is now: the flight starts.
+  virtual void start() = 0;
   virtual void wait_until(double seconds) = 0;
 };
 
-// Real time, on the steady clock from the pacer's construction; time_scale < 1 runs faster.
+// Real time, on the steady clock from start(); time_scale < 1 runs faster.
 class RealTimePacer : public Pacer {
  public:
-  explicit RealTimePacer(double time_scale = 1.0) : time_scale_(time_scale), start_(Clock::now()) {}
+  explicit RealTimePacer(double time_scale = 1.0) : time_scale_(time_scale) {}
+  void start() override { start_ = Clock::now(); }
   void wait_until(double seconds) override {
     std::this_thread::sleep_until(start_ + std::chrono::duration_cast<Clock::duration>(
                                                std::chrono::duration<double>(seconds * time_scale_)));
@@ -51,6 +54,7 @@ class RealTimePacer : public Pacer {
 // --dry-run: no waiting at all.
 class NoPacing : public Pacer {
  public:
+  void start() override {}
   void wait_until(double) override {}
 };
 
@@ -73,15 +77,18 @@ struct PlanPosition {
   double y = 0.0;
 };
 
-// Flies positions, one every dt seconds. interrupts counts Ctrl-C presses (a signal handler
-// increments it), looked at just before each setpoint goes out: one lands at once, two stop
-// the motors at once. Throws LinkLost, saying
-// where the flight was, when the link fails; nothing more is sent then.
+// Flies positions, one every dt seconds, on a schedule that starts with the first take-off
+// setpoint (pacer.start()), so that the time the link took to come up is not made up for by a
+// burst of setpoints. interrupts counts Ctrl-C presses (a signal handler increments it),
+// looked at just before each setpoint goes out: one lands at once, two stop the motors at
+// once. Throws LinkLost, saying where the flight was, when the link fails; nothing more is
+// sent then.
 inline FlightReport fly_plan(CrtpLink& link, const std::vector<PlanPosition>& positions, double dt,
                              const FlightSettings& settings, Pacer& pacer, const volatile std::sig_atomic_t& interrupts) {
   namespace cf = sceto::crazyflie;
   FlightReport report;
   if (interrupts > 0) return report;
+  pacer.start();
   std::string phase;
   const auto send = [&](const cf::CrtpPacket& packet) {
     try {

@@ -231,6 +231,7 @@ int main(int argc, char** argv) {
         connected = cpx->connect(handshake_timeout, interrupt_count);
         link = std::move(cpx);
       }
+      // The schedule starts with the first take-off setpoint, however long the handshake took.
       if (connected) {
         report = fly_plan(*link, positions, plan.dt, FlightSettings{options.altitude}, pacer, interrupt_count);
       }

@@ -147,6 +147,13 @@ void play_syslink_crazyflie(int master, CrazyflieLog& log) {
   });
 }
 
+// Records when each packet was sent.
+class TimedLink : public ex::CrtpLink {
+ public:
+  void send(const cf::CrtpPacket&) override { times.push_back(std::chrono::steady_clock::now()); }
+  std::vector<std::chrono::steady_clock::time_point> times;
+};
+
 // A Crazyflie that sends nothing: each read waits its timeout and returns nothing; during read
 // number press_during it presses Ctrl-C (counts an interrupt).
 class SilentByteLink : public ex::ByteLink {
@@ -337,6 +344,20 @@ TEST_CASE("Ctrl-C while waiting for the first clear-to-send ends the start-up at
   CHECK(bytes.timeouts.size() == 3);
   for (const auto timeout : bytes.timeouts) CHECK(timeout <= ex::CpxLink::interrupt_poll);
   CHECK(bytes.written == 0);
+}
+
+TEST_CASE("the schedule starts with the flight, not with the pacer, so a slow start-up causes no burst") {
+  ex::RealTimePacer pacer(0.1);
+  std::this_thread::sleep_for(500ms);  // a handshake slower than the whole scaled flight
+  TimedLink link;
+  volatile std::sig_atomic_t interrupts = 0;
+  ex::fly_plan(link, test_plan, 0.1, ex::FlightSettings{test_altitude}, pacer, interrupts);
+  REQUIRE(link.times.size() == 15 + 10 + 5 + 2);
+  // The last landing setpoint is due 1.5 + 10 * 0.1 + 0.4 = 2.9 s, 0.29 s at time scale 0.1,
+  // after the first take-off setpoint (less however late that one went out); a schedule running
+  // since the pacer was made would send them all at once.
+  const double span = std::chrono::duration<double>(link.times[15 + 10 + 4] - link.times[0]).count();
+  CHECK(span >= 0.25);
 }
 
 TEST_CASE("a device that is not there, or not a terminal, is refused with its name") {

@@ -19,6 +19,9 @@ before) and announced the flight on stdout, and one after every frame.
   interrupt   Ctrl-C (SIGINT) during the plan lands at once: hover setpoints sinking, stop,
               notify-setpoint-stop, exit code 130; --presses 2 sends a second Ctrl-C after the
               first landing setpoint, which stops the motors at once
+  paced       the first clear-to-send comes --delay seconds late, longer than the whole flight
+              takes; the setpoints are still spread over the flight's schedule, not sent in a
+              burst to catch up
   handshake-interrupt
               no clear-to-send ever comes; Ctrl-C during the wait ends the program at once with
               exit code 130, and no byte arrives
@@ -355,6 +358,41 @@ def command_interrupt(options):
         fail("the landing setpoints do not sink: %s" % heights)
 
 
+def command_paced(options):
+    master, slave, process, first = start_on_pty(options)
+    arrivals = []
+    try:
+        time.sleep(options.delay)
+        read_cpx_frames(master, process, lambda index, payload: arrivals.append(time.monotonic()), 20)
+    finally:
+        finish(process, master, slave, first)
+    if process.returncode != 0:
+        fail("exit code %d, expected 0" % process.returncode)
+    setpoints = arrivals[2:]  # after the two SYSTEM frames
+    expected_count = 15 + options.plan_samples + 5 + 2
+    if len(setpoints) != expected_count:
+        fail("%d setpoint frames, expected %d" % (len(setpoints), expected_count))
+    # The last landing setpoint is due 15 + plan samples + 4 intervals of 0.1 s, scaled, after
+    # the first take-off setpoint; the pacer never wakes early.
+    due = (15 + options.plan_samples + 4) * 0.1 * options.time_scale
+    span = setpoints[-3] - setpoints[0]
+    print("first take-off to last landing setpoint: %.3f s, due %.3f s" % (span, due))
+    if span < 0.9 * due:
+        fail("the setpoints came in %.3f s, faster than their schedule of %.3f s: a burst after the late "
+             "handshake" % (span, due))
+    # A late wake-up is made up for by the next few setpoints, so single gaps may be short; the
+    # typical one is the schedule's. The upper bound leaves room for a loaded machine.
+    gaps = sorted(b - a for a, b in zip(setpoints[:-2], setpoints[1:-2]))
+    median_gap = gaps[len(gaps) // 2]
+    interval = 0.1 * options.time_scale
+    print("median gap between setpoints: %.3f s, scheduled %.3f s" % (median_gap, interval))
+    if median_gap < 0.5 * interval:
+        fail("the median gap between setpoints is %.3f s, under half the scheduled %.3f s: a burst"
+             % (median_gap, interval))
+    if span > due + 2.0:
+        fail("the setpoints took %.3f s, far longer than their schedule of %.3f s" % (span, due))
+
+
 def command_handshake_interrupt(options):
     master, slave, process, first = start_on_pty(options)
     pressed = time.monotonic()
@@ -388,6 +426,7 @@ def main():
         "corrupt": command_corrupt,
         "no-device": command_no_device,
         "interrupt": command_interrupt,
+        "paced": command_paced,
         "handshake-interrupt": command_handshake_interrupt,
     }
     parser.add_argument("check", choices=sorted(checks))
@@ -399,7 +438,9 @@ def main():
     parser.add_argument("--framing", default="cpx", choices=("cpx", "syslink"))
     parser.add_argument("--expect", help="bad-plan: a pattern the message must match")
     parser.add_argument("--presses", type=int, default=1, choices=(1, 2), help="interrupt: Ctrl-C presses")
-    parser.add_argument("--plan-samples", type=int, default=4, help="interrupt: samples in the flown plan")
+    parser.add_argument("--plan-samples", type=int, default=4, help="interrupt, paced: samples in the flown plan")
+    parser.add_argument("--time-scale", type=float, default=1.0, help="paced: the --time-scale the arguments fly")
+    parser.add_argument("--delay", type=float, default=1.5, help="paced: seconds before the first clear-to-send")
     argv = sys.argv[1:]
     split = argv.index("--") if "--" in argv else len(argv)
     options = parser.parse_args(argv[:split])

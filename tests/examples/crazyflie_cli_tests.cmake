@@ -60,5 +60,8 @@ sceto_crazyflie_test(interrupt_lands interrupt
   -- --plan "${sceto_crazyflie_plans}/short_plan.csv")
 sceto_crazyflie_test(second_interrupt_stops interrupt --presses 2
   -- --plan "${sceto_crazyflie_plans}/short_plan.csv")
+# The first clear-to-send comes 1.5 s late, longer than the whole flight at --time-scale 0.5.
+sceto_crazyflie_test(paced_after_slow_handshake paced --delay 1.5 --time-scale 0.5
+  -- --plan "${sceto_crazyflie_plans}/short_plan.csv" --time-scale 0.5 --max-speed 3)
 sceto_crazyflie_test(interrupt_during_handshake handshake-interrupt
   -- --plan "${sceto_crazyflie_plans}/short_plan.csv")
