@@ -16,7 +16,7 @@ enum class Framing { cpx, syslink };
 
 struct DecodedStream {
   std::vector<std::string> lines;
-  int errors = 0;  // bad checksums, truncated frames, stray bytes
+  int errors = 0;  // bad checksums, truncated frames, stray bytes, CRTP frames holding no CRTP packet
 };
 
 namespace detail {
@@ -73,6 +73,8 @@ inline DecodedStream decode_stream(const std::vector<std::uint8_t>& stream, Fram
         error(event.offset, event.error);
       } else if (event.kind == cf::CpxStreamEvent::Kind::clear_to_send) {
         decoded.lines.push_back(detail::stream_offset(event.offset) + "clear-to-send");
+      } else if (const std::string problem = cf::cpx_crtp_error(event.packet); !problem.empty()) {
+        error(event.offset, problem);
       } else {
         decoded.lines.push_back(detail::stream_offset(event.offset) + detail::describe_cpx(event.packet));
       }

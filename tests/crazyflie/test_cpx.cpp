@@ -1,3 +1,4 @@
+#include <cstdint>
 #include <stdexcept>
 #include <vector>
 
@@ -132,4 +133,27 @@ TEST_CASE("the CPX decoder reports bytes between frames, oversized lengths and h
   CHECK(events[3].kind == Kind::error);  // checksum FF^01^07 = F9 is right, but no header
   CHECK(events[3].offset == 6);
   CHECK_THAT(events[3].error, Catch::Contains("no room for the 2-byte CPX header"));
+}
+
+TEST_CASE("a CPX frame of function CRTP without a CRTP header byte or with over 30 payload bytes holds no CRTP packet") {
+  const cf::CpxHeader crtp_header{cf::cpx_target::stm32, cf::cpx_target::host, false, cf::cpx_function::crtp, 0};
+  const std::vector<std::uint8_t> data(32, 0x7C);
+  const cf::CpxPacket empty(crtp_header, data.data(), 0);
+  CHECK(cf::cpx_crtp_error(empty) == "CRTP frame without a CRTP header byte");
+  CHECK_THROWS_AS(cf::crtp_from_cpx(empty), std::invalid_argument);
+
+  const cf::CpxPacket oversized(crtp_header, data.data(), 32);
+  CHECK(cf::cpx_crtp_error(oversized) == "CRTP payload of 31 bytes exceeds the limit of 30");
+  CHECK_THROWS_WITH(cf::crtp_from_cpx(oversized), "CRTP payload of 31 bytes exceeds the limit of 30");
+
+  const cf::CpxPacket largest(crtp_header, data.data(), 31);
+  CHECK(cf::cpx_crtp_error(largest).empty());
+  REQUIRE(cf::crtp_from_cpx(largest).has_value());
+  CHECK(cf::crtp_from_cpx(largest)->payload_size() == 30);
+
+  // Other functions carry no CRTP and are no error.
+  const cf::CpxHeader console_header{cf::cpx_target::host, cf::cpx_target::stm32, false, cf::cpx_function::console, 0};
+  const cf::CpxPacket console(console_header, data.data(), 32);
+  CHECK(cf::cpx_crtp_error(console).empty());
+  CHECK_FALSE(cf::crtp_from_cpx(console).has_value());
 }

@@ -6,6 +6,7 @@
 #include <csignal>
 #include <cstdint>
 #include <cstdlib>
+#include <optional>
 #include <string>
 #include <thread>
 #include <utility>
@@ -117,7 +118,9 @@ void play_cpx_crazyflie(int master, std::size_t frames_to_answer, CrazyflieLog& 
         log.errors.push_back(event.error);
       } else {
         log.cpx_packets.push_back(event.packet);
-        const auto crtp = cf::crtp_from_cpx(event.packet);
+        const std::string crtp_error = cf::cpx_crtp_error(event.packet);
+        if (!crtp_error.empty()) log.errors.push_back(crtp_error);
+        const auto crtp = crtp_error.empty() ? cf::crtp_from_cpx(event.packet) : std::nullopt;
         if (crtp) log.crtp.push_back(*crtp);
         if (log.cpx_packets.size() <= frames_to_answer) {
           write_all(master, cf::cpx_clear_to_send.data(), cf::cpx_clear_to_send.size());

@@ -11,6 +11,10 @@
   corrupt     a dry-run stream with one byte flipped decodes with an error naming the byte
               offset of the frame and a bad checksum, and exits with 2
   no-device   flying to a device that does not exist exits with 1, naming the device
+  decode-bad-crtp
+              a CPX stream with a CRTP frame of 31 payload bytes and a CRTP frame without a
+              CRTP header byte decodes with an error for each at its byte offset, goes on with
+              the next frame, and exits with 2
 
 The checks below fly to a pseudo-terminal whose other end plays the Crazyflie: it sends its
 first clear-to-send once the program has opened the device (the program discards what arrived
@@ -196,6 +200,37 @@ def command_no_device(options):
         fail("exit code %d, expected 1" % result.returncode)
     if "cannot open /nonexistent/ttyUSB9" not in result.stderr:
         fail("stderr does not name the device")
+
+
+def cpx_frame(payload):
+    checksum = 0xFF ^ len(payload)
+    for byte in payload:
+        checksum ^= byte
+    return bytes([0xFF, len(payload)]) + bytes(payload) + bytes([checksum])
+
+
+def command_decode_bad_crtp(options):
+    fresh_directory(options.work_dir)
+    stream_path = os.path.join(options.work_dir, "bad_crtp.bin")
+    oversized = cpx_frame([0x19, 0x03, 0x7C] + [0x00] * 31)  # a CRTP header and 31 payload bytes
+    headerless = cpx_frame([0x19, 0x03])                      # function CRTP, nothing after it
+    stop = cpx_frame([0x19, 0x03, 0x7C, 0x00])
+    stream = b"\xff\x00" + oversized + headerless + stop
+    with open(stream_path, "wb") as file:
+        file.write(stream)
+    decoded = run(options.program, ["--decode", stream_path])
+    if decoded.returncode != 2:
+        fail("exit code %d, expected 2" % decoded.returncode)
+    expected = [
+        "%6d  clear-to-send" % 0,
+        "%6d  error: CRTP payload of 31 bytes exceeds the limit of 30" % 2,
+        "%6d  error: CRTP frame without a CRTP header byte" % (2 + len(oversized)),
+        "%6d  cpx  STM32<-HOST CRTP  port 7 ch 0  stop" % (2 + len(oversized) + len(headerless)),
+    ]
+    if decoded.stdout.splitlines() != expected:
+        fail("the listing is %r, expected %r" % (decoded.stdout.splitlines(), expected))
+    if "2 framing errors in %d bytes" % len(stream) not in decoded.stderr:
+        fail("stderr does not count the two errors")
 
 
 def open_pty():
@@ -425,6 +460,7 @@ def main():
         "bad-plan": command_bad_plan,
         "corrupt": command_corrupt,
         "no-device": command_no_device,
+        "decode-bad-crtp": command_decode_bad_crtp,
         "interrupt": command_interrupt,
         "paced": command_paced,
         "handshake-interrupt": command_handshake_interrupt,

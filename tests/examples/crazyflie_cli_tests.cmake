@@ -25,6 +25,7 @@ sceto_crazyflie_test(dry_run_double_integrator dry-run --plan "${sceto_crazyflie
 sceto_crazyflie_test(dry_run_robot_1 dry-run --plan "${sceto_crazyflie_plans}/two_robots.csv" --robot 1
   -- --plan "${sceto_crazyflie_plans}/two_robots.csv" --robot 1)
 sceto_crazyflie_test(corrupt_stream corrupt -- --plan "${sceto_crazyflie_plans}/short_plan.csv")
+sceto_crazyflie_test(decode_bad_crtp decode-bad-crtp)
 sceto_crazyflie_test(no_device no-device -- --plan "${sceto_crazyflie_plans}/short_plan.csv")
 
 # Refused plans: exit code 2, one message naming the line, no --dry-run file. The patterns

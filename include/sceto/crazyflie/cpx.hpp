@@ -159,9 +159,24 @@ inline CpxPacket cpx_packet_from_crtp(const CrtpPacket& crtp) {
                    1 + crtp.payload_size());
 }
 
-// The CRTP packet a CPX packet of function CRTP carries.
+// Why a CPX packet of function CRTP holds no CRTP packet: its data has no CRTP header byte, or
+// more than 30 payload bytes after it. Empty when it holds one, or is of another function.
+inline std::string cpx_crtp_error(const CpxPacket& packet) {
+  if (packet.header().function != cpx_function::crtp) return {};
+  if (packet.data_size() == 0) return "CRTP frame without a CRTP header byte";
+  if (packet.data_size() - 1 > CrtpPacket::max_payload_size) {
+    return "CRTP payload of " + std::to_string(packet.data_size() - 1) + " bytes exceeds the limit of " +
+           std::to_string(CrtpPacket::max_payload_size);
+  }
+  return {};
+}
+
+// The CRTP packet a CPX packet of function CRTP carries; std::nullopt for other functions.
+// Throws std::invalid_argument with cpx_crtp_error's reason when a CRTP packet holds none.
 inline std::optional<CrtpPacket> crtp_from_cpx(const CpxPacket& packet) {
-  if (packet.header().function != cpx_function::crtp || packet.data_size() == 0) return std::nullopt;
+  if (packet.header().function != cpx_function::crtp) return std::nullopt;
+  const std::string error = cpx_crtp_error(packet);
+  if (!error.empty()) throw std::invalid_argument(error);
   return CrtpPacket::from_header(packet.data()[0], packet.data() + 1, packet.data_size() - 1);
 }
 
