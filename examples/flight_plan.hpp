@@ -8,7 +8,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -38,9 +37,14 @@ struct Geofence {
   double y_max = 0.0;
 };
 
+// The workspace of the project's default scenario (examples/data/cluttered_lab.json), the
+// SC-ETO paper's cluttered lab: every sample must lie inside it unless --geofence gives another.
+constexpr Geofence default_workspace{0.0, 3.5, -1.0, 3.5};
+
 struct FlightLimits {
-  std::optional<Geofence> geofence;  // no workspace check without one
-  double max_speed = 2.0;            // m/s between consecutive samples
+  Geofence geofence = default_workspace;
+  bool geofence_given = false;  // --geofence, rather than the default workspace
+  double max_speed = 2.0;       // m/s between consecutive samples
   // The firmware's watchdog wants setpoints at 10 Hz or faster (Bitcraze firmware/client
   // library, CRTP protocol version 12).
   double max_interval = 0.1;
@@ -197,9 +201,9 @@ inline FlightPlan read_flight_plan(const std::string& text, int robot) {
 }
 
 // Checks that the plan can be flown: time increasing in even steps no longer than the
-// firmware's setpoint interval, every position inside the geofence, and every move between
-// consecutive samples no faster than the speed limit. Throws InputError naming the line of the
-// first sample that fails.
+// firmware's setpoint interval, every position inside the geofence (the default workspace
+// unless one is given), and every move between consecutive samples no faster than the speed
+// limit. Throws InputError naming the line of the first sample that fails.
 inline void check_flight_plan(const FlightPlan& plan, const FlightLimits& limits) {
   using detail::at_line;
   using detail::format_number;
@@ -221,13 +225,13 @@ inline void check_flight_plan(const FlightPlan& plan, const FlightLimits& limits
                          format_number(limits.max_interval) + " s; the Crazyflie needs setpoints at 10 Hz or faster");
       }
     }
-    if (limits.geofence) {
-      const Geofence& g = *limits.geofence;
-      if (s.x < g.x_min || s.x > g.x_max || s.y < g.y_min || s.y > g.y_max) {
-        throw InputError(at_line(s.line) + "(x, y) = (" + format_number(s.x) + ", " + format_number(s.y) +
-                         ") lies outside the geofence x in [" + format_number(g.x_min) + ", " + format_number(g.x_max) +
-                         "], y in [" + format_number(g.y_min) + ", " + format_number(g.y_max) + "]");
-      }
+    const Geofence& g = limits.geofence;
+    if (s.x < g.x_min || s.x > g.x_max || s.y < g.y_min || s.y > g.y_max) {
+      throw InputError(at_line(s.line) + "(x, y) = (" + format_number(s.x) + ", " + format_number(s.y) +
+                       ") lies outside the " + (limits.geofence_given ? "geofence" : "default workspace") + " x in [" +
+                       format_number(g.x_min) + ", " + format_number(g.x_max) + "], y in [" + format_number(g.y_min) +
+                       ", " + format_number(g.y_max) + "]" +
+                       (limits.geofence_given ? "" : "; pass --geofence for another"));
     }
     if (i > 0) {
       const FlightSample& previous = plan.samples[i - 1];

@@ -147,7 +147,9 @@ int main(int argc, char** argv) {
                              ->check(CLI::IsMember({"cpx", "syslink"}));
   app.add_option("--altitude", options.altitude, "Flight height in m")->capture_default_str();
   app.add_option("--robot", options.robot, "Which robot of a multi-robot plan to fly")->capture_default_str();
-  app.add_option("--geofence", options.geofence, "xmin,xmax,ymin,ymax in m: every sample must lie inside");
+  app.add_option("--geofence", options.geofence,
+                 "xmin,xmax,ymin,ymax in m: every sample must lie inside; default 0,3.5,-1,3.5, the workspace "
+                 "of the default scenario (examples/data/cluttered_lab.json)");
   app.add_option("--max-speed", options.max_speed, "Fastest allowed move between samples, m/s")->capture_default_str();
   auto* dry_run_option =
       app.add_option("--dry-run", options.dry_run, "Write the bytes the device would receive to FILE; open no device");
@@ -173,7 +175,10 @@ int main(int argc, char** argv) {
     if (options.plan.empty()) throw InputError("--plan FILE is required (or --decode FILE)");
     check_options(options);
     limits.max_speed = options.max_speed;
-    if (!options.geofence.empty()) limits.geofence = parse_geofence(options.geofence);
+    if (!options.geofence.empty()) {
+      limits.geofence = parse_geofence(options.geofence);
+      limits.geofence_given = true;
+    }
   } catch (const std::exception& error) {
     std::fprintf(stderr, "sceto-crazyflie: %s\n", error.what());
     return exit_bad_input;

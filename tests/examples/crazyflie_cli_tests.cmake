@@ -22,6 +22,9 @@ sceto_crazyflie_test(dry_run_syslink dry-run --plan "${sceto_crazyflie_plans}/sh
   --altitude 0.5 -- --plan "${sceto_crazyflie_plans}/short_plan.csv" --framing syslink --altitude 0.5)
 sceto_crazyflie_test(dry_run_double_integrator dry-run --plan "${sceto_crazyflie_plans}/double_integrator_plan.csv"
   -- --plan "${sceto_crazyflie_plans}/double_integrator_plan.csv" --geofence 0,1,0,1)
+# A --geofence replaces the default workspace, which this plan leaves.
+sceto_crazyflie_test(dry_run_wider_geofence dry-run --plan "${sceto_crazyflie_plans}/outside_geofence.csv"
+  -- --plan "${sceto_crazyflie_plans}/outside_geofence.csv" --geofence 0,4,0,2)
 sceto_crazyflie_test(dry_run_robot_1 dry-run --plan "${sceto_crazyflie_plans}/two_robots.csv" --robot 1
   -- --plan "${sceto_crazyflie_plans}/two_robots.csv" --robot 1)
 sceto_crazyflie_test(corrupt_stream corrupt -- --plan "${sceto_crazyflie_plans}/short_plan.csv")
@@ -37,8 +40,11 @@ function(sceto_crazyflie_bad_plan case pattern plan)
 endfunction()
 sceto_crazyflie_bad_plan(nan "nan\\.csv: line 3: x is nan, not a finite number" nan.csv)
 sceto_crazyflie_bad_plan(outside_geofence
-  "outside_geofence\\.csv: line 5: .x, y. = .3\\.6, 1. lies outside the geofence x in .0, 3\\.5., y in .-1, 3\\.5."
+  "outside_geofence\\.csv: line 5: .x, y. = .3\\.6, 1. lies outside the geofence x in .0, 3\\.5., y in .-1, 3\\.5.$"
   outside_geofence.csv --geofence 0,3.5,-1,3.5)
+sceto_crazyflie_bad_plan(outside_default_workspace
+  "outside_geofence\\.csv: line 5: .x, y. = .3\\.6, 1. lies outside the default workspace x in .0, 3\\.5., y in .-1, 3\\.5.. pass --geofence for another"
+  outside_geofence.csv)
 sceto_crazyflie_bad_plan(too_fast "too_fast\\.csv: line 4: the move from the previous sample takes 5 m/s, faster than --max-speed 2 m/s"
   too_fast.csv)
 sceto_crazyflie_bad_plan(speed_limit_option "short_plan\\.csv: line 5: .* takes 1\\.41421 m/s, faster than --max-speed 1\\.2 m/s"
