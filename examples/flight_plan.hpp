@@ -44,7 +44,10 @@ constexpr Geofence default_workspace{0.0, 3.5, -1.0, 3.5};
 struct FlightLimits {
   Geofence geofence = default_workspace;
   bool geofence_given = false;  // --geofence, rather than the default workspace
-  double max_speed = 2.0;       // m/s between consecutive samples
+  double max_speed = 2.0;       // m/s between consecutive samples, as flown
+  // The flight runs time_scale times the plan's time (--time-scale), so its speeds are the
+  // plan's divided by it.
+  double time_scale = 1.0;
   // The firmware's watchdog wants setpoints at 10 Hz or faster (Bitcraze firmware/client
   // library, CRTP protocol version 12).
   double max_interval = 0.1;
@@ -202,8 +205,9 @@ inline FlightPlan read_flight_plan(const std::string& text, int robot) {
 
 // Checks that the plan can be flown: time increasing in even steps no longer than the
 // firmware's setpoint interval, every position inside the geofence (the default workspace
-// unless one is given), and every move between consecutive samples no faster than the speed
-// limit. Throws InputError naming the line of the first sample that fails.
+// unless one is given), and every move between consecutive samples, at the flight's time
+// scale, no faster than the speed limit. Throws InputError naming the line of the first sample
+// that fails.
 inline void check_flight_plan(const FlightPlan& plan, const FlightLimits& limits) {
   using detail::at_line;
   using detail::format_number;
@@ -235,10 +239,13 @@ inline void check_flight_plan(const FlightPlan& plan, const FlightLimits& limits
     }
     if (i > 0) {
       const FlightSample& previous = plan.samples[i - 1];
-      const double speed = std::hypot(s.x - previous.x, s.y - previous.y) / (s.t - previous.t);
+      const double speed =
+          std::hypot(s.x - previous.x, s.y - previous.y) / ((s.t - previous.t) * limits.time_scale);
       if (speed > limits.max_speed) {
         throw InputError(at_line(s.line) + "the move from the previous sample takes " + format_number(speed) +
-                         " m/s, faster than --max-speed " + format_number(limits.max_speed) + " m/s");
+                         " m/s" +
+                         (limits.time_scale != 1.0 ? " at --time-scale " + format_number(limits.time_scale) : "") +
+                         ", faster than --max-speed " + format_number(limits.max_speed) + " m/s");
       }
     }
   }

@@ -150,12 +150,14 @@ int main(int argc, char** argv) {
   app.add_option("--geofence", options.geofence,
                  "xmin,xmax,ymin,ymax in m: every sample must lie inside; default 0,3.5,-1,3.5, the workspace "
                  "of the default scenario (examples/data/cluttered_lab.json)");
-  app.add_option("--max-speed", options.max_speed, "Fastest allowed move between samples, m/s")->capture_default_str();
+  app.add_option("--max-speed", options.max_speed, "Fastest allowed move between samples as flown (at --time-scale), m/s")
+      ->capture_default_str();
   auto* dry_run_option =
       app.add_option("--dry-run", options.dry_run, "Write the bytes the device would receive to FILE; open no device");
   app.add_flag("--force", options.force, "Overwrite an existing --dry-run FILE");
   auto* decode_option = app.add_option("--decode", options.decode, "Print a recorded stream (e.g. a --dry-run FILE) frame by frame");
-  app.add_option("--time-scale", options.time_scale, "Multiply every wait by this factor in (0, 1], for tests")
+  app.add_option("--time-scale", options.time_scale,
+                 "Multiply every wait by this factor in (0, 1], for tests; the speed check divides by it")
       ->capture_default_str();
   decode_option->excludes(plan_option)->excludes(dry_run_option);
   try {
@@ -175,6 +177,7 @@ int main(int argc, char** argv) {
     if (options.plan.empty()) throw InputError("--plan FILE is required (or --decode FILE)");
     check_options(options);
     limits.max_speed = options.max_speed;
+    limits.time_scale = options.time_scale;
     if (!options.geofence.empty()) {
       limits.geofence = parse_geofence(options.geofence);
       limits.geofence_given = true;

@@ -49,6 +49,10 @@ sceto_crazyflie_bad_plan(too_fast "too_fast\\.csv: line 4: the move from the pre
   too_fast.csv)
 sceto_crazyflie_bad_plan(speed_limit_option "short_plan\\.csv: line 5: .* takes 1\\.41421 m/s, faster than --max-speed 1\\.2 m/s"
   short_plan.csv --max-speed 1.2)
+# short_plan.csv moves at most 1.41 m/s at its own pace; at --time-scale 0.5 it flies twice as fast.
+sceto_crazyflie_bad_plan(speed_at_time_scale
+  "short_plan\\.csv: line 3: .* takes 2\\.23607 m/s at --time-scale 0\\.5, faster than --max-speed 2 m/s"
+  short_plan.csv --time-scale 0.5)
 sceto_crazyflie_bad_plan(wrong_header "wrong_header\\.csv: line 1: expected the header step,t,x,y,ux,uy" wrong_header.csv)
 sceto_crazyflie_bad_plan(missing_field "missing_field\\.csv: line 3: expected 6 fields, got 5" missing_field.csv)
 sceto_crazyflie_bad_plan(uneven_time "uneven_time\\.csv: line 4: the time step 0\\.15 s differs from the plan's first, 0\\.1 s"
