@@ -81,8 +81,8 @@ struct PlanPosition {
 // setpoint (pacer.start()), so that the time the link took to come up is not made up for by a
 // burst of setpoints. interrupts counts Ctrl-C presses (a signal handler increments it),
 // looked at just before each setpoint goes out: one lands at once, two stop the motors at
-// once. Throws LinkLost, saying where the flight was, when the link fails; nothing more is
-// sent then.
+// once. Setpoints and samples are counted from 1 in messages. Throws LinkLost, saying where
+// the flight was, when the link fails; nothing more is sent then.
 inline FlightReport fly_plan(CrtpLink& link, const std::vector<PlanPosition>& positions, double dt,
                              const FlightSettings& settings, Pacer& pacer, const volatile std::sig_atomic_t& interrupts) {
   namespace cf = sceto::crazyflie;
@@ -136,7 +136,7 @@ inline FlightReport fly_plan(CrtpLink& link, const std::vector<PlanPosition>& po
     const double when = plan_start + static_cast<double>(k) * dt;
     pacer.wait_until(when);
     if (interrupts > 0) return interrupted(when);
-    phase = "at plan sample " + std::to_string(k) + " of " + std::to_string(positions.size());
+    phase = "at plan sample " + std::to_string(k + 1) + " of " + std::to_string(positions.size());
     send(cf::to_packet(cf::PositionSetpoint{static_cast<float>(positions[k].x), static_cast<float>(positions[k].y),
                                             altitude, 0.0f}));
     ++report.plan_setpoints;

@@ -285,8 +285,8 @@ TEST_CASE("a plan flown over syslink on a pseudo-terminal at 512000 baud") {
 TEST_CASE("a Crazyflie that stops granting clear-to-send mid-flight loses the link and stops the stream") {
   PseudoTerminal pty;
   CrazyflieLog log;
-  // Two bring-up frames, 15 take-off setpoints and plan samples 0 to 2 are answered; sample 3
-  // arrives and is not, so sample 4 is never sent.
+  // Two bring-up frames, 15 take-off setpoints and plan samples 1 to 3 are answered; sample 4
+  // arrives and is not, so sample 5 is never sent.
   const std::size_t answered = 2 + 15 + 3;
   ex::SerialPort port(pty.slave_path, 576000);
   Joined crazyflie{std::thread([&] { play_cpx_crazyflie(pty.master, answered, log); })};
@@ -306,7 +306,7 @@ TEST_CASE("a Crazyflie that stops granting clear-to-send mid-flight loses the li
   crazyflie.thread.join();
 
   CHECK_THAT(message, Catch::Contains("no clear-to-send from the Crazyflie within 500 ms"));
-  CHECK_THAT(message, Catch::Contains("streaming stopped at plan sample 4 of 10"));
+  CHECK_THAT(message, Catch::Contains("after frame 21; streaming stopped at plan sample 5 of 10"));
   CHECK(waited >= 0.5);
   CHECK(log.errors.empty());
   CHECK(log.cpx_packets.size() == answered + 1);

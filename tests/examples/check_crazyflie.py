@@ -91,7 +91,7 @@ def check_flight_listing(lines, positions, altitude, framing):
         expected_start = ["clear-to-send", "cpx  STM32<-HOST SYSTEM  21 01", "cpx  STM32<-HOST SYSTEM  20 01"]
         for index, prefix in enumerate(expected_start):
             if not frames[index].startswith(prefix):
-                fail("frame %d is %r, expected %r" % (index, frames[index], prefix))
+                fail("frame %d is %r, expected %r" % (index + 1, frames[index], prefix))
         frames = frames[3:]
         crtp_prefix = "cpx  STM32<-HOST CRTP  "
     else:
@@ -105,13 +105,13 @@ def check_flight_listing(lines, positions, altitude, framing):
         fail("%d CRTP packets, expected %d" % (len(packets), expected_count))
     for index in range(15):
         if "hover" not in packets[index] or values(packets[index])["z"] != as_f32(altitude):
-            fail("take-off setpoint %d is %r" % (index, packets[index]))
+            fail("take-off setpoint %d is %r" % (index + 1, packets[index]))
     for k, (x, y) in enumerate(positions):
         packet = packets[15 + k]
         v = values(packet)
         if not packet.startswith("port 7 ch 0  position") or (v["x"], v["y"], v["z"], v["yaw"]) != (
                 as_f32(x), as_f32(y), as_f32(altitude), 0.0):
-            fail("plan sample %d: %r, expected x=%r y=%r z=%r" % (k, packet, x, y, altitude))
+            fail("plan sample %d: %r, expected x=%r y=%r z=%r" % (k + 1, packet, x, y, altitude))
     landing = packets[15 + len(positions):15 + len(positions) + 5]
     heights = [values(packet)["z"] for packet in landing]
     if not all("hover" in packet for packet in landing) or heights != sorted(heights, reverse=True) \
@@ -342,7 +342,7 @@ def read_cpx_frames(master, process, on_frame, seconds):
             for byte in payload:
                 expected ^= byte
             if checksum != expected:
-                fail("frame %d: bad checksum" % index)
+                fail("frame %d: bad checksum" % (index + 1))
             buffer = buffer[length + 3:]
             on_frame(index, payload)
             index += 1
