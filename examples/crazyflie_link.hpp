@@ -90,8 +90,6 @@ class CpxLink : public CrtpLink {
     write_frame(packet);
   }
 
-  std::size_t frames_sent() const { return frames_sent_; }
-
  private:
   void write_frame(const sceto::crazyflie::CpxPacket& packet) {
     const std::vector<std::uint8_t> frame = sceto::crazyflie::cpx_frame(packet);

@@ -3562,12 +3562,11 @@ inline float get_f32(const std::uint8_t* in) {
 
 namespace sceto::crazyflie {
 
-// The ports this library speaks to; the rest of the port numbers pass through as numbers.
+// The ports this library builds packets for; the rest of the port numbers pass through as
+// numbers.
 namespace crtp_port {
-constexpr std::uint8_t console = 0;
 constexpr std::uint8_t generic_setpoint = 7;
 constexpr std::uint8_t high_level_commander = 8;
-constexpr std::uint8_t link = 15;
 }  // namespace crtp_port
 
 namespace detail {
