@@ -11,6 +11,10 @@
   corrupt     a dry-run stream with one byte flipped decodes with an error naming the byte
               offset of the frame and a bad checksum, and exits with 2
   no-device   flying to a device that does not exist exits with 1, naming the device
+  refused-before-open
+              a plan the program refuses exits with 2 before any device is opened: with a
+              --device that does not exist (which would exit with 1 if it were opened), and
+              with a pseudo-terminal that offers clear-to-send, on which no byte arrives
   decode-bad-crtp
               a CPX stream with a CRTP frame of 31 payload bytes and a CRTP frame without a
               CRTP header byte decodes with an error for each at its byte offset, goes on with
@@ -29,6 +33,12 @@ before) and announced the flight on stdout, and one after every frame.
   handshake-interrupt
               no clear-to-send ever comes; Ctrl-C during the wait ends the program at once with
               exit code 130, and no byte arrives
+  handshake-timeout
+              no clear-to-send ever comes; the program gives up after the handshake's 3 s with
+              exit code 4 and a message (--expect), and no byte arrives
+  lost-link   the Crazyflie stops answering after --answer frames; the program exits with 4
+              within the clear-to-send timeout, saying where the flight stopped (--expect), and
+              sends nothing after the unanswered frame
 
 Each check works in its own fresh directory, --work-dir. Arguments after -- go to the program.
 """
@@ -202,6 +212,36 @@ def command_no_device(options):
         fail("stderr does not name the device")
 
 
+def command_refused_before_open(options):
+    result = run(options.program, options.arguments + ["--device", "/nonexistent/ttyUSB9"])
+    if result.returncode != 2:
+        fail("exit code %d, expected 2: the plan must be refused before the device is opened" % result.returncode)
+    if not re.search(options.expect, result.stderr):
+        fail("stderr does not match %r" % options.expect)
+
+    master, slave = open_pty()
+    command = [options.program] + options.arguments + ["--device", os.ttyname(slave)]
+    print("running: " + " ".join(command))
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    received = b""
+    try:
+        deadline = time.monotonic() + 10
+        while process.poll() is None and time.monotonic() < deadline:
+            os.write(master, b"\xff\x00")
+            received += drain(master, 0.05)
+        stdout, stderr = process.communicate(timeout=10)
+        received += drain(master, 0.2)
+    finally:
+        stop_process(process)
+        os.close(master)
+        os.close(slave)
+    report(process, stdout, stderr)
+    if process.returncode != 2:
+        fail("exit code %d on a pseudo-terminal, expected 2" % process.returncode)
+    if received:
+        fail("%d bytes arrived for a refused plan, expected none" % len(received))
+
+
 def cpx_frame(payload):
     checksum = 0xFF ^ len(payload)
     for byte in payload:
@@ -307,10 +347,11 @@ def finish(process, master, slave, first):
     return stdout.decode(errors="replace"), stderr.decode(errors="replace")
 
 
-def read_cpx_frames(master, process, on_frame, seconds):
+def read_cpx_frames(master, process, on_frame, seconds, answered=None):
     """Sends clear-to-send, then reads CPX frames (checking each checksum), calling
-    on_frame(index, payload) and answering each with FF 00, until notify-setpoint-stop arrives,
-    the program has ended and sent everything, or the time is up."""
+    on_frame(index, payload) and answering each of the first `answered` (all by default) with
+    FF 00, until notify-setpoint-stop arrives, the program has ended and sent everything, or
+    the time is up."""
     os.write(master, b"\xff\x00")
     buffer = b""
     index = 0
@@ -346,7 +387,8 @@ def read_cpx_frames(master, process, on_frame, seconds):
             buffer = buffer[length + 3:]
             on_frame(index, payload)
             index += 1
-            os.write(master, b"\xff\x00")
+            if answered is None or index <= answered:
+                os.write(master, b"\xff\x00")
             if payload[2:4] == b"\x7d\x00":
                 return
 
@@ -453,6 +495,43 @@ def command_handshake_interrupt(options):
         fail("stdout does not say the flight did not start")
 
 
+def command_handshake_timeout(options):
+    master, slave, process, first = start_on_pty(options)
+    opened = time.monotonic()
+    try:
+        process.wait(timeout=20)
+        ended = time.monotonic()
+        received = drain(master, 0.2)
+    finally:
+        _, stderr = finish(process, master, slave, first)
+    if process.returncode != 4:
+        fail("exit code %d, expected 4" % process.returncode)
+    if ended - opened < 2.5:
+        fail("the program gave up after %.3f s, before the handshake's 3 s" % (ended - opened))
+    if received:
+        fail("%d bytes arrived, expected none without the Crazyflie's clear-to-send" % len(received))
+    if not re.search(options.expect, stderr):
+        fail("stderr does not match %r" % options.expect)
+
+
+def command_lost_link(options):
+    master, slave, process, first = start_on_pty(options)
+    frames = []
+    try:
+        read_cpx_frames(master, process, lambda index, payload: frames.append(payload), 20, answered=options.answer)
+        frames_after = drain(master, 0.3)
+    finally:
+        _, stderr = finish(process, master, slave, first)
+    if process.returncode != 4:
+        fail("exit code %d, expected 4" % process.returncode)
+    if len(frames) != options.answer + 1:
+        fail("%d frames arrived, expected %d: the answered ones and one more" % (len(frames), options.answer + 1))
+    if frames_after.replace(b"\xff\x00", b""):
+        fail("bytes arrived after the program stopped: %r" % frames_after)
+    if not re.search(options.expect, stderr):
+        fail("stderr does not match %r" % options.expect)
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     checks = {
@@ -460,10 +539,13 @@ def main():
         "bad-plan": command_bad_plan,
         "corrupt": command_corrupt,
         "no-device": command_no_device,
+        "refused-before-open": command_refused_before_open,
         "decode-bad-crtp": command_decode_bad_crtp,
         "interrupt": command_interrupt,
         "paced": command_paced,
         "handshake-interrupt": command_handshake_interrupt,
+        "handshake-timeout": command_handshake_timeout,
+        "lost-link": command_lost_link,
     }
     parser.add_argument("check", choices=sorted(checks))
     parser.add_argument("--program", required=True)
@@ -472,11 +554,13 @@ def main():
     parser.add_argument("--robot", type=int, default=0, help="dry-run: the robot the arguments fly")
     parser.add_argument("--altitude", type=float, default=0.4, help="dry-run: the altitude the arguments fly at")
     parser.add_argument("--framing", default="cpx", choices=("cpx", "syslink"))
-    parser.add_argument("--expect", help="bad-plan: a pattern the message must match")
+    parser.add_argument("--expect", help="bad-plan, refused-before-open, handshake-timeout, lost-link: a pattern "
+                        "stderr must match")
     parser.add_argument("--presses", type=int, default=1, choices=(1, 2), help="interrupt: Ctrl-C presses")
     parser.add_argument("--plan-samples", type=int, default=4, help="interrupt, paced: samples in the flown plan")
     parser.add_argument("--time-scale", type=float, default=1.0, help="paced: the --time-scale the arguments fly")
     parser.add_argument("--delay", type=float, default=1.5, help="paced: seconds before the first clear-to-send")
+    parser.add_argument("--answer", type=int, default=0, help="lost-link: frames the Crazyflie answers")
     argv = sys.argv[1:]
     split = argv.index("--") if "--" in argv else len(argv)
     options = parser.parse_args(argv[:split])

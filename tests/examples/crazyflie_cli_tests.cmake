@@ -65,6 +65,11 @@ sceto_crazyflie_bad_plan(robot_without_column "short_plan\\.csv: --robot 1: the 
 sceto_crazyflie_bad_plan(bad_geofence "--geofence: expected xmin < xmax and ymin < ymax" short_plan.csv --geofence 1,0,0,1)
 sceto_crazyflie_bad_plan(bad_altitude "--altitude: must lie in .0, 2. m, got -0\\.4" short_plan.csv --altitude -0.4)
 
+# Refused before the device is opened: a missing device would exit with 1, and a pseudo-terminal
+# that offers clear-to-send receives nothing.
+sceto_crazyflie_test(refused_before_open refused-before-open "--expect=too_fast\\.csv: line 4: .* faster than --max-speed"
+  -- --plan "${sceto_crazyflie_plans}/too_fast.csv")
+
 # Against a pseudo-terminal that plays the Crazyflie, at the plan's own pace: 0.1 s between
 # setpoints leaves Ctrl-C room on a loaded machine.
 sceto_crazyflie_test(interrupt_lands interrupt
@@ -76,3 +81,10 @@ sceto_crazyflie_test(paced_after_slow_handshake paced --delay 1.5 --time-scale 0
   -- --plan "${sceto_crazyflie_plans}/short_plan.csv" --time-scale 0.5 --max-speed 3)
 sceto_crazyflie_test(interrupt_during_handshake handshake-interrupt
   -- --plan "${sceto_crazyflie_plans}/short_plan.csv")
+sceto_crazyflie_test(handshake_timeout handshake-timeout
+  "--expect=link lost: no clear-to-send from the Crazyflie within 3000 ms after opening the link$"
+  -- --plan "${sceto_crazyflie_plans}/short_plan.csv")
+# Bring-up, take-off and plan sample 1 are answered; sample 2 is not, so sample 3 waits in vain.
+sceto_crazyflie_test(lost_link lost-link --answer 18
+  "--expect=link lost: no clear-to-send from the Crazyflie within 500 ms after frame 19. streaming stopped at plan sample 3 of 4$"
+  -- --plan "${sceto_crazyflie_plans}/short_plan.csv" --time-scale 0.5 --max-speed 3)
