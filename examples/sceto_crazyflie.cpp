@@ -5,8 +5,9 @@
 // The whole plan is checked before the device is opened. Exit codes: 0 flown (or written, or
 // decoded without errors); 2 bad input (an unreadable or unsafe plan, a bad option, a --dry-run
 // FILE that exists, a stream with framing errors), nothing sent or written; 1 the device could
-// not be opened or configured, or the --dry-run FILE not written; 4 the link failed in flight and streaming stopped; 130
-// Ctrl-C, after landing (or, on a second Ctrl-C, stopping the motors).
+// not be opened or configured, or the --dry-run FILE not written; 4 the link failed (no
+// clear-to-send at the handshake, or in flight) and streaming stopped; 130 Ctrl-C, after
+// landing (or, on a second Ctrl-C, stopping the motors), or before take-off with nothing sent.
 
 #include <chrono>
 #include <cmath>
@@ -17,7 +18,6 @@
 #include <fstream>
 #include <iterator>
 #include <memory>
-#include <optional>
 #include <string>
 #include <system_error>
 #include <vector>
@@ -146,13 +146,17 @@ int main(int argc, char** argv) {
                              ->check(CLI::IsMember({"cpx", "syslink"}));
   app.add_option("--altitude", options.altitude, "Flight height in m")->capture_default_str();
   app.add_option("--robot", options.robot, "Which robot of a multi-robot plan to fly")->capture_default_str();
-  app.add_option("--geofence", options.geofence, "xmin,xmax,ymin,ymax in m: every sample must lie inside");
-  app.add_option("--max-speed", options.max_speed, "Fastest allowed move between samples, m/s")->capture_default_str();
+  app.add_option("--geofence", options.geofence,
+                 "xmin,xmax,ymin,ymax in m: every sample must lie inside; default 0,3.5,-1,3.5, the workspace "
+                 "of the default scenario (examples/data/cluttered_lab.json)");
+  app.add_option("--max-speed", options.max_speed, "Fastest allowed move between samples as flown (at --time-scale), m/s")
+      ->capture_default_str();
   auto* dry_run_option =
       app.add_option("--dry-run", options.dry_run, "Write the bytes the device would receive to FILE; open no device");
   app.add_flag("--force", options.force, "Overwrite an existing --dry-run FILE");
   auto* decode_option = app.add_option("--decode", options.decode, "Print a recorded stream (e.g. a --dry-run FILE) frame by frame");
-  app.add_option("--time-scale", options.time_scale, "Multiply every wait by this factor in (0, 1], for tests")
+  app.add_option("--time-scale", options.time_scale,
+                 "Multiply every wait by this factor in (0, 1], for tests; the speed check divides by it")
       ->capture_default_str();
   decode_option->excludes(plan_option)->excludes(dry_run_option);
   try {
@@ -172,7 +176,11 @@ int main(int argc, char** argv) {
     if (options.plan.empty()) throw InputError("--plan FILE is required (or --decode FILE)");
     check_options(options);
     limits.max_speed = options.max_speed;
-    if (!options.geofence.empty()) limits.geofence = parse_geofence(options.geofence);
+    limits.time_scale = options.time_scale;
+    if (!options.geofence.empty()) {
+      limits.geofence = parse_geofence(options.geofence);
+      limits.geofence_given = true;
+    }
   } catch (const std::exception& error) {
     std::fprintf(stderr, "sceto-crazyflie: %s\n", error.what());
     return exit_bad_input;
@@ -205,6 +213,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "sceto-crazyflie: %s\n", error.what());
     return exit_write_failure;
   }
+  // Ctrl-C is counted from before the flight is announced, so that one pressed during the
+  // handshake, however early, ends the program with nothing flown.
+  const InterruptCounter interrupts;
   const std::string destination =
       dry_run ? "dry run to " + options.dry_run : options.device + " at " + std::to_string(options.baud) + " baud";
   std::printf("sceto-crazyflie: %s: %zu samples of robot %d, %g s apart, at %g m; %s, %s\n", options.plan.c_str(),
@@ -214,20 +225,23 @@ int main(int argc, char** argv) {
 
   FlightReport report;
   {
-    const InterruptCounter interrupts;
     NoPacing no_pacing;
     RealTimePacer real_time(options.time_scale);
     Pacer& pacer = dry_run ? static_cast<Pacer&>(no_pacing) : real_time;
     try {
       std::unique_ptr<CrtpLink> link;
+      bool connected = true;
       if (syslink) {
         link = std::make_unique<SyslinkLink>(*bytes);
       } else {
         auto cpx = std::make_unique<CpxLink>(*bytes, clear_to_send_timeout);
-        cpx->connect(handshake_timeout);
+        connected = cpx->connect(handshake_timeout, interrupt_count);
         link = std::move(cpx);
       }
-      report = fly_plan(*link, positions, plan.dt, FlightSettings{options.altitude}, pacer, interrupt_count);
+      // The schedule starts with the first take-off setpoint, however long the handshake took.
+      if (connected) {
+        report = fly_plan(*link, positions, plan.dt, FlightSettings{options.altitude}, pacer, interrupt_count);
+      }
     } catch (const LinkLost& error) {
       std::fprintf(stderr, "sceto-crazyflie: link lost: %s\n", error.what());
       return exit_link_lost;

@@ -6,6 +6,7 @@
 #include <csignal>
 #include <cstdint>
 #include <cstdlib>
+#include <optional>
 #include <string>
 #include <thread>
 #include <utility>
@@ -34,8 +35,8 @@ const std::vector<ex::PlanPosition> test_plan = {{0.1, 0.0},  {0.2, 0.05}, {0.3,
                                                  {0.6, 0.45}, {0.7, 0.6},  {0.75, 0.8}, {0.8, 1.0}, {0.85, 1.2}};
 constexpr double test_altitude = 0.4;
 
-// Both ends of a pseudo-terminal; the slave end is held open (raw) so that what the test
-// writes before the program opens the device waits in its input queue.
+// Both ends of a pseudo-terminal, the slave end held open (raw). SerialPort discards what
+// arrived before it opened the device, so the Crazyflie's side starts writing only after that.
 struct PseudoTerminal {
   int master = -1;
   int slave = -1;
@@ -117,7 +118,9 @@ void play_cpx_crazyflie(int master, std::size_t frames_to_answer, CrazyflieLog& 
         log.errors.push_back(event.error);
       } else {
         log.cpx_packets.push_back(event.packet);
-        const auto crtp = cf::crtp_from_cpx(event.packet);
+        const std::string crtp_error = cf::cpx_crtp_error(event.packet);
+        if (!crtp_error.empty()) log.errors.push_back(crtp_error);
+        const auto crtp = crtp_error.empty() ? cf::crtp_from_cpx(event.packet) : std::nullopt;
         if (crtp) log.crtp.push_back(*crtp);
         if (log.cpx_packets.size() <= frames_to_answer) {
           write_all(master, cf::cpx_clear_to_send.data(), cf::cpx_clear_to_send.size());
@@ -146,6 +149,34 @@ void play_syslink_crazyflie(int master, CrazyflieLog& log) {
     return false;
   });
 }
+
+// Records when each packet was sent.
+class TimedLink : public ex::CrtpLink {
+ public:
+  void send(const cf::CrtpPacket&) override { times.push_back(std::chrono::steady_clock::now()); }
+  std::vector<std::chrono::steady_clock::time_point> times;
+};
+
+// A Crazyflie that sends nothing: each read waits its timeout and returns nothing; during read
+// number press_during it presses Ctrl-C (counts an interrupt).
+class SilentByteLink : public ex::ByteLink {
+ public:
+  SilentByteLink(volatile std::sig_atomic_t& interrupts, std::size_t press_during)
+      : interrupts_(interrupts), press_during_(press_during) {}
+  void write(const std::uint8_t*, std::size_t size) override { written += size; }
+  std::size_t read(std::uint8_t*, std::size_t, std::chrono::milliseconds timeout) override {
+    timeouts.push_back(timeout);
+    std::this_thread::sleep_for(timeout);
+    if (timeouts.size() == press_during_) interrupts_ = interrupts_ + 1;
+    return 0;
+  }
+  std::vector<std::chrono::milliseconds> timeouts;
+  std::size_t written = 0;
+
+ private:
+  volatile std::sig_atomic_t& interrupts_;
+  std::size_t press_during_;
+};
 
 // Joins the Crazyflie's thread however the test leaves its scope.
 struct Joined {
@@ -202,15 +233,15 @@ class InterruptingLink : public ex::CrtpLink {
 TEST_CASE("a plan flown over CPX on a pseudo-terminal at 576000 baud") {
   PseudoTerminal pty;
   CrazyflieLog log;
-  Joined crazyflie{std::thread([&] { play_cpx_crazyflie(pty.master, 1000, log); })};
-
   // The pty takes the rate through cfsetspeed with B576000; the port reads it back.
   ex::SerialPort port(pty.slave_path, 576000);
   CHECK(port.baud() == 576000);
+  Joined crazyflie{std::thread([&] { play_cpx_crazyflie(pty.master, 1000, log); })};
+
   ex::CpxLink link(port, 500ms);
-  link.connect(3000ms);
-  ex::RealTimePacer pacer(0.01);
   volatile std::sig_atomic_t interrupts = 0;
+  REQUIRE(link.connect(3000ms, interrupts));
+  ex::RealTimePacer pacer(0.01);
   const auto start = std::chrono::steady_clock::now();
   const ex::FlightReport report = ex::fly_plan(link, test_plan, 0.1, ex::FlightSettings{test_altitude}, pacer, interrupts);
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -236,11 +267,10 @@ TEST_CASE("a plan flown over CPX on a pseudo-terminal at 576000 baud") {
 TEST_CASE("a plan flown over syslink on a pseudo-terminal at 512000 baud") {
   PseudoTerminal pty;
   CrazyflieLog log;
-  Joined crazyflie{std::thread([&] { play_syslink_crazyflie(pty.master, log); })};
-
   // 512000 has no Bxxx constant, so this goes through termios2 with BOTHER.
   ex::SerialPort port(pty.slave_path, 512000);
   CHECK(port.baud() == 512000);
+  Joined crazyflie{std::thread([&] { play_syslink_crazyflie(pty.master, log); })};
   ex::SyslinkLink link(port);
   ex::RealTimePacer pacer(0.01);
   volatile std::sig_atomic_t interrupts = 0;
@@ -255,16 +285,16 @@ TEST_CASE("a plan flown over syslink on a pseudo-terminal at 512000 baud") {
 TEST_CASE("a Crazyflie that stops granting clear-to-send mid-flight loses the link and stops the stream") {
   PseudoTerminal pty;
   CrazyflieLog log;
-  // Two bring-up frames, 15 take-off setpoints and plan samples 0 to 2 are answered; sample 3
-  // arrives and is not, so sample 4 is never sent.
+  // Two bring-up frames, 15 take-off setpoints and plan samples 1 to 3 are answered; sample 4
+  // arrives and is not, so sample 5 is never sent.
   const std::size_t answered = 2 + 15 + 3;
+  ex::SerialPort port(pty.slave_path, 576000);
   Joined crazyflie{std::thread([&] { play_cpx_crazyflie(pty.master, answered, log); })};
 
-  ex::SerialPort port(pty.slave_path, 576000);
   ex::CpxLink link(port, 500ms);
-  link.connect(3000ms);
-  ex::RealTimePacer pacer(0.01);
   volatile std::sig_atomic_t interrupts = 0;
+  REQUIRE(link.connect(3000ms, interrupts));
+  ex::RealTimePacer pacer(0.01);
   const auto start = std::chrono::steady_clock::now();
   std::string message;
   try {
@@ -276,7 +306,7 @@ TEST_CASE("a Crazyflie that stops granting clear-to-send mid-flight loses the li
   crazyflie.thread.join();
 
   CHECK_THAT(message, Catch::Contains("no clear-to-send from the Crazyflie within 500 ms"));
-  CHECK_THAT(message, Catch::Contains("streaming stopped at plan sample 4 of 10"));
+  CHECK_THAT(message, Catch::Contains("after frame 21; streaming stopped at plan sample 5 of 10"));
   CHECK(waited >= 0.5);
   CHECK(log.errors.empty());
   CHECK(log.cpx_packets.size() == answered + 1);
@@ -288,9 +318,49 @@ TEST_CASE("no clear-to-send after opening the link fails the start-up") {
   PseudoTerminal pty;
   ex::SerialPort port(pty.slave_path, 576000);
   ex::CpxLink link(port, 500ms);
-  CHECK_THROWS_WITH(link.connect(100ms), Catch::Contains("within 100 ms after opening the link"));
+  volatile std::sig_atomic_t interrupts = 0;
+  CHECK_THROWS_WITH(link.connect(100ms, interrupts), Catch::Contains("within 100 ms after opening the link"));
   pollfd sent{pty.master, POLLIN, 0};
   CHECK(::poll(&sent, 1, 0) == 0);  // the host sent nothing
+}
+
+TEST_CASE("a clear-to-send that arrived before the device was opened is stale and discarded") {
+  PseudoTerminal pty;
+  write_all(pty.master, cf::cpx_clear_to_send.data(), cf::cpx_clear_to_send.size());
+  pollfd queued{pty.slave, POLLIN, 0};
+  REQUIRE(::poll(&queued, 1, 1000) == 1);  // the FF 00 waits in the device's input queue
+  ex::SerialPort port(pty.slave_path, 576000);
+  ex::CpxLink link(port, 500ms);
+  volatile std::sig_atomic_t interrupts = 0;
+  CHECK_THROWS_WITH(link.connect(200ms, interrupts), Catch::Contains("within 200 ms after opening the link"));
+  pollfd sent{pty.master, POLLIN, 0};
+  CHECK(::poll(&sent, 1, 0) == 0);  // the host sent nothing
+}
+
+TEST_CASE("Ctrl-C while waiting for the first clear-to-send ends the start-up at once, sending nothing") {
+  volatile std::sig_atomic_t interrupts = 0;
+  // A Crazyflie that never answers; Ctrl-C comes during the third read, as a signal that
+  // lands just before a read starts, so that the read does not return early.
+  SilentByteLink bytes(interrupts, 3);
+  ex::CpxLink link(bytes, 500ms);
+  CHECK_FALSE(link.connect(5000ms, interrupts));
+  CHECK(bytes.timeouts.size() == 3);
+  for (const auto timeout : bytes.timeouts) CHECK(timeout <= ex::CpxLink::interrupt_poll);
+  CHECK(bytes.written == 0);
+}
+
+TEST_CASE("the schedule starts with the flight, not with the pacer, so a slow start-up causes no burst") {
+  ex::RealTimePacer pacer(0.1);
+  std::this_thread::sleep_for(500ms);  // a handshake slower than the whole scaled flight
+  TimedLink link;
+  volatile std::sig_atomic_t interrupts = 0;
+  ex::fly_plan(link, test_plan, 0.1, ex::FlightSettings{test_altitude}, pacer, interrupts);
+  REQUIRE(link.times.size() == 15 + 10 + 5 + 2);
+  // The last landing setpoint is due 1.5 + 10 * 0.1 + 0.4 = 2.9 s, 0.29 s at time scale 0.1,
+  // after the first take-off setpoint (less however late that one went out); a schedule running
+  // since the pacer was made would send them all at once.
+  const double span = std::chrono::duration<double>(link.times[15 + 10 + 4] - link.times[0]).count();
+  CHECK(span >= 0.25);
 }
 
 TEST_CASE("a device that is not there, or not a terminal, is refused with its name") {
@@ -302,9 +372,9 @@ TEST_CASE("a device that is not there, or not a terminal, is refused with its na
 TEST_CASE("the dry run records the host's handshake answer and the bring-up before the flight") {
   ex::RecordingLink bytes;
   ex::CpxLink link(bytes, 500ms);
-  link.connect(500ms);
-  ex::NoPacing pacer;
   volatile std::sig_atomic_t interrupts = 0;
+  REQUIRE(link.connect(500ms, interrupts));
+  ex::NoPacing pacer;
   ex::fly_plan(link, test_plan, 0.1, ex::FlightSettings{test_altitude}, pacer, interrupts);
   const std::vector<std::uint8_t> start(bytes.bytes().begin(), bytes.bytes().begin() + 16);
   CHECK(start == std::vector<std::uint8_t>{0xFF, 0x00, 0xFF, 0x04, 0x19, 0x01, 0x21, 0x01, 0xC3, 0xFF, 0x04, 0x19,

@@ -11,10 +11,34 @@
   corrupt     a dry-run stream with one byte flipped decodes with an error naming the byte
               offset of the frame and a bad checksum, and exits with 2
   no-device   flying to a device that does not exist exits with 1, naming the device
-  interrupt   flying to a pseudo-terminal whose other end plays the Crazyflie (clear-to-send
-              after every frame), Ctrl-C (SIGINT) during the plan lands at once: hover setpoints
-              sinking, stop, notify-setpoint-stop, exit code 130; --presses 2 sends a second
-              Ctrl-C after the first landing setpoint, which stops the motors at once
+  refused-before-open
+              a plan the program refuses exits with 2 before any device is opened: with a
+              --device that does not exist (which would exit with 1 if it were opened), and
+              with a pseudo-terminal that offers clear-to-send, on which no byte arrives
+  decode-bad-crtp
+              a CPX stream with a CRTP frame of 31 payload bytes and a CRTP frame without a
+              CRTP header byte decodes with an error for each at its byte offset, goes on with
+              the next frame, and exits with 2
+
+The checks below fly to a pseudo-terminal whose other end plays the Crazyflie: it sends its
+first clear-to-send once the program has opened the device (the program discards what arrived
+before) and announced the flight on stdout, and one after every frame.
+
+  interrupt   Ctrl-C (SIGINT) during the plan lands at once: hover setpoints sinking, stop,
+              notify-setpoint-stop, exit code 130; --presses 2 sends a second Ctrl-C after the
+              first landing setpoint, which stops the motors at once
+  paced       the first clear-to-send comes --delay seconds late, longer than the whole flight
+              takes; the setpoints are still spread over the flight's schedule, not sent in a
+              burst to catch up
+  handshake-interrupt
+              no clear-to-send ever comes; Ctrl-C during the wait ends the program at once with
+              exit code 130, and no byte arrives
+  handshake-timeout
+              no clear-to-send ever comes; the program gives up after the handshake's 3 s with
+              exit code 4 and a message (--expect), and no byte arrives
+  lost-link   the Crazyflie stops answering after --answer frames; the program exits with 4
+              within the clear-to-send timeout, saying where the flight stopped (--expect), and
+              sends nothing after the unanswered frame
 
 Each check works in its own fresh directory, --work-dir. Arguments after -- go to the program.
 """
@@ -77,7 +101,7 @@ def check_flight_listing(lines, positions, altitude, framing):
         expected_start = ["clear-to-send", "cpx  STM32<-HOST SYSTEM  21 01", "cpx  STM32<-HOST SYSTEM  20 01"]
         for index, prefix in enumerate(expected_start):
             if not frames[index].startswith(prefix):
-                fail("frame %d is %r, expected %r" % (index, frames[index], prefix))
+                fail("frame %d is %r, expected %r" % (index + 1, frames[index], prefix))
         frames = frames[3:]
         crtp_prefix = "cpx  STM32<-HOST CRTP  "
     else:
@@ -91,13 +115,13 @@ def check_flight_listing(lines, positions, altitude, framing):
         fail("%d CRTP packets, expected %d" % (len(packets), expected_count))
     for index in range(15):
         if "hover" not in packets[index] or values(packets[index])["z"] != as_f32(altitude):
-            fail("take-off setpoint %d is %r" % (index, packets[index]))
+            fail("take-off setpoint %d is %r" % (index + 1, packets[index]))
     for k, (x, y) in enumerate(positions):
         packet = packets[15 + k]
         v = values(packet)
         if not packet.startswith("port 7 ch 0  position") or (v["x"], v["y"], v["z"], v["yaw"]) != (
                 as_f32(x), as_f32(y), as_f32(altitude), 0.0):
-            fail("plan sample %d: %r, expected x=%r y=%r z=%r" % (k, packet, x, y, altitude))
+            fail("plan sample %d: %r, expected x=%r y=%r z=%r" % (k + 1, packet, x, y, altitude))
     landing = packets[15 + len(positions):15 + len(positions) + 5]
     heights = [values(packet)["z"] for packet in landing]
     if not all("hover" in packet for packet in landing) or heights != sorted(heights, reverse=True) \
@@ -188,10 +212,146 @@ def command_no_device(options):
         fail("stderr does not name the device")
 
 
-def read_cpx_frames(master, on_frame, seconds):
-    """Answers clear-to-send, then reads CPX frames (checking each checksum), calling
-    on_frame(index, payload) and answering each with FF 00, until notify-setpoint-stop arrives,
-    the program closes its end, or the time is up."""
+def command_refused_before_open(options):
+    result = run(options.program, options.arguments + ["--device", "/nonexistent/ttyUSB9"])
+    if result.returncode != 2:
+        fail("exit code %d, expected 2: the plan must be refused before the device is opened" % result.returncode)
+    if not re.search(options.expect, result.stderr):
+        fail("stderr does not match %r" % options.expect)
+
+    master, slave = open_pty()
+    command = [options.program] + options.arguments + ["--device", os.ttyname(slave)]
+    print("running: " + " ".join(command))
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    received = b""
+    try:
+        deadline = time.monotonic() + 10
+        while process.poll() is None and time.monotonic() < deadline:
+            os.write(master, b"\xff\x00")
+            received += drain(master, 0.05)
+        stdout, stderr = process.communicate(timeout=10)
+        received += drain(master, 0.2)
+    finally:
+        stop_process(process)
+        os.close(master)
+        os.close(slave)
+    report(process, stdout, stderr)
+    if process.returncode != 2:
+        fail("exit code %d on a pseudo-terminal, expected 2" % process.returncode)
+    if received:
+        fail("%d bytes arrived for a refused plan, expected none" % len(received))
+
+
+def cpx_frame(payload):
+    checksum = 0xFF ^ len(payload)
+    for byte in payload:
+        checksum ^= byte
+    return bytes([0xFF, len(payload)]) + bytes(payload) + bytes([checksum])
+
+
+def command_decode_bad_crtp(options):
+    fresh_directory(options.work_dir)
+    stream_path = os.path.join(options.work_dir, "bad_crtp.bin")
+    oversized = cpx_frame([0x19, 0x03, 0x7C] + [0x00] * 31)  # a CRTP header and 31 payload bytes
+    headerless = cpx_frame([0x19, 0x03])                      # function CRTP, nothing after it
+    stop = cpx_frame([0x19, 0x03, 0x7C, 0x00])
+    stream = b"\xff\x00" + oversized + headerless + stop
+    with open(stream_path, "wb") as file:
+        file.write(stream)
+    decoded = run(options.program, ["--decode", stream_path])
+    if decoded.returncode != 2:
+        fail("exit code %d, expected 2" % decoded.returncode)
+    expected = [
+        "%6d  clear-to-send" % 0,
+        "%6d  error: CRTP payload of 31 bytes exceeds the limit of 30" % 2,
+        "%6d  error: CRTP frame without a CRTP header byte" % (2 + len(oversized)),
+        "%6d  cpx  STM32<-HOST CRTP  port 7 ch 0  stop" % (2 + len(oversized) + len(headerless)),
+    ]
+    if decoded.stdout.splitlines() != expected:
+        fail("the listing is %r, expected %r" % (decoded.stdout.splitlines(), expected))
+    if "2 framing errors in %d bytes" % len(stream) not in decoded.stderr:
+        fail("stderr does not count the two errors")
+
+
+def open_pty():
+    master, slave = os.openpty()
+    tty.setraw(slave)
+    return master, slave
+
+
+def drain(master, seconds):
+    """What arrives on the master end within seconds."""
+    data = b""
+    deadline = time.monotonic() + seconds
+    while True:
+        remaining = deadline - time.monotonic()
+        if remaining <= 0:
+            return data
+        ready, _, _ = select.select([master], [], [], remaining)
+        if not ready:
+            return data
+        try:
+            chunk = os.read(master, 4096)
+        except OSError:
+            return data
+        if not chunk:
+            return data
+        data += chunk
+
+
+def stop_process(process):
+    if process.poll() is None:
+        process.kill()
+        process.wait()
+
+
+def report(process, stdout, stderr):
+    print("exit code: %d\nstdout:\n%s\nstderr:\n%s" % (process.returncode, stdout.decode(errors="replace"),
+                                                     stderr.decode(errors="replace")))
+
+
+def start_on_pty(options):
+    """Starts the program on a fresh pseudo-terminal; returns once it has opened the device and
+    said so on stdout, with (master, slave, process, the first stdout line)."""
+    master, slave = open_pty()
+    command = [options.program] + options.arguments + ["--device", os.ttyname(slave)]
+    print("running: " + " ".join(command))
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    first = b""
+    deadline = time.monotonic() + 10
+    while b"\n" not in first and time.monotonic() < deadline and process.poll() is None:
+        ready, _, _ = select.select([process.stdout], [], [], 0.1)
+        if ready:
+            chunk = os.read(process.stdout.fileno(), 4096)
+            if not chunk:
+                break
+            first += chunk
+    if b"\n" not in first:
+        stop_process(process)
+        os.close(master)
+        os.close(slave)
+        fail("the program did not announce the flight on stdout: %r" % first)
+    return master, slave, process, first
+
+
+def finish(process, master, slave, first):
+    """Waits for the program to end; returns (stdout, stderr) as text."""
+    try:
+        stdout, stderr = process.communicate(timeout=20)
+    finally:
+        stop_process(process)
+        os.close(master)
+        os.close(slave)
+    stdout = first + stdout
+    report(process, stdout, stderr)
+    return stdout.decode(errors="replace"), stderr.decode(errors="replace")
+
+
+def read_cpx_frames(master, process, on_frame, seconds, answered=None):
+    """Sends clear-to-send, then reads CPX frames (checking each checksum), calling
+    on_frame(index, payload) and answering each of the first `answered` (all by default) with
+    FF 00, until notify-setpoint-stop arrives, the program has ended and sent everything, or
+    the time is up."""
     os.write(master, b"\xff\x00")
     buffer = b""
     index = 0
@@ -199,6 +359,8 @@ def read_cpx_frames(master, on_frame, seconds):
     while time.monotonic() < deadline:
         ready, _, _ = select.select([master], [], [], 0.1)
         if not ready:
+            if process.poll() is not None:
+                return
             continue
         try:
             chunk = os.read(master, 256)
@@ -221,21 +383,18 @@ def read_cpx_frames(master, on_frame, seconds):
             for byte in payload:
                 expected ^= byte
             if checksum != expected:
-                fail("frame %d: bad checksum" % index)
+                fail("frame %d: bad checksum" % (index + 1))
             buffer = buffer[length + 3:]
             on_frame(index, payload)
             index += 1
-            os.write(master, b"\xff\x00")
+            if answered is None or index <= answered:
+                os.write(master, b"\xff\x00")
             if payload[2:4] == b"\x7d\x00":
                 return
 
 
 def command_interrupt(options):
-    master, slave = os.openpty()
-    tty.setraw(slave)
-    command = [options.program] + options.arguments + ["--device", os.ttyname(slave)]
-    print("running: " + " ".join(command))
-    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    master, slave, process, first = start_on_pty(options)
     packets = []
     # Two SYSTEM frames, 15 take-off setpoints, then Ctrl-C after the second plan sample.
     press_at = [2 + 15 + 2]
@@ -252,14 +411,9 @@ def command_interrupt(options):
             press_at[0] = -2
 
     try:
-        read_cpx_frames(master, on_frame, 20)
-        stdout, stderr = process.communicate(timeout=20)
+        read_cpx_frames(master, process, on_frame, 20)
     finally:
-        if process.poll() is None:
-            process.kill()
-        os.close(master)
-        os.close(slave)
-    print("exit code: %d\nstdout:\n%s\nstderr:\n%s" % (process.returncode, stdout, stderr))
+        finish(process, master, slave, first)
     if process.returncode != 130:
         fail("exit code %d, expected 130" % process.returncode)
     crtp = packets[2:]
@@ -267,7 +421,7 @@ def command_interrupt(options):
              "position" if p[:2] == b"\x7c\x07" else "hover" if p[:2] == b"\x7c\x0a" else "other" for p in crtp]
     print("received: " + " ".join(kinds))
     positions = kinds.count("position")
-    if not 2 <= positions < 4:
+    if not 2 <= positions < options.plan_samples:
         fail("%d position setpoints: Ctrl-C after the second should have ended the plan early" % positions)
     after = kinds[15 + positions:]
     landing = len(after) - 2
@@ -281,23 +435,137 @@ def command_interrupt(options):
         fail("the landing setpoints do not sink: %s" % heights)
 
 
+def command_paced(options):
+    master, slave, process, first = start_on_pty(options)
+    arrivals = []
+    try:
+        time.sleep(options.delay)
+        read_cpx_frames(master, process, lambda index, payload: arrivals.append(time.monotonic()), 20)
+    finally:
+        finish(process, master, slave, first)
+    if process.returncode != 0:
+        fail("exit code %d, expected 0" % process.returncode)
+    setpoints = arrivals[2:]  # after the two SYSTEM frames
+    expected_count = 15 + options.plan_samples + 5 + 2
+    if len(setpoints) != expected_count:
+        fail("%d setpoint frames, expected %d" % (len(setpoints), expected_count))
+    # The last landing setpoint is due 15 + plan samples + 4 intervals of 0.1 s, scaled, after
+    # the first take-off setpoint; the pacer never wakes early.
+    due = (15 + options.plan_samples + 4) * 0.1 * options.time_scale
+    span = setpoints[-3] - setpoints[0]
+    print("first take-off to last landing setpoint: %.3f s, due %.3f s" % (span, due))
+    if span < 0.9 * due:
+        fail("the setpoints came in %.3f s, faster than their schedule of %.3f s: a burst after the late "
+             "handshake" % (span, due))
+    # A late wake-up is made up for by the next few setpoints, so single gaps may be short; the
+    # typical one is the schedule's. The upper bound leaves room for a loaded machine.
+    gaps = sorted(b - a for a, b in zip(setpoints[:-2], setpoints[1:-2]))
+    median_gap = gaps[len(gaps) // 2]
+    interval = 0.1 * options.time_scale
+    print("median gap between setpoints: %.3f s, scheduled %.3f s" % (median_gap, interval))
+    if median_gap < 0.5 * interval:
+        fail("the median gap between setpoints is %.3f s, under half the scheduled %.3f s: a burst"
+             % (median_gap, interval))
+    if span > due + 2.0:
+        fail("the setpoints took %.3f s, far longer than their schedule of %.3f s" % (span, due))
+
+
+def command_handshake_interrupt(options):
+    master, slave, process, first = start_on_pty(options)
+    pressed = time.monotonic()
+    try:
+        # The program counts Ctrl-C from before its announcement, so the press is seen whenever
+        # it lands; the pause only lets it land inside the wait for clear-to-send.
+        time.sleep(0.2)
+        process.send_signal(signal.SIGINT)
+        pressed = time.monotonic()
+        process.wait(timeout=20)
+        ended = time.monotonic()
+        received = drain(master, 0.2)
+    finally:
+        stdout, _ = finish(process, master, slave, first)
+    if process.returncode != 130:
+        fail("exit code %d, expected 130" % process.returncode)
+    print("ended %.3f s after Ctrl-C" % (ended - pressed))
+    if ended - pressed > 1.5:
+        fail("the program took %.3f s after Ctrl-C to end; the handshake wait should end at once" % (ended - pressed))
+    if received:
+        fail("%d bytes arrived, expected none before the Crazyflie's clear-to-send" % len(received))
+    if "not started" not in stdout:
+        fail("stdout does not say the flight did not start")
+
+
+def command_handshake_timeout(options):
+    master, slave, process, first = start_on_pty(options)
+    opened = time.monotonic()
+    try:
+        process.wait(timeout=20)
+        ended = time.monotonic()
+        received = drain(master, 0.2)
+    finally:
+        _, stderr = finish(process, master, slave, first)
+    if process.returncode != 4:
+        fail("exit code %d, expected 4" % process.returncode)
+    if ended - opened < 2.5:
+        fail("the program gave up after %.3f s, before the handshake's 3 s" % (ended - opened))
+    if received:
+        fail("%d bytes arrived, expected none without the Crazyflie's clear-to-send" % len(received))
+    if not re.search(options.expect, stderr):
+        fail("stderr does not match %r" % options.expect)
+
+
+def command_lost_link(options):
+    master, slave, process, first = start_on_pty(options)
+    frames = []
+    try:
+        read_cpx_frames(master, process, lambda index, payload: frames.append(payload), 20, answered=options.answer)
+        frames_after = drain(master, 0.3)
+    finally:
+        _, stderr = finish(process, master, slave, first)
+    if process.returncode != 4:
+        fail("exit code %d, expected 4" % process.returncode)
+    if len(frames) != options.answer + 1:
+        fail("%d frames arrived, expected %d: the answered ones and one more" % (len(frames), options.answer + 1))
+    if frames_after.replace(b"\xff\x00", b""):
+        fail("bytes arrived after the program stopped: %r" % frames_after)
+    if not re.search(options.expect, stderr):
+        fail("stderr does not match %r" % options.expect)
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("check", choices=("dry-run", "bad-plan", "corrupt", "no-device", "interrupt"))
+    checks = {
+        "dry-run": command_dry_run,
+        "bad-plan": command_bad_plan,
+        "corrupt": command_corrupt,
+        "no-device": command_no_device,
+        "refused-before-open": command_refused_before_open,
+        "decode-bad-crtp": command_decode_bad_crtp,
+        "interrupt": command_interrupt,
+        "paced": command_paced,
+        "handshake-interrupt": command_handshake_interrupt,
+        "handshake-timeout": command_handshake_timeout,
+        "lost-link": command_lost_link,
+    }
+    parser.add_argument("check", choices=sorted(checks))
     parser.add_argument("--program", required=True)
     parser.add_argument("--work-dir", required=True)
     parser.add_argument("--plan", help="dry-run: the plan the arguments fly, to compare positions with")
     parser.add_argument("--robot", type=int, default=0, help="dry-run: the robot the arguments fly")
     parser.add_argument("--altitude", type=float, default=0.4, help="dry-run: the altitude the arguments fly at")
     parser.add_argument("--framing", default="cpx", choices=("cpx", "syslink"))
-    parser.add_argument("--expect", help="bad-plan: a pattern the message must match")
+    parser.add_argument("--expect", help="bad-plan, refused-before-open, handshake-timeout, lost-link: a pattern "
+                        "stderr must match")
     parser.add_argument("--presses", type=int, default=1, choices=(1, 2), help="interrupt: Ctrl-C presses")
+    parser.add_argument("--plan-samples", type=int, default=4, help="interrupt, paced: samples in the flown plan")
+    parser.add_argument("--time-scale", type=float, default=1.0, help="paced: the --time-scale the arguments fly")
+    parser.add_argument("--delay", type=float, default=1.5, help="paced: seconds before the first clear-to-send")
+    parser.add_argument("--answer", type=int, default=0, help="lost-link: frames the Crazyflie answers")
     argv = sys.argv[1:]
     split = argv.index("--") if "--" in argv else len(argv)
     options = parser.parse_args(argv[:split])
     options.arguments = argv[split + 1:]
-    {"dry-run": command_dry_run, "bad-plan": command_bad_plan, "corrupt": command_corrupt,
-     "no-device": command_no_device, "interrupt": command_interrupt}[options.check](options)
+    checks[options.check](options)
     print("PASS")
 
 

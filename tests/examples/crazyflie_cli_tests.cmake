@@ -1,5 +1,6 @@
 # End-to-end tests of sceto-crazyflie without a Crazyflie, by check_crazyflie.py: dry runs
-# decoded and compared with the plan, refused plans, a corrupted stream, a missing device.
+# decoded and compared with the plan, refused plans, corrupted streams, a missing device, and
+# flights against a pseudo-terminal that plays the Crazyflie.
 # Included from examples/CMakeLists.txt, where the program is defined.
 
 find_package(Python3 COMPONENTS Interpreter REQUIRED)
@@ -21,9 +22,13 @@ sceto_crazyflie_test(dry_run_syslink dry-run --plan "${sceto_crazyflie_plans}/sh
   --altitude 0.5 -- --plan "${sceto_crazyflie_plans}/short_plan.csv" --framing syslink --altitude 0.5)
 sceto_crazyflie_test(dry_run_double_integrator dry-run --plan "${sceto_crazyflie_plans}/double_integrator_plan.csv"
   -- --plan "${sceto_crazyflie_plans}/double_integrator_plan.csv" --geofence 0,1,0,1)
+# A --geofence replaces the default workspace, which this plan leaves.
+sceto_crazyflie_test(dry_run_wider_geofence dry-run --plan "${sceto_crazyflie_plans}/outside_geofence.csv"
+  -- --plan "${sceto_crazyflie_plans}/outside_geofence.csv" --geofence 0,4,0,2)
 sceto_crazyflie_test(dry_run_robot_1 dry-run --plan "${sceto_crazyflie_plans}/two_robots.csv" --robot 1
   -- --plan "${sceto_crazyflie_plans}/two_robots.csv" --robot 1)
 sceto_crazyflie_test(corrupt_stream corrupt -- --plan "${sceto_crazyflie_plans}/short_plan.csv")
+sceto_crazyflie_test(decode_bad_crtp decode-bad-crtp)
 sceto_crazyflie_test(no_device no-device -- --plan "${sceto_crazyflie_plans}/short_plan.csv")
 
 # Refused plans: exit code 2, one message naming the line, no --dry-run file. The patterns
@@ -35,12 +40,19 @@ function(sceto_crazyflie_bad_plan case pattern plan)
 endfunction()
 sceto_crazyflie_bad_plan(nan "nan\\.csv: line 3: x is nan, not a finite number" nan.csv)
 sceto_crazyflie_bad_plan(outside_geofence
-  "outside_geofence\\.csv: line 5: .x, y. = .3\\.6, 1. lies outside the geofence x in .0, 3\\.5., y in .-1, 3\\.5."
+  "outside_geofence\\.csv: line 5: .x, y. = .3\\.6, 1. lies outside the geofence x in .0, 3\\.5., y in .-1, 3\\.5.$"
   outside_geofence.csv --geofence 0,3.5,-1,3.5)
+sceto_crazyflie_bad_plan(outside_default_workspace
+  "outside_geofence\\.csv: line 5: .x, y. = .3\\.6, 1. lies outside the default workspace x in .0, 3\\.5., y in .-1, 3\\.5.. pass --geofence for another"
+  outside_geofence.csv)
 sceto_crazyflie_bad_plan(too_fast "too_fast\\.csv: line 4: the move from the previous sample takes 5 m/s, faster than --max-speed 2 m/s"
   too_fast.csv)
 sceto_crazyflie_bad_plan(speed_limit_option "short_plan\\.csv: line 5: .* takes 1\\.41421 m/s, faster than --max-speed 1\\.2 m/s"
   short_plan.csv --max-speed 1.2)
+# short_plan.csv moves at most 1.41 m/s at its own pace; at --time-scale 0.5 it flies twice as fast.
+sceto_crazyflie_bad_plan(speed_at_time_scale
+  "short_plan\\.csv: line 3: .* takes 2\\.23607 m/s at --time-scale 0\\.5, faster than --max-speed 2 m/s"
+  short_plan.csv --time-scale 0.5)
 sceto_crazyflie_bad_plan(wrong_header "wrong_header\\.csv: line 1: expected the header step,t,x,y,ux,uy" wrong_header.csv)
 sceto_crazyflie_bad_plan(missing_field "missing_field\\.csv: line 3: expected 6 fields, got 5" missing_field.csv)
 sceto_crazyflie_bad_plan(uneven_time "uneven_time\\.csv: line 4: the time step 0\\.15 s differs from the plan's first, 0\\.1 s"
@@ -53,8 +65,26 @@ sceto_crazyflie_bad_plan(robot_without_column "short_plan\\.csv: --robot 1: the 
 sceto_crazyflie_bad_plan(bad_geofence "--geofence: expected xmin < xmax and ymin < ymax" short_plan.csv --geofence 1,0,0,1)
 sceto_crazyflie_bad_plan(bad_altitude "--altitude: must lie in .0, 2. m, got -0\\.4" short_plan.csv --altitude -0.4)
 
-# Ctrl-C in flight, against a pseudo-terminal that plays the Crazyflie, with the waits scaled down.
+# Refused before the device is opened: a missing device would exit with 1, and a pseudo-terminal
+# that offers clear-to-send receives nothing.
+sceto_crazyflie_test(refused_before_open refused-before-open "--expect=too_fast\\.csv: line 4: .* faster than --max-speed"
+  -- --plan "${sceto_crazyflie_plans}/too_fast.csv")
+
+# Against a pseudo-terminal that plays the Crazyflie, at the plan's own pace: 0.1 s between
+# setpoints leaves Ctrl-C room on a loaded machine.
 sceto_crazyflie_test(interrupt_lands interrupt
-  -- --plan "${sceto_crazyflie_plans}/short_plan.csv" --time-scale 0.2)
+  -- --plan "${sceto_crazyflie_plans}/short_plan.csv")
 sceto_crazyflie_test(second_interrupt_stops interrupt --presses 2
-  -- --plan "${sceto_crazyflie_plans}/short_plan.csv" --time-scale 0.2)
+  -- --plan "${sceto_crazyflie_plans}/short_plan.csv")
+# The first clear-to-send comes 1.5 s late, longer than the whole flight at --time-scale 0.5.
+sceto_crazyflie_test(paced_after_slow_handshake paced --delay 1.5 --time-scale 0.5
+  -- --plan "${sceto_crazyflie_plans}/short_plan.csv" --time-scale 0.5 --max-speed 3)
+sceto_crazyflie_test(interrupt_during_handshake handshake-interrupt
+  -- --plan "${sceto_crazyflie_plans}/short_plan.csv")
+sceto_crazyflie_test(handshake_timeout handshake-timeout
+  "--expect=link lost: no clear-to-send from the Crazyflie within 3000 ms after opening the link$"
+  -- --plan "${sceto_crazyflie_plans}/short_plan.csv")
+# Bring-up, take-off and plan sample 1 are answered; sample 2 is not, so sample 3 waits in vain.
+sceto_crazyflie_test(lost_link lost-link --answer 18
+  "--expect=link lost: no clear-to-send from the Crazyflie within 500 ms after frame 19. streaming stopped at plan sample 3 of 4$"
+  -- --plan "${sceto_crazyflie_plans}/short_plan.csv" --time-scale 0.5 --max-speed 3)
