@@ -13,7 +13,7 @@
 
 #include <Eigen/Core>
 
-#include <sceto/barrier.hpp>
+#include <sceto/sceto.hpp>
 
 #include "scenario.hpp"
 
