@@ -122,6 +122,34 @@ struct PlanFigureFacts {
   bool certified = false;
 };
 
+namespace detail {
+
+// The legend's head: the title, gamma where it applies, the given lines, and the verdict.
+// Returns the y below it.
+inline double draw_plan_facts(SvgDocument& svg, double x, double y, const PlanFigureFacts& facts,
+                              const std::vector<std::string>& lines) {
+  svg.text({x, y}, facts.title, "start", 15, "font-weight=\"bold\"");
+  y += 24;
+  if (facts.gamma_applies) {
+    svg.text({x, y}, "\u03b3 = " + short_number(facts.gamma, "%g"));
+    y += 20;
+  }
+  for (const std::string& line : lines) {
+    svg.text({x, y}, line);
+    y += 20;
+  }
+  svg.text({x, y}, facts.certified ? "certified" : "NOT certified", "start", 13,
+           std::string("font-weight=\"bold\" fill=\"") + (facts.certified ? "#1e8449" : "#c0392b") + "\"");
+  y += 20;
+  if (!facts.converged) {
+    svg.text({x, y}, "not converged (" + facts.status + ")", "start", 13, "font-weight=\"bold\" fill=\"#c0392b\"");
+    y += 20;
+  }
+  return y;
+}
+
+}  // namespace detail
+
 // The plan over its workspace, coloured by time, with the legend stating gamma, E and the verdict.
 inline std::string plan_figure(const Scenario& scenario, const Eigen::Matrix2Xd& positions,
                                const PlanFigureFacts& facts) {
@@ -140,21 +168,7 @@ inline std::string plan_figure(const Scenario& scenario, const Eigen::Matrix2Xd&
 
   const double x = layout.legend_x;
   double y = frame.top_left().y + 14;
-  svg.text({x, y}, facts.title, "start", 15, "font-weight=\"bold\"");
-  y += 24;
-  if (facts.gamma_applies) {
-    svg.text({x, y}, "\u03b3 = " + detail::short_number(facts.gamma, "%g"));
-    y += 20;
-  }
-  svg.text({x, y}, "E = " + detail::short_number(facts.ergodic_metric, "%.5g"));
-  y += 20;
-  svg.text({x, y}, facts.certified ? "certified" : "NOT certified", "start", 13,
-           std::string("font-weight=\"bold\" fill=\"") + (facts.certified ? "#1e8449" : "#c0392b") + "\"");
-  y += 20;
-  if (!facts.converged) {
-    svg.text({x, y}, "not converged (" + facts.status + ")", "start", 13, "font-weight=\"bold\" fill=\"#c0392b\"");
-    y += 20;
-  }
+  y = detail::draw_plan_facts(svg, x, y, facts, {"E = " + detail::short_number(facts.ergodic_metric, "%.5g")});
   y += 10;
   y = detail::draw_shape_legend(svg, x, y);
 
@@ -200,23 +214,9 @@ inline std::string team_plan_figure(const Scenario& scenario, const PlanOutcome&
 
   const double x = layout.legend_x;
   double y = frame.top_left().y + 14;
-  svg.text({x, y}, facts.title, "start", 15, "font-weight=\"bold\"");
-  y += 24;
-  if (facts.gamma_applies) {
-    svg.text({x, y}, "\u03b3 = " + detail::short_number(facts.gamma, "%g"));
-    y += 20;
-  }
-  svg.text({x, y}, "separation " + detail::short_number(scenario.separation, "%g") + " m");
-  y += 20;
-  svg.text({x, y}, "joint E = " + detail::short_number(facts.ergodic_metric, "%.5g"));
-  y += 20;
-  svg.text({x, y}, facts.certified ? "certified" : "NOT certified", "start", 13,
-           std::string("font-weight=\"bold\" fill=\"") + (facts.certified ? "#1e8449" : "#c0392b") + "\"");
-  y += 20;
-  if (!facts.converged) {
-    svg.text({x, y}, "not converged (" + facts.status + ")", "start", 13, "font-weight=\"bold\" fill=\"#c0392b\"");
-    y += 20;
-  }
+  y = detail::draw_plan_facts(svg, x, y, facts,
+                              {"separation " + detail::short_number(scenario.separation, "%g") + " m",
+                               "joint E = " + detail::short_number(facts.ergodic_metric, "%.5g")});
   y += 10;
   for (int r = 0; r < outcome.robots; ++r) {
     svg.line({x, y - 4}, {x + 22, y - 4}, "stroke=\"" + detail::robot_colour(r) + "\" stroke-width=\"3\"");
