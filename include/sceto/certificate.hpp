@@ -166,7 +166,9 @@ Certificate certify(const Problem<Model, Basis>& problem, const Plan<Model>& pla
     certificate.separation_margins.resize(pair_count, horizon - 1);
     certificate.separation_segment_minima.resize(pair_count, horizon - 1);
     for (int q = 0; q < pair_count; ++q) {
-      const auto [a, b] = pairs[static_cast<std::size_t>(q)];
+      // Named copies rather than a structured binding: C++17 lets no lambda capture a binding.
+      const int a = pairs[static_cast<std::size_t>(q)].first;
+      const int b = pairs[static_cast<std::size_t>(q)].second;
       const std::string name = "robots " + std::to_string(a) + " and " + std::to_string(b);
       const auto offset = [&](int t) {
         return Position(ProblemType::position(plan.states.col(t), a) - ProblemType::position(plan.states.col(t), b));
