@@ -61,6 +61,7 @@ target_sources(test_solver PRIVATE $<TARGET_OBJECTS:sceto_allocation_counter>)
 
 sceto_add_test(test_block_tridiagonal detail/test_block_tridiagonal.cpp)
 sceto_add_test(test_trig detail/test_trig.cpp)
+sceto_add_test(test_symmetric_spectrum detail/test_symmetric_spectrum.cpp)
 sceto_add_test(test_quadrature detail/test_quadrature.cpp)
 sceto_add_test(test_transcription detail/test_transcription.cpp)
 sceto_add_test(test_segment_minimum detail/test_segment_minimum.cpp)

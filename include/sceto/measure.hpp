@@ -9,10 +9,10 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
-#include <Eigen/Eigenvalues>
 
 #include <sceto/basis.hpp>
 #include <sceto/detail/quadrature.hpp>
+#include <sceto/detail/symmetric_spectrum.hpp>
 #include <sceto/detail/validation.hpp>
 #include <sceto/workspace.hpp>
 
@@ -126,9 +126,8 @@ class TargetMeasure {
     double total_weight = 0.0;
     for (const auto& component : mixture.components()) {
       const Eigen::Matrix<double, dim, dim> scaling = workspace.inverse_extent().asDiagonal();
-      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, dim, dim>> spectrum(
-          scaling * component.covariance * scaling, Eigen::EigenvaluesOnly);
-      narrowest = std::min(narrowest, std::sqrt(std::max(spectrum.eigenvalues().minCoeff(), 0.0)));
+      const Eigen::Matrix<double, dim, dim> scaled = scaling * component.covariance * scaling;
+      narrowest = std::min(narrowest, std::sqrt(std::max(detail::smallest_eigenvalue<dim>(scaled), 0.0)));
       total_weight += component.weight;
     }
     int panels = 2;

@@ -9,10 +9,10 @@
 #include <vector>
 
 #include <Eigen/Core>
-#include <Eigen/Eigenvalues>
 
 #include <sceto/barrier.hpp>
 #include <sceto/basis.hpp>
+#include <sceto/detail/symmetric_spectrum.hpp>
 #include <sceto/detail/validation.hpp>
 #include <sceto/measure.hpp>
 #include <sceto/metric.hpp>
@@ -181,7 +181,7 @@ class Problem {
     }
     const ControlWeight symmetric = 0.5 * (weights.control + weights.control.transpose());
     if ((weights.control - symmetric).cwiseAbs().maxCoeff() > 1e-12 * (1.0 + weights.control.cwiseAbs().maxCoeff()) ||
-        Eigen::SelfAdjointEigenSolver<ControlWeight>(symmetric, Eigen::EigenvaluesOnly).eigenvalues().minCoeff() < 0.0) {
+        detail::smallest_eigenvalue<control_dim>(symmetric) < 0.0) {
       detail::throw_invalid("Problem", "weights.control must be symmetric positive semidefinite");
     }
     weights_ = weights;

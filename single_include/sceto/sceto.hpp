@@ -240,7 +240,6 @@ class CosineBasis {
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
-#include <Eigen/Eigenvalues>
 
 // begin file include/sceto/detail/quadrature.hpp
 
@@ -302,6 +301,63 @@ Eigen::VectorXd contract_separable(const Eigen::VectorXd& tensor,
 
 }  // namespace sceto::detail
 // end file include/sceto/detail/quadrature.hpp
+// begin file include/sceto/detail/symmetric_spectrum.hpp
+
+#include <cmath>
+
+#include <Eigen/Core>
+#include <Eigen/Eigenvalues>
+
+namespace sceto::detail {
+
+// Spectra of small symmetric matrices. Positions and controls are two-dimensional in every
+// planner we ship, and a symmetric 2 x 2 matrix has its eigenvalues in closed form, which also
+// spares each solver instantiation Eigen's iterative eigensolver (a large share of its compile
+// time). Other sizes use that eigensolver.
+
+// The eigenvalues of a symmetric 2 x 2 matrix are mean +- radius.
+inline void symmetric_2x2_spectrum(const Eigen::Matrix2d& symmetric, double& mean, double& radius) {
+  mean = 0.5 * (symmetric(0, 0) + symmetric(1, 1));
+  radius = std::hypot(0.5 * (symmetric(0, 0) - symmetric(1, 1)), symmetric(0, 1));
+}
+
+template <int P>
+double smallest_eigenvalue(const Eigen::Matrix<double, P, P>& symmetric) {
+  if constexpr (P == 2) {
+    double mean, radius;
+    symmetric_2x2_spectrum(symmetric, mean, radius);
+    return mean - radius;
+  } else {
+    return Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, P, P>>(symmetric, Eigen::EigenvaluesOnly)
+        .eigenvalues()
+        .minCoeff();
+  }
+}
+
+// The nearest positive semidefinite matrix to a symmetric one (in the Frobenius norm): its
+// eigen-decomposition with the negative eigenvalues set to zero. The Gauss-Newton Hessian keeps
+// only this part of each barrier's position curvature, so that it stays positive definite.
+template <int P>
+Eigen::Matrix<double, P, P> psd_projection(const Eigen::Matrix<double, P, P>& symmetric) {
+  if constexpr (P == 2) {
+    // With both eigenvalues of one sign the answer is the matrix or zero; otherwise it is the
+    // larger eigenvalue times the projector onto its eigenvector,
+    // (A - lambda_min I) / (lambda_max - lambda_min), which needs no eigenvector.
+    double mean, radius;
+    symmetric_2x2_spectrum(symmetric, mean, radius);
+    const double lambda_max = mean + radius, lambda_min = mean - radius;
+    if (lambda_min >= 0.0) return symmetric;
+    if (lambda_max <= 0.0) return Eigen::Matrix<double, P, P>::Zero();
+    return (lambda_max / (2.0 * radius)) * (symmetric - lambda_min * Eigen::Matrix<double, P, P>::Identity());
+  } else {
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, P, P>> spectrum(symmetric);
+    const Eigen::Matrix<double, P, 1> clipped = spectrum.eigenvalues().cwiseMax(0.0);
+    return spectrum.eigenvectors() * clipped.asDiagonal() * spectrum.eigenvectors().transpose();
+  }
+}
+
+}  // namespace sceto::detail
+// end file include/sceto/detail/symmetric_spectrum.hpp
 // begin file include/sceto/detail/validation.hpp
 
 #include <cmath>
@@ -552,9 +608,8 @@ class TargetMeasure {
     double total_weight = 0.0;
     for (const auto& component : mixture.components()) {
       const Eigen::Matrix<double, dim, dim> scaling = workspace.inverse_extent().asDiagonal();
-      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, dim, dim>> spectrum(
-          scaling * component.covariance * scaling, Eigen::EigenvaluesOnly);
-      narrowest = std::min(narrowest, std::sqrt(std::max(spectrum.eigenvalues().minCoeff(), 0.0)));
+      const Eigen::Matrix<double, dim, dim> scaled = scaling * component.covariance * scaling;
+      narrowest = std::min(narrowest, std::sqrt(std::max(detail::smallest_eigenvalue<dim>(scaled), 0.0)));
       total_weight += component.weight;
     }
     int panels = 2;
@@ -1789,7 +1844,6 @@ class Dcbf {
 #include <vector>
 
 #include <Eigen/Core>
-#include <Eigen/Eigenvalues>
 
 
 namespace sceto {
@@ -1954,7 +2008,7 @@ class Problem {
     }
     const ControlWeight symmetric = 0.5 * (weights.control + weights.control.transpose());
     if ((weights.control - symmetric).cwiseAbs().maxCoeff() > 1e-12 * (1.0 + weights.control.cwiseAbs().maxCoeff()) ||
-        Eigen::SelfAdjointEigenSolver<ControlWeight>(symmetric, Eigen::EigenvaluesOnly).eigenvalues().minCoeff() < 0.0) {
+        detail::smallest_eigenvalue<control_dim>(symmetric) < 0.0) {
       detail::throw_invalid("Problem", "weights.control must be symmetric positive semidefinite");
     }
     weights_ = weights;
@@ -2404,7 +2458,9 @@ Certificate certify(const Problem<Model, Basis>& problem, const Plan<Model>& pla
     certificate.separation_margins.resize(pair_count, horizon - 1);
     certificate.separation_segment_minima.resize(pair_count, horizon - 1);
     for (int q = 0; q < pair_count; ++q) {
-      const auto [a, b] = pairs[static_cast<std::size_t>(q)];
+      // Named copies rather than a structured binding: C++17 lets no lambda capture a binding.
+      const int a = pairs[static_cast<std::size_t>(q)].first;
+      const int b = pairs[static_cast<std::size_t>(q)].second;
       const std::string name = "robots " + std::to_string(a) + " and " + std::to_string(b);
       const auto offset = [&](int t) {
         return Position(ProblemType::position(plan.states.col(t), a) - ProblemType::position(plan.states.col(t), b));
@@ -2936,7 +2992,6 @@ class AugmentedLagrangian {
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
-#include <Eigen/Eigenvalues>
 
 // begin file include/sceto/detail/block_tridiagonal.hpp
 
@@ -3699,10 +3754,7 @@ class TranscribedProblem {
     for (int column = 0; column < robots * T; ++column) {
       const int t = column % T, r = column / T;
       const Eigen::Matrix<double, P, P> block = Eigen::Map<const Eigen::Matrix<double, P, P>>(curvature_.col(column).data());
-      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, P, P>> spectrum(block);
-      const Eigen::Matrix<double, P, 1> clipped = spectrum.eigenvalues().cwiseMax(0.0);
-      matrix_.diagonal[t].template block<P, P>(r * robot_n, r * robot_n).noalias() +=
-          spectrum.eigenvectors() * clipped.asDiagonal() * spectrum.eigenvectors().transpose();
+      matrix_.diagonal[t].template block<P, P>(r * robot_n, r * robot_n) += psd_projection<P>(block);
     }
   }
 

@@ -7,9 +7,9 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
-#include <Eigen/Eigenvalues>
 
 #include <sceto/detail/block_tridiagonal.hpp>
+#include <sceto/detail/symmetric_spectrum.hpp>
 #include <sceto/detail/segment_minimum.hpp>
 #include <sceto/metric.hpp>
 #include <sceto/problem.hpp>
@@ -688,10 +688,7 @@ class TranscribedProblem {
     for (int column = 0; column < robots * T; ++column) {
       const int t = column % T, r = column / T;
       const Eigen::Matrix<double, P, P> block = Eigen::Map<const Eigen::Matrix<double, P, P>>(curvature_.col(column).data());
-      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, P, P>> spectrum(block);
-      const Eigen::Matrix<double, P, 1> clipped = spectrum.eigenvalues().cwiseMax(0.0);
-      matrix_.diagonal[t].template block<P, P>(r * robot_n, r * robot_n).noalias() +=
-          spectrum.eigenvectors() * clipped.asDiagonal() * spectrum.eigenvectors().transpose();
+      matrix_.diagonal[t].template block<P, P>(r * robot_n, r * robot_n) += psd_projection<P>(block);
     }
   }
 
