@@ -17,6 +17,18 @@ option(SCETO_BUILD_SIMULATION "Build the MuJoCo flight simulation and its Monte-
 option(SCETO_USE_SINGLE_INCLUDE "Compile our programs against single_include/ instead of include/" OFF)
 option(SCETO_SANITIZE "Build our programs with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SCETO_INSTALL "Generate the install target" ${SCETO_IS_TOP_LEVEL})
+# Compiling the solver for every model and basis the example programs accept takes minutes;
+# "paper" builds the paper's model alone (a single integrator, 8 x 8 modes), for a first plan.
+set(SCETO_PLANNER_MODELS all CACHE STRING
+    "Models the example programs plan: all, or paper (a single integrator with 8 modes per axis only)")
+set_property(CACHE SCETO_PLANNER_MODELS PROPERTY STRINGS all paper)
+if(NOT SCETO_PLANNER_MODELS MATCHES "^(all|paper)$")
+  message(FATAL_ERROR "SCETO_PLANNER_MODELS must be 'all' or 'paper', got '${SCETO_PLANNER_MODELS}'")
+endif()
+if(SCETO_PLANNER_MODELS STREQUAL "paper" AND SCETO_BUILD_TESTS)
+  message(FATAL_ERROR "SCETO_PLANNER_MODELS=paper builds the programs for one model, but the tests need every "
+                      "model: add -DSCETO_BUILD_TESTS=OFF, or build all models")
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 include(GNUInstallDirs)

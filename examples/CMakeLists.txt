@@ -18,10 +18,15 @@ endforeach()
 set(sceto_generated_dir "${CMAKE_CURRENT_BINARY_DIR}/generated")
 configure_file(embedded_scenarios.hpp.in "${sceto_generated_dir}/embedded_scenarios.hpp" @ONLY)
 
-# The solver's instantiations for every supported model and basis, compiled once for both
-# programs, one translation unit per model so that they build in parallel.
-add_library(sceto_scenario_planner STATIC
-  scenario_planner.cpp single_integrator_planner.cpp double_integrator_planner.cpp team_planner.cpp)
+# The solver's instantiations for every supported model and basis, compiled once for all
+# programs, one translation unit per model so that they build in parallel; or, with
+# SCETO_PLANNER_MODELS=paper, the paper's model alone.
+if(SCETO_PLANNER_MODELS STREQUAL "paper")
+  set(sceto_model_planners paper_model_planner.cpp)
+else()
+  set(sceto_model_planners single_integrator_planner.cpp double_integrator_planner.cpp team_planner.cpp)
+endif()
+add_library(sceto_scenario_planner STATIC scenario_planner.cpp ${sceto_model_planners})
 target_include_directories(sceto_scenario_planner PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(sceto_scenario_planner PUBLIC sceto::sceto nlohmann_json::nlohmann_json
                                              PRIVATE sceto_project_options)

@@ -2,7 +2,7 @@
 # Installs the Debian packages that building and testing sceto needs, if any are missing.
 set -euo pipefail
 
-packages=(cmake make g++ libeigen3-dev catch2 libbenchmark-dev libcli11-dev nlohmann-json3-dev libmujoco-dev)
+packages=(cmake make ninja-build g++ libeigen3-dev catch2 libbenchmark-dev libcli11-dev nlohmann-json3-dev libmujoco-dev)
 missing=()
 for package in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed" || missing+=("$package")

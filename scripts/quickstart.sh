@@ -1,10 +1,16 @@
 #!/usr/bin/env bash
-# Installs what is missing, builds sceto-plan and plans the paper's cluttered lab into out/
-# (overwriting an earlier run's files); arguments go to sceto-plan.
+# Installs what is missing, builds sceto-plan for the paper's model and plans the paper's
+# cluttered lab into out/ (overwriting an earlier run's files); arguments go to sceto-plan.
+# SCETO_QUICKSTART_BUILD_DIR chooses the build directory (default build/quickstart).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
+build_dir=${SCETO_QUICKSTART_BUILD_DIR:-build/quickstart}
 bash scripts/install-deps.sh
-cmake -S . -B build/release -DCMAKE_BUILD_TYPE=Release
-cmake --build build/release -j "$(nproc)" --target sceto-plan
-build/release/bin/sceto-plan --force "$@"
+# One solver instantiation (a single integrator, 8 x 8 modes) rather than every model's, and
+# nothing but the program. Ninja, unlike make, compiles the program's own sources while the
+# planner library still compiles, so the two cores share the work.
+cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release -DSCETO_PLANNER_MODELS=paper \
+  -DSCETO_BUILD_TESTS=OFF -DSCETO_BUILD_BENCHMARKS=OFF -DSCETO_BUILD_SIMULATION=OFF
+cmake --build "$build_dir" -j "$(nproc)" --target sceto-plan
+"$build_dir/bin/sceto-plan" --force "$@"

@@ -8,6 +8,9 @@
                 and writes nothing (files that existed before are left byte for byte)
   no-overwrite  a second run into the same directory without --force exits with 2 and leaves
                 the first run's files byte for byte; with --force it writes them again
+  quickstart    scripts/quickstart.sh (given as --program) builds sceto-plan for the paper's
+                model into its own directory and plans the default lab; that program refuses
+                other models (the scenario after --) with exit 2 and a message matching --expect
   monte-carlo   the study writes results.csv (a row per trial and method, both methods on the
                 same pair), summary.json (counts that agree with the rows), table.md and
                 flights.svg (well formed XML), and every SC-ETO plan converged and is certified
@@ -244,6 +247,28 @@ def command_no_overwrite(options):
 MONTE_CARLO_FILES = ("results.csv", "summary.json", "table.md", "flights.svg")
 
 
+def command_quickstart(options):
+    out_dir = fresh_directory(options.work_dir)
+    build_dir = os.path.join(options.work_dir, "build")
+    command = ["bash", options.program, "--out", out_dir]
+    print("running: " + " ".join(command))
+    result = subprocess.run(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                            env=dict(os.environ, SCETO_QUICKSTART_BUILD_DIR=build_dir))
+    print(result.stdout)
+    if result.returncode != 0:
+        fail("the quickstart exited with %d" % result.returncode)
+    check_plan_files(out_dir, 200, 0)
+    refused_dir = os.path.join(options.work_dir, "refused")
+    refused = run(os.path.join(build_dir, "bin", "sceto-plan"), options.arguments, refused_dir)
+    if refused.returncode != 2:
+        fail("a model outside the quickstart build: exit code %d, expected 2" % refused.returncode)
+    lines = refused.stderr.strip().splitlines()
+    if len(lines) != 1 or not re.search(options.expect, lines[0]):
+        fail("a model outside the quickstart build: stderr does not match %r" % options.expect)
+    if os.path.exists(refused_dir):
+        fail("a refused scenario wrote into its output directory")
+
+
 def command_monte_carlo(options):
     out_dir = fresh_directory(options.work_dir)
     result = run(options.program, options.arguments, out_dir)
@@ -289,21 +314,21 @@ def command_monte_carlo(options):
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("check", choices=("plan", "team-plan", "bad-input", "no-overwrite", "monte-carlo"))
+    parser.add_argument("check", choices=("plan", "team-plan", "bad-input", "no-overwrite", "quickstart", "monte-carlo"))
     parser.add_argument("--program", required=True)
     parser.add_argument("--work-dir", required=True)
     parser.add_argument("--rows", type=int, help="plan, team-plan: samples expected in plan.csv (per robot)")
     parser.add_argument("--robots", type=int, help="team-plan: the robots of the team")
     parser.add_argument("--expect-exit", type=int, default=0, help="plan: the expected exit code")
     parser.add_argument("--trials", type=int, help="monte-carlo: the number of trials asked for")
-    parser.add_argument("--expect", help="bad-input: a pattern the message must match")
+    parser.add_argument("--expect", help="bad-input, quickstart: a pattern the message must match")
     parser.add_argument("--existing", action="append", help="bad-input: a file to create in out/ beforehand")
     # argparse cannot take a second positional list after --, so the program's arguments are split off here.
     argv = sys.argv[1:]
     split = argv.index("--") if "--" in argv else len(argv)
     options = parser.parse_args(argv[:split])
     options.arguments = argv[split + 1:]
-    commands = {"plan": command_plan, "team-plan": command_team_plan, "bad-input": command_bad_input, "no-overwrite": command_no_overwrite,
+    commands = {"plan": command_plan, "team-plan": command_team_plan, "bad-input": command_bad_input, "no-overwrite": command_no_overwrite, "quickstart": command_quickstart,
                 "monte-carlo": command_monte_carlo}
     commands[options.check](options)
     print("PASS")

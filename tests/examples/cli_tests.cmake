@@ -31,6 +31,15 @@ if(NOT SCETO_SANITIZE)
 endif()
 sceto_cli_test(sceto-plan.team_swap team-plan sceto-plan --robots 2 --rows 40
   -- --scenario "${sceto_cli_scenarios}/team_swap.json")
+# The README's first command, with its own build of the paper's model (a minute of compiling,
+# optimised build only).
+if(NOT SCETO_SANITIZE)
+  add_test(NAME scripts.quickstart
+    COMMAND "${Python3_EXECUTABLE}" "${sceto_cli_check}" quickstart --program "${PROJECT_SOURCE_DIR}/scripts/quickstart.sh"
+            --work-dir "${sceto_cli_work}/quickstart" "--expect=a double integrator needs the programs built for every model"
+            -- --scenario "${sceto_cli_scenarios}/double_integrator_gaussian.json")
+  set_tests_properties(scripts.quickstart PROPERTIES LABELS cli)
+endif()
 sceto_cli_test(sceto-plan.no_overwrite no-overwrite sceto-plan
   -- --scenario "${sceto_cli_scenarios}/short_room.json" --quiet)
 
