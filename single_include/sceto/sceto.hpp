@@ -328,7 +328,9 @@ double smallest_eigenvalue(const Eigen::Matrix<double, P, P>& symmetric) {
     symmetric_2x2_spectrum(symmetric, mean, radius);
     return mean - radius;
   } else {
-    return Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, P, P>>(symmetric, Eigen::EigenvaluesOnly)
+    // Dynamic size, so that the checks of every model share one eigensolver; they run once
+    // per problem, not per iteration.
+    return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(Eigen::MatrixXd(symmetric), Eigen::EigenvaluesOnly)
         .eigenvalues()
         .minCoeff();
   }
