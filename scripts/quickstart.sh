@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs what is missing, builds sceto-plan for the paper's model and plans the paper's
-# cluttered lab into out/ (overwriting an earlier run's files); arguments go to sceto-plan.
+# cluttered lab into out/; arguments go to sceto-plan (--force replaces an earlier run's files,
+# which it otherwise refuses to overwrite).
 # SCETO_QUICKSTART_BUILD_DIR chooses the build directory (default build/quickstart).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -13,4 +14,4 @@ bash scripts/install-deps.sh
 cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release -DSCETO_PLANNER_MODELS=paper \
   -DSCETO_BUILD_TESTS=OFF -DSCETO_BUILD_BENCHMARKS=OFF -DSCETO_BUILD_SIMULATION=OFF
 cmake --build "$build_dir" -j "$(nproc)" --target sceto-plan
-"$build_dir/bin/sceto-plan" --force "$@"
+"$build_dir/bin/sceto-plan" "$@"

@@ -9,7 +9,8 @@
   no-overwrite  a second run into the same directory without --force exits with 2 and leaves
                 the first run's files byte for byte; with --force it writes them again
   quickstart    scripts/quickstart.sh (given as --program) builds sceto-plan for the paper's
-                model into its own directory and plans the default lab; that program refuses
+                model into its own directory and plans the default lab; run again into the
+                same directory it refuses and leaves the files as they were; the program refuses
                 other models (the scenario after --) with exit 2 and a message matching --expect
   monte-carlo   the study writes results.csv (a row per trial and method, both methods on the
                 same pair), summary.json (counts that agree with the rows), table.md and
@@ -258,6 +259,14 @@ def command_quickstart(options):
     if result.returncode != 0:
         fail("the quickstart exited with %d" % result.returncode)
     check_plan_files(out_dir, 200, 0)
+    before = checksums(out_dir)
+    again = subprocess.run(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                           env=dict(os.environ, SCETO_QUICKSTART_BUILD_DIR=build_dir))
+    if again.returncode != 2 or "--force" not in again.stdout:
+        fail("a second quickstart into the same directory: exit code %d, expected 2 and a hint at --force"
+             % again.returncode)
+    if checksums(out_dir) != before:
+        fail("a second quickstart without --force changed the first run's files")
     refused_dir = os.path.join(options.work_dir, "refused")
     refused = run(os.path.join(build_dir, "bin", "sceto-plan"), options.arguments, refused_dir)
     if refused.returncode != 2:
