@@ -70,6 +70,11 @@ TEST_CASE("3 x 3 projection clips the spectrum") {
     CHECK((projected - clipped_spectrum<3>(a)).cwiseAbs().maxCoeff() < 1e-12);
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> spectrum(projected);
     CHECK(spectrum.eigenvalues().minCoeff() > -1e-12);
+    // The reference above shares this size's code path, so also check what characterises the
+    // nearest PSD matrix independently: A = P - N with P, N positive semidefinite and P N = 0.
+    const Eigen::Matrix3d removed = projected - a;
+    CHECK(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(removed).eigenvalues().minCoeff() > -1e-12);
+    CHECK((projected * removed).cwiseAbs().maxCoeff() < 1e-11);
   }
 }
 
