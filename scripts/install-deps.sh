@@ -2,7 +2,8 @@
 # Installs the Debian packages that building and testing sceto needs, if any are missing.
 set -euo pipefail
 
-packages=(cmake make ninja-build g++ libeigen3-dev catch2 libbenchmark-dev libcli11-dev nlohmann-json3-dev libmujoco-dev)
+# clang: the quick start compiles with clang++, which is faster at the solver's templates.
+packages=(cmake make ninja-build g++ clang libeigen3-dev catch2 libbenchmark-dev libcli11-dev nlohmann-json3-dev libmujoco-dev)
 missing=()
 for package in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed" || missing+=("$package")
