@@ -31,7 +31,7 @@ if(NOT SCETO_SANITIZE)
 endif()
 sceto_cli_test(sceto-plan.team_swap team-plan sceto-plan --robots 2 --rows 40
   -- --scenario "${sceto_cli_scenarios}/team_swap.json")
-# The README's first command, with its own build of the paper's model (a minute of compiling,
+# The README's first command, with its own build of the paper's model (half a minute of compiling,
 # optimised build only).
 if(NOT SCETO_SANITIZE)
   add_test(NAME scripts.quickstart
