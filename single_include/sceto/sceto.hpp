@@ -3082,6 +3082,47 @@ class BlockTridiagonal {
 
 }  // namespace sceto::detail
 // end file include/sceto/detail/block_tridiagonal.hpp
+// begin file include/sceto/detail/lower_cross_product.hpp
+
+#include <Eigen/Core>
+
+namespace sceto::detail {
+
+// c += a^T b on the lower triangle of c (entries (i, j) with i >= j; the rest of c is left
+// alone), for row-major a and b of equal size. This is the capacitance of the solver's
+// Woodbury step, a K x K product over thousands of rows: 4 x 4 tiles accumulate in
+// registers, each reading contiguous runs of four from a row of a and of b. Eigen's blocked
+// product would allocate its packing buffers at these sizes, and its coefficient-wise lazy
+// product reads each row once per coefficient.
+template <class Left, class Right, class Result>
+void add_lower_cross_product(const Eigen::MatrixBase<Left>& a, const Eigen::MatrixBase<Right>& b,
+                             Eigen::MatrixBase<Result>& c) {
+  static_assert(Left::IsRowMajor && Right::IsRowMajor, "the factors are read row by row");
+  constexpr int tile = 4;
+  const Eigen::Index rows = a.rows();
+  const Eigen::Index size = a.cols();
+  const Eigen::Index tiled = size - size % tile;
+  for (Eigen::Index j0 = 0; j0 < tiled; j0 += tile) {
+    for (Eigen::Index i0 = j0; i0 < tiled; i0 += tile) {
+      Eigen::Matrix<double, tile, tile> sum = Eigen::Matrix<double, tile, tile>::Zero();
+      for (Eigen::Index r = 0; r < rows; ++r) {
+        sum.noalias() += a.row(r).template segment<tile>(i0).transpose() * b.row(r).template segment<tile>(j0);
+      }
+      if (i0 == j0) {
+        c.template block<tile, tile>(i0, j0).template triangularView<Eigen::Lower>() += sum;
+      } else {
+        c.template block<tile, tile>(i0, j0) += sum;
+      }
+    }
+  }
+  // Rows of c past the last whole tile, when the size is not a multiple of it.
+  for (Eigen::Index i = tiled; i < size; ++i) {
+    for (Eigen::Index j = 0; j <= i; ++j) c(i, j) += a.col(i).dot(b.col(j));
+  }
+}
+
+}  // namespace sceto::detail
+// end file include/sceto/detail/lower_cross_product.hpp
 
 namespace sceto::detail {
 
@@ -3330,8 +3371,9 @@ class TranscribedProblem {
     matrix_.solve_in_place(direction);
     if (problem_.weights().ergodic > 0.0) {
       // (B + U U^T)^-1 r = B^-1 r - B^-1 U (I + U^T B^-1 U)^-1 U^T B^-1 r.
-      // U is non-zero only on the position rows, so U^T X and U^T d reduce to those rows; the
-      // products are coefficient-wise (lazy), since Eigen's blocked product would allocate.
+      // U is non-zero only on the position rows, so U^T X and U^T d reduce to those rows. U and
+      // X = B^-1 U are row-major: Eigen's banded solves run faster on row-major slices, and the
+      // capacitance reads both by rows.
       solved_low_rank_.setZero();
       for (int t = 0; t < horizon_; ++t) {
         for (int r = 0; r < robots; ++r) {
@@ -3346,8 +3388,8 @@ class TranscribedProblem {
         }
       }
       gather_positions(direction, direction_positions_);
-      capacitance_.template triangularView<Eigen::Lower>() = low_rank_.transpose().lazyProduct(solved_positions_);
-      capacitance_.diagonal().array() += 1.0;
+      capacitance_.setIdentity();
+      add_lower_cross_product(low_rank_, solved_positions_, capacitance_);
       capacitance_factor_.compute(capacitance_);
       if (capacitance_factor_.info() != Eigen::Success) return false;
       projected_.noalias() = low_rank_.transpose() * direction_positions_;
@@ -3789,8 +3831,11 @@ class TranscribedProblem {
   std::vector<typename Model::StateJacobian> A_;
   std::vector<typename Model::ControlJacobian> B_;
   BlockTridiagonal<block> matrix_;
-  // The ergodic factor U on the position rows only (N T P x K^V), and B^-1 U on all rows.
-  Eigen::MatrixXd low_rank_, solved_low_rank_, solved_positions_, capacitance_;
+  // The ergodic factor U on the position rows only (N T P x K^V), B^-1 U on all rows and on
+  // the position rows alone.
+  using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  RowMajorMatrix low_rank_, solved_low_rank_, solved_positions_;
+  Eigen::MatrixXd capacitance_;
   Eigen::VectorXd direction_positions_;
   Eigen::LLT<Eigen::MatrixXd> capacitance_factor_;
   Eigen::VectorXd projected_;

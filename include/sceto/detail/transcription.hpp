@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 
 #include <sceto/detail/block_tridiagonal.hpp>
+#include <sceto/detail/lower_cross_product.hpp>
 #include <sceto/detail/symmetric_spectrum.hpp>
 #include <sceto/detail/segment_minimum.hpp>
 #include <sceto/metric.hpp>
@@ -262,8 +263,9 @@ class TranscribedProblem {
     matrix_.solve_in_place(direction);
     if (problem_.weights().ergodic > 0.0) {
       // (B + U U^T)^-1 r = B^-1 r - B^-1 U (I + U^T B^-1 U)^-1 U^T B^-1 r.
-      // U is non-zero only on the position rows, so U^T X and U^T d reduce to those rows; the
-      // products are coefficient-wise (lazy), since Eigen's blocked product would allocate.
+      // U is non-zero only on the position rows, so U^T X and U^T d reduce to those rows. U and
+      // X = B^-1 U are row-major: Eigen's banded solves run faster on row-major slices, and the
+      // capacitance reads both by rows.
       solved_low_rank_.setZero();
       for (int t = 0; t < horizon_; ++t) {
         for (int r = 0; r < robots; ++r) {
@@ -278,8 +280,8 @@ class TranscribedProblem {
         }
       }
       gather_positions(direction, direction_positions_);
-      capacitance_.template triangularView<Eigen::Lower>() = low_rank_.transpose().lazyProduct(solved_positions_);
-      capacitance_.diagonal().array() += 1.0;
+      capacitance_.setIdentity();
+      add_lower_cross_product(low_rank_, solved_positions_, capacitance_);
       capacitance_factor_.compute(capacitance_);
       if (capacitance_factor_.info() != Eigen::Success) return false;
       projected_.noalias() = low_rank_.transpose() * direction_positions_;
@@ -721,8 +723,11 @@ class TranscribedProblem {
   std::vector<typename Model::StateJacobian> A_;
   std::vector<typename Model::ControlJacobian> B_;
   BlockTridiagonal<block> matrix_;
-  // The ergodic factor U on the position rows only (N T P x K^V), and B^-1 U on all rows.
-  Eigen::MatrixXd low_rank_, solved_low_rank_, solved_positions_, capacitance_;
+  // The ergodic factor U on the position rows only (N T P x K^V), B^-1 U on all rows and on
+  // the position rows alone.
+  using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  RowMajorMatrix low_rank_, solved_low_rank_, solved_positions_;
+  Eigen::MatrixXd capacitance_;
   Eigen::VectorXd direction_positions_;
   Eigen::LLT<Eigen::MatrixXd> capacitance_factor_;
   Eigen::VectorXd projected_;
