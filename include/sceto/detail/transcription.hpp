@@ -98,6 +98,7 @@ class TranscribedProblem {
     direction_positions_.resize(samples * P);
     capacitance_.setZero(modes, modes);
     projected_.resize(modes);
+    linearisation_multipliers_.resize(inequalities_);
     weights_sqrt_ = (2.0 * problem.weights().ergodic * problem.metric().basis().weights()).cwiseSqrt();
   }
 
@@ -127,6 +128,7 @@ class TranscribedProblem {
   double ergodic_metric() const { return cache_.value(); }
 
   double evaluate(const Eigen::VectorXd& z, Eigen::VectorXd& gradient, Eigen::VectorXd& eq, Eigen::VectorXd& in) {
+    linearisation_current_ = false;
     gradient.setZero();
     const double f = objective(z, cache_, &gradient);
     constraints(z, eq, in, true);
@@ -633,23 +635,35 @@ class TranscribedProblem {
       }
     }
 
-    add_position_curvature(y_in);
-
-    if (weights.ergodic > 0.0) {
-      problem_.metric().coefficient_jacobian(cache_, coefficient_jacobian_);
-      for (int column = 0; column < robots * T; ++column) {
-        for (int a = 0; a < P; ++a) {
-          low_rank_.row(column * P + a) = coefficient_jacobian_.col(P * column + a).cwiseProduct(weights_sqrt_).transpose();
+    // The curvature and the ergodic factor depend on the point and the multipliers only, not on
+    // the weights, so the active-set refinement's solves at one point reuse them.
+    if (!linearisation_current_ || y_in != linearisation_multipliers_) {
+      position_curvature(y_in);
+      if (weights.ergodic > 0.0) {
+        problem_.metric().coefficient_jacobian(cache_, coefficient_jacobian_);
+        for (int column = 0; column < robots * T; ++column) {
+          for (int a = 0; a < P; ++a) {
+            low_rank_.row(column * P + a) =
+                coefficient_jacobian_.col(P * column + a).cwiseProduct(weights_sqrt_).transpose();
+          }
         }
       }
+      linearisation_multipliers_ = y_in;
+      linearisation_current_ = true;
+    }
+    for (int column = 0; column < robots * T; ++column) {
+      const int t = column % T, r = column / T;
+      matrix_.diagonal[t].template block<P, P>(r * robot_n, r * robot_n) +=
+          Eigen::Map<const Eigen::Matrix<double, P, P>>(curvature_.col(column).data());
     }
   }
 
-  // The curvature Gauss-Newton leaves out, per sample: the ergodic metric's own second
-  // derivatives (block diagonal, metric.add_sample_hessians) and the multiplier-weighted
-  // barrier Hessians (central differences of the analytic gradients). Each P x P block is
-  // projected onto the positive semidefinite cone, so the matrix stays positive definite.
-  void add_position_curvature(const Eigen::VectorXd& y_in) {
+  // The curvature Gauss-Newton leaves out, per sample, into curvature_: the ergodic metric's
+  // own second derivatives (block diagonal, metric.add_sample_hessians) and the
+  // multiplier-weighted barrier Hessians (central differences of the analytic gradients). Each
+  // P x P block is projected onto the positive semidefinite cone, so the matrix stays positive
+  // definite.
+  void position_curvature(const Eigen::VectorXd& y_in) {
     const int T = horizon_;
     curvature_.setZero();
     if (problem_.weights().ergodic > 0.0) {
@@ -688,9 +702,8 @@ class TranscribedProblem {
       }
     }
     for (int column = 0; column < robots * T; ++column) {
-      const int t = column % T, r = column / T;
-      const Eigen::Matrix<double, P, P> block = Eigen::Map<const Eigen::Matrix<double, P, P>>(curvature_.col(column).data());
-      matrix_.diagonal[t].template block<P, P>(r * robot_n, r * robot_n) += psd_projection<P>(block);
+      Eigen::Map<Eigen::Matrix<double, P, P>> block(curvature_.col(column).data());
+      block = psd_projection<P>(Eigen::Matrix<double, P, P>(block));
     }
   }
 
@@ -731,6 +744,9 @@ class TranscribedProblem {
   Eigen::VectorXd direction_positions_;
   Eigen::LLT<Eigen::MatrixXd> capacitance_factor_;
   Eigen::VectorXd projected_;
+  // Whether curvature_ and low_rank_ belong to the last evaluate() and these multipliers.
+  bool linearisation_current_ = false;
+  Eigen::VectorXd linearisation_multipliers_;
 };
 
 }  // namespace sceto::detail
