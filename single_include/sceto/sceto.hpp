@@ -3019,6 +3019,7 @@ class BlockTridiagonal {
     sub_diagonal.resize(blocks > 0 ? blocks - 1 : 0);
     factors_.resize(blocks);
     couplings_.resize(blocks > 0 ? blocks - 1 : 0);
+    coupling_transposes_.resize(couplings_.size());
   }
 
   int blocks() const { return static_cast<int>(diagonal.size()); }
@@ -3038,7 +3039,8 @@ class BlockTridiagonal {
       factors_[t] = llt.matrixL();
       if (t + 1 < blocks()) {
         // M_t = S_t L_t^-T, then the next pivot D_{t+1} - M_t M_t^T.
-        couplings_[t] = factors_[t].template triangularView<Eigen::Lower>().solve(sub_diagonal[t].transpose()).transpose();
+        coupling_transposes_[t] = factors_[t].template triangularView<Eigen::Lower>().solve(sub_diagonal[t].transpose());
+        couplings_[t] = coupling_transposes_[t].transpose();
         pivot = diagonal[t + 1] - couplings_[t] * couplings_[t].transpose();
       }
     }
@@ -3067,7 +3069,7 @@ class BlockTridiagonal {
     }
     for (int t = n - 1; t >= 0; --t) {
       auto block = rhs.template middleRows<B>(t * B);
-      if (t + 1 < n) block.noalias() -= couplings_[t].transpose() * rhs.template middleRows<B>((t + 1) * B);
+      if (t + 1 < n) block.noalias() -= coupling_transposes_[t] * rhs.template middleRows<B>((t + 1) * B);
       factors_[t].transpose().template triangularView<Eigen::Upper>().solveInPlace(block);
     }
   }
@@ -3078,6 +3080,8 @@ class BlockTridiagonal {
  private:
   std::vector<Block> factors_;
   std::vector<Block> couplings_;
+  // M_t^T, kept as a plain matrix: the product with a transposed view would not vectorise.
+  std::vector<Block> coupling_transposes_;
 };
 
 }  // namespace sceto::detail

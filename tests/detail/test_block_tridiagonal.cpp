@@ -24,8 +24,12 @@ TEST_CASE("block-tridiagonal Cholesky solves like a dense factorisation") {
   REQUIRE(banded.factorize());
   Eigen::MatrixXd rhs = Eigen::MatrixXd::Random(B * blocks, 4);
   const Eigen::MatrixXd expected = dense.llt().solve(rhs);
+  // A row-major right-hand side, as the solver's low-rank factor is stored.
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> rows = rhs;
   banded.solve_in_place(rhs);
   CHECK((rhs - expected).cwiseAbs().maxCoeff() < 1e-12);
+  banded.solve_in_place(rows);
+  CHECK((rows - expected).cwiseAbs().maxCoeff() < 1e-12);
   Eigen::VectorXd vector = Eigen::VectorXd::Random(B * blocks);
   const Eigen::VectorXd expected_vector = dense.llt().solve(vector);
   banded.solve_in_place(vector);
