@@ -22,7 +22,7 @@ class BlockTridiagonal {
     sub_diagonal.resize(blocks > 0 ? blocks - 1 : 0);
     factors_.resize(blocks);
     couplings_.resize(blocks > 0 ? blocks - 1 : 0);
-    coupling_transposes_.resize(couplings_.size());
+    if constexpr (B <= small_block) coupling_transposes_.resize(couplings_.size());
   }
 
   int blocks() const { return static_cast<int>(diagonal.size()); }
@@ -42,8 +42,8 @@ class BlockTridiagonal {
       factors_[t] = llt.matrixL();
       if (t + 1 < blocks()) {
         // M_t = S_t L_t^-T, then the next pivot D_{t+1} - M_t M_t^T.
-        coupling_transposes_[t] = factors_[t].template triangularView<Eigen::Lower>().solve(sub_diagonal[t].transpose());
-        couplings_[t] = coupling_transposes_[t].transpose();
+        couplings_[t] = factors_[t].template triangularView<Eigen::Lower>().solve(sub_diagonal[t].transpose()).transpose();
+        if constexpr (B <= small_block) coupling_transposes_[t] = couplings_[t].transpose();
         pivot = diagonal[t + 1] - couplings_[t] * couplings_[t].transpose();
       }
     }
@@ -72,7 +72,13 @@ class BlockTridiagonal {
     }
     for (int t = n - 1; t >= 0; --t) {
       auto block = rhs.template middleRows<B>(t * B);
-      if (t + 1 < n) block.noalias() -= coupling_transposes_[t] * rhs.template middleRows<B>((t + 1) * B);
+      if (t + 1 < n) {
+        if constexpr (B <= small_block) {
+          block.noalias() -= coupling_transposes_[t] * rhs.template middleRows<B>((t + 1) * B);
+        } else {
+          block.noalias() -= couplings_[t].transpose() * rhs.template middleRows<B>((t + 1) * B);
+        }
+      }
       factors_[t].transpose().template triangularView<Eigen::Upper>().solveInPlace(block);
     }
   }
@@ -82,9 +88,13 @@ class BlockTridiagonal {
 
  private:
   std::vector<Block> factors_;
+  // Up to this block size the backward sweep multiplies by a stored copy of M_t^T: with a
+  // transposed view of a 4 x 4 block, Eigen's product ran as an unvectorised coefficient loop
+  // over the many columns of the solver's low-rank factor. For 32 x 32 blocks the view was the
+  // faster of the two (the team benchmarks), and 16 x 16 showed no difference.
+  static constexpr int small_block = 8;
   std::vector<Block> couplings_;
-  // M_t^T, kept as a plain matrix: the product with a transposed view would not vectorise.
-  std::vector<Block> coupling_transposes_;
+  std::vector<Block> coupling_transposes_;  // M_t^T, for blocks up to small_block
 };
 
 }  // namespace sceto::detail
