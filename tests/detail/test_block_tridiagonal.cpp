@@ -4,19 +4,20 @@
 
 #include <sceto/detail/block_tridiagonal.hpp>
 
-TEST_CASE("block-tridiagonal Cholesky solves like a dense factorisation") {
-  constexpr int B = 3;
+// Small blocks (up to 8) and large ones take different products in the backward sweep.
+TEMPLATE_TEST_CASE_SIG("block-tridiagonal Cholesky solves like a dense factorisation", "", ((int B), B), 3, 12) {
+  using Block = Eigen::Matrix<double, B, B>;
   const int blocks = 6;
   sceto::detail::BlockTridiagonal<B> banded;
   banded.resize(blocks);
   Eigen::MatrixXd dense = Eigen::MatrixXd::Zero(B * blocks, B * blocks);
   std::srand(7);
   for (int t = 0; t < blocks; ++t) {
-    const Eigen::Matrix3d r = Eigen::Matrix3d::Random();
-    banded.diagonal[t] = r * r.transpose() + 4.0 * Eigen::Matrix3d::Identity();
+    const Block r = Block::Random();
+    banded.diagonal[t] = r * r.transpose() + 4.0 * B * Block::Identity();
     dense.block<B, B>(B * t, B * t) = banded.diagonal[t];
     if (t + 1 < blocks) {
-      banded.sub_diagonal[t] = Eigen::Matrix3d::Random();
+      banded.sub_diagonal[t] = Block::Random();
       dense.block<B, B>(B * (t + 1), B * t) = banded.sub_diagonal[t];
       dense.block<B, B>(B * t, B * (t + 1)) = banded.sub_diagonal[t].transpose();
     }
@@ -42,6 +43,6 @@ TEST_CASE("block-tridiagonal Cholesky solves like a dense factorisation") {
   CHECK((product - dense * x).cwiseAbs().maxCoeff() < 1e-12);
 
   // An indefinite matrix is reported, not factorised.
-  banded.diagonal[3] = -Eigen::Matrix3d::Identity();
+  banded.diagonal[3] = -Block::Identity();
   CHECK_FALSE(banded.factorize());
 }
