@@ -8,7 +8,7 @@ cd "$(dirname "$0")/.."
 
 build_dir=${SCETO_QUICKSTART_BUILD_DIR:-build/quickstart}
 bash scripts/install-deps.sh
-# clang++ compiles the solver's templates in about 60 % of g++'s time, and the build is most of
+# clang++ compiles the solver's templates in about two thirds of g++'s time, and the build is most of
 # the wait; a CXX of the caller's own wins.
 if [ -z "${CXX:-}" ] && command -v clang++ >/dev/null 2>&1; then
   export CXX=clang++
