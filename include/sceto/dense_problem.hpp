@@ -36,10 +36,11 @@ namespace detail {
 
 class DenseNlp {
  public:
-  explicit DenseNlp(const DenseProblem& problem) : problem_(problem) {
+  explicit DenseNlp(const DenseProblem& problem) : problem_(problem), factor_(problem.variables) {
     hessian_.resize(problem.variables, problem.variables);
     eq_jacobian_.resize(problem.equalities, problem.variables);
     in_jacobian_.resize(problem.inequalities, problem.variables);
+    weighted_product_.resize(problem.inequalities);
   }
 
   Eigen::Index size() const { return problem_.variables; }
@@ -69,6 +70,13 @@ class DenseNlp {
     if (problem_.inequalities) out.noalias() += in_jacobian_ * d;
   }
 
+  void add_weighted_inequality_gram(const Eigen::VectorXd& w, const Eigen::VectorXd& d, Eigen::VectorXd& out) {
+    if (!problem_.inequalities) return;
+    weighted_product_.noalias() = in_jacobian_ * d;
+    weighted_product_.array() *= w.array();
+    out.noalias() += in_jacobian_.transpose() * weighted_product_;
+  }
+
   void apply_newton_matrix(const Eigen::VectorXd& d, Eigen::VectorXd& out) const { out.noalias() = matrix_ * d; }
 
   // The objective's Hessian stands for the whole Lagrangian's: constraint curvature is left out.
@@ -78,15 +86,19 @@ class DenseNlp {
     if (problem_.equalities) matrix_.noalias() += eq_jacobian_.transpose() * w_eq.asDiagonal() * eq_jacobian_;
     if (problem_.inequalities) matrix_.noalias() += in_jacobian_.transpose() * w_in.asDiagonal() * in_jacobian_;
     matrix_.diagonal().array() += delta;
-    const Eigen::LLT<Eigen::MatrixXd> factor(matrix_);
-    if (factor.info() != Eigen::Success) return false;
-    direction = factor.solve(rhs);
+    factor_.compute(matrix_);
+    if (factor_.info() != Eigen::Success) return false;
+    solve_newton(rhs, direction);
     return true;
   }
+
+  void solve_newton(const Eigen::VectorXd& rhs, Eigen::VectorXd& direction) const { direction = factor_.solve(rhs); }
 
  private:
   const DenseProblem& problem_;
   Eigen::MatrixXd hessian_, matrix_, eq_jacobian_, in_jacobian_;
+  Eigen::LLT<Eigen::MatrixXd> factor_;
+  Eigen::VectorXd weighted_product_;
 };
 
 }  // namespace detail

@@ -65,10 +65,18 @@ struct SolverSettings {
 
   // Each Gauss-Newton step is refined by up to this many semismooth Newton iterations on the
   // augmented Lagrangian's model with linearised inequalities, so that a step also sees the
-  // constraints it would activate; 0 keeps the plain Gauss-Newton step. Each costs one more
-  // factorisation. In the cluttered lab, 5 cuts the Gauss-Newton steps by more than half;
-  // more iterations minimise the model further than it is worth trusting.
+  // constraints it would activate; 0 keeps the plain Gauss-Newton step. In the cluttered lab,
+  // 5 cuts the Gauss-Newton steps by more than half; more iterations minimise the model
+  // further than it is worth trusting.
   int active_set_iterations = 5;
+
+  // Each of those iterations solves its Newton system by conjugate gradients preconditioned by
+  // the step's factorisation (the systems differ only in rows whose activity changed), to this
+  // relative residual in the preconditioner's norm or for at most this many iterations. On 21
+  // plans in the cluttered lab, 1e-2 took about half the time of exact refactorisations; 3e-2
+  // left one of them stalled inside an obstacle.
+  int conjugate_gradient_iterations = 30;
+  double conjugate_gradient_tolerance = 1e-2;
 
   // Diagonal regularisation of the Gauss-Newton matrix, raised tenfold while a factorisation fails.
   double regularization = 1e-9;

@@ -2601,10 +2601,18 @@ struct SolverSettings {
 
   // Each Gauss-Newton step is refined by up to this many semismooth Newton iterations on the
   // augmented Lagrangian's model with linearised inequalities, so that a step also sees the
-  // constraints it would activate; 0 keeps the plain Gauss-Newton step. Each costs one more
-  // factorisation. In the cluttered lab, 5 cuts the Gauss-Newton steps by more than half;
-  // more iterations minimise the model further than it is worth trusting.
+  // constraints it would activate; 0 keeps the plain Gauss-Newton step. In the cluttered lab,
+  // 5 cuts the Gauss-Newton steps by more than half; more iterations minimise the model
+  // further than it is worth trusting.
   int active_set_iterations = 5;
+
+  // Each of those iterations solves its Newton system by conjugate gradients preconditioned by
+  // the step's factorisation (the systems differ only in rows whose activity changed), to this
+  // relative residual in the preconditioner's norm or for at most this many iterations. On 21
+  // plans in the cluttered lab, 1e-2 took about half the time of exact refactorisations; 3e-2
+  // left one of them stalled inside an obstacle.
+  int conjugate_gradient_iterations = 30;
+  double conjugate_gradient_tolerance = 1e-2;
 
   // Diagonal regularisation of the Gauss-Newton matrix, raised tenfold while a factorisation fails.
   double regularization = 1e-9;
@@ -2659,10 +2667,12 @@ namespace sceto::detail {
 //   double evaluate_values(z, eq, in);           f, c and g only
 //   void add_jacobian_transpose(y_eq, y_in, out); out += C^T y_eq + G^T y_in at the last evaluate
 //   void add_inequality_jacobian_product(d, out);  out += G d at the last evaluate
+//   void add_weighted_inequality_gram(w, d, out);  out += G^T diag(w) G d at the last evaluate
 //   bool newton_direction(y_in, w_eq, w_in, delta, rhs, d);
 //       solves (H + C^T W_eq C + G^T W_in G + delta I) d = rhs with its positive semidefinite
 //       approximation H of the Lagrangian's Hessian at inequality multipliers y_in; false when
 //       the matrix could not be factorised.
+//   void solve_newton(rhs, d);                     d = that matrix, as last factorised, inverse times rhs
 //   void apply_newton_matrix(d, out);              out = that matrix, as last factorised, times d
 // All work vectors are sized once, so an iteration allocates nothing the Nlp does not.
 template <class Nlp>
@@ -2670,7 +2680,7 @@ class AugmentedLagrangian {
  public:
   AugmentedLagrangian(Nlp& nlp, const SolverSettings& settings) : nlp_(nlp), settings_(settings) {
     const Eigen::Index n = nlp.size(), me = nlp.equalities(), mi = nlp.inequalities();
-    for (auto* v : {&gradient_, &lagrangian_gradient_, &direction_, &candidate_, &step_, &model_product_, &change_,
+    for (auto* v : {&gradient_, &lagrangian_gradient_, &cg_residual_, &cg_preconditioned_, &cg_direction_, &cg_product_, &cg_factorised_product_, &direction_, &candidate_, &step_, &model_product_, &change_,
                     &matrix_change_, &rhs_, &trial_, &rms_}) {
       v->resize(n);
     }
@@ -2772,7 +2782,7 @@ class AugmentedLagrangian {
         if (!factorised || !direction_.allFinite()) {
           return finish(report, f, SolverStatus::numerical_failure, "the Gauss-Newton matrix could not be factorised");
         }
-        refine_active_set(delta);
+        refine_active_set();
         const double slope = lagrangian_gradient_.dot(direction_);
         if (!(slope < 0.0)) {
           line_search_failed = true;
@@ -2836,8 +2846,11 @@ class AugmentedLagrangian {
   // Gauss-Newton step, which is the first Newton step from d = 0: with the activity at the
   // current d, solve for the next, and stop once the activity repeats at a full step. Every
   // iteration lowers m, so the result descends on L_A (grad m(0) = grad L_A) and replaces the
-  // Gauss-Newton step in direction_.
-  void refine_active_set(double delta) {
+  // Gauss-Newton step in direction_. The Newton systems differ from the factorised one only in
+  // the rows whose activity changed, so conjugate gradients preconditioned by that
+  // factorisation solve them in few iterations; an inexact solve only shortens the progress
+  // the exact line search then makes.
+  void refine_active_set() {
     if (settings_.active_set_iterations <= 0 || in_.size() == 0) return;
     step_.setZero();
     model_product_.setZero();
@@ -2846,11 +2859,7 @@ class AugmentedLagrangian {
     candidate_ = direction_;
     for (int k = 0; k < settings_.active_set_iterations; ++k) {
       change_ = candidate_ - step_;
-      nlp_.apply_newton_matrix(change_, matrix_change_);
-      jacobian_change_.setZero();
-      nlp_.add_inequality_jacobian_product(change_, jacobian_change_);
-      weighted_ = -w_active_.cwiseProduct(jacobian_change_);
-      nlp_.add_jacobian_transpose(zero_eq_, weighted_, matrix_change_);  // M0 change
+      apply_model_matrix(change_, matrix_change_, jacobian_change_);
       const double tau = model_step_length(change_.dot(matrix_change_),
                                            lagrangian_gradient_.dot(change_) - y_in_.dot(jacobian_change_) +
                                                model_product_.dot(change_));
@@ -2870,9 +2879,52 @@ class AugmentedLagrangian {
       rhs_ = gradient_;
       nlp_.add_jacobian_transpose(y_eq_, y_model_, rhs_);
       rhs_ = -rhs_;
-      if (!nlp_.newton_direction(y_in_, rho_eq_, w_active_, delta, rhs_, candidate_) || !candidate_.allFinite()) break;
+      if (!conjugate_gradients() || !candidate_.allFinite()) break;
     }
     if (lagrangian_gradient_.dot(step_) < 0.0) direction_ = step_;
+  }
+
+  // out = M0 d, from the factorised matrix M0 + G^T W_in G; jacobian_d receives G d.
+  void apply_model_matrix(const Eigen::VectorXd& d, Eigen::VectorXd& out, Eigen::VectorXd& jacobian_d) {
+    nlp_.apply_newton_matrix(d, out);
+    jacobian_d.setZero();
+    nlp_.add_inequality_jacobian_product(d, jacobian_d);
+    weighted_ = -w_in_.cwiseProduct(jacobian_d);
+    nlp_.add_jacobian_transpose(zero_eq_, weighted_, out);
+  }
+
+  // candidate_ ~ (M + D)^-1 rhs_ by conjugate gradients from candidate_, preconditioned by the
+  // factorised matrix M = M0 + G^T W_in G, where D = G^T (W_active - W_in) G holds the rows
+  // whose activity changed; false on a breakdown (no positive curvature). Each search
+  // direction p = z + beta p' has M p = r + beta M p' (z = M^-1 r), so M is applied only once,
+  // to the starting point, and each iteration costs one solve and the sparse product D p.
+  bool conjugate_gradients() {
+    weighted_ = w_active_ - w_in_;
+    nlp_.apply_newton_matrix(candidate_, cg_product_);
+    nlp_.add_weighted_inequality_gram(weighted_, candidate_, cg_product_);
+    cg_residual_ = rhs_ - cg_product_;
+    nlp_.solve_newton(cg_residual_, cg_preconditioned_);
+    cg_direction_ = cg_preconditioned_;
+    cg_factorised_product_ = cg_residual_;
+    double residual_dot = cg_residual_.dot(cg_preconditioned_);
+    const double initial = residual_dot;
+    const double tolerance = settings_.conjugate_gradient_tolerance * settings_.conjugate_gradient_tolerance * initial;
+    for (int i = 0; i < settings_.conjugate_gradient_iterations && residual_dot > tolerance; ++i) {
+      cg_product_ = cg_factorised_product_;
+      nlp_.add_weighted_inequality_gram(weighted_, cg_direction_, cg_product_);
+      const double curvature = cg_direction_.dot(cg_product_);
+      if (!(curvature > 0.0)) return false;
+      const double alpha = residual_dot / curvature;
+      candidate_ += alpha * cg_direction_;
+      cg_residual_ -= alpha * cg_product_;
+      nlp_.solve_newton(cg_residual_, cg_preconditioned_);
+      const double next = cg_residual_.dot(cg_preconditioned_);
+      const double beta = next / residual_dot;
+      cg_direction_ = cg_preconditioned_ + beta * cg_direction_;
+      cg_factorised_product_ = cg_residual_ + beta * cg_factorised_product_;
+      residual_dot = next;
+    }
+    return true;
   }
 
   // The minimiser over tau in [0, 1] of m(step_ + tau change_), from its slope
@@ -2980,6 +3032,7 @@ class AugmentedLagrangian {
   Eigen::VectorXd eq_, eq_trial_, lambda_, rho_eq_, y_eq_, previous_eq_;
   Eigen::VectorXd in_, in_trial_, mu_, rho_in_, y_in_, w_in_, previous_in_;
   Eigen::VectorXd linearised_, w_active_, y_model_, jacobian_change_, weighted_;
+  Eigen::VectorXd cg_residual_, cg_preconditioned_, cg_direction_, cg_product_, cg_factorised_product_;
   Eigen::Matrix<Eigen::Index, Eigen::Dynamic, 1> switching_rows_;
 };
 
@@ -3307,92 +3360,32 @@ class TranscribedProblem {
     row += n;
     if (problem_.goal()) out.template segment<n>((T - 1) * block) += y_eq.template segment<n>(row);
 
-    Eigen::Index j = 0;
-    for (int t = 0; t + 1 < T; ++t) {
-      for (const auto& bound : bounds_) out[t * block + n + bound.index] += bound.sign * y_in[j++];
-    }
-    const double keep = 1.0 - problem_.dcbf().gamma();
-    for (int k = 0; k < barriers_ && barrier_rows_ > 0; ++k) {
-      const int r = k / std::max(obstacles_, 1);
-      for (int t = 0; t + 1 < T; ++t) {
-        const double y = y_in[j++];
-        if (problem_.safety() == SafetyConstraint::dcbf) {
-          out.template segment<P>(position_index(t, r)) += keep * y * barrier_gradients_.col(k * T + t);
-        }
-        out.template segment<P>(position_index(t + 1, r)) -= y * barrier_gradients_.col(k * T + t + 1);
-      }
-    }
-    for (int k = 0; k < barriers_ && segment_rows_ > 0; ++k) {
-      const int r = k / std::max(obstacles_, 1);
-      for (int t = 0; t + 1 < T; ++t) {
-        const double y = y_in[j++];
-        out.template segment<P>(position_index(t, r)) += y * segment_from_.col(k * (T - 1) + t);
-        out.template segment<P>(position_index(t + 1, r)) += y * segment_to_.col(k * (T - 1) + t);
-      }
-    }
-    for (int row = 0; row < separation_rows_ + separation_segment_rows_; ++row) {
-      const double y = y_in[j++];
-      const auto [i, k, t] = pair_row(row);
-      out.template segment<P>(position_index(t, i)) += y * pair_now_.col(row);
-      out.template segment<P>(position_index(t, k)) -= y * pair_now_.col(row);
-      out.template segment<P>(position_index(t + 1, i)) += y * pair_next_.col(row);
-      out.template segment<P>(position_index(t + 1, k)) -= y * pair_next_.col(row);
-    }
-    if (workspace_rows_ > 0) {
-      const Position& scale = problem_.workspace().inverse_extent();
-      for (int t = 0; t < T; ++t) {
-        for (int r = 0; r < robots; ++r) {
-          for (int a = 0; a < P; ++a) {
-            out[position_index(t, r) + a] += scale[a] * (y_in[j] - y_in[j + 1]);
-            j += 2;
-          }
-        }
-      }
-    }
+    // Most inequality multipliers are zero (inactive rows), and those rows are skipped unbuilt.
+    for_each_inequality_row([&](Eigen::Index j, Eigen::Index index, double coefficient) { out[index] += coefficient * y_in[j]; },
+                            [&](Eigen::Index j, const PositionRow& row) {
+                              for (int i = 0; i < row.terms; ++i) out.template segment<P>(row.index[i]) += y_in[j] * row.coefficient[i];
+                            },
+                            &y_in);
   }
 
   // out += G d: the inequality Jacobian at the last evaluate() applied to a step d.
   void add_inequality_jacobian_product(const Eigen::VectorXd& d, Eigen::VectorXd& out) const {
-    const int T = horizon_;
-    Eigen::Index j = 0;
-    for (int t = 0; t + 1 < T; ++t) {
-      for (const auto& bound : bounds_) out[j++] += bound.sign * d[t * block + n + bound.index];
-    }
-    const double keep = 1.0 - problem_.dcbf().gamma();
-    for (int k = 0; k < barriers_ && barrier_rows_ > 0; ++k) {
-      const int r = k / std::max(obstacles_, 1);
-      for (int t = 0; t + 1 < T; ++t) {
-        double change = -barrier_gradients_.col(k * T + t + 1).dot(d.template segment<P>(position_index(t + 1, r)));
-        if (problem_.safety() == SafetyConstraint::dcbf) {
-          change += keep * barrier_gradients_.col(k * T + t).dot(d.template segment<P>(position_index(t, r)));
-        }
-        out[j++] += change;
-      }
-    }
-    for (int k = 0; k < barriers_ && segment_rows_ > 0; ++k) {
-      const int r = k / std::max(obstacles_, 1);
-      for (int t = 0; t + 1 < T; ++t) {
-        out[j++] += segment_from_.col(k * (T - 1) + t).dot(d.template segment<P>(position_index(t, r))) +
-                    segment_to_.col(k * (T - 1) + t).dot(d.template segment<P>(position_index(t + 1, r)));
-      }
-    }
-    for (int row = 0; row < separation_rows_ + separation_segment_rows_; ++row) {
-      const auto [i, k, t] = pair_row(row);
-      out[j++] += pair_now_.col(row).dot(d.template segment<P>(position_index(t, i)) - d.template segment<P>(position_index(t, k))) +
-                  pair_next_.col(row).dot(d.template segment<P>(position_index(t + 1, i)) -
-                                          d.template segment<P>(position_index(t + 1, k)));
-    }
-    if (workspace_rows_ > 0) {
-      const Position& scale = problem_.workspace().inverse_extent();
-      for (int t = 0; t < T; ++t) {
-        for (int r = 0; r < robots; ++r) {
-          for (int a = 0; a < P; ++a) {
-            out[j++] += scale[a] * d[position_index(t, r) + a];
-            out[j++] -= scale[a] * d[position_index(t, r) + a];
-          }
-        }
-      }
-    }
+    for_each_inequality_row([&](Eigen::Index j, Eigen::Index index, double coefficient) { out[j] += coefficient * d[index]; },
+                            [&](Eigen::Index j, const PositionRow& row) { out[j] += row.dot(d); });
+  }
+
+  // out += G^T diag(w) G d, visiting only the rows with a non-zero weight.
+  void add_weighted_inequality_gram(const Eigen::VectorXd& w, const Eigen::VectorXd& d, Eigen::VectorXd& out) const {
+    for_each_inequality_row(
+        [&](Eigen::Index j, Eigen::Index index, double coefficient) {
+          if (w[j] != 0.0) out[index] += w[j] * coefficient * coefficient * d[index];
+        },
+        [&](Eigen::Index j, const PositionRow& row) {
+          if (w[j] == 0.0) return;
+          const double weighted = w[j] * row.dot(d);
+          for (int i = 0; i < row.terms; ++i) out.template segment<P>(row.index[i]) += weighted * row.coefficient[i];
+        },
+        &w);
   }
 
   // out = M d with the Gauss-Newton matrix M of the last newton_direction().
@@ -3414,13 +3407,10 @@ class TranscribedProblem {
                         double delta, const Eigen::VectorXd& rhs, Eigen::VectorXd& direction) {
     assemble(y_in, w_eq, w_in, delta);
     if (!matrix_.factorize()) return false;
-    direction = rhs;
-    matrix_.solve_in_place(direction);
     if (problem_.weights().ergodic > 0.0) {
-      // (B + U U^T)^-1 r = B^-1 r - B^-1 U (I + U^T B^-1 U)^-1 U^T B^-1 r.
-      // U is non-zero only on the position rows, so U^T X and U^T d reduce to those rows. U and
-      // X = B^-1 U are row-major: Eigen's banded solves run faster on row-major slices, and the
-      // capacitance reads both by rows.
+      // (B + U U^T)^-1 = B^-1 - X (I + U^T X)^-1 X^T with X = B^-1 U. U is non-zero only on the
+      // position rows, so U^T X reduces to those rows. U and X are row-major: Eigen's banded
+      // solves run faster on row-major slices, and the capacitance reads both by rows.
       solved_low_rank_.setZero();
       for (int t = 0; t < horizon_; ++t) {
         for (int r = 0; r < robots; ++r) {
@@ -3434,16 +3424,25 @@ class TranscribedProblem {
               solved_low_rank_.template middleRows<P>(position_index(t, r));
         }
       }
-      gather_positions(direction, direction_positions_);
       capacitance_.setIdentity();
       add_lower_cross_product(low_rank_, solved_positions_, capacitance_);
       capacitance_factor_.compute(capacitance_);
       if (capacitance_factor_.info() != Eigen::Success) return false;
+    }
+    solve_newton(rhs, direction);
+    return true;
+  }
+
+  // direction = M^-1 rhs with the matrix M of the last successful newton_direction().
+  void solve_newton(const Eigen::VectorXd& rhs, Eigen::VectorXd& direction) {
+    direction = rhs;
+    matrix_.solve_in_place(direction);
+    if (problem_.weights().ergodic > 0.0) {
+      gather_positions(direction, direction_positions_);
       projected_.noalias() = low_rank_.transpose() * direction_positions_;
       capacitance_factor_.solveInPlace(projected_);
       direction.noalias() -= solved_low_rank_ * projected_;
     }
-    return true;
   }
 
  private:
@@ -3475,6 +3474,79 @@ class TranscribedProblem {
     const int within = row < separation_rows_ ? row : row - per_kind;
     const auto& pair = pairs_[static_cast<std::size_t>(within / (horizon_ - 1))];
     return {pair.first, pair.second, within % (horizon_ - 1)};
+  }
+
+  // One row of G that acts on positions: the sum over its terms of coefficient . z[index, +P).
+  struct PositionRow {
+    int terms = 0;
+    Eigen::Index index[4];
+    Position coefficient[4];
+    void add(Eigen::Index at, const Position& c) {
+      index[terms] = at;
+      coefficient[terms++] = c;
+    }
+    double dot(const Eigen::VectorXd& d) const {
+      double sum = 0.0;
+      for (int i = 0; i < terms; ++i) sum += coefficient[i].dot(d.template segment<P>(index[i]));
+      return sum;
+    }
+  };
+
+  // Visits the rows of the inequality Jacobian at the last evaluate(), in the order of g:
+  // scalar(j, index, coefficient) for a row with one entry, position(j, row) for the others.
+  // With skip given, rows j where (*skip)[j] is zero are passed over unbuilt.
+  template <class ScalarRow, class PositionRowVisit>
+  void for_each_inequality_row(ScalarRow&& scalar, PositionRowVisit&& position,
+                               const Eigen::VectorXd* skip = nullptr) const {
+    const int T = horizon_;
+    const auto skipped = [&](Eigen::Index j) { return skip && (*skip)[j] == 0.0; };
+    Eigen::Index j = 0;
+    for (int t = 0; t + 1 < T; ++t) {
+      for (const auto& bound : bounds_) scalar(j++, t * block + n + bound.index, bound.sign);
+    }
+    const double keep = 1.0 - problem_.dcbf().gamma();
+    const bool dcbf = problem_.safety() == SafetyConstraint::dcbf;
+    for (int k = 0; k < barriers_ && barrier_rows_ > 0; ++k) {
+      const int r = k / std::max(obstacles_, 1);
+      for (int t = 0; t + 1 < T; ++t, ++j) {
+        if (skipped(j)) continue;
+        PositionRow row;
+        if (dcbf) row.add(position_index(t, r), keep * barrier_gradients_.col(k * T + t));
+        row.add(position_index(t + 1, r), -barrier_gradients_.col(k * T + t + 1));
+        position(j, row);
+      }
+    }
+    for (int k = 0; k < barriers_ && segment_rows_ > 0; ++k) {
+      const int r = k / std::max(obstacles_, 1);
+      for (int t = 0; t + 1 < T; ++t, ++j) {
+        if (skipped(j)) continue;
+        PositionRow row;
+        row.add(position_index(t, r), segment_from_.col(k * (T - 1) + t));
+        row.add(position_index(t + 1, r), segment_to_.col(k * (T - 1) + t));
+        position(j, row);
+      }
+    }
+    for (int pair_index = 0; pair_index < separation_rows_ + separation_segment_rows_; ++pair_index, ++j) {
+      if (skipped(j)) continue;
+      const auto [a, b, t] = pair_row(pair_index);
+      PositionRow row;
+      row.add(position_index(t, a), pair_now_.col(pair_index));
+      row.add(position_index(t, b), -pair_now_.col(pair_index));
+      row.add(position_index(t + 1, a), pair_next_.col(pair_index));
+      row.add(position_index(t + 1, b), -pair_next_.col(pair_index));
+      position(j, row);
+    }
+    if (workspace_rows_ > 0) {
+      const Position& scale = problem_.workspace().inverse_extent();
+      for (int t = 0; t < T; ++t) {
+        for (int r = 0; r < robots; ++r) {
+          for (int c = 0; c < P; ++c) {
+            scalar(j++, position_index(t, r) + c, scale[c]);
+            scalar(j++, position_index(t, r) + c, -scale[c]);
+          }
+        }
+      }
+    }
   }
 
   double objective(const Eigen::VectorXd& z, typename Metric::Cache& cache, Eigen::VectorXd* gradient) {
@@ -4015,10 +4087,11 @@ namespace detail {
 
 class DenseNlp {
  public:
-  explicit DenseNlp(const DenseProblem& problem) : problem_(problem) {
+  explicit DenseNlp(const DenseProblem& problem) : problem_(problem), factor_(problem.variables) {
     hessian_.resize(problem.variables, problem.variables);
     eq_jacobian_.resize(problem.equalities, problem.variables);
     in_jacobian_.resize(problem.inequalities, problem.variables);
+    weighted_product_.resize(problem.inequalities);
   }
 
   Eigen::Index size() const { return problem_.variables; }
@@ -4048,6 +4121,13 @@ class DenseNlp {
     if (problem_.inequalities) out.noalias() += in_jacobian_ * d;
   }
 
+  void add_weighted_inequality_gram(const Eigen::VectorXd& w, const Eigen::VectorXd& d, Eigen::VectorXd& out) {
+    if (!problem_.inequalities) return;
+    weighted_product_.noalias() = in_jacobian_ * d;
+    weighted_product_.array() *= w.array();
+    out.noalias() += in_jacobian_.transpose() * weighted_product_;
+  }
+
   void apply_newton_matrix(const Eigen::VectorXd& d, Eigen::VectorXd& out) const { out.noalias() = matrix_ * d; }
 
   // The objective's Hessian stands for the whole Lagrangian's: constraint curvature is left out.
@@ -4057,15 +4137,19 @@ class DenseNlp {
     if (problem_.equalities) matrix_.noalias() += eq_jacobian_.transpose() * w_eq.asDiagonal() * eq_jacobian_;
     if (problem_.inequalities) matrix_.noalias() += in_jacobian_.transpose() * w_in.asDiagonal() * in_jacobian_;
     matrix_.diagonal().array() += delta;
-    const Eigen::LLT<Eigen::MatrixXd> factor(matrix_);
-    if (factor.info() != Eigen::Success) return false;
-    direction = factor.solve(rhs);
+    factor_.compute(matrix_);
+    if (factor_.info() != Eigen::Success) return false;
+    solve_newton(rhs, direction);
     return true;
   }
+
+  void solve_newton(const Eigen::VectorXd& rhs, Eigen::VectorXd& direction) const { direction = factor_.solve(rhs); }
 
  private:
   const DenseProblem& problem_;
   Eigen::MatrixXd hessian_, matrix_, eq_jacobian_, in_jacobian_;
+  Eigen::LLT<Eigen::MatrixXd> factor_;
+  Eigen::VectorXd weighted_product_;
 };
 
 }  // namespace detail

@@ -130,6 +130,12 @@ void check_products(const ProblemType& problem) {
     REQUIRE(nlp.newton_direction(multipliers, w_eq, w_in, 1e-6, rhs, direction));
     nlp.apply_newton_matrix(direction, product);
     CHECK((product - rhs).cwiseAbs().maxCoeff() <= 1e-8 * (1.0 + rhs.cwiseAbs().maxCoeff()));
+    // A further right-hand side reuses the factorisation.
+    const Eigen::VectorXd other_rhs = sceto_test::random_vector(rng, nlp.size(), -1.0, 1.0);
+    Eigen::VectorXd other(nlp.size());
+    nlp.solve_newton(other_rhs, other);
+    nlp.apply_newton_matrix(other, product);
+    CHECK((product - other_rhs).cwiseAbs().maxCoeff() <= 1e-8 * (1.0 + other_rhs.cwiseAbs().maxCoeff()));
 
     // The inequality part of the Newton matrix is G^T W G: assembled with and without the
     // weights W, the two matrices differ by exactly that.
@@ -142,6 +148,15 @@ void check_products(const ProblemType& problem) {
     Eigen::VectorXd expected = Eigen::VectorXd::Zero(nlp.size());
     nlp.add_jacobian_transpose(Eigen::VectorXd::Zero(nlp.equalities()), weighted, expected);
     CHECK(sceto_test::relative_error(Eigen::VectorXd(product - without_weights), expected) <= 1e-10);
+    // G^T W G d in one pass, with weights of either sign, skipping the zero ones.
+    Eigen::VectorXd signed_weights(nlp.inequalities());
+    for (Eigen::Index j = 0; j < signed_weights.size(); ++j) signed_weights[j] = j % 3 == 0 ? 10.0 : j % 3 == 1 ? -4.0 : 0.0;
+    Eigen::VectorXd gram = Eigen::VectorXd::Constant(nlp.size(), 1.0);
+    nlp.add_weighted_inequality_gram(signed_weights, d, gram);
+    expected.setConstant(1.0);
+    nlp.add_jacobian_transpose(Eigen::VectorXd::Zero(nlp.equalities()), Eigen::VectorXd(signed_weights.cwiseProduct(jacobian_d)),
+                               expected);
+    CHECK(sceto_test::relative_error(gram, expected) <= 1e-12);
 }
 
 TEST_CASE("the inequality Jacobian product and the Newton matrix product agree with their counterparts") {

@@ -23,10 +23,12 @@ namespace sceto::detail {
 //   double evaluate_values(z, eq, in);           f, c and g only
 //   void add_jacobian_transpose(y_eq, y_in, out); out += C^T y_eq + G^T y_in at the last evaluate
 //   void add_inequality_jacobian_product(d, out);  out += G d at the last evaluate
+//   void add_weighted_inequality_gram(w, d, out);  out += G^T diag(w) G d at the last evaluate
 //   bool newton_direction(y_in, w_eq, w_in, delta, rhs, d);
 //       solves (H + C^T W_eq C + G^T W_in G + delta I) d = rhs with its positive semidefinite
 //       approximation H of the Lagrangian's Hessian at inequality multipliers y_in; false when
 //       the matrix could not be factorised.
+//   void solve_newton(rhs, d);                     d = that matrix, as last factorised, inverse times rhs
 //   void apply_newton_matrix(d, out);              out = that matrix, as last factorised, times d
 // All work vectors are sized once, so an iteration allocates nothing the Nlp does not.
 template <class Nlp>
@@ -34,7 +36,7 @@ class AugmentedLagrangian {
  public:
   AugmentedLagrangian(Nlp& nlp, const SolverSettings& settings) : nlp_(nlp), settings_(settings) {
     const Eigen::Index n = nlp.size(), me = nlp.equalities(), mi = nlp.inequalities();
-    for (auto* v : {&gradient_, &lagrangian_gradient_, &direction_, &candidate_, &step_, &model_product_, &change_,
+    for (auto* v : {&gradient_, &lagrangian_gradient_, &cg_residual_, &cg_preconditioned_, &cg_direction_, &cg_product_, &cg_factorised_product_, &direction_, &candidate_, &step_, &model_product_, &change_,
                     &matrix_change_, &rhs_, &trial_, &rms_}) {
       v->resize(n);
     }
@@ -136,7 +138,7 @@ class AugmentedLagrangian {
         if (!factorised || !direction_.allFinite()) {
           return finish(report, f, SolverStatus::numerical_failure, "the Gauss-Newton matrix could not be factorised");
         }
-        refine_active_set(delta);
+        refine_active_set();
         const double slope = lagrangian_gradient_.dot(direction_);
         if (!(slope < 0.0)) {
           line_search_failed = true;
@@ -200,8 +202,11 @@ class AugmentedLagrangian {
   // Gauss-Newton step, which is the first Newton step from d = 0: with the activity at the
   // current d, solve for the next, and stop once the activity repeats at a full step. Every
   // iteration lowers m, so the result descends on L_A (grad m(0) = grad L_A) and replaces the
-  // Gauss-Newton step in direction_.
-  void refine_active_set(double delta) {
+  // Gauss-Newton step in direction_. The Newton systems differ from the factorised one only in
+  // the rows whose activity changed, so conjugate gradients preconditioned by that
+  // factorisation solve them in few iterations; an inexact solve only shortens the progress
+  // the exact line search then makes.
+  void refine_active_set() {
     if (settings_.active_set_iterations <= 0 || in_.size() == 0) return;
     step_.setZero();
     model_product_.setZero();
@@ -210,11 +215,7 @@ class AugmentedLagrangian {
     candidate_ = direction_;
     for (int k = 0; k < settings_.active_set_iterations; ++k) {
       change_ = candidate_ - step_;
-      nlp_.apply_newton_matrix(change_, matrix_change_);
-      jacobian_change_.setZero();
-      nlp_.add_inequality_jacobian_product(change_, jacobian_change_);
-      weighted_ = -w_active_.cwiseProduct(jacobian_change_);
-      nlp_.add_jacobian_transpose(zero_eq_, weighted_, matrix_change_);  // M0 change
+      apply_model_matrix(change_, matrix_change_, jacobian_change_);
       const double tau = model_step_length(change_.dot(matrix_change_),
                                            lagrangian_gradient_.dot(change_) - y_in_.dot(jacobian_change_) +
                                                model_product_.dot(change_));
@@ -234,9 +235,52 @@ class AugmentedLagrangian {
       rhs_ = gradient_;
       nlp_.add_jacobian_transpose(y_eq_, y_model_, rhs_);
       rhs_ = -rhs_;
-      if (!nlp_.newton_direction(y_in_, rho_eq_, w_active_, delta, rhs_, candidate_) || !candidate_.allFinite()) break;
+      if (!conjugate_gradients() || !candidate_.allFinite()) break;
     }
     if (lagrangian_gradient_.dot(step_) < 0.0) direction_ = step_;
+  }
+
+  // out = M0 d, from the factorised matrix M0 + G^T W_in G; jacobian_d receives G d.
+  void apply_model_matrix(const Eigen::VectorXd& d, Eigen::VectorXd& out, Eigen::VectorXd& jacobian_d) {
+    nlp_.apply_newton_matrix(d, out);
+    jacobian_d.setZero();
+    nlp_.add_inequality_jacobian_product(d, jacobian_d);
+    weighted_ = -w_in_.cwiseProduct(jacobian_d);
+    nlp_.add_jacobian_transpose(zero_eq_, weighted_, out);
+  }
+
+  // candidate_ ~ (M + D)^-1 rhs_ by conjugate gradients from candidate_, preconditioned by the
+  // factorised matrix M = M0 + G^T W_in G, where D = G^T (W_active - W_in) G holds the rows
+  // whose activity changed; false on a breakdown (no positive curvature). Each search
+  // direction p = z + beta p' has M p = r + beta M p' (z = M^-1 r), so M is applied only once,
+  // to the starting point, and each iteration costs one solve and the sparse product D p.
+  bool conjugate_gradients() {
+    weighted_ = w_active_ - w_in_;
+    nlp_.apply_newton_matrix(candidate_, cg_product_);
+    nlp_.add_weighted_inequality_gram(weighted_, candidate_, cg_product_);
+    cg_residual_ = rhs_ - cg_product_;
+    nlp_.solve_newton(cg_residual_, cg_preconditioned_);
+    cg_direction_ = cg_preconditioned_;
+    cg_factorised_product_ = cg_residual_;
+    double residual_dot = cg_residual_.dot(cg_preconditioned_);
+    const double initial = residual_dot;
+    const double tolerance = settings_.conjugate_gradient_tolerance * settings_.conjugate_gradient_tolerance * initial;
+    for (int i = 0; i < settings_.conjugate_gradient_iterations && residual_dot > tolerance; ++i) {
+      cg_product_ = cg_factorised_product_;
+      nlp_.add_weighted_inequality_gram(weighted_, cg_direction_, cg_product_);
+      const double curvature = cg_direction_.dot(cg_product_);
+      if (!(curvature > 0.0)) return false;
+      const double alpha = residual_dot / curvature;
+      candidate_ += alpha * cg_direction_;
+      cg_residual_ -= alpha * cg_product_;
+      nlp_.solve_newton(cg_residual_, cg_preconditioned_);
+      const double next = cg_residual_.dot(cg_preconditioned_);
+      const double beta = next / residual_dot;
+      cg_direction_ = cg_preconditioned_ + beta * cg_direction_;
+      cg_factorised_product_ = cg_residual_ + beta * cg_factorised_product_;
+      residual_dot = next;
+    }
+    return true;
   }
 
   // The minimiser over tau in [0, 1] of m(step_ + tau change_), from its slope
@@ -344,6 +388,7 @@ class AugmentedLagrangian {
   Eigen::VectorXd eq_, eq_trial_, lambda_, rho_eq_, y_eq_, previous_eq_;
   Eigen::VectorXd in_, in_trial_, mu_, rho_in_, y_in_, w_in_, previous_in_;
   Eigen::VectorXd linearised_, w_active_, y_model_, jacobian_change_, weighted_;
+  Eigen::VectorXd cg_residual_, cg_preconditioned_, cg_direction_, cg_product_, cg_factorised_product_;
   Eigen::Matrix<Eigen::Index, Eigen::Dynamic, 1> switching_rows_;
 };
 

@@ -154,92 +154,32 @@ class TranscribedProblem {
     row += n;
     if (problem_.goal()) out.template segment<n>((T - 1) * block) += y_eq.template segment<n>(row);
 
-    Eigen::Index j = 0;
-    for (int t = 0; t + 1 < T; ++t) {
-      for (const auto& bound : bounds_) out[t * block + n + bound.index] += bound.sign * y_in[j++];
-    }
-    const double keep = 1.0 - problem_.dcbf().gamma();
-    for (int k = 0; k < barriers_ && barrier_rows_ > 0; ++k) {
-      const int r = k / std::max(obstacles_, 1);
-      for (int t = 0; t + 1 < T; ++t) {
-        const double y = y_in[j++];
-        if (problem_.safety() == SafetyConstraint::dcbf) {
-          out.template segment<P>(position_index(t, r)) += keep * y * barrier_gradients_.col(k * T + t);
-        }
-        out.template segment<P>(position_index(t + 1, r)) -= y * barrier_gradients_.col(k * T + t + 1);
-      }
-    }
-    for (int k = 0; k < barriers_ && segment_rows_ > 0; ++k) {
-      const int r = k / std::max(obstacles_, 1);
-      for (int t = 0; t + 1 < T; ++t) {
-        const double y = y_in[j++];
-        out.template segment<P>(position_index(t, r)) += y * segment_from_.col(k * (T - 1) + t);
-        out.template segment<P>(position_index(t + 1, r)) += y * segment_to_.col(k * (T - 1) + t);
-      }
-    }
-    for (int row = 0; row < separation_rows_ + separation_segment_rows_; ++row) {
-      const double y = y_in[j++];
-      const auto [i, k, t] = pair_row(row);
-      out.template segment<P>(position_index(t, i)) += y * pair_now_.col(row);
-      out.template segment<P>(position_index(t, k)) -= y * pair_now_.col(row);
-      out.template segment<P>(position_index(t + 1, i)) += y * pair_next_.col(row);
-      out.template segment<P>(position_index(t + 1, k)) -= y * pair_next_.col(row);
-    }
-    if (workspace_rows_ > 0) {
-      const Position& scale = problem_.workspace().inverse_extent();
-      for (int t = 0; t < T; ++t) {
-        for (int r = 0; r < robots; ++r) {
-          for (int a = 0; a < P; ++a) {
-            out[position_index(t, r) + a] += scale[a] * (y_in[j] - y_in[j + 1]);
-            j += 2;
-          }
-        }
-      }
-    }
+    // Most inequality multipliers are zero (inactive rows), and those rows are skipped unbuilt.
+    for_each_inequality_row([&](Eigen::Index j, Eigen::Index index, double coefficient) { out[index] += coefficient * y_in[j]; },
+                            [&](Eigen::Index j, const PositionRow& row) {
+                              for (int i = 0; i < row.terms; ++i) out.template segment<P>(row.index[i]) += y_in[j] * row.coefficient[i];
+                            },
+                            &y_in);
   }
 
   // out += G d: the inequality Jacobian at the last evaluate() applied to a step d.
   void add_inequality_jacobian_product(const Eigen::VectorXd& d, Eigen::VectorXd& out) const {
-    const int T = horizon_;
-    Eigen::Index j = 0;
-    for (int t = 0; t + 1 < T; ++t) {
-      for (const auto& bound : bounds_) out[j++] += bound.sign * d[t * block + n + bound.index];
-    }
-    const double keep = 1.0 - problem_.dcbf().gamma();
-    for (int k = 0; k < barriers_ && barrier_rows_ > 0; ++k) {
-      const int r = k / std::max(obstacles_, 1);
-      for (int t = 0; t + 1 < T; ++t) {
-        double change = -barrier_gradients_.col(k * T + t + 1).dot(d.template segment<P>(position_index(t + 1, r)));
-        if (problem_.safety() == SafetyConstraint::dcbf) {
-          change += keep * barrier_gradients_.col(k * T + t).dot(d.template segment<P>(position_index(t, r)));
-        }
-        out[j++] += change;
-      }
-    }
-    for (int k = 0; k < barriers_ && segment_rows_ > 0; ++k) {
-      const int r = k / std::max(obstacles_, 1);
-      for (int t = 0; t + 1 < T; ++t) {
-        out[j++] += segment_from_.col(k * (T - 1) + t).dot(d.template segment<P>(position_index(t, r))) +
-                    segment_to_.col(k * (T - 1) + t).dot(d.template segment<P>(position_index(t + 1, r)));
-      }
-    }
-    for (int row = 0; row < separation_rows_ + separation_segment_rows_; ++row) {
-      const auto [i, k, t] = pair_row(row);
-      out[j++] += pair_now_.col(row).dot(d.template segment<P>(position_index(t, i)) - d.template segment<P>(position_index(t, k))) +
-                  pair_next_.col(row).dot(d.template segment<P>(position_index(t + 1, i)) -
-                                          d.template segment<P>(position_index(t + 1, k)));
-    }
-    if (workspace_rows_ > 0) {
-      const Position& scale = problem_.workspace().inverse_extent();
-      for (int t = 0; t < T; ++t) {
-        for (int r = 0; r < robots; ++r) {
-          for (int a = 0; a < P; ++a) {
-            out[j++] += scale[a] * d[position_index(t, r) + a];
-            out[j++] -= scale[a] * d[position_index(t, r) + a];
-          }
-        }
-      }
-    }
+    for_each_inequality_row([&](Eigen::Index j, Eigen::Index index, double coefficient) { out[j] += coefficient * d[index]; },
+                            [&](Eigen::Index j, const PositionRow& row) { out[j] += row.dot(d); });
+  }
+
+  // out += G^T diag(w) G d, visiting only the rows with a non-zero weight.
+  void add_weighted_inequality_gram(const Eigen::VectorXd& w, const Eigen::VectorXd& d, Eigen::VectorXd& out) const {
+    for_each_inequality_row(
+        [&](Eigen::Index j, Eigen::Index index, double coefficient) {
+          if (w[j] != 0.0) out[index] += w[j] * coefficient * coefficient * d[index];
+        },
+        [&](Eigen::Index j, const PositionRow& row) {
+          if (w[j] == 0.0) return;
+          const double weighted = w[j] * row.dot(d);
+          for (int i = 0; i < row.terms; ++i) out.template segment<P>(row.index[i]) += weighted * row.coefficient[i];
+        },
+        &w);
   }
 
   // out = M d with the Gauss-Newton matrix M of the last newton_direction().
@@ -261,13 +201,10 @@ class TranscribedProblem {
                         double delta, const Eigen::VectorXd& rhs, Eigen::VectorXd& direction) {
     assemble(y_in, w_eq, w_in, delta);
     if (!matrix_.factorize()) return false;
-    direction = rhs;
-    matrix_.solve_in_place(direction);
     if (problem_.weights().ergodic > 0.0) {
-      // (B + U U^T)^-1 r = B^-1 r - B^-1 U (I + U^T B^-1 U)^-1 U^T B^-1 r.
-      // U is non-zero only on the position rows, so U^T X and U^T d reduce to those rows. U and
-      // X = B^-1 U are row-major: Eigen's banded solves run faster on row-major slices, and the
-      // capacitance reads both by rows.
+      // (B + U U^T)^-1 = B^-1 - X (I + U^T X)^-1 X^T with X = B^-1 U. U is non-zero only on the
+      // position rows, so U^T X reduces to those rows. U and X are row-major: Eigen's banded
+      // solves run faster on row-major slices, and the capacitance reads both by rows.
       solved_low_rank_.setZero();
       for (int t = 0; t < horizon_; ++t) {
         for (int r = 0; r < robots; ++r) {
@@ -281,16 +218,25 @@ class TranscribedProblem {
               solved_low_rank_.template middleRows<P>(position_index(t, r));
         }
       }
-      gather_positions(direction, direction_positions_);
       capacitance_.setIdentity();
       add_lower_cross_product(low_rank_, solved_positions_, capacitance_);
       capacitance_factor_.compute(capacitance_);
       if (capacitance_factor_.info() != Eigen::Success) return false;
+    }
+    solve_newton(rhs, direction);
+    return true;
+  }
+
+  // direction = M^-1 rhs with the matrix M of the last successful newton_direction().
+  void solve_newton(const Eigen::VectorXd& rhs, Eigen::VectorXd& direction) {
+    direction = rhs;
+    matrix_.solve_in_place(direction);
+    if (problem_.weights().ergodic > 0.0) {
+      gather_positions(direction, direction_positions_);
       projected_.noalias() = low_rank_.transpose() * direction_positions_;
       capacitance_factor_.solveInPlace(projected_);
       direction.noalias() -= solved_low_rank_ * projected_;
     }
-    return true;
   }
 
  private:
@@ -322,6 +268,79 @@ class TranscribedProblem {
     const int within = row < separation_rows_ ? row : row - per_kind;
     const auto& pair = pairs_[static_cast<std::size_t>(within / (horizon_ - 1))];
     return {pair.first, pair.second, within % (horizon_ - 1)};
+  }
+
+  // One row of G that acts on positions: the sum over its terms of coefficient . z[index, +P).
+  struct PositionRow {
+    int terms = 0;
+    Eigen::Index index[4];
+    Position coefficient[4];
+    void add(Eigen::Index at, const Position& c) {
+      index[terms] = at;
+      coefficient[terms++] = c;
+    }
+    double dot(const Eigen::VectorXd& d) const {
+      double sum = 0.0;
+      for (int i = 0; i < terms; ++i) sum += coefficient[i].dot(d.template segment<P>(index[i]));
+      return sum;
+    }
+  };
+
+  // Visits the rows of the inequality Jacobian at the last evaluate(), in the order of g:
+  // scalar(j, index, coefficient) for a row with one entry, position(j, row) for the others.
+  // With skip given, rows j where (*skip)[j] is zero are passed over unbuilt.
+  template <class ScalarRow, class PositionRowVisit>
+  void for_each_inequality_row(ScalarRow&& scalar, PositionRowVisit&& position,
+                               const Eigen::VectorXd* skip = nullptr) const {
+    const int T = horizon_;
+    const auto skipped = [&](Eigen::Index j) { return skip && (*skip)[j] == 0.0; };
+    Eigen::Index j = 0;
+    for (int t = 0; t + 1 < T; ++t) {
+      for (const auto& bound : bounds_) scalar(j++, t * block + n + bound.index, bound.sign);
+    }
+    const double keep = 1.0 - problem_.dcbf().gamma();
+    const bool dcbf = problem_.safety() == SafetyConstraint::dcbf;
+    for (int k = 0; k < barriers_ && barrier_rows_ > 0; ++k) {
+      const int r = k / std::max(obstacles_, 1);
+      for (int t = 0; t + 1 < T; ++t, ++j) {
+        if (skipped(j)) continue;
+        PositionRow row;
+        if (dcbf) row.add(position_index(t, r), keep * barrier_gradients_.col(k * T + t));
+        row.add(position_index(t + 1, r), -barrier_gradients_.col(k * T + t + 1));
+        position(j, row);
+      }
+    }
+    for (int k = 0; k < barriers_ && segment_rows_ > 0; ++k) {
+      const int r = k / std::max(obstacles_, 1);
+      for (int t = 0; t + 1 < T; ++t, ++j) {
+        if (skipped(j)) continue;
+        PositionRow row;
+        row.add(position_index(t, r), segment_from_.col(k * (T - 1) + t));
+        row.add(position_index(t + 1, r), segment_to_.col(k * (T - 1) + t));
+        position(j, row);
+      }
+    }
+    for (int pair_index = 0; pair_index < separation_rows_ + separation_segment_rows_; ++pair_index, ++j) {
+      if (skipped(j)) continue;
+      const auto [a, b, t] = pair_row(pair_index);
+      PositionRow row;
+      row.add(position_index(t, a), pair_now_.col(pair_index));
+      row.add(position_index(t, b), -pair_now_.col(pair_index));
+      row.add(position_index(t + 1, a), pair_next_.col(pair_index));
+      row.add(position_index(t + 1, b), -pair_next_.col(pair_index));
+      position(j, row);
+    }
+    if (workspace_rows_ > 0) {
+      const Position& scale = problem_.workspace().inverse_extent();
+      for (int t = 0; t < T; ++t) {
+        for (int r = 0; r < robots; ++r) {
+          for (int c = 0; c < P; ++c) {
+            scalar(j++, position_index(t, r) + c, scale[c]);
+            scalar(j++, position_index(t, r) + c, -scale[c]);
+          }
+        }
+      }
+    }
   }
 
   double objective(const Eigen::VectorXd& z, typename Metric::Cache& cache, Eigen::VectorXd* gradient) {
