@@ -2680,14 +2680,15 @@ class AugmentedLagrangian {
  public:
   AugmentedLagrangian(Nlp& nlp, const SolverSettings& settings) : nlp_(nlp), settings_(settings) {
     const Eigen::Index n = nlp.size(), me = nlp.equalities(), mi = nlp.inequalities();
-    for (auto* v : {&gradient_, &lagrangian_gradient_, &cg_residual_, &cg_preconditioned_, &cg_direction_, &cg_product_, &cg_factorised_product_, &direction_, &candidate_, &step_, &model_product_, &change_,
-                    &matrix_change_, &rhs_, &trial_, &rms_}) {
+    for (auto* v : {&gradient_, &lagrangian_gradient_, &direction_, &candidate_, &step_, &model_product_, &change_,
+                    &matrix_change_, &rhs_, &trial_, &rms_, &cg_residual_, &cg_preconditioned_, &cg_direction_,
+                    &cg_product_, &cg_factorised_product_}) {
       v->resize(n);
     }
     zero_eq_.setZero(me);
     for (auto* v : {&eq_, &eq_trial_, &lambda_, &rho_eq_, &y_eq_, &previous_eq_}) v->resize(me);
     for (auto* v : {&in_, &in_trial_, &mu_, &rho_in_, &y_in_, &w_in_, &previous_in_, &linearised_, &w_active_, &y_model_,
-                    &jacobian_change_, &weighted_}) {
+                    &jacobian_change_, &weighted_, &activity_change_}) {
       v->resize(mi);
     }
     switching_rows_.resize(mi);
@@ -2899,9 +2900,9 @@ class AugmentedLagrangian {
   // direction p = z + beta p' has M p = r + beta M p' (z = M^-1 r), so M is applied only once,
   // to the starting point, and each iteration costs one solve and the sparse product D p.
   bool conjugate_gradients() {
-    weighted_ = w_active_ - w_in_;
+    activity_change_ = w_active_ - w_in_;
     nlp_.apply_newton_matrix(candidate_, cg_product_);
-    nlp_.add_weighted_inequality_gram(weighted_, candidate_, cg_product_);
+    nlp_.add_weighted_inequality_gram(activity_change_, candidate_, cg_product_);
     cg_residual_ = rhs_ - cg_product_;
     nlp_.solve_newton(cg_residual_, cg_preconditioned_);
     cg_direction_ = cg_preconditioned_;
@@ -2911,7 +2912,7 @@ class AugmentedLagrangian {
     const double tolerance = settings_.conjugate_gradient_tolerance * settings_.conjugate_gradient_tolerance * initial;
     for (int i = 0; i < settings_.conjugate_gradient_iterations && residual_dot > tolerance; ++i) {
       cg_product_ = cg_factorised_product_;
-      nlp_.add_weighted_inequality_gram(weighted_, cg_direction_, cg_product_);
+      nlp_.add_weighted_inequality_gram(activity_change_, cg_direction_, cg_product_);
       const double curvature = cg_direction_.dot(cg_product_);
       if (!(curvature > 0.0)) return false;
       const double alpha = residual_dot / curvature;
@@ -3031,7 +3032,7 @@ class AugmentedLagrangian {
   Eigen::VectorXd candidate_, step_, model_product_, change_, matrix_change_, zero_eq_;
   Eigen::VectorXd eq_, eq_trial_, lambda_, rho_eq_, y_eq_, previous_eq_;
   Eigen::VectorXd in_, in_trial_, mu_, rho_in_, y_in_, w_in_, previous_in_;
-  Eigen::VectorXd linearised_, w_active_, y_model_, jacobian_change_, weighted_;
+  Eigen::VectorXd linearised_, w_active_, y_model_, jacobian_change_, weighted_, activity_change_;
   Eigen::VectorXd cg_residual_, cg_preconditioned_, cg_direction_, cg_product_, cg_factorised_product_;
   Eigen::Matrix<Eigen::Index, Eigen::Dynamic, 1> switching_rows_;
 };
@@ -3361,17 +3362,19 @@ class TranscribedProblem {
     if (problem_.goal()) out.template segment<n>((T - 1) * block) += y_eq.template segment<n>(row);
 
     // Most inequality multipliers are zero (inactive rows), and those rows are skipped unbuilt.
-    for_each_inequality_row([&](Eigen::Index j, Eigen::Index index, double coefficient) { out[index] += coefficient * y_in[j]; },
-                            [&](Eigen::Index j, const PositionRow& row) {
-                              for (int i = 0; i < row.terms; ++i) out.template segment<P>(row.index[i]) += y_in[j] * row.coefficient[i];
-                            },
-                            &y_in);
+    for_each_inequality_row(
+        [&](Eigen::Index j, Eigen::Index index, double coefficient) { out[index] += coefficient * y_in[j]; },
+        [&](Eigen::Index j, const PositionRow& row) {
+          for (int i = 0; i < row.terms; ++i) out.template segment<P>(row.index[i]) += y_in[j] * row.coefficient[i];
+        },
+        &y_in);
   }
 
   // out += G d: the inequality Jacobian at the last evaluate() applied to a step d.
   void add_inequality_jacobian_product(const Eigen::VectorXd& d, Eigen::VectorXd& out) const {
-    for_each_inequality_row([&](Eigen::Index j, Eigen::Index index, double coefficient) { out[j] += coefficient * d[index]; },
-                            [&](Eigen::Index j, const PositionRow& row) { out[j] += row.dot(d); });
+    for_each_inequality_row(
+        [&](Eigen::Index j, Eigen::Index index, double coefficient) { out[j] += coefficient * d[index]; },
+        [&](Eigen::Index j, const PositionRow& row) { out[j] += row.dot(d); });
   }
 
   // out += G^T diag(w) G d, visiting only the rows with a non-zero weight.
@@ -3494,7 +3497,7 @@ class TranscribedProblem {
 
   // Visits the rows of the inequality Jacobian at the last evaluate(), in the order of g:
   // scalar(j, index, coefficient) for a row with one entry, position(j, row) for the others.
-  // With skip given, rows j where (*skip)[j] is zero are passed over unbuilt.
+  // With skip given, position rows j where (*skip)[j] is zero are passed over unbuilt.
   template <class ScalarRow, class PositionRowVisit>
   void for_each_inequality_row(ScalarRow&& scalar, PositionRowVisit&& position,
                                const Eigen::VectorXd* skip = nullptr) const {

@@ -150,12 +150,14 @@ void check_products(const ProblemType& problem) {
     CHECK(sceto_test::relative_error(Eigen::VectorXd(product - without_weights), expected) <= 1e-10);
     // G^T W G d in one pass, with weights of either sign, skipping the zero ones.
     Eigen::VectorXd signed_weights(nlp.inequalities());
-    for (Eigen::Index j = 0; j < signed_weights.size(); ++j) signed_weights[j] = j % 3 == 0 ? 10.0 : j % 3 == 1 ? -4.0 : 0.0;
+    for (Eigen::Index j = 0; j < signed_weights.size(); ++j) {
+      signed_weights[j] = j % 3 == 0 ? 10.0 : j % 3 == 1 ? -4.0 : 0.0;
+    }
     Eigen::VectorXd gram = Eigen::VectorXd::Constant(nlp.size(), 1.0);
     nlp.add_weighted_inequality_gram(signed_weights, d, gram);
     expected.setConstant(1.0);
-    nlp.add_jacobian_transpose(Eigen::VectorXd::Zero(nlp.equalities()), Eigen::VectorXd(signed_weights.cwiseProduct(jacobian_d)),
-                               expected);
+    const Eigen::VectorXd weighted_product = signed_weights.cwiseProduct(jacobian_d);
+    nlp.add_jacobian_transpose(Eigen::VectorXd::Zero(nlp.equalities()), weighted_product, expected);
     CHECK(sceto_test::relative_error(gram, expected) <= 1e-12);
 }
 

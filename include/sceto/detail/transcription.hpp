@@ -155,17 +155,19 @@ class TranscribedProblem {
     if (problem_.goal()) out.template segment<n>((T - 1) * block) += y_eq.template segment<n>(row);
 
     // Most inequality multipliers are zero (inactive rows), and those rows are skipped unbuilt.
-    for_each_inequality_row([&](Eigen::Index j, Eigen::Index index, double coefficient) { out[index] += coefficient * y_in[j]; },
-                            [&](Eigen::Index j, const PositionRow& row) {
-                              for (int i = 0; i < row.terms; ++i) out.template segment<P>(row.index[i]) += y_in[j] * row.coefficient[i];
-                            },
-                            &y_in);
+    for_each_inequality_row(
+        [&](Eigen::Index j, Eigen::Index index, double coefficient) { out[index] += coefficient * y_in[j]; },
+        [&](Eigen::Index j, const PositionRow& row) {
+          for (int i = 0; i < row.terms; ++i) out.template segment<P>(row.index[i]) += y_in[j] * row.coefficient[i];
+        },
+        &y_in);
   }
 
   // out += G d: the inequality Jacobian at the last evaluate() applied to a step d.
   void add_inequality_jacobian_product(const Eigen::VectorXd& d, Eigen::VectorXd& out) const {
-    for_each_inequality_row([&](Eigen::Index j, Eigen::Index index, double coefficient) { out[j] += coefficient * d[index]; },
-                            [&](Eigen::Index j, const PositionRow& row) { out[j] += row.dot(d); });
+    for_each_inequality_row(
+        [&](Eigen::Index j, Eigen::Index index, double coefficient) { out[j] += coefficient * d[index]; },
+        [&](Eigen::Index j, const PositionRow& row) { out[j] += row.dot(d); });
   }
 
   // out += G^T diag(w) G d, visiting only the rows with a non-zero weight.
@@ -288,7 +290,7 @@ class TranscribedProblem {
 
   // Visits the rows of the inequality Jacobian at the last evaluate(), in the order of g:
   // scalar(j, index, coefficient) for a row with one entry, position(j, row) for the others.
-  // With skip given, rows j where (*skip)[j] is zero are passed over unbuilt.
+  // With skip given, position rows j where (*skip)[j] is zero are passed over unbuilt.
   template <class ScalarRow, class PositionRowVisit>
   void for_each_inequality_row(ScalarRow&& scalar, PositionRowVisit&& position,
                                const Eigen::VectorXd* skip = nullptr) const {
