@@ -2579,7 +2579,7 @@ struct SolverSettings {
 
   // Outer (multiplier) iterations of the second-order method, and inner Gauss-Newton steps per
   // outer iteration. The first inner solve, from a guess that crosses obstacles, takes the most
-  // (about 530 steps in the cluttered lab); later ones take tens.
+  // (about 500 of the 830 steps in the cluttered lab); later ones take tens to hundreds.
   int max_outer_iterations = 60;
   int max_inner_iterations = 2000;
 
