@@ -43,7 +43,7 @@ struct SolverSettings {
 
   // Outer (multiplier) iterations of the second-order method, and inner Gauss-Newton steps per
   // outer iteration. The first inner solve, from a guess that crosses obstacles, takes the most
-  // (about 500 of the 830 steps in the cluttered lab); later ones take tens to hundreds.
+  // (about 480 of the 520 steps in the cluttered lab); later ones take a few to tens.
   int max_outer_iterations = 60;
   int max_inner_iterations = 2000;
 

@@ -44,7 +44,7 @@ class AugmentedLagrangian {
     zero_eq_.setZero(me);
     for (auto* v : {&eq_, &eq_trial_, &lambda_, &rho_eq_, &y_eq_, &previous_eq_}) v->resize(me);
     for (auto* v : {&in_, &in_trial_, &mu_, &rho_in_, &y_in_, &w_in_, &previous_in_, &linearised_, &w_active_, &y_model_,
-                    &jacobian_change_, &weighted_, &activity_change_}) {
+                    &jacobian_change_, &weighted_, &activity_change_, &model_activity_}) {
       v->resize(mi);
     }
     switching_rows_.resize(mi);
@@ -115,6 +115,7 @@ class AugmentedLagrangian {
     SolverReport report;
     rho_eq_.setConstant(settings_.initial_penalty);
     rho_in_.setConstant(settings_.initial_penalty);
+    model_activity_.setZero();
     double inner_tolerance = settings_.initial_inner_tolerance;
     double f = evaluate_augmented(z);
     previous_eq_ = eq_.cwiseAbs();
@@ -128,7 +129,15 @@ class AugmentedLagrangian {
         }
         if (lagrangian_gradient_.cwiseAbs().maxCoeff() <= inner_tolerance) break;
         ++report.inner_iterations;
-        for (Eigen::Index j = 0; j < in_.size(); ++j) w_in_[j] = mu_[j] + rho_in_[j] * in_[j] > 0.0 ? rho_in_[j] : 0.0;
+        // The factorised matrix weights the rows active at z and those active where the last
+        // step's model ended. A full step often leaves rows of its model's activity just inside
+        // their nonlinear constraint (inactive at z); a matrix without them sends the next step
+        // straight back across, and the steps alternate between long and short. Keeping them
+        // costs nothing: the refinement's systems drop the rows it finds inactive.
+        for (Eigen::Index j = 0; j < in_.size(); ++j) {
+          const bool weighted = mu_[j] + rho_in_[j] * in_[j] > 0.0 || model_activity_[j] > 0.0;
+          w_in_[j] = weighted ? rho_in_[j] : 0.0;
+        }
         rhs_ = -lagrangian_gradient_;
         double delta = settings_.regularization;
         bool factorised = nlp_.newton_direction(y_in_, rho_eq_, w_in_, delta, rhs_, direction_);
@@ -212,7 +221,7 @@ class AugmentedLagrangian {
     step_.setZero();
     model_product_.setZero();
     linearised_ = in_;
-    w_active_ = w_in_;
+    for (Eigen::Index j = 0; j < in_.size(); ++j) w_active_[j] = mu_[j] + rho_in_[j] * in_[j] > 0.0 ? rho_in_[j] : 0.0;
     candidate_ = direction_;
     for (int k = 0; k < settings_.active_set_iterations; ++k) {
       change_ = candidate_ - step_;
@@ -239,6 +248,7 @@ class AugmentedLagrangian {
       if (!conjugate_gradients() || !candidate_.allFinite()) break;
     }
     if (lagrangian_gradient_.dot(step_) < 0.0) direction_ = step_;
+    model_activity_ = w_active_;
   }
 
   // out = M0 d, from the factorised matrix M0 + G^T W_in G; jacobian_d receives G d.
@@ -388,7 +398,7 @@ class AugmentedLagrangian {
   Eigen::VectorXd candidate_, step_, model_product_, change_, matrix_change_, zero_eq_;
   Eigen::VectorXd eq_, eq_trial_, lambda_, rho_eq_, y_eq_, previous_eq_;
   Eigen::VectorXd in_, in_trial_, mu_, rho_in_, y_in_, w_in_, previous_in_;
-  Eigen::VectorXd linearised_, w_active_, y_model_, jacobian_change_, weighted_, activity_change_;
+  Eigen::VectorXd linearised_, w_active_, y_model_, jacobian_change_, weighted_, activity_change_, model_activity_;
   Eigen::VectorXd cg_residual_, cg_preconditioned_, cg_direction_, cg_product_, cg_factorised_product_;
   Eigen::Matrix<Eigen::Index, Eigen::Dynamic, 1> switching_rows_;
 };
