@@ -594,67 +594,29 @@ class TranscribedProblem {
           Eigen::Matrix<double, n, n>(w_eq.template segment<n>(row).asDiagonal());
     }
 
-    Eigen::Index j = 0;
-    for (int t = 0; t + 1 < T; ++t) {
-      for (const auto& bound : bounds_) matrix_.diagonal[t](n + bound.index, n + bound.index) += w_in[j++];
-    }
-    const double keep = 1.0 - problem_.dcbf().gamma();
-    for (int k = 0; k < barriers_ && barrier_rows_ > 0; ++k) {
-      const int at = (k / std::max(obstacles_, 1)) * robot_n;
-      for (int t = 0; t + 1 < T; ++t) {
-        const double w = w_in[j++];
-        if (w == 0.0) continue;
-        const Position next = -barrier_gradients_.col(k * T + t + 1);
-        matrix_.diagonal[t + 1].template block<P, P>(at, at).noalias() += w * next * next.transpose();
-        if (problem_.safety() == SafetyConstraint::dcbf) {
-          const Position now = keep * barrier_gradients_.col(k * T + t);
-          matrix_.diagonal[t].template block<P, P>(at, at).noalias() += w * now * now.transpose();
-          matrix_.sub_diagonal[t].template block<P, P>(at, at).noalias() += w * next * now.transpose();
-        }
+    // G^T W_in G, row by row: each pair of a row's terms adds an outer product to the block of
+    // their two time steps (the upper blocks are the lower ones' transposes and not stored).
+    const auto add_outer = [&](Eigen::Index at, Eigen::Index other, const Eigen::Matrix<double, P, P>& outer) {
+      const Eigen::Index t = at / block, s = other / block;
+      if (t == s) {
+        matrix_.diagonal[t].template block<P, P>(at % block, other % block) += outer;
+      } else if (t == s + 1) {
+        matrix_.sub_diagonal[s].template block<P, P>(at % block, other % block) += outer;
       }
-    }
-    for (int k = 0; k < barriers_ && segment_rows_ > 0; ++k) {
-      const int at = (k / std::max(obstacles_, 1)) * robot_n;
-      for (int t = 0; t + 1 < T; ++t) {
-        const double w = w_in[j++];
-        if (w == 0.0) continue;
-        const Position now = segment_from_.col(k * (T - 1) + t);
-        const Position next = segment_to_.col(k * (T - 1) + t);
-        matrix_.diagonal[t].template block<P, P>(at, at).noalias() += w * now * now.transpose();
-        matrix_.diagonal[t + 1].template block<P, P>(at, at).noalias() += w * next * next.transpose();
-        matrix_.sub_diagonal[t].template block<P, P>(at, at).noalias() += w * next * now.transpose();
-      }
-    }
-    for (int row = 0; row < separation_rows_ + separation_segment_rows_; ++row) {
-      const double w = w_in[j++];
-      if (w == 0.0) continue;
-      // The row is (now, -now) on (p_i, p_j) at t and (next, -next) at t + 1.
-      const auto [a, b, t] = pair_row(row);
-      const int at_a = a * robot_n, at_b = b * robot_n;
-      const Eigen::Matrix<double, P, P> now_now = w * pair_now_.col(row) * pair_now_.col(row).transpose();
-      const Eigen::Matrix<double, P, P> next_next = w * pair_next_.col(row) * pair_next_.col(row).transpose();
-      const Eigen::Matrix<double, P, P> next_now = w * pair_next_.col(row) * pair_now_.col(row).transpose();
-      const auto add_pair_outer = [&](Block& d, const Eigen::Matrix<double, P, P>& outer) {
-        d.template block<P, P>(at_a, at_a) += outer;
-        d.template block<P, P>(at_b, at_b) += outer;
-        d.template block<P, P>(at_a, at_b) -= outer;
-        d.template block<P, P>(at_b, at_a) -= outer;
-      };
-      add_pair_outer(matrix_.diagonal[t], now_now);
-      add_pair_outer(matrix_.diagonal[t + 1], next_next);
-      add_pair_outer(matrix_.sub_diagonal[t], next_now);
-    }
-    if (workspace_rows_ > 0) {
-      const Position& scale = problem_.workspace().inverse_extent();
-      for (int t = 0; t < T; ++t) {
-        for (int r = 0; r < robots; ++r) {
-          for (int a = 0; a < P; ++a) {
-            matrix_.diagonal[t](r * robot_n + a, r * robot_n + a) += (w_in[j] + w_in[j + 1]) * scale[a] * scale[a];
-            j += 2;
+    };
+    for_each_inequality_row(
+        [&](Eigen::Index j, Eigen::Index index, double coefficient) {
+          matrix_.diagonal[index / block](index % block, index % block) += w_in[j] * coefficient * coefficient;
+        },
+        [&](Eigen::Index j, const PositionRow& row) {
+          for (int a = 0; a < row.terms; ++a) {
+            const Position weighted = w_in[j] * row.coefficient[a];
+            for (int b = 0; b < row.terms; ++b) {
+              add_outer(row.index[a], row.index[b], weighted * row.coefficient[b].transpose());
+            }
           }
-        }
-      }
-    }
+        },
+        &w_in);
 
     // The curvature and the ergodic factor depend on the point and the multipliers only, not on
     // the weights, so the active-set refinement's solves at one point reuse them.
