@@ -202,15 +202,17 @@ class AugmentedLagrangian {
                   "no convergence within " + std::to_string(settings_.max_outer_iterations) + " outer iterations");
   }
 
-  // The Gauss-Newton step models only the inequalities active at z, so a step that runs into
-  // inactive ones (a path pulled through an obstacle) is cut back hard by the line search. The
+  // The Gauss-Newton step models only the inequalities it weights (active at z or in the last
+  // model), so a step that runs into others (a path pulled through an obstacle) is cut back
+  // hard by the line search. The
   // model of L_A with linearised inequalities,
   //   m(d) = b^T d + d^T M0 d / 2 + sum_j max(0, mu_j + rho_j (g_j + G_j d))^2 / (2 rho_j),
   // with b = grad f + C^T y_eq and M0 the Gauss-Newton matrix without inequality terms, is
   // piecewise quadratic and convex. This minimises it by semismooth Newton with an exact line
   // search (as QPALM does for its subproblems; Hermans, Themelis and Patrinos, 2022), from the
-  // Gauss-Newton step, which is the first Newton step from d = 0: with the activity at the
-  // current d, solve for the next, and stop once the activity repeats at a full step. Every
+  // Gauss-Newton step, a descent direction of m at d = 0 (its first Newton step when the
+  // weighted rows are those active at z): with the activity at the current d, solve for the
+  // next, and stop once the activity repeats at a full step. Every
   // iteration lowers m, so the result descends on L_A (grad m(0) = grad L_A) and replaces the
   // Gauss-Newton step in direction_. The Newton systems differ from the factorised one only in
   // the rows whose activity changed, so conjugate gradients preconditioned by that
