@@ -135,7 +135,7 @@ class AugmentedLagrangian {
         // straight back across, and the steps alternate between long and short. Keeping them
         // costs nothing: the refinement's systems drop the rows it finds inactive.
         for (Eigen::Index j = 0; j < in_.size(); ++j) {
-          const bool weighted = mu_[j] + rho_in_[j] * in_[j] > 0.0 || model_activity_[j] > 0.0;
+          const bool weighted = y_in_[j] > 0.0 || model_activity_[j] > 0.0;
           w_in_[j] = weighted ? rho_in_[j] : 0.0;
         }
         rhs_ = -lagrangian_gradient_;
@@ -204,17 +204,16 @@ class AugmentedLagrangian {
 
   // The Gauss-Newton step models only the inequalities it weights (active at z or in the last
   // model), so a step that runs into others (a path pulled through an obstacle) is cut back
-  // hard by the line search. The
-  // model of L_A with linearised inequalities,
+  // hard by the line search. The model of L_A with linearised inequalities,
   //   m(d) = b^T d + d^T M0 d / 2 + sum_j max(0, mu_j + rho_j (g_j + G_j d))^2 / (2 rho_j),
   // with b = grad f + C^T y_eq and M0 the Gauss-Newton matrix without inequality terms, is
   // piecewise quadratic and convex. This minimises it by semismooth Newton with an exact line
   // search (as QPALM does for its subproblems; Hermans, Themelis and Patrinos, 2022), from the
   // Gauss-Newton step, a descent direction of m at d = 0 (its first Newton step when the
   // weighted rows are those active at z): with the activity at the current d, solve for the
-  // next, and stop once the activity repeats at a full step. Every
-  // iteration lowers m, so the result descends on L_A (grad m(0) = grad L_A) and replaces the
-  // Gauss-Newton step in direction_. The Newton systems differ from the factorised one only in
+  // next, and stop once the activity repeats at a full step. Every iteration lowers m, so the
+  // result descends on L_A (grad m(0) = grad L_A) and replaces the Gauss-Newton step in
+  // direction_. The Newton systems differ from the factorised one only in
   // the rows whose activity changed, so conjugate gradients preconditioned by that
   // factorisation solve them in few iterations; an inexact solve only shortens the progress
   // the exact line search then makes.
@@ -223,7 +222,7 @@ class AugmentedLagrangian {
     step_.setZero();
     model_product_.setZero();
     linearised_ = in_;
-    for (Eigen::Index j = 0; j < in_.size(); ++j) w_active_[j] = mu_[j] + rho_in_[j] * in_[j] > 0.0 ? rho_in_[j] : 0.0;
+    for (Eigen::Index j = 0; j < in_.size(); ++j) w_active_[j] = y_in_[j] > 0.0 ? rho_in_[j] : 0.0;
     candidate_ = direction_;
     for (int k = 0; k < settings_.active_set_iterations; ++k) {
       change_ = candidate_ - step_;
