@@ -71,6 +71,9 @@ struct Scenario {
   std::string source;
   Vec2 workspace_lower{};
   Vec2 workspace_upper{};
+  // The paper keeps positions in the workspace by a penalty in the cost, which plans may trade
+  // against coverage; a constraint keeps every sample inside.
+  bool workspace_constraint = false;
   std::vector<ObstacleSpec> obstacles;
   // One robot, or a team: every robot of a team has the same dynamics and control bound.
   std::vector<RobotSpec> robots;
@@ -236,9 +239,12 @@ inline Scenario parse_scenario(const std::string& text) {
   if (root.has("source")) scenario.source = root.at("source").string();
 
   const JsonValue workspace = root.at("workspace");
-  workspace.expect_object({"lower", "upper"});
+  workspace.expect_object({"lower", "upper", "bound"});
   scenario.workspace_lower = detail::read_vec2(workspace.at("lower"));
   scenario.workspace_upper = detail::read_vec2(workspace.at("upper"));
+  if (workspace.has("bound")) {
+    scenario.workspace_constraint = workspace.at("bound").one_of({"penalty", "constraint"}) == "constraint";
+  }
   for (int i = 0; i < 2; ++i) {
     if (!(scenario.workspace_upper[i] > scenario.workspace_lower[i])) {
       workspace.fail("upper[" + std::to_string(i) + "] = " + detail::format(scenario.workspace_upper[i]) +

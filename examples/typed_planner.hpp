@@ -121,6 +121,8 @@ class TypedPlanner final : public ScenarioPlanner {
     weights.control = ProblemType::ControlWeight::Identity() * (scenario.weights.control / Model::control_dim);
     weights.workspace_penalty = scenario.weights.workspace_penalty;
     problem.set_weights(weights);
+    problem.set_workspace_bound(scenario.workspace_constraint ? sceto::WorkspaceBound::constraint
+                                                              : sceto::WorkspaceBound::penalty);
     return problem;
   }
 

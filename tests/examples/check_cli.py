@@ -122,6 +122,15 @@ def command_plan(options):
     if result.returncode != options.expect_exit:
         fail("exit code %d, expected %d" % (result.returncode, options.expect_exit))
     check_plan_files(out_dir, options.rows, options.expect_exit)
+    if options.within or options.leaves:
+        lower_x, lower_y, upper_x, upper_y = options.within or options.leaves
+        with open(os.path.join(out_dir, "plan.csv"), newline="") as file:
+            samples = [(float(row["x"]), float(row["y"])) for row in csv.DictReader(file)]
+        excess = max(max(lower_x - x, x - upper_x, lower_y - y, y - upper_y) for x, y in samples)
+        if options.within and excess > 1e-6:
+            fail("plan.csv: a sample lies %.3g m outside the workspace" % excess)
+        if options.leaves and excess <= 1e-6:
+            fail("plan.csv: every sample lies inside the workspace, expected the plan to leave it")
 
 
 def pair_distances(paths):
@@ -329,6 +338,10 @@ def main():
     parser.add_argument("--rows", type=int, help="plan, team-plan: samples expected in plan.csv (per robot)")
     parser.add_argument("--robots", type=int, help="team-plan: the robots of the team")
     parser.add_argument("--expect-exit", type=int, default=0, help="plan: the expected exit code")
+    parser.add_argument("--within", type=float, nargs=4, metavar=("LX", "LY", "UX", "UY"),
+                        help="plan: every sample must lie in this box, within 1e-6 m")
+    parser.add_argument("--leaves", type=float, nargs=4, metavar=("LX", "LY", "UX", "UY"),
+                        help="plan: some sample must lie more than 1e-6 m outside this box")
     parser.add_argument("--trials", type=int, help="monte-carlo: the number of trials asked for")
     parser.add_argument("--expect", help="bad-input, quickstart: a pattern the message must match")
     parser.add_argument("--existing", action="append", help="bad-input: a file to create in out/ beforehand")

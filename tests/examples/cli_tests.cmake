@@ -21,6 +21,12 @@ if(NOT SCETO_SANITIZE)
 endif()
 sceto_cli_test(sceto-plan.short_room plan sceto-plan --rows 40 --expect-exit 0
   -- --scenario "${sceto_cli_scenarios}/short_room.json")
+# A pillar near a wall: the paper's workspace penalty lets the plan pass outside the room, the
+# workspace constraint keeps it in.
+sceto_cli_test(sceto-plan.wall_gap_penalty plan sceto-plan --rows 40 --expect-exit 0 --leaves 0 0 4 3
+  -- --scenario "${sceto_cli_scenarios}/wall_gap_penalty.json")
+sceto_cli_test(sceto-plan.wall_gap_constraint plan sceto-plan --rows 40 --expect-exit 0 --within 0 0 4 3
+  -- --scenario "${sceto_cli_scenarios}/wall_gap_constraint.json")
 sceto_cli_test(sceto-plan.double_integrator_gaussian plan sceto-plan --rows 30 --expect-exit 0
   -- --scenario "${sceto_cli_scenarios}/double_integrator_gaussian.json")
 # Teams: every pair apart at every sample and along every segment, checked from plan.csv. The
@@ -52,6 +58,8 @@ function(sceto_cli_bad_input case pattern scenario)
 endfunction()
 sceto_cli_bad_input(missing_file "no_such_file\\.json: cannot open the file" no_such_file.json)
 sceto_cli_bad_input(syntax_error "syntax_error\\.json: line 9, column 10: JSON syntax error" syntax_error.json)
+sceto_cli_bad_input(workspace_bound "workspace_bound\\.json: workspace\\.bound: must be one of 'penalty', 'constraint', got 'wall'"
+  workspace_bound.json)
 sceto_cli_bad_input(unknown_key "unknown_key\\.json: unknown key 'obstacles\\[0\\]\\.centre_x'" unknown_key.json)
 sceto_cli_bad_input(wrong_type "wrong_type\\.json: horizon: must be an integer, got a string" wrong_type.json)
 sceto_cli_bad_input(gamma_too_large "gamma_too_large\\.json: safety\\.gamma: gamma must lie in \\(0, 1., got 1\\.5"
