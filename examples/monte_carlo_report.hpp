@@ -11,6 +11,7 @@
 
 #include "figures.hpp"
 #include "json_writer.hpp"
+#include "plan_output.hpp"
 #include "random_pairs.hpp"
 #include "scenario.hpp"
 #include "scenario_planner.hpp"
@@ -27,10 +28,17 @@ struct TrialRecord {
   bool converged = false;
   bool certified = false;
   double min_segment = 0.0;   // the certificate's smallest h along a segment between samples
-  bool segments_clear = false;
-  // The plan's own clearance from the obstacle solids for the drone's sphere along its
-  // segments: what perfect tracking would keep.
-  double plan_clearance = 0.0;  // every segment outside the buffered obstacles, within the certificate's tolerance
+  bool segments_clear = false;  // every segment outside the buffered obstacles, within the certificate's tolerance
+  // What perfect tracking would keep: the plan's own clearance from the obstacle solids for the
+  // drone's sphere along its segments, and how far the plan goes outside the workspace (the
+  // paper's workspace term is a penalty, so a plan may; leaving counts from 1e-6 m, the
+  // feasibility a constrained plan is solved to).
+  double plan_clearance = 0.0;
+  double plan_workspace_excess = 0.0;
+  bool plan_leaves_workspace() const { return plan_workspace_excess > 1e-6; }
+  // The plan's speed between samples, mean and largest (m/s): how fast the drone must follow.
+  double plan_mean_speed = 0.0;
+  double plan_max_speed = 0.0;
   double min_barrier = 0.0;   // its smallest h at a sample
   int iterations = 0;
   double solve_ms = 0.0;
@@ -47,12 +55,14 @@ struct MethodTally {
   int certified = 0;
   int collision_free = 0;
   int segments_leave_safe_set = 0;  // plans whose straight segments enter a buffered obstacle
-  int plan_collision_free = 0;      // plans whose segments keep the drone's sphere off the solids
+  int plan_collision_free = 0;      // plans that would fly collision-free if tracked perfectly
+  int plan_workspace_exits = 0;     // plans that themselves leave the workspace
   int obstacle_collisions = 0;
   int workspace_exits = 0;
   double median_min_clearance = 0.0;
   double median_max_tracking_error = 0.0;
   double median_solve_ms = 0.0;
+  double median_plan_mean_speed = 0.0;
   double success_rate() const { return trials > 0 ? static_cast<double>(collision_free) / trials : 0.0; }
 };
 
@@ -69,7 +79,7 @@ inline double median(std::vector<double> values) {
 
 inline MethodTally tally(const std::vector<TrialRecord>& records, SafetyMethod method) {
   MethodTally t;
-  std::vector<double> clearance, tracking, solve;
+  std::vector<double> clearance, tracking, solve, speed;
   for (const auto& r : records) {
     if (r.method != method) continue;
     ++t.trials;
@@ -77,30 +87,35 @@ inline MethodTally tally(const std::vector<TrialRecord>& records, SafetyMethod m
     t.certified += r.certified;
     t.collision_free += !r.flight.collision;
     t.segments_leave_safe_set += !r.segments_clear;
-    t.plan_collision_free += r.plan_clearance >= 0.0;
+    t.plan_collision_free += r.plan_clearance >= 0.0 && !r.plan_leaves_workspace();
+    t.plan_workspace_exits += r.plan_leaves_workspace();
     t.obstacle_collisions += r.flight.collision && !r.flight.left_workspace;
     t.workspace_exits += r.flight.left_workspace;
     clearance.push_back(r.flight.min_clearance);
     tracking.push_back(r.flight.max_tracking_error);
     solve.push_back(r.solve_ms);
+    speed.push_back(r.plan_mean_speed);
   }
   t.median_min_clearance = detail::median(clearance);
   t.median_max_tracking_error = detail::median(tracking);
   t.median_solve_ms = detail::median(solve);
+  t.median_plan_mean_speed = detail::median(speed);
   return t;
 }
 
 inline std::string results_csv(const std::vector<TrialRecord>& records) {
   std::string csv =
       "trial,method,start_x,start_y,goal_x,goal_y,converged,certified,collision,collision_with,min_clearance,"
-      "max_tracking_error,solve_ms,iterations,ergodic_metric,min_segment_barrier,plan_clearance\n";
+      "max_tracking_error,solve_ms,iterations,ergodic_metric,min_segment_barrier,plan_clearance,plan_workspace_excess,"
+      "plan_mean_speed,plan_max_speed\n";
   for (const auto& r : records) {
     char line[512];
-    std::snprintf(line, sizeof line, "%d,%s,%.17g,%.17g,%.17g,%.17g,%s,%s,%s,%s,%.17g,%.17g,%.17g,%d,%.17g,%.17g,%.17g\n",
+    std::snprintf(line, sizeof line, "%d,%s,%.17g,%.17g,%.17g,%.17g,%s,%s,%s,%s,%.17g,%.17g,%.17g,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
                   r.trial, to_string(r.method), r.pair.start[0], r.pair.start[1], r.pair.goal[0], r.pair.goal[1],
                   r.converged ? "true" : "false", r.certified ? "true" : "false", r.flight.collision ? "true" : "false",
                   r.flight.collision_with.c_str(), r.flight.min_clearance, r.flight.max_tracking_error, r.solve_ms,
-                  r.iterations, r.ergodic_metric, r.min_segment, r.plan_clearance);
+                  r.iterations, r.ergodic_metric, r.min_segment, r.plan_clearance, r.plan_workspace_excess,
+                  r.plan_mean_speed, r.plan_max_speed);
     csv += line;
   }
   return csv;
@@ -113,6 +128,9 @@ struct StudySettings {
   double gamma = 0.2;
   double altitude = 0.4;
   bool velocity_feedforward = false;
+  sceto::InnerMethod inner = sceto::InnerMethod::second_order;
+  double time_scale = 1.0;
+  bool workspace_constraint = false;
   double wall_time_s = 0.0;
 };
 
@@ -124,6 +142,9 @@ inline std::string summary_json(const std::vector<TrialRecord>& records, const S
   json.key("gamma").value(settings.gamma);
   json.key("altitude").value(settings.altitude);
   json.key("velocity_feedforward").value(settings.velocity_feedforward);
+  json.key("inner").value(to_string(settings.inner));
+  json.key("time_scale").value(settings.time_scale);
+  json.key("workspace_bound").value(settings.workspace_constraint ? "constraint" : "penalty");
   json.key("wall_time_s").value(settings.wall_time_s);
   for (SafetyMethod method : {SafetyMethod::sc_eto, SafetyMethod::eto}) {
     const MethodTally t = tally(records, method);
@@ -136,11 +157,13 @@ inline std::string summary_json(const std::vector<TrialRecord>& records, const S
     json.key("paper_success_rate").value(paper_success_rate(method));
     json.key("segments_leave_safe_set").value(t.segments_leave_safe_set);
     json.key("plan_collision_free").value(t.plan_collision_free);
+    json.key("plan_workspace_exits").value(t.plan_workspace_exits);
     json.key("obstacle_collisions").value(t.obstacle_collisions);
     json.key("workspace_exits").value(t.workspace_exits);
     json.key("median_min_clearance").value(t.median_min_clearance);
     json.key("median_max_tracking_error").value(t.median_max_tracking_error);
     json.key("median_solve_ms").value(t.median_solve_ms);
+    json.key("median_plan_mean_speed").value(t.median_plan_mean_speed);
     json.end_object();
   }
   json.end_object();
@@ -151,24 +174,33 @@ inline std::string table_markdown(const std::vector<TrialRecord>& records, const
   char text[1024];
   std::snprintf(text, sizeof text,
                 "# Monte-Carlo tracking study: collision-free flights\n\n"
-                "%d random start/goal pairs in the cluttered lab (seed %u, gamma = %g), each plan flown at %g m by a "
-                "simulated Crazyflie (MuJoCo) with the DSL PID controller at 10 Hz setpoints%s. Success = no collision "
-                "(a contact with an obstacle, or leaving the workspace).\n\n",
-                settings.trials, settings.seed, settings.gamma, settings.altitude,
+                "%d random start/goal pairs in the cluttered lab (seed %u, gamma = %g), planned with the %s inner solver, "
+                "each plan flown at %g m by a "
+                "simulated Crazyflie (MuJoCo) with the DSL PID controller at 10 Hz setpoints%s",
+                settings.trials, settings.seed, settings.gamma, to_string(settings.inner), settings.altitude,
                 settings.velocity_feedforward ? " carrying the plan's velocity" : " (positions only)");
   std::string table = text;
+  if (settings.time_scale != 1.0) {
+    std::snprintf(text, sizeof text, ", slowed down %g times (each setpoint held %g times as long)", settings.time_scale,
+                  settings.time_scale);
+    table += text;
+  }
+  if (settings.workspace_constraint) table += ", with the workspace a constraint of the plans";
+  table += ". Success = no collision (a contact with an obstacle, or leaving the workspace).\n\n";
   table +=
       "| method | paper (gym-pybullet-drones, 50 pairs) | ours, flown | collisions: obstacle / workspace | "
-      "plan clear of the solids (perfect tracking) | converged | certified | segments enter a buffered obstacle | "
-      "median min clearance (m) | median max tracking error (m) | median solve (ms) |\n"
-      "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+      "plan flown perfectly: collision-free | plan leaves the workspace | converged | certified | "
+      "segments enter a buffered obstacle | median min clearance (m) | median max tracking error (m) | "
+      "median solve (ms) |\n"
+      "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
   for (SafetyMethod method : {SafetyMethod::sc_eto, SafetyMethod::eto}) {
     const MethodTally t = tally(records, method);
     std::snprintf(text, sizeof text,
-                  "| %s | %.0f %% | %.0f %% (%d/%d) | %d / %d | %d/%d | %d/%d | %d/%d | %d/%d | %.3f | %.3f | %.0f |\n",
+                  "| %s | %.0f %% | %.0f %% (%d/%d) | %d / %d | %d/%d | %d/%d | %d/%d | %d/%d | %d/%d | %.3f | %.3f | %.0f |\n",
                   method == SafetyMethod::sc_eto ? "SC-ETO" : "ETO with distance constraints",
                   100.0 * paper_success_rate(method), 100.0 * t.success_rate(), t.collision_free, t.trials,
-                  t.obstacle_collisions, t.workspace_exits, t.plan_collision_free, t.trials, t.converged, t.trials,
+                  t.obstacle_collisions, t.workspace_exits, t.plan_collision_free, t.trials, t.plan_workspace_exits,
+                  t.trials, t.converged, t.trials,
                   t.certified, t.trials, t.segments_leave_safe_set, t.trials, t.median_min_clearance,
                   t.median_max_tracking_error, t.median_solve_ms);
     table += text;

@@ -62,12 +62,13 @@ class ProgressBar {
 };
 
 sceto_examples::TrialRecord run_trial(const sceto_examples::Scenario& lab, const sceto_examples::FlightSimulator& simulator,
-                                      int trial, const sceto_examples::StartGoalPair& pair, SafetyMethod method) {
+                                      const sceto::SolverSettings& solver, int trial, const sceto_examples::StartGoalPair& pair,
+                                      SafetyMethod method) {
   sceto_examples::Scenario scenario = lab;
   scenario.robots.front().start = pair.start;
   scenario.robots.front().goal = pair.goal;
   scenario.method = method;
-  const auto outcome = sceto_examples::make_planner(scenario)->plan(sceto::SolverSettings{});
+  const auto outcome = sceto_examples::make_planner(scenario)->plan(solver);
   sceto_examples::TrialRecord record;
   record.trial = trial;
   record.method = method;
@@ -80,9 +81,18 @@ sceto_examples::TrialRecord run_trial(const sceto_examples::Scenario& lab, const
   record.iterations = outcome.report.inner_iterations;
   record.solve_ms = outcome.report.solve_time_ms;
   record.ergodic_metric = outcome.ergodic_metric;
+  const Eigen::Matrix2Xd positions = outcome.positions();
   record.plan_clearance = sceto_examples::path_clearance(simulator.solids(), simulator.drone().collision_radius(),
-                                                        outcome.positions(), simulator.settings().altitude);
-  record.flight = simulator.fly_plan(outcome.positions(), scenario.dt);
+                                                        positions, simulator.settings().altitude);
+  record.plan_workspace_excess = sceto_examples::workspace_excess(scenario.workspace_lower, scenario.workspace_upper, positions);
+  if (positions.cols() > 1) {
+    const Eigen::VectorXd speeds =
+        (positions.rightCols(positions.cols() - 1) - positions.leftCols(positions.cols() - 1)).colwise().norm() /
+        scenario.dt;
+    record.plan_mean_speed = speeds.mean();
+    record.plan_max_speed = speeds.maxCoeff();
+  }
+  record.flight = simulator.fly_plan(positions, scenario.dt);
   return record;
 }
 
@@ -96,6 +106,9 @@ int main(int argc, char** argv) {
   bool force = false;
   bool quiet = false;
   bool velocity_feedforward = false;
+  std::string inner = "second-order";
+  double time_scale = 1.0;
+  bool workspace_constraint = false;
   CLI::App app{"The SC-ETO paper's Monte-Carlo tracking study: random start/goal pairs in the cluttered lab, planned\n"
                "with SC-ETO and with ETO (distance constraints), certified, and flown by a simulated Crazyflie in\n"
                "MuJoCo. Writes results.csv, summary.json, table.md and flights.svg."};
@@ -105,6 +118,14 @@ int main(int argc, char** argv) {
   app.add_option("--out", out_option, "Directory for the output files")->capture_default_str();
   app.add_flag("--velocity-feedforward", velocity_feedforward,
                "Send the plan's velocity with each position setpoint (default: positions only)");
+  app.add_option("--inner", inner, "Inner solver of the augmented Lagrangian (first-order: the paper's own method)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"second-order", "first-order"}));
+  app.add_option("--time-scale", time_scale,
+                 "Fly each plan this many times slower than planned, in [1, 100] (a diagnostic of tracking lag)")
+      ->capture_default_str();
+  app.add_flag("--workspace-constraint", workspace_constraint,
+               "Keep the plans inside the workspace by a constraint (default: the paper's penalty)");
   app.add_flag("--force", force, "Overwrite existing output files");
   app.add_flag("--quiet", quiet, "Print nothing but errors");
   try {
@@ -127,8 +148,13 @@ int main(int argc, char** argv) {
     sceto_examples::check_gamma(gamma, "--gamma");
     lab = sceto_examples::parse_scenario(sceto_examples::embedded_scenarios::cluttered_lab_json);
     lab.gamma = gamma;
+    lab.workspace_constraint = workspace_constraint;
     sceto_examples::FlightSettings flight;
     flight.velocity_feedforward = velocity_feedforward;
+    if (!(time_scale >= 1.0 && time_scale <= 100.0)) {
+      throw sceto_examples::InputError("--time-scale: must lie in [1, 100], got " + sceto_examples::detail::format(time_scale));
+    }
+    flight.time_scale = time_scale;
     simulator = std::make_unique<sceto_examples::FlightSimulator>(lab.workspace_lower, lab.workspace_upper,
                                                                   lab.obstacles, sceto_examples::CrazyflieParameters{},
                                                                   flight);
@@ -139,6 +165,8 @@ int main(int argc, char** argv) {
     return exit_bad_input;
   }
 
+  sceto::SolverSettings solver;
+  solver.inner = inner == "first-order" ? sceto::InnerMethod::first_order : sceto::InnerMethod::second_order;
   const auto started = std::chrono::steady_clock::now();
   const auto elapsed = [&]() { return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count(); };
   const ProgressBar progress(trials, quiet);
@@ -147,7 +175,7 @@ int main(int argc, char** argv) {
   bool sc_eto_all_good = true;
   for (int trial = 0; trial < trials; ++trial) {
     for (SafetyMethod method : {SafetyMethod::sc_eto, SafetyMethod::eto}) {
-      records.push_back(run_trial(lab, *simulator, trial, pairs[static_cast<std::size_t>(trial)], method));
+      records.push_back(run_trial(lab, *simulator, solver, trial, pairs[static_cast<std::size_t>(trial)], method));
       const auto& r = records.back();
       if (method == SafetyMethod::sc_eto) {
         sc_eto_free += !r.flight.collision;
@@ -165,6 +193,9 @@ int main(int argc, char** argv) {
   settings.gamma = gamma;
   settings.altitude = simulator->settings().altitude;
   settings.velocity_feedforward = velocity_feedforward;
+  settings.inner = solver.inner;
+  settings.time_scale = time_scale;
+  settings.workspace_constraint = workspace_constraint;
   settings.wall_time_s = elapsed();
   try {
     sceto_examples::create_output_directory(out);

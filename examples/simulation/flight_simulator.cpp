@@ -60,6 +60,9 @@ FlightSimulator::FlightSimulator(const Vec2& workspace_lower, const Vec2& worksp
   if (steps_per_control_ < 1 || std::abs(ratio - steps_per_control_) > 1e-9 * ratio) {
     throw std::invalid_argument("the control period must be a whole number of physics timesteps");
   }
+  if (!(settings.time_scale >= 1.0 && settings.time_scale <= 100.0)) {
+    throw std::invalid_argument("the time scale must lie in [1, 100], got " + detail::format(settings.time_scale));
+  }
   mujoco_->model = compile_model(crazyflie_world_mjcf(drone_, solids_, settings_.world, 0.0, 0.0, 0.0));
   mujoco_->drone_body = mj_name2id(mujoco_->model, mjOBJ_BODY, drone_body_name());
   mujoco_->drone_geom = mj_name2id(mujoco_->model, mjOBJ_GEOM, drone_geom_name());
@@ -183,15 +186,17 @@ FlightRecord FlightSimulator::fly_plan(const Eigen::Matrix2Xd& positions, double
   Eigen::Matrix3Xd setpoints(3, positions.cols());
   setpoints.topRows<2>() = positions;
   setpoints.row(2).setConstant(settings_.altitude);
-  const double duration = static_cast<double>(std::max<Eigen::Index>(positions.cols() - 1, 0)) * dt + settings_.hold_time;
+  const double period = dt * settings_.time_scale;
+  const double duration =
+      static_cast<double>(std::max<Eigen::Index>(positions.cols() - 1, 0)) * period + settings_.hold_time;
   Eigen::Matrix3Xd velocities;
   if (settings_.velocity_feedforward) {
     velocities = Eigen::Matrix3Xd::Zero(3, positions.cols());
     for (Eigen::Index t = 0; t + 1 < positions.cols(); ++t) {
-      velocities.col(t).head<2>() = (positions.col(t + 1) - positions.col(t)) / dt;
+      velocities.col(t).head<2>() = (positions.col(t + 1) - positions.col(t)) / period;
     }
   }
-  return fly(setpoints, dt, duration, velocities);
+  return fly(setpoints, period, duration, velocities);
 }
 
 }  // namespace sceto_examples

@@ -26,6 +26,10 @@ struct FlightSettings {
   // Whether a plan's setpoints carry its velocity (the step to the next sample over dt) for the
   // controller's velocity term, or only positions, as position setpoints on the hardware do.
   bool velocity_feedforward = false;
+  // How many times slower than planned a plan is flown: each sample is the setpoint for
+  // time_scale * dt. 1 flies the plan at its own speed, as the paper did; larger values are a
+  // diagnostic of how much of a failure is tracking lag.
+  double time_scale = 1.0;
   WorldSettings world;
   DslPidGains gains;
 };
@@ -65,8 +69,8 @@ class FlightSimulator {
   FlightRecord fly(const Eigen::Matrix3Xd& setpoints, double period, double duration,
                    const Eigen::Matrix3Xd& velocities = Eigen::Matrix3Xd()) const;
 
-  // A plan's positions (2 x T, sampled every dt) flown at the settings' altitude, then held
-  // for the hold time; with velocities when the settings ask for them.
+  // A plan's positions (2 x T, sampled every dt) flown at the settings' altitude and time
+  // scale, then held for the hold time; with velocities when the settings ask for them.
   FlightRecord fly_plan(const Eigen::Matrix2Xd& positions, double dt) const;
 
   const CrazyflieParameters& drone() const { return drone_; }

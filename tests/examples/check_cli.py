@@ -309,6 +309,10 @@ def command_monte_carlo(options):
         for key, column in (("converged", "converged"), ("certified", "certified")):
             if counts[key] != sum(row[column] == "true" for row in mine):
                 fail("%s: summary.json's %s disagrees with results.csv" % (method, key))
+        perfect = sum(float(row["plan_clearance"]) >= 0 and float(row["plan_workspace_excess"]) <= 1e-6 for row in mine)
+        exits = sum(float(row["plan_workspace_excess"]) > 1e-6 for row in mine)
+        if counts["plan_collision_free"] != perfect or counts["plan_workspace_exits"] != exits:
+            fail("%s: summary.json's plan_collision_free or plan_workspace_exits disagrees with results.csv" % method)
         free = sum(row["collision"] == "false" for row in mine)
         if counts["collision_free"] != free or abs(counts["success_rate"] - free / options.trials) > 1e-12:
             fail("%s: summary.json's collision_free or success_rate disagrees with results.csv" % method)

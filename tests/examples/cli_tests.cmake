@@ -110,6 +110,8 @@ if(TARGET sceto-monte-carlo)
     "--expect=--trials: must lie in \\[1, 100000\\], got 0" -- --trials 0)
   sceto_cli_test(sceto-monte-carlo.bad_input.gamma bad-input sceto-monte-carlo
     "--expect=--gamma: gamma must lie in \\(0, 1., got 0" -- --gamma 0)
+  sceto_cli_test(sceto-monte-carlo.bad_input.time_scale bad-input sceto-monte-carlo
+    "--expect=--time-scale: must lie in \\[1, 100\\], got 0.5" -- --time-scale 0.5)
   sceto_cli_test(sceto-monte-carlo.bad_input.existing_outputs bad-input sceto-monte-carlo --existing table.md
     "--expect=table\\.md already exists.*pass --force" -- --trials 1)
 endif()

@@ -111,3 +111,22 @@ TEST_CASE("a moving setpoint lags by about D / P seconds per m/s without velocit
   CHECK(lagging.max_tracking_error == Approx(0.5 * 0.5).margin(0.02));
   CHECK(tracking.max_tracking_error < 0.5 * lagging.max_tracking_error);
 }
+
+TEST_CASE("a plan flown k times slower holds each sample k times as long and lags less") {
+  Eigen::Matrix2Xd line(2, 60);
+  for (Eigen::Index i = 0; i < line.cols(); ++i) line.col(i) << 0.05 * static_cast<double>(i), 0.0;  // 0.5 m/s
+  sceto_examples::FlightSettings settings;
+  settings.velocity_feedforward = true;  // without the hold's offset, the lag alone
+  const FlightSimulator as_planned({-5, -5}, {5, 5}, {}, {}, settings);
+  settings.time_scale = 4.0;
+  const FlightSimulator slowed({-5, -5}, {5, 5}, {}, {}, settings);
+  const auto fast = as_planned.fly_plan(line, 0.1);
+  const auto slow = slowed.fly_plan(line, 0.1);
+  CHECK(fast.duration == Approx(59 * 0.1 + settings.hold_time).margin(1e-9));
+  CHECK(slow.duration == Approx(59 * 0.4 + settings.hold_time).margin(1e-9));
+  CHECK(slow.positions.col(slow.positions.cols() - 1).x() == Approx(line(0, 59)).margin(0.01));
+  CHECK(slow.max_tracking_error < 0.5 * fast.max_tracking_error);
+  settings.time_scale = 0.5;
+  CHECK_THROWS_WITH(FlightSimulator({-5, -5}, {5, 5}, {}, {}, settings),
+                    Catch::Matchers::Equals("the time scale must lie in [1, 100], got 0.5"));
+}
