@@ -123,6 +123,7 @@ inline std::string summary_json(const PlanRequest& request, const PlanOutcome& o
   json.key("certified").value(outcome.certified());
   json.key("iterations").value(report.inner_iterations);
   json.key("outer_iterations").value(report.outer_iterations);
+  json.key("restarts").value(report.restarts);
   json.key("solve_ms").value(report.solve_time_ms);
   json.key("ergodic_metric").value(outcome.ergodic_metric);
   json.key("objective").value(report.objective);

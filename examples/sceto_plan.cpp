@@ -50,8 +50,9 @@ void print_summary(const sceto_examples::PlanOutcome& outcome, double dt, const 
   std::printf("  status          %s", sceto::to_string(report.status));
   if (report.reason != sceto::to_string(report.status)) std::printf(": %s", report.reason.c_str());
   std::printf("\n");
-  std::printf("  iterations      %d (%d outer) in %.1f ms\n", report.inner_iterations, report.outer_iterations,
-              report.solve_time_ms);
+  std::printf("  iterations      %d (%d outer", report.inner_iterations, report.outer_iterations);
+  if (report.restarts > 0) std::printf(", %d %s after a stall", report.restarts, report.restarts == 1 ? "restart" : "restarts");
+  std::printf(") in %.1f ms\n", report.solve_time_ms);
   std::printf("  ergodic metric  E = %.17g\n", outcome.ergodic_metric);
   std::printf("  max violation   %.3g\n", report.max_violation);
   if (outcome.robots > 1) {

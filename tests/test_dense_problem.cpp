@@ -101,6 +101,8 @@ TEST_CASE("contradictory constraints end in a non-converged status") {
     CHECK(result.report.status != sceto::SolverStatus::converged);
     CHECK(result.report.max_violation > 0.5);
     CHECK_FALSE(result.report.reason.empty());
+    // The second-order method begins again after its stall, and stalls again.
+    CHECK(result.report.restarts == (inner == sceto::InnerMethod::second_order ? settings.stall_restarts : 0));
   }
 }
 

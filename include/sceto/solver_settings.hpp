@@ -55,6 +55,14 @@ struct SolverSettings {
   double max_penalty = 1e9;
   double feasibility_decrease = 0.25;
 
+  // After a stall, the second-order method solves again from the same guess, with zero
+  // multipliers and the initial penalty multiplied by restart_penalty_factor, up to this many
+  // times. A stall is often a point that minimises the violation only locally, reached along
+  // one penalty path: in the cluttered lab with the workspace as a constraint, 4 of 50 plans
+  // stalled near their start from a penalty of 10, and all 4 converged from 100.
+  int stall_restarts = 1;
+  double restart_penalty_factor = 10.0;
+
   // Inner tolerance on |grad L_A|: loose first, tightened by this factor each outer iteration
   // down to stationarity_tolerance.
   double initial_inner_tolerance = 1e-2;
@@ -96,6 +104,7 @@ struct SolverReport {
   std::string reason;
   int outer_iterations = 0;
   int inner_iterations = 0;
+  int restarts = 0;  // solves begun again after a stall (both counts above include them)
   double objective = 0.0;
   double max_violation = 0.0;
   double stationarity = 0.0;

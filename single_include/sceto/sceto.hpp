@@ -2591,6 +2591,14 @@ struct SolverSettings {
   double max_penalty = 1e9;
   double feasibility_decrease = 0.25;
 
+  // After a stall, the second-order method solves again from the same guess, with zero
+  // multipliers and the initial penalty multiplied by restart_penalty_factor, up to this many
+  // times. A stall is often a point that minimises the violation only locally, reached along
+  // one penalty path: in the cluttered lab with the workspace as a constraint, 4 of 50 plans
+  // stalled near their start from a penalty of 10, and all 4 converged from 100.
+  int stall_restarts = 1;
+  double restart_penalty_factor = 10.0;
+
   // Inner tolerance on |grad L_A|: loose first, tightened by this factor each outer iteration
   // down to stationarity_tolerance.
   double initial_inner_tolerance = 1e-2;
@@ -2632,6 +2640,7 @@ struct SolverReport {
   std::string reason;
   int outer_iterations = 0;
   int inner_iterations = 0;
+  int restarts = 0;  // solves begun again after a stall (both counts above include them)
   double objective = 0.0;
   double max_violation = 0.0;
   double stationarity = 0.0;
@@ -2680,7 +2689,7 @@ class AugmentedLagrangian {
  public:
   AugmentedLagrangian(Nlp& nlp, const SolverSettings& settings) : nlp_(nlp), settings_(settings) {
     const Eigen::Index n = nlp.size(), me = nlp.equalities(), mi = nlp.inequalities();
-    for (auto* v : {&gradient_, &lagrangian_gradient_, &direction_, &candidate_, &step_, &model_product_, &change_,
+    for (auto* v : {&gradient_, &guess_, &lagrangian_gradient_, &direction_, &candidate_, &step_, &model_product_, &change_,
                     &matrix_change_, &rhs_, &trial_, &rms_, &cg_residual_, &cg_preconditioned_, &cg_direction_,
                     &cg_product_, &cg_factorised_product_}) {
       v->resize(n);
@@ -2694,12 +2703,33 @@ class AugmentedLagrangian {
     switching_rows_.resize(mi);
   }
 
-  // Solves from z (overwritten with the result), with zero initial multipliers.
+  // Solves from z (overwritten with the result), with zero initial multipliers; a stalled
+  // second-order solve begins again from z with a larger initial penalty (stall_restarts).
   SolverReport solve(Eigen::VectorXd& z) {
     const auto started = std::chrono::steady_clock::now();
     lambda_.setZero();
     mu_.setZero();
-    SolverReport report = settings_.inner == InnerMethod::second_order ? second_order(z) : first_order(z);
+    SolverReport report;
+    if (settings_.inner == InnerMethod::first_order) {
+      report = first_order(z);
+    } else {
+      guess_ = z;
+      double penalty = settings_.initial_penalty;
+      int inner = 0, outer = 0;
+      for (int attempt = 0;; ++attempt) {
+        report = second_order(z, penalty);
+        inner += report.inner_iterations;
+        outer += report.outer_iterations;
+        report.restarts = attempt;
+        if (report.status != SolverStatus::stalled || attempt >= settings_.stall_restarts) break;
+        z = guess_;
+        lambda_.setZero();
+        mu_.setZero();
+        penalty = std::min(penalty * settings_.restart_penalty_factor, settings_.max_penalty);
+      }
+      report.inner_iterations = inner;
+      report.outer_iterations = outer;
+    }
     report.solve_time_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
     return report;
@@ -2755,10 +2785,10 @@ class AugmentedLagrangian {
     return report;
   }
 
-  SolverReport second_order(Eigen::VectorXd& z) {
+  SolverReport second_order(Eigen::VectorXd& z, double initial_penalty) {
     SolverReport report;
-    rho_eq_.setConstant(settings_.initial_penalty);
-    rho_in_.setConstant(settings_.initial_penalty);
+    rho_eq_.setConstant(initial_penalty);
+    rho_in_.setConstant(initial_penalty);
     model_activity_.setZero();
     double inner_tolerance = settings_.initial_inner_tolerance;
     double f = evaluate_augmented(z);
@@ -3039,7 +3069,7 @@ class AugmentedLagrangian {
 
   Nlp& nlp_;
   SolverSettings settings_;
-  Eigen::VectorXd gradient_, lagrangian_gradient_, direction_, rhs_, trial_, rms_;
+  Eigen::VectorXd gradient_, guess_, lagrangian_gradient_, direction_, rhs_, trial_, rms_;
   Eigen::VectorXd candidate_, step_, model_product_, change_, matrix_change_, zero_eq_;
   Eigen::VectorXd eq_, eq_trial_, lambda_, rho_eq_, y_eq_, previous_eq_;
   Eigen::VectorXd in_, in_trial_, mu_, rho_in_, y_in_, w_in_, previous_in_;

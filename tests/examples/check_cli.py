@@ -71,7 +71,7 @@ def check_plan_files(out_dir, rows, expect_exit):
 
     with open(os.path.join(out_dir, "summary.json")) as file:
         summary = json.load(file)
-    for key in ("status", "reason", "converged", "certified", "iterations", "solve_ms", "ergodic_metric",
+    for key in ("status", "reason", "converged", "certified", "iterations", "restarts", "solve_ms", "ergodic_metric",
                 "objective", "max_violation", "min_barrier", "min_dcbf_margin", "min_segment", "failures"):
         if key not in summary:
             fail("summary.json has no '%s'" % key)

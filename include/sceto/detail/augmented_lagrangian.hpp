@@ -36,7 +36,7 @@ class AugmentedLagrangian {
  public:
   AugmentedLagrangian(Nlp& nlp, const SolverSettings& settings) : nlp_(nlp), settings_(settings) {
     const Eigen::Index n = nlp.size(), me = nlp.equalities(), mi = nlp.inequalities();
-    for (auto* v : {&gradient_, &lagrangian_gradient_, &direction_, &candidate_, &step_, &model_product_, &change_,
+    for (auto* v : {&gradient_, &guess_, &lagrangian_gradient_, &direction_, &candidate_, &step_, &model_product_, &change_,
                     &matrix_change_, &rhs_, &trial_, &rms_, &cg_residual_, &cg_preconditioned_, &cg_direction_,
                     &cg_product_, &cg_factorised_product_}) {
       v->resize(n);
@@ -50,12 +50,33 @@ class AugmentedLagrangian {
     switching_rows_.resize(mi);
   }
 
-  // Solves from z (overwritten with the result), with zero initial multipliers.
+  // Solves from z (overwritten with the result), with zero initial multipliers; a stalled
+  // second-order solve begins again from z with a larger initial penalty (stall_restarts).
   SolverReport solve(Eigen::VectorXd& z) {
     const auto started = std::chrono::steady_clock::now();
     lambda_.setZero();
     mu_.setZero();
-    SolverReport report = settings_.inner == InnerMethod::second_order ? second_order(z) : first_order(z);
+    SolverReport report;
+    if (settings_.inner == InnerMethod::first_order) {
+      report = first_order(z);
+    } else {
+      guess_ = z;
+      double penalty = settings_.initial_penalty;
+      int inner = 0, outer = 0;
+      for (int attempt = 0;; ++attempt) {
+        report = second_order(z, penalty);
+        inner += report.inner_iterations;
+        outer += report.outer_iterations;
+        report.restarts = attempt;
+        if (report.status != SolverStatus::stalled || attempt >= settings_.stall_restarts) break;
+        z = guess_;
+        lambda_.setZero();
+        mu_.setZero();
+        penalty = std::min(penalty * settings_.restart_penalty_factor, settings_.max_penalty);
+      }
+      report.inner_iterations = inner;
+      report.outer_iterations = outer;
+    }
     report.solve_time_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
     return report;
@@ -111,10 +132,10 @@ class AugmentedLagrangian {
     return report;
   }
 
-  SolverReport second_order(Eigen::VectorXd& z) {
+  SolverReport second_order(Eigen::VectorXd& z, double initial_penalty) {
     SolverReport report;
-    rho_eq_.setConstant(settings_.initial_penalty);
-    rho_in_.setConstant(settings_.initial_penalty);
+    rho_eq_.setConstant(initial_penalty);
+    rho_in_.setConstant(initial_penalty);
     model_activity_.setZero();
     double inner_tolerance = settings_.initial_inner_tolerance;
     double f = evaluate_augmented(z);
@@ -395,7 +416,7 @@ class AugmentedLagrangian {
 
   Nlp& nlp_;
   SolverSettings settings_;
-  Eigen::VectorXd gradient_, lagrangian_gradient_, direction_, rhs_, trial_, rms_;
+  Eigen::VectorXd gradient_, guess_, lagrangian_gradient_, direction_, rhs_, trial_, rms_;
   Eigen::VectorXd candidate_, step_, model_product_, change_, matrix_change_, zero_eq_;
   Eigen::VectorXd eq_, eq_trial_, lambda_, rho_eq_, y_eq_, previous_eq_;
   Eigen::VectorXd in_, in_trial_, mu_, rho_in_, y_in_, w_in_, previous_in_;
