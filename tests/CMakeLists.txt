@@ -48,6 +48,7 @@ sceto_add_test(test_barrier test_barrier.cpp)
 sceto_add_test(test_problem test_problem.cpp)
 sceto_add_test(test_certificate test_certificate.cpp)
 sceto_add_test(test_dense_problem test_dense_problem.cpp)
+sceto_add_test(test_solver_settings test_solver_settings.cpp)
 # The full-size lab solves take seconds each, and ten times that under the sanitizers, so the
 # sanitized run keeps the short-horizon solve and leaves the full-size ones to the optimised run.
 if(SCETO_SANITIZE)

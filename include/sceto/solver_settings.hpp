@@ -2,6 +2,8 @@
 
 #include <string>
 
+#include <sceto/detail/validation.hpp>
+
 namespace sceto {
 
 // The inner strategy of the augmented-Lagrangian solver.
@@ -110,5 +112,65 @@ struct SolverReport {
   double stationarity = 0.0;
   double solve_time_ms = 0.0;
 };
+
+// Throws std::invalid_argument naming the first setting outside its range. Every solve checks
+// its settings this way before it starts.
+inline void validate(const SolverSettings& settings) {
+  const std::string what = "SolverSettings";
+  const auto require_at_least = [&](int value, int least, const char* name) {
+    if (value < least) {
+      detail::throw_invalid(what, std::string(name) + " must be at least " + std::to_string(least) + ", got " +
+                                      std::to_string(value));
+    }
+  };
+  const auto require_fraction = [&](double value, const char* name) {
+    if (!(value > 0.0 && value <= 1.0)) {
+      detail::throw_invalid(what, std::string(name) + " must lie in (0, 1], got " + detail::format_number(value));
+    }
+  };
+  detail::require_positive(settings.feasibility_tolerance, what, "feasibility_tolerance");
+  detail::require_positive(settings.stationarity_tolerance, what, "stationarity_tolerance");
+  require_at_least(settings.max_outer_iterations, 1, "max_outer_iterations");
+  require_at_least(settings.max_inner_iterations, 1, "max_inner_iterations");
+  detail::require_positive(settings.initial_penalty, what, "initial_penalty");
+  detail::require_positive(settings.max_penalty, what, "max_penalty");
+  if (settings.max_penalty < settings.initial_penalty) {
+    detail::throw_invalid(what, "max_penalty " + detail::format_number(settings.max_penalty) +
+                                    " is below initial_penalty " + detail::format_number(settings.initial_penalty));
+  }
+  detail::require_finite(settings.penalty_growth, what, "penalty_growth");
+  if (!(settings.penalty_growth > 1.0)) {
+    detail::throw_invalid(what, "penalty_growth must exceed 1, got " + detail::format_number(settings.penalty_growth));
+  }
+  require_fraction(settings.feasibility_decrease, "feasibility_decrease");
+  require_at_least(settings.stall_restarts, 0, "stall_restarts");
+  detail::require_finite(settings.restart_penalty_factor, what, "restart_penalty_factor");
+  if (!(settings.restart_penalty_factor >= 1.0)) {
+    detail::throw_invalid(what, "restart_penalty_factor must be at least 1, got " +
+                                    detail::format_number(settings.restart_penalty_factor));
+  }
+  detail::require_positive(settings.initial_inner_tolerance, what, "initial_inner_tolerance");
+  require_fraction(settings.inner_tolerance_decrease, "inner_tolerance_decrease");
+  detail::require_positive(settings.multiplier_bound, what, "multiplier_bound");
+  require_at_least(settings.active_set_iterations, 0, "active_set_iterations");
+  require_at_least(settings.conjugate_gradient_iterations, 0, "conjugate_gradient_iterations");
+  detail::require_positive(settings.conjugate_gradient_tolerance, what, "conjugate_gradient_tolerance");
+  detail::require_finite(settings.regularization, what, "regularization");
+  if (settings.regularization < 0.0) {
+    detail::throw_invalid(what, "regularization must not be negative, got " + detail::format_number(settings.regularization));
+  }
+  require_at_least(settings.first_order_iterations, 1, "first_order_iterations");
+  detail::require_positive(settings.learning_rate, what, "learning_rate");
+  if (!(settings.rmsprop_decay >= 0.0 && settings.rmsprop_decay < 1.0)) {
+    detail::throw_invalid(what, "rmsprop_decay must lie in [0, 1), got " + detail::format_number(settings.rmsprop_decay));
+  }
+  detail::require_positive(settings.rmsprop_epsilon, what, "rmsprop_epsilon");
+  detail::require_positive(settings.first_order_penalty, what, "first_order_penalty");
+  detail::require_finite(settings.first_order_lagrangian_change, what, "first_order_lagrangian_change");
+  if (settings.first_order_lagrangian_change < 0.0) {
+    detail::throw_invalid(what, "first_order_lagrangian_change must not be negative, got " +
+                                    detail::format_number(settings.first_order_lagrangian_change));
+  }
+}
 
 }  // namespace sceto

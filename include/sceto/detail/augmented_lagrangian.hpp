@@ -35,6 +35,7 @@ template <class Nlp>
 class AugmentedLagrangian {
  public:
   AugmentedLagrangian(Nlp& nlp, const SolverSettings& settings) : nlp_(nlp), settings_(settings) {
+    validate(settings);
     const Eigen::Index n = nlp.size(), me = nlp.equalities(), mi = nlp.inequalities();
     for (auto* v : {&gradient_, &guess_, &lagrangian_gradient_, &direction_, &candidate_, &step_, &model_product_, &change_,
                     &matrix_change_, &rhs_, &trial_, &rms_, &cg_residual_, &cg_preconditioned_, &cg_direction_,
