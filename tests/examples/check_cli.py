@@ -15,6 +15,7 @@
   monte-carlo   the study writes results.csv (a row per trial and method, both methods on the
                 same pair), summary.json (counts that agree with the rows), table.md and
                 flights.svg (well formed XML), and every SC-ETO plan converged and is certified
+                (second-order solver); summary.json records the options the study was given
 
 Each check works in its own fresh directory, --work-dir, passing its out/ subdirectory to the
 program as --out. Arguments after -- go to the program.
@@ -301,6 +302,15 @@ def command_monte_carlo(options):
         fail("results.csv has %d rows, expected %d" % (len(rows), 2 * options.trials))
     with open(os.path.join(out_dir, "summary.json")) as file:
         summary = json.load(file)
+    arguments = options.arguments
+    asked = {
+        "inner": arguments[arguments.index("--inner") + 1] if "--inner" in arguments else "second-order",
+        "time_scale": float(arguments[arguments.index("--time-scale") + 1]) if "--time-scale" in arguments else 1.0,
+        "workspace_bound": "constraint" if "--workspace-constraint" in arguments else "penalty",
+    }
+    for key, value in asked.items():
+        if summary.get(key) != value:
+            fail("summary.json: %s is %r, but the study was asked for %r" % (key, summary.get(key), value))
     for method in ("sc-eto", "eto"):
         mine = [row for row in rows if row["method"] == method]
         counts = summary[method]
@@ -321,7 +331,8 @@ def command_monte_carlo(options):
         if len(pair) != 2 or pair[0] != pair[1]:
             fail("trial %d: the two methods did not plan the same start and goal" % trial)
     for row in rows:
-        if row["method"] == "sc-eto" and (row["converged"] != "true" or row["certified"] != "true"):
+        if (asked["inner"] == "second-order" and row["method"] == "sc-eto"
+                and (row["converged"] != "true" or row["certified"] != "true")):
             fail("trial %s: the SC-ETO plan is not converged and certified" % row["trial"])
         if row["collision"] == "true" and not row["collision_with"]:
             fail("trial %s: a collision without what it hit" % row["trial"])

@@ -105,6 +105,10 @@ sceto_cli_test(sceto-gamma-sweep.bad_input.existing_outputs bad-input sceto-gamm
 if(TARGET sceto-monte-carlo)
   if(NOT SCETO_SANITIZE)
     sceto_cli_test(sceto-monte-carlo.three_trials monte-carlo sceto-monte-carlo --trials 3 -- --trials 3 --quiet)
+    # The diagnostic options, recorded in summary.json: the paper's own solver, slower flights
+    # and the workspace as a constraint.
+    sceto_cli_test(sceto-monte-carlo.diagnostics monte-carlo sceto-monte-carlo --trials 1
+      -- --trials 1 --inner first-order --time-scale 4 --workspace-constraint --quiet)
   endif()
   sceto_cli_test(sceto-monte-carlo.bad_input.trials bad-input sceto-monte-carlo
     "--expect=--trials: must lie in \\[1, 100000\\], got 0" -- --trials 0)
