@@ -31,11 +31,12 @@ struct TrialRecord {
   bool segments_clear = false;  // every segment outside the buffered obstacles, within the certificate's tolerance
   // What perfect tracking would keep: the plan's own clearance from the obstacle solids for the
   // drone's sphere along its segments, and how far the plan goes outside the workspace (the
-  // paper's workspace term is a penalty, so a plan may; leaving counts from 1e-6 m, the
-  // feasibility a constrained plan is solved to).
+  // paper's workspace term is a penalty, so a plan may). A plan leaves the workspace when it
+  // goes farther out than the solver's feasibility tolerance, which applies to positions
+  // scaled to the unit box.
   double plan_clearance = 0.0;
   double plan_workspace_excess = 0.0;
-  bool plan_leaves_workspace() const { return plan_workspace_excess > 1e-6; }
+  bool plan_leaves_workspace = false;
   // The plan's speed between samples, mean and largest (m/s): how fast the drone must follow.
   double plan_mean_speed = 0.0;
   double plan_max_speed = 0.0;
@@ -87,8 +88,8 @@ inline MethodTally tally(const std::vector<TrialRecord>& records, SafetyMethod m
     t.certified += r.certified;
     t.collision_free += !r.flight.collision;
     t.segments_leave_safe_set += !r.segments_clear;
-    t.plan_collision_free += r.plan_clearance >= 0.0 && !r.plan_leaves_workspace();
-    t.plan_workspace_exits += r.plan_leaves_workspace();
+    t.plan_collision_free += r.plan_clearance >= 0.0 && !r.plan_leaves_workspace;
+    t.plan_workspace_exits += r.plan_leaves_workspace;
     t.obstacle_collisions += r.flight.collision && !r.flight.left_workspace;
     t.workspace_exits += r.flight.left_workspace;
     clearance.push_back(r.flight.min_clearance);
@@ -107,15 +108,15 @@ inline std::string results_csv(const std::vector<TrialRecord>& records) {
   std::string csv =
       "trial,method,start_x,start_y,goal_x,goal_y,converged,certified,collision,collision_with,min_clearance,"
       "max_tracking_error,solve_ms,iterations,ergodic_metric,min_segment_barrier,plan_clearance,plan_workspace_excess,"
-      "plan_mean_speed,plan_max_speed\n";
+      "plan_leaves_workspace,plan_mean_speed,plan_max_speed\n";
   for (const auto& r : records) {
     char line[512];
-    std::snprintf(line, sizeof line, "%d,%s,%.17g,%.17g,%.17g,%.17g,%s,%s,%s,%s,%.17g,%.17g,%.17g,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
+    std::snprintf(line, sizeof line, "%d,%s,%.17g,%.17g,%.17g,%.17g,%s,%s,%s,%s,%.17g,%.17g,%.17g,%d,%.17g,%.17g,%.17g,%.17g,%s,%.17g,%.17g\n",
                   r.trial, to_string(r.method), r.pair.start[0], r.pair.start[1], r.pair.goal[0], r.pair.goal[1],
                   r.converged ? "true" : "false", r.certified ? "true" : "false", r.flight.collision ? "true" : "false",
                   r.flight.collision_with.c_str(), r.flight.min_clearance, r.flight.max_tracking_error, r.solve_ms,
                   r.iterations, r.ergodic_metric, r.min_segment, r.plan_clearance, r.plan_workspace_excess,
-                  r.plan_mean_speed, r.plan_max_speed);
+                  r.plan_leaves_workspace ? "true" : "false", r.plan_mean_speed, r.plan_max_speed);
     csv += line;
   }
   return csv;

@@ -2,12 +2,14 @@
 // Dong, Abraham, ICRA 2023) with MuJoCo in place of PyBullet. Random start/goal pairs in the
 // cluttered lab are planned with SC-ETO and with the ETO baseline (distance constraints at the
 // samples only), each plan is certified, then flown at 0.4 m by a simulated Crazyflie with the
-// DSL PID controller at 10 Hz setpoints; a flight succeeds when it touches no obstacle and stays
-// in the workspace. Writes results.csv, summary.json, table.md and flights.svg.
+// DSL PID controller at 10 Hz setpoints (slower with --time-scale); a flight succeeds when it
+// touches no obstacle and stays in the workspace. Writes results.csv, summary.json, table.md
+// and flights.svg.
 //
 // Exit codes: 0 every SC-ETO plan converged, certified and flew collision-free; 3 one did not
 // (the files are written); 2 bad input, nothing written; 1 a file could not be written.
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <exception>
@@ -85,6 +87,9 @@ sceto_examples::TrialRecord run_trial(const sceto_examples::Scenario& lab, const
   record.plan_clearance = sceto_examples::path_clearance(simulator.solids(), simulator.drone().collision_radius(),
                                                         positions, simulator.settings().altitude);
   record.plan_workspace_excess = sceto_examples::workspace_excess(scenario.workspace_lower, scenario.workspace_upper, positions);
+  const double extent = std::max(scenario.workspace_upper[0] - scenario.workspace_lower[0],
+                                 scenario.workspace_upper[1] - scenario.workspace_lower[1]);
+  record.plan_leaves_workspace = record.plan_workspace_excess > solver.feasibility_tolerance * extent;
   if (positions.cols() > 1) {
     const Eigen::VectorXd speeds =
         (positions.rightCols(positions.cols() - 1) - positions.leftCols(positions.cols() - 1)).colwise().norm() /

@@ -83,26 +83,6 @@ TEST_CASE("seeded random start and goal pairs in the lab all converge and certif
   }
 }
 
-TEST_CASE("a lab plan that stalls along its first penalty path converges after a restart", "[lab]") {
-  // A pair of the Monte-Carlo study (seed 10, trial 1) with the workspace as a constraint: from
-  // a penalty of 10 the solve ends at a point that misses the start by about 3 mm.
-  LabProblem problem = cluttered_lab({2.041626097458595, -0.8867271981407924}, {0.9226099670845753, -0.3232995971577407},
-                                     sceto::SafetyConstraint::dcbf);
-  problem.set_workspace_bound(sceto::WorkspaceBound::constraint);
-  sceto::SolverSettings once;
-  once.stall_restarts = 0;
-  const auto stalled = sceto::solve(problem, once);
-  CHECK(stalled.report.status == sceto::SolverStatus::stalled);
-  CHECK(stalled.report.restarts == 0);
-  CHECK_FALSE(sceto::certify(problem, stalled.plan).certified);
-  const auto restarted = sceto::solve(problem);
-  INFO(restarted.report.reason);
-  CHECK(restarted.report.status == sceto::SolverStatus::converged);
-  CHECK(restarted.report.restarts == 1);
-  CHECK(restarted.report.inner_iterations > stalled.report.inner_iterations);
-  CHECK(sceto::certify(problem, restarted.plan).certified);
-}
-
 TEST_CASE("a short plan in the cluttered lab converges and certifies") {
   // Fewer, longer steps (T = 40, dt = 0.5 s): the same obstacles at a fifth of the cost.
   const LabProblem problem = cluttered_lab({0.1, 0.0}, {2.0, 3.2}, sceto::SafetyConstraint::dcbf, 40, 0.5);
@@ -156,6 +136,32 @@ TEST_CASE("a whole solve from the straight line allocates nothing once the solve
   INFO(result.report.reason);
   CHECK(result.report.status == sceto::SolverStatus::converged);
   CHECK(result.report.inner_iterations > 100);
+}
+
+TEST_CASE("a lab plan that stalls along its first penalty path converges after a restart", "[lab]") {
+  // A pair of the Monte-Carlo study (seed 10, trial 1) with the workspace as a constraint: from
+  // a penalty of 10 the solve ends at a point that misses the start by about 3 mm.
+  LabProblem problem = cluttered_lab({2.041626097458595, -0.8867271981407924}, {0.9226099670845753, -0.3232995971577407},
+                                     sceto::SafetyConstraint::dcbf);
+  problem.set_workspace_bound(sceto::WorkspaceBound::constraint);
+  sceto::SolverSettings once;
+  once.stall_restarts = 0;
+  const auto stalled = sceto::solve(problem, once);
+  CHECK(stalled.report.status == sceto::SolverStatus::stalled);
+  CHECK(stalled.report.restarts == 0);
+  CHECK_FALSE(sceto::certify(problem, stalled.plan).certified);
+  // The restart begins where the stalled solve began, and allocates nothing either.
+  sceto::Solver<Model, Basis> solver(problem);
+  const sceto::Plan<Model> guess = problem.initial_guess();
+  sceto::PlanResult<Model> restarted;
+  restarted.plan = guess;
+  CHECK(allocations_in_solve(solver, guess, restarted) == 0);
+  INFO(restarted.report.reason);
+  CHECK(restarted.report.status == sceto::SolverStatus::converged);
+  CHECK(restarted.report.restarts == 1);
+  CHECK(restarted.report.inner_iterations > stalled.report.inner_iterations);
+  CHECK(restarted.report.outer_iterations > stalled.report.outer_iterations);
+  CHECK(sceto::certify(problem, restarted.plan).certified);
 }
 
 TEST_CASE("the allocation check does see the solver's heap use") {

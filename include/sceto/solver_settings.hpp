@@ -61,7 +61,9 @@ struct SolverSettings {
   // multipliers and the initial penalty multiplied by restart_penalty_factor, up to this many
   // times. A stall is often a point that minimises the violation only locally, reached along
   // one penalty path: in the cluttered lab with the workspace as a constraint, 4 of 50 plans
-  // stalled near their start from a penalty of 10, and all 4 converged from 100.
+  // stalled near their start from a penalty of 10, and all 4 converged from 100. There is no
+  // restart when the penalty cannot grow (a factor of 1, or the initial penalty at the
+  // maximum); the report and the plan are those of the last attempt.
   int stall_restarts = 1;
   double restart_penalty_factor = 10.0;
 

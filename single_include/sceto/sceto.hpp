@@ -2596,7 +2596,9 @@ struct SolverSettings {
   // multipliers and the initial penalty multiplied by restart_penalty_factor, up to this many
   // times. A stall is often a point that minimises the violation only locally, reached along
   // one penalty path: in the cluttered lab with the workspace as a constraint, 4 of 50 plans
-  // stalled near their start from a penalty of 10, and all 4 converged from 100.
+  // stalled near their start from a penalty of 10, and all 4 converged from 100. There is no
+  // restart when the penalty cannot grow (a factor of 1, or the initial penalty at the
+  // maximum); the report and the plan are those of the last attempt.
   int stall_restarts = 1;
   double restart_penalty_factor = 10.0;
 
@@ -2783,15 +2785,19 @@ class AugmentedLagrangian {
         inner += report.inner_iterations;
         outer += report.outer_iterations;
         report.restarts = attempt;
-        if (report.status != SolverStatus::stalled || attempt >= settings_.stall_restarts) break;
+        const double next = std::min(penalty * settings_.restart_penalty_factor, settings_.max_penalty);
+        if (report.status != SolverStatus::stalled || attempt >= settings_.stall_restarts || !(next > penalty)) break;
         z = guess_;
         lambda_.setZero();
         mu_.setZero();
-        penalty = std::min(penalty * settings_.restart_penalty_factor, settings_.max_penalty);
+        penalty = next;
       }
       report.inner_iterations = inner;
       report.outer_iterations = outer;
     }
+    // The reason is written once, at the end: a string built for a stall that a restart then
+    // discards would allocate in the middle of the solve.
+    report.reason = describe(ending_, ending_value_);
     report.solve_time_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
     return report;
@@ -2832,17 +2838,49 @@ class AugmentedLagrangian {
     nlp_.add_jacobian_transpose(y_eq_, y_in_, lagrangian_gradient_);
   }
 
-  SolverReport finish(SolverReport report, double f, SolverStatus status, std::string reason) const {
+  // Why a solve ended; the value is the number its description quotes.
+  enum class Ending {
+    converged,
+    non_finite,
+    not_factorised,
+    infeasible,
+    no_decrease,
+    outer_limit,
+    small_change,
+    iteration_limit,
+    not_stationary,
+  };
+
+  static std::string describe(Ending ending, double value) {
+    switch (ending) {
+      case Ending::converged: return "converged";
+      case Ending::non_finite: return "non-finite objective or gradient";
+      case Ending::not_factorised: return "the Gauss-Newton matrix could not be factorised";
+      case Ending::infeasible:
+        return "infeasible or stalled: violation " + format_number(value) + " persists at the maximum penalty";
+      case Ending::no_decrease: return "the line search found no decrease";
+      case Ending::outer_limit:
+        return "no convergence within " + std::to_string(static_cast<int>(value)) + " outer iterations";
+      case Ending::small_change: return "the Lagrangian changed by less than " + format_number(value);
+      case Ending::iteration_limit:
+        return "no convergence within " + std::to_string(static_cast<int>(value)) + " iterations";
+      case Ending::not_stationary: return "final point fails the convergence test";
+    }
+    return "unknown";
+  }
+
+  SolverReport finish(SolverReport report, double f, SolverStatus status, Ending ending, double value = 0.0) {
     report.objective = f;
     report.max_violation = violation(eq_, in_);
     report.stationarity = lagrangian_gradient_.size() ? lagrangian_gradient_.cwiseAbs().maxCoeff() : 0.0;
     report.status = status;
-    report.reason = std::move(reason);
+    ending_ = ending;
+    ending_value_ = value;
     // Never report convergence on a point that is not feasible and stationary.
     if (status == SolverStatus::converged && !(report.max_violation <= settings_.feasibility_tolerance &&
                                                report.stationarity <= settings_.stationarity_tolerance)) {
       report.status = SolverStatus::stalled;
-      report.reason = "final point fails the convergence test";
+      ending_ = Ending::not_stationary;
     }
     return report;
   }
@@ -2861,7 +2899,7 @@ class AugmentedLagrangian {
       bool line_search_failed = false;
       for (int inner = 0; inner < settings_.max_inner_iterations; ++inner) {
         if (!std::isfinite(f) || !lagrangian_gradient_.allFinite()) {
-          return finish(report, f, SolverStatus::numerical_failure, "non-finite objective or gradient");
+          return finish(report, f, SolverStatus::numerical_failure, Ending::non_finite);
         }
         if (lagrangian_gradient_.cwiseAbs().maxCoeff() <= inner_tolerance) break;
         ++report.inner_iterations;
@@ -2882,7 +2920,7 @@ class AugmentedLagrangian {
           factorised = nlp_.newton_direction(y_in_, rho_eq_, w_in_, delta, rhs_, direction_);
         }
         if (!factorised || !direction_.allFinite()) {
-          return finish(report, f, SolverStatus::numerical_failure, "the Gauss-Newton matrix could not be factorised");
+          return finish(report, f, SolverStatus::numerical_failure, Ending::not_factorised);
         }
         refine_active_set();
         const double slope = lagrangian_gradient_.dot(direction_);
@@ -2916,7 +2954,7 @@ class AugmentedLagrangian {
       const double worst = violation(eq_, in_);
       const double stationarity = lagrangian_gradient_.cwiseAbs().maxCoeff();
       if (worst <= settings_.feasibility_tolerance && stationarity <= settings_.stationarity_tolerance) {
-        return finish(report, f, SolverStatus::converged, "converged");
+        return finish(report, f, SolverStatus::converged, Ending::converged);
       }
 
       // Grow the penalty only where feasibility stalls.
@@ -2925,17 +2963,15 @@ class AugmentedLagrangian {
       grow_penalties(eq_.cwiseAbs(), rho_eq_, previous_eq_, penalty_grew, at_max_penalty);
       grow_penalties(in_.cwiseMax(0.0), rho_in_, previous_in_, penalty_grew, at_max_penalty);
       if (worst > settings_.feasibility_tolerance && at_max_penalty && !penalty_grew) {
-        return finish(report, f, SolverStatus::stalled,
-                      "infeasible or stalled: violation " + format_number(worst) + " persists at the maximum penalty");
+        return finish(report, f, SolverStatus::stalled, Ending::infeasible, worst);
       }
       if (line_search_failed && inner_tolerance <= settings_.stationarity_tolerance && !penalty_grew) {
-        return finish(report, f, SolverStatus::stalled, "the line search found no decrease");
+        return finish(report, f, SolverStatus::stalled, Ending::no_decrease);
       }
       inner_tolerance = std::max(settings_.stationarity_tolerance, inner_tolerance * settings_.inner_tolerance_decrease);
       augment();
     }
-    return finish(report, f, SolverStatus::max_iterations,
-                  "no convergence within " + std::to_string(settings_.max_outer_iterations) + " outer iterations");
+    return finish(report, f, SolverStatus::max_iterations, Ending::outer_limit, settings_.max_outer_iterations);
   }
 
   // The Gauss-Newton step models only the inequalities it weights (active at z or in the last
@@ -3104,7 +3140,7 @@ class AugmentedLagrangian {
     for (int iteration = 0; iteration < settings_.first_order_iterations; ++iteration) {
       report.inner_iterations = report.outer_iterations = iteration + 1;
       if (!std::isfinite(f) || !lagrangian_gradient_.allFinite()) {
-        return finish(report, f, SolverStatus::numerical_failure, "non-finite objective or gradient");
+        return finish(report, f, SolverStatus::numerical_failure, Ending::non_finite);
       }
       rms_ = settings_.rmsprop_decay * rms_ + (1.0 - settings_.rmsprop_decay) * lagrangian_gradient_.cwiseAbs2();
       z.array() -= settings_.learning_rate * lagrangian_gradient_.array() / (rms_.array().sqrt() + settings_.rmsprop_epsilon);
@@ -3117,20 +3153,20 @@ class AugmentedLagrangian {
       // The reference stops on a small change of the Lagrangian; we also stop when converged.
       if (worst <= settings_.feasibility_tolerance &&
           lagrangian_gradient_.cwiseAbs().maxCoeff() <= settings_.stationarity_tolerance) {
-        return finish(report, f, SolverStatus::converged, "converged");
+        return finish(report, f, SolverStatus::converged, Ending::converged);
       }
       if (std::abs(current - previous) < settings_.first_order_lagrangian_change) {
-        return finish(report, f, SolverStatus::stalled,
-                      "the Lagrangian changed by less than " + format_number(settings_.first_order_lagrangian_change));
+        return finish(report, f, SolverStatus::stalled, Ending::small_change, settings_.first_order_lagrangian_change);
       }
       previous = current;
     }
-    return finish(report, f, SolverStatus::max_iterations,
-                  "no convergence within " + std::to_string(settings_.first_order_iterations) + " iterations");
+    return finish(report, f, SolverStatus::max_iterations, Ending::iteration_limit, settings_.first_order_iterations);
   }
 
   Nlp& nlp_;
   SolverSettings settings_;
+  Ending ending_ = Ending::converged;
+  double ending_value_ = 0.0;
   Eigen::VectorXd gradient_, guess_, lagrangian_gradient_, direction_, rhs_, trial_, rms_;
   Eigen::VectorXd candidate_, step_, model_product_, change_, matrix_change_, zero_eq_;
   Eigen::VectorXd eq_, eq_trial_, lambda_, rho_eq_, y_eq_, previous_eq_;

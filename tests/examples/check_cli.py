@@ -128,9 +128,11 @@ def command_plan(options):
         with open(os.path.join(out_dir, "plan.csv"), newline="") as file:
             samples = [(float(row["x"]), float(row["y"])) for row in csv.DictReader(file)]
         excess = max(max(lower_x - x, x - upper_x, lower_y - y, y - upper_y) for x, y in samples)
-        if options.within and excess > 1e-6:
+        # The solver's feasibility tolerance, 1e-6, applies to positions scaled to the unit box.
+        tolerance = 1e-6 * max(upper_x - lower_x, upper_y - lower_y)
+        if options.within and excess > tolerance:
             fail("plan.csv: a sample lies %.3g m outside the workspace" % excess)
-        if options.leaves and excess <= 1e-6:
+        if options.leaves and excess <= tolerance:
             fail("plan.csv: every sample lies inside the workspace, expected the plan to leave it")
 
 
@@ -319,8 +321,12 @@ def command_monte_carlo(options):
         for key, column in (("converged", "converged"), ("certified", "certified")):
             if counts[key] != sum(row[column] == "true" for row in mine):
                 fail("%s: summary.json's %s disagrees with results.csv" % (method, key))
-        perfect = sum(float(row["plan_clearance"]) >= 0 and float(row["plan_workspace_excess"]) <= 1e-6 for row in mine)
-        exits = sum(float(row["plan_workspace_excess"]) > 1e-6 for row in mine)
+        perfect = sum(float(row["plan_clearance"]) >= 0 and row["plan_leaves_workspace"] == "false" for row in mine)
+        exits = sum(row["plan_leaves_workspace"] == "true" for row in mine)
+        if any((row["plan_leaves_workspace"] == "true") != (float(row["plan_workspace_excess"]) > 4.5e-6)
+               for row in mine):
+            fail("%s: plan_leaves_workspace disagrees with plan_workspace_excess (the lab's tolerance 1e-6 x 4.5 m)"
+                 % method)
         if counts["plan_collision_free"] != perfect or counts["plan_workspace_exits"] != exits:
             fail("%s: summary.json's plan_collision_free or plan_workspace_exits disagrees with results.csv" % method)
         free = sum(row["collision"] == "false" for row in mine)
@@ -354,9 +360,9 @@ def main():
     parser.add_argument("--robots", type=int, help="team-plan: the robots of the team")
     parser.add_argument("--expect-exit", type=int, default=0, help="plan: the expected exit code")
     parser.add_argument("--within", type=float, nargs=4, metavar=("LX", "LY", "UX", "UY"),
-                        help="plan: every sample must lie in this box, within 1e-6 m")
+                        help="plan: every sample must lie in this box, within 1e-6 of its extent")
     parser.add_argument("--leaves", type=float, nargs=4, metavar=("LX", "LY", "UX", "UY"),
-                        help="plan: some sample must lie more than 1e-6 m outside this box")
+                        help="plan: some sample must lie outside this box by more than 1e-6 of its extent")
     parser.add_argument("--trials", type=int, help="monte-carlo: the number of trials asked for")
     parser.add_argument("--expect", help="bad-input, quickstart: a pattern the message must match")
     parser.add_argument("--existing", action="append", help="bad-input: a file to create in out/ beforehand")
