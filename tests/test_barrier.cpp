@@ -26,6 +26,26 @@ void check_gradient(const Barrier& barrier, const Eigen::VectorXd& x) {
   CHECK(sceto_test::relative_error(Eigen::VectorXd(gradient), numeric) <= 1e-6);
 }
 
+// The analytic Hessian against central differences of the analytic gradient, and symmetric.
+template <class Barrier>
+void check_hessian(const Barrier& barrier, const Eigen::VectorXd& x) {
+  typename Barrier::Point gradient, plain_gradient;
+  typename Barrier::Hessian hessian;
+  const double value = barrier.value(typename Barrier::Point(x), gradient, hessian);
+  CHECK(value == barrier.value(typename Barrier::Point(x), plain_gradient));
+  CHECK(gradient == plain_gradient);
+  const Eigen::MatrixXd numeric = sceto_test::numeric_jacobian(
+      [&](const Eigen::VectorXd& p) {
+        typename Barrier::Point g;
+        barrier.value(typename Barrier::Point(p), g);
+        return Eigen::VectorXd(g);
+      },
+      x);
+  INFO("at " << x.transpose() << "\nanalytic\n" << hessian << "\nnumeric\n" << numeric);
+  CHECK((Eigen::MatrixXd(hessian) - numeric).cwiseAbs().maxCoeff() <= 1e-5 * std::max(1.0, numeric.cwiseAbs().maxCoeff()));
+  CHECK((hessian - hessian.transpose()).cwiseAbs().maxCoeff() <= 1e-12 * std::max(1.0, hessian.cwiseAbs().maxCoeff()));
+}
+
 Eigen::Matrix2d rotation(double theta) {
   Eigen::Matrix2d r;
   r << std::cos(theta), -std::sin(theta), std::sin(theta), std::cos(theta);
@@ -87,6 +107,35 @@ TEST_CASE("superellipse gradients match finite differences for any p >= 2 and in
   const sceto::SuperellipseBarrier<2> sharp(Eigen::Vector2d::Zero(), Eigen::Vector2d(0.1, 0.1), 0.0, 200.0, 0.0);
   CHECK(std::isfinite(sharp.value(Eigen::Vector2d(100.0, 90.0))));
   CHECK(sharp.value(Eigen::Vector2d(100.0, 0.0)) == Approx(999.0).epsilon(1e-12));
+}
+
+TEST_CASE("obstacle Hessians match finite differences of the gradients") {
+  std::mt19937 rng(53);
+  for (double p : {2.0, 3.5, 4.0, 7.0}) {
+    const sceto::SuperellipseBarrier<2> barrier(Eigen::Vector2d(1.0, 0.5), Eigen::Vector2d(0.2, 0.35), 0.7, p, 0.1);
+    for (int trial = 0; trial < 10; ++trial) check_hessian(barrier, sceto_test::random_vector(rng, 2, -0.5, 2.5));
+  }
+  const Eigen::Matrix3d r3 = Eigen::AngleAxisd(0.4, Eigen::Vector3d(1.0, 2.0, -1.0).normalized()).toRotationMatrix();
+  const sceto::SuperellipseBarrier<3> barrier3(Eigen::Vector3d(0.0, 0.0, 1.0), Eigen::Vector3d(0.2, 0.3, 0.4), r3, 4.0, 0.05);
+  for (int trial = 0; trial < 10; ++trial) check_hessian(barrier3, sceto_test::random_vector(rng, 3, -1.0, 2.0));
+  const sceto::DiskBarrier<2> disk(Eigen::Vector2d(1.0, 1.0), 0.3, 0.1, "post");
+  for (int trial = 0; trial < 10; ++trial) check_hessian(disk, sceto_test::random_vector(rng, 2, -1.0, 3.0));
+  const sceto::ObstacleBarrier<2> boxy = sceto::SuperellipseBarrier<2>(Eigen::Vector2d(0.0, 0.0), Eigen::Vector2d(0.5, 0.2), 0.3, 4.0, 0.1);
+  const sceto::ObstacleBarrier<2> round = disk;
+  for (int trial = 0; trial < 10; ++trial) {
+    check_hessian(boxy, sceto_test::random_vector(rng, 2, -1.0, 1.0));
+    check_hessian(round, sceto_test::random_vector(rng, 2, -1.0, 3.0));
+  }
+  // By hand: a circle's Hessian at distance d along x is diag(0, 1 / ((r + b) d)).
+  sceto::DiskBarrier<2>::Point gradient;
+  sceto::DiskBarrier<2>::Hessian hessian;
+  disk.value(Eigen::Vector2d(1.8, 1.0), gradient, hessian);
+  CHECK(hessian(0, 0) == Approx(0.0).margin(1e-15));
+  CHECK(hessian(1, 1) == Approx(1.0 / (0.4 * 0.8)).epsilon(1e-14));
+  CHECK(hessian(0, 1) == Approx(0.0).margin(1e-15));
+  // At the centre, where h has no derivatives, they are zero rather than NaN.
+  disk.value(Eigen::Vector2d(1.0, 1.0), gradient, hessian);
+  CHECK(hessian.isZero(0.0));
 }
 
 TEST_CASE("disk and separation barriers: values by hand and gradients") {

@@ -19,6 +19,8 @@ namespace sceto {
 //   double value(const Point& x) const;               h(x)
 //   double value(const Point& x, Point& grad) const;  h(x) and dh/dx
 //   const std::string& name() const;                  for messages and certificates
+// and the obstacle barriers (superellipse, disk, ObstacleBarrier) also
+//   double value(const Point& x, Point& grad, Hessian& hessian) const;  with d2h/dx2
 // The obstacle barriers are normalised (h + 1 is a norm of the position scaled by the
 // buffered size), so one DCBF rate gamma means the same for every obstacle.
 
@@ -49,6 +51,7 @@ class SuperellipseBarrier {
   static constexpr int dim = V;
   using Point = Eigen::Matrix<double, V, 1>;
   using Rotation = Eigen::Matrix<double, V, V>;
+  using Hessian = Eigen::Matrix<double, V, V>;
 
   SuperellipseBarrier(const Point& center, const Point& half_extents, const Rotation& rotation,
                       double exponent, double buffer, std::string name = "superellipse")
@@ -115,6 +118,28 @@ class SuperellipseBarrier {
     return n - 1.0;
   }
 
+  double value(const Point& x, Point& gradient, Hessian& hessian) const {
+    const double h = value(x, gradient);
+    const Point z = local(x);
+    const double n = h + 1.0;
+    // d2||z||_p / dz_i dz_j = (p - 1) / ||z||_p [delta_ij a_i^(p-2) - d_i d_j], with
+    // a_i = |z_i| / ||z||_p and d = grad ||z||_p; mapped back by R diag(1/(l+b)).
+    Hessian local_hessian = Hessian::Zero();
+    if (n > 0.0) {
+      Point dz;
+      for (int i = 0; i < V; ++i) {
+        const double a = std::abs(z[i]) / n;
+        dz[i] = std::copysign(detail::power(a, exponent_ - 1.0, integer_exponent_), z[i]);
+        local_hessian(i, i) = detail::power(a, exponent_ - 2.0, integer_exponent_);
+      }
+      local_hessian -= dz * dz.transpose();
+      local_hessian *= (exponent_ - 1.0) / n;
+    }
+    const Hessian scaled_rotation = rotation_ * inverse_size_.asDiagonal();
+    hessian = scaled_rotation * local_hessian * scaled_rotation.transpose();
+    return h;
+  }
+
  private:
   static Rotation planar_rotation(double theta, const std::string& name) {
     detail::require_finite(theta, "SuperellipseBarrier '" + name + "'", "theta");
@@ -150,6 +175,7 @@ class DiskBarrier {
  public:
   static constexpr int dim = V;
   using Point = Eigen::Matrix<double, V, 1>;
+  using Hessian = Eigen::Matrix<double, V, V>;
 
   DiskBarrier(const Point& center, double radius, double buffer, std::string name = "disk")
       : center_(center), radius_(radius), buffer_(buffer), name_(std::move(name)) {
@@ -177,6 +203,18 @@ class DiskBarrier {
     const double distance = offset.norm();
     gradient = distance > 0.0 ? Point(offset * (inverse_size_ / distance)) : Point::Zero();
     return distance * inverse_size_ - 1.0;
+  }
+
+  // d2h/dx2 = (I - u u^T) / ((r + b) |x - c|), u the unit offset; zero at the centre.
+  double value(const Point& x, Point& gradient, Hessian& hessian) const {
+    const double h = value(x, gradient);
+    const double distance = (x - center_).norm();
+    hessian.setZero();
+    if (distance > 0.0) {
+      const Point direction = gradient / inverse_size_;
+      hessian = (Hessian::Identity() - direction * direction.transpose()) * (inverse_size_ / distance);
+    }
+    return h;
   }
 
  private:
@@ -230,6 +268,7 @@ class ObstacleBarrier {
  public:
   static constexpr int dim = V;
   using Point = Eigen::Matrix<double, V, 1>;
+  using Hessian = Eigen::Matrix<double, V, V>;
   using Shape = std::variant<SuperellipseBarrier<V>, DiskBarrier<V>>;
 
   // Implicit, so that either shape converts where an obstacle is expected.
@@ -248,6 +287,9 @@ class ObstacleBarrier {
   }
   double value(const Point& x, Point& gradient) const {
     return std::visit([&](const auto& b) { return b.value(x, gradient); }, shape_);
+  }
+  double value(const Point& x, Point& gradient, Hessian& hessian) const {
+    return std::visit([&](const auto& b) { return b.value(x, gradient, hessian); }, shape_);
   }
 
  private:

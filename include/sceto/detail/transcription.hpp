@@ -643,7 +643,7 @@ class TranscribedProblem {
 
   // The curvature Gauss-Newton leaves out, per sample, into curvature_: the ergodic metric's
   // own second derivatives (block diagonal, metric.add_sample_hessians) and the
-  // multiplier-weighted barrier Hessians (central differences of the analytic gradients). Each
+  // multiplier-weighted barrier Hessians. Each
   // P x P block is projected onto the positive semidefinite cone, so the matrix stays positive
   // definite.
   void position_curvature(const Eigen::VectorXd& y_in) {
@@ -668,19 +668,10 @@ class TranscribedProblem {
           if (dcbf && t + 1 < T) weight += keep * y_in[row + t];
           if (t > 0) weight -= y_in[row + t - 1];
           if (weight == 0.0) continue;
-          const Position p = positions_.col(sample(t, r));
+          Position gradient;
           Eigen::Matrix<double, P, P> hessian;
-          constexpr double step = 1e-6;
-          for (int a = 0; a < P; ++a) {
-            Position plus = p, minus = p, g_plus, g_minus;
-            plus[a] += step;
-            minus[a] -= step;
-            obstacles[o].value(plus, g_plus);
-            obstacles[o].value(minus, g_minus);
-            hessian.col(a) = (g_plus - g_minus) / (2.0 * step);
-          }
-          Eigen::Map<Eigen::Matrix<double, P, P>>(curvature_.col(sample(t, r)).data()) +=
-              weight * 0.5 * (hessian + hessian.transpose());
+          obstacles[o].value(Position(positions_.col(sample(t, r))), gradient, hessian);
+          Eigen::Map<Eigen::Matrix<double, P, P>>(curvature_.col(sample(t, r)).data()) += weight * hessian;
         }
       }
     }
