@@ -50,12 +50,21 @@ TEST_CASE("the reference's toy problem reaches its KKT point") {
   kkt << Q, A.transpose(), A, Eigen::MatrixXd::Zero(1, 1);
   const Eigen::VectorXd solution = kkt.lu().solve(Eigen::Vector3d(-1.0, -1.0, 2.0));
   REQUIRE(solution[0] + solution[1] < 1.0);
-  const auto result = sceto::solve(problem, Eigen::Vector2d(0.0, 0.0));
-  CHECK(result.report.status == sceto::SolverStatus::converged);
-  CHECK((result.x - solution.head<2>()).cwiseAbs().maxCoeff() < 1e-5);
-  CHECK(result.equality_multipliers[0] == Approx(solution[2]).margin(1e-5));
-  CHECK(result.inequality_multipliers[0] == Approx(0.0).margin(1e-9));
-  CHECK(result.report.max_violation <= 1e-6);
+  for (const double barrier : {sceto::SolverSettings{}.initial_slack_barrier, 0.0}) {
+    sceto::SolverSettings settings;
+    settings.initial_slack_barrier = barrier;
+    const auto result = sceto::solve(problem, Eigen::Vector2d(0.0, 0.0), settings);
+    INFO("slack barrier " << barrier);
+    CHECK(result.report.status == sceto::SolverStatus::converged);
+    CHECK((result.x - solution.head<2>()).cwiseAbs().maxCoeff() < 1e-5);
+    CHECK(result.equality_multipliers[0] == Approx(solution[2]).margin(1e-5));
+    // With the slack barrier, an inactive row keeps the multiplier beta / s of the last,
+    // smallest barrier; the plain PHR term gives it exactly zero.
+    CHECK(result.inequality_multipliers[0] >= 0.0);
+    CHECK(result.inequality_multipliers[0] <= (barrier > 0.0 ? 1e-7 : 1e-9));
+    CHECK(result.report.complementarity <= settings.stationarity_tolerance);
+    CHECK(result.report.max_violation <= 1e-6);
+  }
 }
 
 TEST_CASE("a QP with active inequalities reaches its known optimum") {

@@ -139,16 +139,16 @@ TEST_CASE("a whole solve from the straight line allocates nothing once the solve
 }
 
 TEST_CASE("a lab plan that stalls along its first penalty path converges after a restart", "[lab]") {
-  // A pair of the Monte-Carlo study (seed 10, trial 1) with the workspace as a constraint: from
-  // a penalty of 10 the solve ends at a point that misses the start by about 3 mm.
-  LabProblem problem = cluttered_lab({2.041626097458595, -0.8867271981407924}, {0.9226099670845753, -0.3232995971577407},
-                                     sceto::SafetyConstraint::dcbf);
-  problem.set_workspace_bound(sceto::WorkspaceBound::constraint);
+  // A pair of the Monte-Carlo study's kind: from a penalty of 10 and a slack barrier of 1e-4
+  // the solve ends where the path misses its start by about 3 cm.
+  const LabProblem problem = cluttered_lab({1.5669810286670316, 0.25122389167833814},
+                                           {1.2627636651171239, 1.7444310112121058}, sceto::SafetyConstraint::dcbf);
   sceto::SolverSettings once;
   once.stall_restarts = 0;
   const auto stalled = sceto::solve(problem, once);
   CHECK(stalled.report.status == sceto::SolverStatus::stalled);
   CHECK(stalled.report.restarts == 0);
+  CHECK(stalled.report.max_violation > 0.01);
   CHECK_FALSE(sceto::certify(problem, stalled.plan).certified);
   // The restart begins where the stalled solve began, and allocates nothing either.
   sceto::Solver<Model, Basis> solver(problem);
@@ -162,6 +162,21 @@ TEST_CASE("a lab plan that stalls along its first penalty path converges after a
   CHECK(restarted.report.inner_iterations > stalled.report.inner_iterations);
   CHECK(restarted.report.outer_iterations > stalled.report.outer_iterations);
   CHECK(sceto::certify(problem, restarted.plan).certified);
+}
+
+TEST_CASE("the slack barrier reaches a certified lab plan in fewer steps than the plain PHR terms", "[lab]") {
+  const LabProblem problem = cluttered_lab({0.1, 0.0}, {2.0, 3.2}, sceto::SafetyConstraint::dcbf);
+  sceto::SolverSettings plain;
+  plain.initial_slack_barrier = 0.0;
+  const auto smoothed = sceto::solve(problem);
+  const auto unsmoothed = sceto::solve(problem, plain);
+  for (const auto* result : {&smoothed, &unsmoothed}) {
+    INFO(result->report.reason);
+    CHECK(result->report.status == sceto::SolverStatus::converged);
+    CHECK(result->report.complementarity <= sceto::SolverSettings{}.stationarity_tolerance);
+    CHECK(sceto::certify(problem, result->plan).certified);
+  }
+  CHECK(smoothed.report.inner_iterations < unsmoothed.report.inner_iterations);
 }
 
 TEST_CASE("the allocation check does see the solver's heap use") {

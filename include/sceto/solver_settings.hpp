@@ -39,7 +39,8 @@ struct SolverSettings {
   InnerMethod inner = InnerMethod::second_order;
 
   // Converged means max constraint violation <= feasibility_tolerance (dynamics, start, goal,
-  // bounds, every barrier condition) and max |grad_z L(z, lambda, mu)| <= stationarity_tolerance.
+  // bounds, every barrier condition), max |grad_z L(z, lambda, mu)| <= stationarity_tolerance
+  // and max_j mu_j |g_j| <= stationarity_tolerance over the satisfied inequalities g_j <= 0.
   double feasibility_tolerance = 1e-6;
   double stationarity_tolerance = 1e-5;
 
@@ -58,28 +59,44 @@ struct SolverSettings {
   double feasibility_decrease = 0.25;
 
   // After a stall, the second-order method solves again from the same guess, with zero
-  // multipliers and the initial penalty multiplied by restart_penalty_factor, up to this many
-  // times. A stall is often a point that minimises the violation only locally, reached along
-  // one penalty path: in the cluttered lab with the workspace as a constraint, 4 of 50 plans
-  // stalled near their start from a penalty of 10, and all 4 converged from 100. There is no
-  // restart when the penalty cannot grow (a factor of 1, or the initial penalty at the
-  // maximum); the report and the plan are those of the last attempt.
+  // multipliers, the initial penalty multiplied by restart_penalty_factor and the slack barrier
+  // by restart_barrier_factor, up to this many times. A stall is often a point that minimises
+  // the violation only locally, reached along one penalty and barrier path: of 50 plans of the
+  // Monte-Carlo study in the cluttered lab, 1 stalled with the default barrier, and 2 with the
+  // workspace as a constraint; all converged from a penalty of 100 and a barrier of 3e-4
+  // (without the barrier, a penalty of 100 alone had rescued the 4 stalls of 50 with the
+  // workspace constraint). There is no restart when neither can grow (factors of 1, the
+  // penalty at the maximum and the barrier 0); the report and the plan are those of the last
+  // attempt.
   int stall_restarts = 1;
   double restart_penalty_factor = 10.0;
+  double restart_barrier_factor = 3.0;
 
   // Inner tolerance on |grad L_A|: loose first, tightened by this factor each outer iteration
   // down to stationarity_tolerance.
   double initial_inner_tolerance = 1e-2;
   double inner_tolerance_decrease = 0.1;
 
+  // The second-order method smooths the inequality terms of the augmented Lagrangian with a
+  // logarithmic barrier beta on their slacks, beta starting at initial_slack_barrier and
+  // multiplied by slack_barrier_decrease each outer iteration; 0 keeps the plain PHR terms, with
+  // the active-set refinement below. The plain terms switch rows on and off, and a path pulled
+  // out of obstacles slides along them in many short steps; smoothed, every row is weighted by
+  // how close it is to active. On 21 plans in the cluttered lab, 1e-4 took half the
+  // Gauss-Newton steps of the plain terms (5354 against 11040) and found plans of lower
+  // ergodic metric (mean 0.0107 against 0.0199); 3e-5 and 3e-4 took more steps, and so did
+  // decreases of 0.2 and 0.03.
+  double initial_slack_barrier = 1e-4;
+  double slack_barrier_decrease = 0.1;
+
   // Multipliers are clipped to [-multiplier_bound, multiplier_bound] (safeguarded AL).
   double multiplier_bound = 1e10;
 
-  // Each Gauss-Newton step is refined by up to this many semismooth Newton iterations on the
-  // augmented Lagrangian's model with linearised inequalities, so that a step also sees the
-  // constraints it would activate; 0 keeps the plain Gauss-Newton step. In the cluttered lab,
-  // 5 cuts the Gauss-Newton steps by more than half; more iterations minimise the model
-  // further than it is worth trusting.
+  // Without the slack barrier, each Gauss-Newton step is refined by up to this many semismooth
+  // Newton iterations on the augmented Lagrangian's model with linearised inequalities, so that
+  // a step also sees the constraints it would activate; 0 keeps the plain Gauss-Newton step. In
+  // the cluttered lab, 5 cuts the Gauss-Newton steps by more than half; more iterations
+  // minimise the model further than it is worth trusting.
   int active_set_iterations = 5;
 
   // Each of those iterations solves its Newton system by conjugate gradients preconditioned by
@@ -112,6 +129,7 @@ struct SolverReport {
   double objective = 0.0;
   double max_violation = 0.0;
   double stationarity = 0.0;
+  double complementarity = 0.0;  // max_j mu_j |g_j| over the satisfied inequalities
   double solve_time_ms = 0.0;
 };
 
@@ -151,8 +169,22 @@ inline void validate(const SolverSettings& settings) {
     detail::throw_invalid(what, "restart_penalty_factor must be at least 1, got " +
                                     detail::format_number(settings.restart_penalty_factor));
   }
+  detail::require_finite(settings.restart_barrier_factor, what, "restart_barrier_factor");
+  if (!(settings.restart_barrier_factor >= 1.0)) {
+    detail::throw_invalid(what, "restart_barrier_factor must be at least 1, got " +
+                                    detail::format_number(settings.restart_barrier_factor));
+  }
   detail::require_positive(settings.initial_inner_tolerance, what, "initial_inner_tolerance");
   require_fraction(settings.inner_tolerance_decrease, "inner_tolerance_decrease");
+  detail::require_finite(settings.initial_slack_barrier, what, "initial_slack_barrier");
+  if (settings.initial_slack_barrier < 0.0) {
+    detail::throw_invalid(what, "initial_slack_barrier must not be negative, got " +
+                                    detail::format_number(settings.initial_slack_barrier));
+  }
+  if (!(settings.slack_barrier_decrease > 0.0 && settings.slack_barrier_decrease < 1.0)) {
+    detail::throw_invalid(what, "slack_barrier_decrease must lie in (0, 1), got " +
+                                    detail::format_number(settings.slack_barrier_decrease));
+  }
   detail::require_positive(settings.multiplier_bound, what, "multiplier_bound");
   require_at_least(settings.active_set_iterations, 0, "active_set_iterations");
   require_at_least(settings.conjugate_gradient_iterations, 0, "conjugate_gradient_iterations");

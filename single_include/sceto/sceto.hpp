@@ -2616,7 +2616,8 @@ struct SolverSettings {
   InnerMethod inner = InnerMethod::second_order;
 
   // Converged means max constraint violation <= feasibility_tolerance (dynamics, start, goal,
-  // bounds, every barrier condition) and max |grad_z L(z, lambda, mu)| <= stationarity_tolerance.
+  // bounds, every barrier condition), max |grad_z L(z, lambda, mu)| <= stationarity_tolerance
+  // and max_j mu_j |g_j| <= stationarity_tolerance over the satisfied inequalities g_j <= 0.
   double feasibility_tolerance = 1e-6;
   double stationarity_tolerance = 1e-5;
 
@@ -2635,28 +2636,44 @@ struct SolverSettings {
   double feasibility_decrease = 0.25;
 
   // After a stall, the second-order method solves again from the same guess, with zero
-  // multipliers and the initial penalty multiplied by restart_penalty_factor, up to this many
-  // times. A stall is often a point that minimises the violation only locally, reached along
-  // one penalty path: in the cluttered lab with the workspace as a constraint, 4 of 50 plans
-  // stalled near their start from a penalty of 10, and all 4 converged from 100. There is no
-  // restart when the penalty cannot grow (a factor of 1, or the initial penalty at the
-  // maximum); the report and the plan are those of the last attempt.
+  // multipliers, the initial penalty multiplied by restart_penalty_factor and the slack barrier
+  // by restart_barrier_factor, up to this many times. A stall is often a point that minimises
+  // the violation only locally, reached along one penalty and barrier path: of 50 plans of the
+  // Monte-Carlo study in the cluttered lab, 1 stalled with the default barrier, and 2 with the
+  // workspace as a constraint; all converged from a penalty of 100 and a barrier of 3e-4
+  // (without the barrier, a penalty of 100 alone had rescued the 4 stalls of 50 with the
+  // workspace constraint). There is no restart when neither can grow (factors of 1, the
+  // penalty at the maximum and the barrier 0); the report and the plan are those of the last
+  // attempt.
   int stall_restarts = 1;
   double restart_penalty_factor = 10.0;
+  double restart_barrier_factor = 3.0;
 
   // Inner tolerance on |grad L_A|: loose first, tightened by this factor each outer iteration
   // down to stationarity_tolerance.
   double initial_inner_tolerance = 1e-2;
   double inner_tolerance_decrease = 0.1;
 
+  // The second-order method smooths the inequality terms of the augmented Lagrangian with a
+  // logarithmic barrier beta on their slacks, beta starting at initial_slack_barrier and
+  // multiplied by slack_barrier_decrease each outer iteration; 0 keeps the plain PHR terms, with
+  // the active-set refinement below. The plain terms switch rows on and off, and a path pulled
+  // out of obstacles slides along them in many short steps; smoothed, every row is weighted by
+  // how close it is to active. On 21 plans in the cluttered lab, 1e-4 took half the
+  // Gauss-Newton steps of the plain terms (5354 against 11040) and found plans of lower
+  // ergodic metric (mean 0.0107 against 0.0199); 3e-5 and 3e-4 took more steps, and so did
+  // decreases of 0.2 and 0.03.
+  double initial_slack_barrier = 1e-4;
+  double slack_barrier_decrease = 0.1;
+
   // Multipliers are clipped to [-multiplier_bound, multiplier_bound] (safeguarded AL).
   double multiplier_bound = 1e10;
 
-  // Each Gauss-Newton step is refined by up to this many semismooth Newton iterations on the
-  // augmented Lagrangian's model with linearised inequalities, so that a step also sees the
-  // constraints it would activate; 0 keeps the plain Gauss-Newton step. In the cluttered lab,
-  // 5 cuts the Gauss-Newton steps by more than half; more iterations minimise the model
-  // further than it is worth trusting.
+  // Without the slack barrier, each Gauss-Newton step is refined by up to this many semismooth
+  // Newton iterations on the augmented Lagrangian's model with linearised inequalities, so that
+  // a step also sees the constraints it would activate; 0 keeps the plain Gauss-Newton step. In
+  // the cluttered lab, 5 cuts the Gauss-Newton steps by more than half; more iterations
+  // minimise the model further than it is worth trusting.
   int active_set_iterations = 5;
 
   // Each of those iterations solves its Newton system by conjugate gradients preconditioned by
@@ -2689,6 +2706,7 @@ struct SolverReport {
   double objective = 0.0;
   double max_violation = 0.0;
   double stationarity = 0.0;
+  double complementarity = 0.0;  // max_j mu_j |g_j| over the satisfied inequalities
   double solve_time_ms = 0.0;
 };
 
@@ -2728,8 +2746,22 @@ inline void validate(const SolverSettings& settings) {
     detail::throw_invalid(what, "restart_penalty_factor must be at least 1, got " +
                                     detail::format_number(settings.restart_penalty_factor));
   }
+  detail::require_finite(settings.restart_barrier_factor, what, "restart_barrier_factor");
+  if (!(settings.restart_barrier_factor >= 1.0)) {
+    detail::throw_invalid(what, "restart_barrier_factor must be at least 1, got " +
+                                    detail::format_number(settings.restart_barrier_factor));
+  }
   detail::require_positive(settings.initial_inner_tolerance, what, "initial_inner_tolerance");
   require_fraction(settings.inner_tolerance_decrease, "inner_tolerance_decrease");
+  detail::require_finite(settings.initial_slack_barrier, what, "initial_slack_barrier");
+  if (settings.initial_slack_barrier < 0.0) {
+    detail::throw_invalid(what, "initial_slack_barrier must not be negative, got " +
+                                    detail::format_number(settings.initial_slack_barrier));
+  }
+  if (!(settings.slack_barrier_decrease > 0.0 && settings.slack_barrier_decrease < 1.0)) {
+    detail::throw_invalid(what, "slack_barrier_decrease must lie in (0, 1), got " +
+                                    detail::format_number(settings.slack_barrier_decrease));
+  }
   detail::require_positive(settings.multiplier_bound, what, "multiplier_bound");
   require_at_least(settings.active_set_iterations, 0, "active_set_iterations");
   require_at_least(settings.conjugate_gradient_iterations, 0, "conjugate_gradient_iterations");
@@ -2775,6 +2807,13 @@ namespace sceto::detail {
 // Methods", 2014):
 //   L_A(z) = f + sum_i [lambda_i c_i + rho_i c_i^2 / 2]
 //                + sum_j [max(0, mu_j + rho_j g_j)^2 - mu_j^2] / (2 rho_j).
+// The second-order method smooths each inequality term with a logarithmic barrier on its slack
+// s_j > 0 (g_j + s_j = 0 relaxed by the penalty), minimised over s_j in closed form:
+//   psi_j(g_j) = min_s  mu_j (g_j + s) + rho_j (g_j + s)^2 / 2 - beta log s,
+// which tends to the PHR term as beta -> 0. Its derivative is the multiplier estimate
+// beta / s_j > 0 and its second derivative beta rho_j / (rho_j s_j^2 + beta), in (0, rho_j):
+// every row is weighted a little, none switches on or off, so the Gauss-Newton steps need no
+// active-set refinement while beta > 0; beta falls each outer iteration.
 // The problem type Nlp provides
 //   Eigen::Index size(), equalities(), inequalities() const;
 //   double evaluate(z, gradient, eq, in);        f, grad f, c and g; keeps the Jacobians at z
@@ -2803,14 +2842,15 @@ class AugmentedLagrangian {
     zero_eq_.setZero(me);
     for (auto* v : {&eq_, &eq_trial_, &lambda_, &rho_eq_, &y_eq_, &previous_eq_}) v->resize(me);
     for (auto* v : {&in_, &in_trial_, &mu_, &rho_in_, &y_in_, &w_in_, &previous_in_, &linearised_, &w_active_, &y_model_,
-                    &jacobian_change_, &weighted_, &activity_change_, &model_activity_}) {
+                    &jacobian_change_, &weighted_, &activity_change_, &model_activity_, &barrier_weight_}) {
       v->resize(mi);
     }
     switching_rows_.resize(mi);
   }
 
   // Solves from z (overwritten with the result), with zero initial multipliers; a stalled
-  // second-order solve begins again from z with a larger initial penalty (stall_restarts).
+  // second-order solve begins again from z with a larger initial penalty and slack barrier
+  // (stall_restarts).
   SolverReport solve(Eigen::VectorXd& z) {
     const auto started = std::chrono::steady_clock::now();
     lambda_.setZero();
@@ -2821,18 +2861,22 @@ class AugmentedLagrangian {
     } else {
       guess_ = z;
       double penalty = settings_.initial_penalty;
+      double barrier = settings_.initial_slack_barrier;
       int inner = 0, outer = 0;
       for (int attempt = 0;; ++attempt) {
-        report = second_order(z, penalty);
+        report = second_order(z, penalty, barrier);
         inner += report.inner_iterations;
         outer += report.outer_iterations;
         report.restarts = attempt;
-        const double next = std::min(penalty * settings_.restart_penalty_factor, settings_.max_penalty);
-        if (report.status != SolverStatus::stalled || attempt >= settings_.stall_restarts || !(next > penalty)) break;
+        const double next_penalty = std::min(penalty * settings_.restart_penalty_factor, settings_.max_penalty);
+        const double next_barrier = barrier * settings_.restart_barrier_factor;
+        const bool changes = next_penalty > penalty || next_barrier > barrier;
+        if (report.status != SolverStatus::stalled || attempt >= settings_.stall_restarts || !changes) break;
         z = guess_;
         lambda_.setZero();
         mu_.setZero();
-        penalty = next;
+        penalty = next_penalty;
+        barrier = next_barrier;
       }
       report.inner_iterations = inner;
       report.outer_iterations = outer;
@@ -2855,9 +2899,28 @@ class AugmentedLagrangian {
     return std::max(worst, 0.0);
   }
 
+  // max_j y_j |g_j| over the satisfied inequalities: zero at a KKT point.
+  double complementarity() const {
+    double worst = 0.0;
+    for (Eigen::Index j = 0; j < in_.size(); ++j) worst = std::max(worst, y_in_[j] * std::max(0.0, -in_[j]));
+    return worst;
+  }
+
+  // The slack minimising psi_j for shifted = mu_j + rho g_j: the positive root of
+  // rho s^2 + shifted s - beta = 0, in the form that does not cancel.
+  static double barrier_slack(double shifted, double rho, double beta) {
+    const double root = std::sqrt(shifted * shifted + 4.0 * rho * beta);
+    return shifted > 0.0 ? 2.0 * beta / (shifted + root) : (root - shifted) / (2.0 * rho);
+  }
+
   double augmented_value(double f, const Eigen::VectorXd& eq, const Eigen::VectorXd& in) const {
     double value = f + lambda_.dot(eq) + 0.5 * (rho_eq_.array() * eq.array().square()).sum();
     for (Eigen::Index j = 0; j < in.size(); ++j) {
+      if (barrier_ > 0.0) {
+        const double gap = in[j] + barrier_slack(mu_[j] + rho_in_[j] * in[j], rho_in_[j], barrier_);
+        value += mu_[j] * gap + 0.5 * rho_in_[j] * gap * gap - barrier_ * std::log(gap - in[j]);
+        continue;
+      }
       const double shifted = std::max(0.0, mu_[j] + rho_in_[j] * in[j]);
       value += (shifted * shifted - mu_[j] * mu_[j]) / (2.0 * rho_in_[j]);
     }
@@ -2865,7 +2928,8 @@ class AugmentedLagrangian {
   }
 
   // Evaluates at z: f, and into lagrangian_gradient_ the gradient of L_A; y_eq_, y_in_ hold
-  // the first-order multiplier estimates lambda + rho c and max(0, mu + rho g).
+  // the first-order multiplier estimates lambda + rho c and max(0, mu + rho g), or beta / s
+  // with the barrier, whose curvatures go to barrier_weight_.
   double evaluate_augmented(const Eigen::VectorXd& z) {
     const double f = nlp_.evaluate(z, gradient_, eq_, in_);
     augment();
@@ -2875,7 +2939,15 @@ class AugmentedLagrangian {
   // The same from the last evaluation, after the multipliers or penalties changed.
   void augment() {
     y_eq_ = lambda_ + rho_eq_.cwiseProduct(eq_);
-    y_in_ = (mu_ + rho_in_.cwiseProduct(in_)).cwiseMax(0.0);
+    if (barrier_ > 0.0) {
+      for (Eigen::Index j = 0; j < in_.size(); ++j) {
+        const double slack = barrier_slack(mu_[j] + rho_in_[j] * in_[j], rho_in_[j], barrier_);
+        y_in_[j] = barrier_ / slack;
+        barrier_weight_[j] = barrier_ * rho_in_[j] / (rho_in_[j] * slack * slack + barrier_);
+      }
+    } else {
+      y_in_ = (mu_ + rho_in_.cwiseProduct(in_)).cwiseMax(0.0);
+    }
     lagrangian_gradient_ = gradient_;
     nlp_.add_jacobian_transpose(y_eq_, y_in_, lagrangian_gradient_);
   }
@@ -2915,23 +2987,26 @@ class AugmentedLagrangian {
     report.objective = f;
     report.max_violation = violation(eq_, in_);
     report.stationarity = lagrangian_gradient_.size() ? lagrangian_gradient_.cwiseAbs().maxCoeff() : 0.0;
+    report.complementarity = complementarity();
     report.status = status;
     ending_ = ending;
     ending_value_ = value;
     // Never report convergence on a point that is not feasible and stationary.
     if (status == SolverStatus::converged && !(report.max_violation <= settings_.feasibility_tolerance &&
-                                               report.stationarity <= settings_.stationarity_tolerance)) {
+                                               report.stationarity <= settings_.stationarity_tolerance &&
+                                               report.complementarity <= settings_.stationarity_tolerance)) {
       report.status = SolverStatus::stalled;
       ending_ = Ending::not_stationary;
     }
     return report;
   }
 
-  SolverReport second_order(Eigen::VectorXd& z, double initial_penalty) {
+  SolverReport second_order(Eigen::VectorXd& z, double initial_penalty, double initial_barrier) {
     SolverReport report;
     rho_eq_.setConstant(initial_penalty);
     rho_in_.setConstant(initial_penalty);
     model_activity_.setZero();
+    barrier_ = initial_barrier;
     double inner_tolerance = settings_.initial_inner_tolerance;
     double f = evaluate_augmented(z);
     previous_eq_ = eq_.cwiseAbs();
@@ -2950,10 +3025,11 @@ class AugmentedLagrangian {
         // their nonlinear constraint (inactive at z); a matrix without them sends the next step
         // straight back across, and the steps alternate between long and short. Keeping them
         // costs nothing: the refinement's systems drop the rows it finds inactive.
-        for (Eigen::Index j = 0; j < in_.size(); ++j) {
+        for (Eigen::Index j = 0; j < in_.size() && barrier_ == 0.0; ++j) {
           const bool weighted = y_in_[j] > 0.0 || model_activity_[j] > 0.0;
           w_in_[j] = weighted ? rho_in_[j] : 0.0;
         }
+        if (barrier_ > 0.0) w_in_ = barrier_weight_;
         rhs_ = -lagrangian_gradient_;
         double delta = settings_.regularization;
         bool factorised = nlp_.newton_direction(y_in_, rho_eq_, w_in_, delta, rhs_, direction_);
@@ -2964,7 +3040,7 @@ class AugmentedLagrangian {
         if (!factorised || !direction_.allFinite()) {
           return finish(report, f, SolverStatus::numerical_failure, Ending::not_factorised);
         }
-        refine_active_set();
+        if (barrier_ == 0.0) refine_active_set();
         const double slope = lagrangian_gradient_.dot(direction_);
         if (!(slope < 0.0)) {
           line_search_failed = true;
@@ -2995,7 +3071,8 @@ class AugmentedLagrangian {
       mu_ = y_in_.cwiseMin(settings_.multiplier_bound);
       const double worst = violation(eq_, in_);
       const double stationarity = lagrangian_gradient_.cwiseAbs().maxCoeff();
-      if (worst <= settings_.feasibility_tolerance && stationarity <= settings_.stationarity_tolerance) {
+      if (worst <= settings_.feasibility_tolerance && stationarity <= settings_.stationarity_tolerance &&
+          complementarity() <= settings_.stationarity_tolerance) {
         return finish(report, f, SolverStatus::converged, Ending::converged);
       }
 
@@ -3011,6 +3088,7 @@ class AugmentedLagrangian {
         return finish(report, f, SolverStatus::stalled, Ending::no_decrease);
       }
       inner_tolerance = std::max(settings_.stationarity_tolerance, inner_tolerance * settings_.inner_tolerance_decrease);
+      barrier_ *= settings_.slack_barrier_decrease;
       augment();
     }
     return finish(report, f, SolverStatus::max_iterations, Ending::outer_limit, settings_.max_outer_iterations);
@@ -3174,6 +3252,7 @@ class AugmentedLagrangian {
 
   SolverReport first_order(Eigen::VectorXd& z) {
     SolverReport report;
+    barrier_ = 0.0;
     rho_eq_.setConstant(settings_.first_order_penalty);
     rho_in_.setConstant(settings_.first_order_penalty);
     rms_.setZero();
@@ -3209,11 +3288,13 @@ class AugmentedLagrangian {
   SolverSettings settings_;
   Ending ending_ = Ending::converged;
   double ending_value_ = 0.0;
+  double barrier_ = 0.0;  // beta of the slack barrier; zero in the first-order method
   Eigen::VectorXd gradient_, guess_, lagrangian_gradient_, direction_, rhs_, trial_, rms_;
   Eigen::VectorXd candidate_, step_, model_product_, change_, matrix_change_, zero_eq_;
   Eigen::VectorXd eq_, eq_trial_, lambda_, rho_eq_, y_eq_, previous_eq_;
   Eigen::VectorXd in_, in_trial_, mu_, rho_in_, y_in_, w_in_, previous_in_;
   Eigen::VectorXd linearised_, w_active_, y_model_, jacobian_change_, weighted_, activity_change_, model_activity_;
+  Eigen::VectorXd barrier_weight_;
   Eigen::VectorXd cg_residual_, cg_preconditioned_, cg_direction_, cg_product_, cg_factorised_product_;
   Eigen::Matrix<Eigen::Index, Eigen::Dynamic, 1> switching_rows_;
 };

@@ -17,6 +17,13 @@ namespace sceto::detail {
 // Methods", 2014):
 //   L_A(z) = f + sum_i [lambda_i c_i + rho_i c_i^2 / 2]
 //                + sum_j [max(0, mu_j + rho_j g_j)^2 - mu_j^2] / (2 rho_j).
+// The second-order method smooths each inequality term with a logarithmic barrier on its slack
+// s_j > 0 (g_j + s_j = 0 relaxed by the penalty), minimised over s_j in closed form:
+//   psi_j(g_j) = min_s  mu_j (g_j + s) + rho_j (g_j + s)^2 / 2 - beta log s,
+// which tends to the PHR term as beta -> 0. Its derivative is the multiplier estimate
+// beta / s_j > 0 and its second derivative beta rho_j / (rho_j s_j^2 + beta), in (0, rho_j):
+// every row is weighted a little, none switches on or off, so the Gauss-Newton steps need no
+// active-set refinement while beta > 0; beta falls each outer iteration.
 // The problem type Nlp provides
 //   Eigen::Index size(), equalities(), inequalities() const;
 //   double evaluate(z, gradient, eq, in);        f, grad f, c and g; keeps the Jacobians at z
@@ -45,14 +52,15 @@ class AugmentedLagrangian {
     zero_eq_.setZero(me);
     for (auto* v : {&eq_, &eq_trial_, &lambda_, &rho_eq_, &y_eq_, &previous_eq_}) v->resize(me);
     for (auto* v : {&in_, &in_trial_, &mu_, &rho_in_, &y_in_, &w_in_, &previous_in_, &linearised_, &w_active_, &y_model_,
-                    &jacobian_change_, &weighted_, &activity_change_, &model_activity_}) {
+                    &jacobian_change_, &weighted_, &activity_change_, &model_activity_, &barrier_weight_}) {
       v->resize(mi);
     }
     switching_rows_.resize(mi);
   }
 
   // Solves from z (overwritten with the result), with zero initial multipliers; a stalled
-  // second-order solve begins again from z with a larger initial penalty (stall_restarts).
+  // second-order solve begins again from z with a larger initial penalty and slack barrier
+  // (stall_restarts).
   SolverReport solve(Eigen::VectorXd& z) {
     const auto started = std::chrono::steady_clock::now();
     lambda_.setZero();
@@ -63,18 +71,22 @@ class AugmentedLagrangian {
     } else {
       guess_ = z;
       double penalty = settings_.initial_penalty;
+      double barrier = settings_.initial_slack_barrier;
       int inner = 0, outer = 0;
       for (int attempt = 0;; ++attempt) {
-        report = second_order(z, penalty);
+        report = second_order(z, penalty, barrier);
         inner += report.inner_iterations;
         outer += report.outer_iterations;
         report.restarts = attempt;
-        const double next = std::min(penalty * settings_.restart_penalty_factor, settings_.max_penalty);
-        if (report.status != SolverStatus::stalled || attempt >= settings_.stall_restarts || !(next > penalty)) break;
+        const double next_penalty = std::min(penalty * settings_.restart_penalty_factor, settings_.max_penalty);
+        const double next_barrier = barrier * settings_.restart_barrier_factor;
+        const bool changes = next_penalty > penalty || next_barrier > barrier;
+        if (report.status != SolverStatus::stalled || attempt >= settings_.stall_restarts || !changes) break;
         z = guess_;
         lambda_.setZero();
         mu_.setZero();
-        penalty = next;
+        penalty = next_penalty;
+        barrier = next_barrier;
       }
       report.inner_iterations = inner;
       report.outer_iterations = outer;
@@ -97,9 +109,28 @@ class AugmentedLagrangian {
     return std::max(worst, 0.0);
   }
 
+  // max_j y_j |g_j| over the satisfied inequalities: zero at a KKT point.
+  double complementarity() const {
+    double worst = 0.0;
+    for (Eigen::Index j = 0; j < in_.size(); ++j) worst = std::max(worst, y_in_[j] * std::max(0.0, -in_[j]));
+    return worst;
+  }
+
+  // The slack minimising psi_j for shifted = mu_j + rho g_j: the positive root of
+  // rho s^2 + shifted s - beta = 0, in the form that does not cancel.
+  static double barrier_slack(double shifted, double rho, double beta) {
+    const double root = std::sqrt(shifted * shifted + 4.0 * rho * beta);
+    return shifted > 0.0 ? 2.0 * beta / (shifted + root) : (root - shifted) / (2.0 * rho);
+  }
+
   double augmented_value(double f, const Eigen::VectorXd& eq, const Eigen::VectorXd& in) const {
     double value = f + lambda_.dot(eq) + 0.5 * (rho_eq_.array() * eq.array().square()).sum();
     for (Eigen::Index j = 0; j < in.size(); ++j) {
+      if (barrier_ > 0.0) {
+        const double gap = in[j] + barrier_slack(mu_[j] + rho_in_[j] * in[j], rho_in_[j], barrier_);
+        value += mu_[j] * gap + 0.5 * rho_in_[j] * gap * gap - barrier_ * std::log(gap - in[j]);
+        continue;
+      }
       const double shifted = std::max(0.0, mu_[j] + rho_in_[j] * in[j]);
       value += (shifted * shifted - mu_[j] * mu_[j]) / (2.0 * rho_in_[j]);
     }
@@ -107,7 +138,8 @@ class AugmentedLagrangian {
   }
 
   // Evaluates at z: f, and into lagrangian_gradient_ the gradient of L_A; y_eq_, y_in_ hold
-  // the first-order multiplier estimates lambda + rho c and max(0, mu + rho g).
+  // the first-order multiplier estimates lambda + rho c and max(0, mu + rho g), or beta / s
+  // with the barrier, whose curvatures go to barrier_weight_.
   double evaluate_augmented(const Eigen::VectorXd& z) {
     const double f = nlp_.evaluate(z, gradient_, eq_, in_);
     augment();
@@ -117,7 +149,15 @@ class AugmentedLagrangian {
   // The same from the last evaluation, after the multipliers or penalties changed.
   void augment() {
     y_eq_ = lambda_ + rho_eq_.cwiseProduct(eq_);
-    y_in_ = (mu_ + rho_in_.cwiseProduct(in_)).cwiseMax(0.0);
+    if (barrier_ > 0.0) {
+      for (Eigen::Index j = 0; j < in_.size(); ++j) {
+        const double slack = barrier_slack(mu_[j] + rho_in_[j] * in_[j], rho_in_[j], barrier_);
+        y_in_[j] = barrier_ / slack;
+        barrier_weight_[j] = barrier_ * rho_in_[j] / (rho_in_[j] * slack * slack + barrier_);
+      }
+    } else {
+      y_in_ = (mu_ + rho_in_.cwiseProduct(in_)).cwiseMax(0.0);
+    }
     lagrangian_gradient_ = gradient_;
     nlp_.add_jacobian_transpose(y_eq_, y_in_, lagrangian_gradient_);
   }
@@ -157,23 +197,26 @@ class AugmentedLagrangian {
     report.objective = f;
     report.max_violation = violation(eq_, in_);
     report.stationarity = lagrangian_gradient_.size() ? lagrangian_gradient_.cwiseAbs().maxCoeff() : 0.0;
+    report.complementarity = complementarity();
     report.status = status;
     ending_ = ending;
     ending_value_ = value;
     // Never report convergence on a point that is not feasible and stationary.
     if (status == SolverStatus::converged && !(report.max_violation <= settings_.feasibility_tolerance &&
-                                               report.stationarity <= settings_.stationarity_tolerance)) {
+                                               report.stationarity <= settings_.stationarity_tolerance &&
+                                               report.complementarity <= settings_.stationarity_tolerance)) {
       report.status = SolverStatus::stalled;
       ending_ = Ending::not_stationary;
     }
     return report;
   }
 
-  SolverReport second_order(Eigen::VectorXd& z, double initial_penalty) {
+  SolverReport second_order(Eigen::VectorXd& z, double initial_penalty, double initial_barrier) {
     SolverReport report;
     rho_eq_.setConstant(initial_penalty);
     rho_in_.setConstant(initial_penalty);
     model_activity_.setZero();
+    barrier_ = initial_barrier;
     double inner_tolerance = settings_.initial_inner_tolerance;
     double f = evaluate_augmented(z);
     previous_eq_ = eq_.cwiseAbs();
@@ -192,10 +235,11 @@ class AugmentedLagrangian {
         // their nonlinear constraint (inactive at z); a matrix without them sends the next step
         // straight back across, and the steps alternate between long and short. Keeping them
         // costs nothing: the refinement's systems drop the rows it finds inactive.
-        for (Eigen::Index j = 0; j < in_.size(); ++j) {
+        for (Eigen::Index j = 0; j < in_.size() && barrier_ == 0.0; ++j) {
           const bool weighted = y_in_[j] > 0.0 || model_activity_[j] > 0.0;
           w_in_[j] = weighted ? rho_in_[j] : 0.0;
         }
+        if (barrier_ > 0.0) w_in_ = barrier_weight_;
         rhs_ = -lagrangian_gradient_;
         double delta = settings_.regularization;
         bool factorised = nlp_.newton_direction(y_in_, rho_eq_, w_in_, delta, rhs_, direction_);
@@ -206,7 +250,7 @@ class AugmentedLagrangian {
         if (!factorised || !direction_.allFinite()) {
           return finish(report, f, SolverStatus::numerical_failure, Ending::not_factorised);
         }
-        refine_active_set();
+        if (barrier_ == 0.0) refine_active_set();
         const double slope = lagrangian_gradient_.dot(direction_);
         if (!(slope < 0.0)) {
           line_search_failed = true;
@@ -237,7 +281,8 @@ class AugmentedLagrangian {
       mu_ = y_in_.cwiseMin(settings_.multiplier_bound);
       const double worst = violation(eq_, in_);
       const double stationarity = lagrangian_gradient_.cwiseAbs().maxCoeff();
-      if (worst <= settings_.feasibility_tolerance && stationarity <= settings_.stationarity_tolerance) {
+      if (worst <= settings_.feasibility_tolerance && stationarity <= settings_.stationarity_tolerance &&
+          complementarity() <= settings_.stationarity_tolerance) {
         return finish(report, f, SolverStatus::converged, Ending::converged);
       }
 
@@ -253,6 +298,7 @@ class AugmentedLagrangian {
         return finish(report, f, SolverStatus::stalled, Ending::no_decrease);
       }
       inner_tolerance = std::max(settings_.stationarity_tolerance, inner_tolerance * settings_.inner_tolerance_decrease);
+      barrier_ *= settings_.slack_barrier_decrease;
       augment();
     }
     return finish(report, f, SolverStatus::max_iterations, Ending::outer_limit, settings_.max_outer_iterations);
@@ -416,6 +462,7 @@ class AugmentedLagrangian {
 
   SolverReport first_order(Eigen::VectorXd& z) {
     SolverReport report;
+    barrier_ = 0.0;
     rho_eq_.setConstant(settings_.first_order_penalty);
     rho_in_.setConstant(settings_.first_order_penalty);
     rms_.setZero();
@@ -451,11 +498,13 @@ class AugmentedLagrangian {
   SolverSettings settings_;
   Ending ending_ = Ending::converged;
   double ending_value_ = 0.0;
+  double barrier_ = 0.0;  // beta of the slack barrier; zero in the first-order method
   Eigen::VectorXd gradient_, guess_, lagrangian_gradient_, direction_, rhs_, trial_, rms_;
   Eigen::VectorXd candidate_, step_, model_product_, change_, matrix_change_, zero_eq_;
   Eigen::VectorXd eq_, eq_trial_, lambda_, rho_eq_, y_eq_, previous_eq_;
   Eigen::VectorXd in_, in_trial_, mu_, rho_in_, y_in_, w_in_, previous_in_;
   Eigen::VectorXd linearised_, w_active_, y_model_, jacobian_change_, weighted_, activity_change_, model_activity_;
+  Eigen::VectorXd barrier_weight_;
   Eigen::VectorXd cg_residual_, cg_preconditioned_, cg_direction_, cg_product_, cg_factorised_product_;
   Eigen::Matrix<Eigen::Index, Eigen::Dynamic, 1> switching_rows_;
 };
