@@ -28,6 +28,7 @@ TEST_CASE("a setting outside its range is a std::invalid_argument that names it 
       {[](auto& s) { s.penalty_growth = 1.0; }, "penalty_growth must exceed 1, got 1"},
       {[](auto& s) { s.feasibility_decrease = 1.5; }, "feasibility_decrease must lie in (0, 1], got 1.5"},
       {[](auto& s) { s.stall_restarts = -1; }, "stall_restarts must be at least 0, got -1"},
+      {[](auto& s) { s.stall_outer_iterations = 0; }, "stall_outer_iterations must be at least 1, got 0"},
       {[](auto& s) { s.restart_penalty_factor = 0.5; }, "restart_penalty_factor must be at least 1, got 0.5"},
       {[](auto& s) { s.restart_barrier_factor = 0.5; }, "restart_barrier_factor must be at least 1, got 0.5"},
       {[](auto& s) { s.initial_inner_tolerance = 0.0; }, "initial_inner_tolerance must be positive and finite, got 0"},

@@ -69,6 +69,12 @@ struct SolverSettings {
   // penalty at the maximum and the barrier 0); the report and the plan are those of the last
   // attempt.
   int stall_restarts = 1;
+  // A second-order solve has stalled, too, when its max violation, above the tolerance, fell by
+  // less than a tenth in each of this many consecutive outer iterations, the penalty growing
+  // all the while: in the lab, the stalls above kept their violation to three digits from the
+  // first penalty to 1e8, and at the maximum penalty spent their 2000 inner steps per outer
+  // iteration to no avail. Converging lab solves shrink their violation every outer iteration.
+  int stall_outer_iterations = 3;
   double restart_penalty_factor = 10.0;
   double restart_barrier_factor = 3.0;
 
@@ -164,6 +170,7 @@ inline void validate(const SolverSettings& settings) {
   }
   require_fraction(settings.feasibility_decrease, "feasibility_decrease");
   require_at_least(settings.stall_restarts, 0, "stall_restarts");
+  require_at_least(settings.stall_outer_iterations, 1, "stall_outer_iterations");
   detail::require_finite(settings.restart_penalty_factor, what, "restart_penalty_factor");
   if (!(settings.restart_penalty_factor >= 1.0)) {
     detail::throw_invalid(what, "restart_penalty_factor must be at least 1, got " +

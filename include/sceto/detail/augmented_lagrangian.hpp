@@ -127,8 +127,10 @@ class AugmentedLagrangian {
     double value = f + lambda_.dot(eq) + 0.5 * (rho_eq_.array() * eq.array().square()).sum();
     for (Eigen::Index j = 0; j < in.size(); ++j) {
       if (barrier_ > 0.0) {
-        const double gap = in[j] + barrier_slack(mu_[j] + rho_in_[j] * in[j], rho_in_[j], barrier_);
-        value += mu_[j] * gap + 0.5 * rho_in_[j] * gap * gap - barrier_ * std::log(gap - in[j]);
+        // log of the slack itself: recovered as gap - g_j it can round to zero on a violated row.
+        const double slack = barrier_slack(mu_[j] + rho_in_[j] * in[j], rho_in_[j], barrier_);
+        const double gap = in[j] + slack;
+        value += mu_[j] * gap + 0.5 * rho_in_[j] * gap * gap - barrier_ * std::log(slack);
         continue;
       }
       const double shifted = std::max(0.0, mu_[j] + rho_in_[j] * in[j]);
@@ -168,6 +170,7 @@ class AugmentedLagrangian {
     non_finite,
     not_factorised,
     infeasible,
+    no_progress,
     no_decrease,
     outer_limit,
     small_change,
@@ -175,13 +178,16 @@ class AugmentedLagrangian {
     not_stationary,
   };
 
-  static std::string describe(Ending ending, double value) {
+  std::string describe(Ending ending, double value) const {
     switch (ending) {
       case Ending::converged: return "converged";
       case Ending::non_finite: return "non-finite objective or gradient";
       case Ending::not_factorised: return "the Gauss-Newton matrix could not be factorised";
       case Ending::infeasible:
         return "infeasible or stalled: violation " + format_number(value) + " persists at the maximum penalty";
+      case Ending::no_progress:
+        return "infeasible or stalled: violation " + format_number(value) + " fell by less than a tenth in each of " +
+               std::to_string(settings_.stall_outer_iterations) + " outer iterations";
       case Ending::no_decrease: return "the line search found no decrease";
       case Ending::outer_limit:
         return "no convergence within " + std::to_string(static_cast<int>(value)) + " outer iterations";
@@ -221,6 +227,8 @@ class AugmentedLagrangian {
     double f = evaluate_augmented(z);
     previous_eq_ = eq_.cwiseAbs();
     previous_in_ = in_.cwiseMax(0.0);
+    double previous_worst = violation(eq_, in_);
+    int flat_outer_iterations = 0;
     for (int outer = 0; outer < settings_.max_outer_iterations; ++outer) {
       report.outer_iterations = outer + 1;
       bool line_search_failed = false;
@@ -257,6 +265,7 @@ class AugmentedLagrangian {
           break;
         }
         const double current = augmented_value(f, eq_, in_);
+        if (!std::isfinite(current)) return finish(report, f, SolverStatus::numerical_failure, Ending::non_finite);
         double step = 1.0;
         bool accepted = false;
         for (int halving = 0; halving < 40; ++halving, step *= 0.5) {
@@ -293,6 +302,11 @@ class AugmentedLagrangian {
       grow_penalties(in_.cwiseMax(0.0), rho_in_, previous_in_, penalty_grew, at_max_penalty);
       if (worst > settings_.feasibility_tolerance && at_max_penalty && !penalty_grew) {
         return finish(report, f, SolverStatus::stalled, Ending::infeasible, worst);
+      }
+      flat_outer_iterations = worst > settings_.feasibility_tolerance && worst > 0.9 * previous_worst ? flat_outer_iterations + 1 : 0;
+      previous_worst = worst;
+      if (flat_outer_iterations >= settings_.stall_outer_iterations) {
+        return finish(report, f, SolverStatus::stalled, Ending::no_progress, worst);
       }
       if (line_search_failed && inner_tolerance <= settings_.stationarity_tolerance && !penalty_grew) {
         return finish(report, f, SolverStatus::stalled, Ending::no_decrease);
