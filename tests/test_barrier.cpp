@@ -33,7 +33,7 @@ void check_hessian(const Barrier& barrier, const Eigen::VectorXd& x) {
   typename Barrier::Hessian hessian;
   const double value = barrier.value(typename Barrier::Point(x), gradient, hessian);
   CHECK(value == barrier.value(typename Barrier::Point(x), plain_gradient));
-  CHECK(gradient == plain_gradient);
+  CHECK((gradient - plain_gradient).cwiseAbs().maxCoeff() <= 1e-14 * std::max(1.0, plain_gradient.cwiseAbs().maxCoeff()));
   const Eigen::MatrixXd numeric = sceto_test::numeric_jacobian(
       [&](const Eigen::VectorXd& p) {
         typename Barrier::Point g;

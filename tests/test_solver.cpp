@@ -136,6 +136,15 @@ TEST_CASE("a whole solve from the straight line allocates nothing once the solve
   INFO(result.report.reason);
   CHECK(result.report.status == sceto::SolverStatus::converged);
   CHECK(result.report.inner_iterations > 100);
+  // Without the slack barrier the steps run the active-set refinement and its conjugate
+  // gradients, which must not allocate either.
+  sceto::SolverSettings plain;
+  plain.initial_slack_barrier = 0.0;
+  sceto::Solver<Model, Basis> plain_solver(problem, plain);
+  sceto::PlanResult<Model> plain_result;
+  plain_result.plan = guess;
+  CHECK(allocations_in_solve(plain_solver, guess, plain_result) == 0);
+  CHECK(plain_result.report.status == sceto::SolverStatus::converged);
 }
 
 TEST_CASE("a lab plan that stalls along its first penalty path converges after a restart", "[lab]") {
@@ -149,6 +158,7 @@ TEST_CASE("a lab plan that stalls along its first penalty path converges after a
   CHECK(stalled.report.status == sceto::SolverStatus::stalled);
   CHECK(stalled.report.restarts == 0);
   CHECK(stalled.report.max_violation > 0.01);
+  CHECK_THAT(stalled.report.reason, Contains("fell by less than a tenth in each of 3 outer iterations"));
   CHECK_FALSE(sceto::certify(problem, stalled.plan).certified);
   // The restart begins where the stalled solve began, and allocates nothing either.
   sceto::Solver<Model, Basis> solver(problem);

@@ -119,14 +119,13 @@ class SuperellipseBarrier {
   }
 
   double value(const Point& x, Point& gradient, Hessian& hessian) const {
-    const double h = value(x, gradient);
     const Point z = local(x);
-    const double n = h + 1.0;
+    const double n = norm(z);
     // d2||z||_p / dz_i dz_j = (p - 1) / ||z||_p [delta_ij a_i^(p-2) - d_i d_j], with
     // a_i = |z_i| / ||z||_p and d = grad ||z||_p; mapped back by R diag(1/(l+b)).
+    Point dz = Point::Zero();
     Hessian local_hessian = Hessian::Zero();
     if (n > 0.0) {
-      Point dz;
       for (int i = 0; i < V; ++i) {
         const double a = std::abs(z[i]) / n;
         dz[i] = std::copysign(detail::power(a, exponent_ - 1.0, integer_exponent_), z[i]);
@@ -136,8 +135,9 @@ class SuperellipseBarrier {
       local_hessian *= (exponent_ - 1.0) / n;
     }
     const Hessian scaled_rotation = rotation_ * inverse_size_.asDiagonal();
+    gradient = scaled_rotation * dz;
     hessian = scaled_rotation * local_hessian * scaled_rotation.transpose();
-    return h;
+    return n - 1.0;
   }
 
  private:

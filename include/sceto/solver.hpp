@@ -26,7 +26,7 @@ class Solver {
   using ProblemType = Problem<Model, Basis>;
 
   explicit Solver(const ProblemType& problem, const SolverSettings& settings = {})
-      : problem_(problem), transcription_(problem), core_(transcription_, settings) {
+      : problem_(problem), transcription_(problem), core_(transcription_, per_robot(settings)) {
     z_.resize(transcription_.size());
   }
 
@@ -59,6 +59,12 @@ class Solver {
   }
 
  private:
+  // The slack barrier is set per robot (see SolverSettings::initial_slack_barrier).
+  static SolverSettings per_robot(SolverSettings settings) {
+    settings.initial_slack_barrier /= ProblemType::robots;
+    return settings;
+  }
+
   const ProblemType& problem_;
   detail::TranscribedProblem<Model, Basis> transcription_;
   detail::AugmentedLagrangian<detail::TranscribedProblem<Model, Basis>> core_;

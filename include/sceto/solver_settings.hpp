@@ -9,8 +9,9 @@ namespace sceto {
 // The inner strategy of the augmented-Lagrangian solver.
 enum class InnerMethod {
   // Gauss-Newton steps on the augmented Lagrangian with an Armijo line search; the step
-  // solves a time-banded system plus the low-rank ergodic term, refined for the inequalities
-  // it would activate (active_set_iterations).
+  // solves a time-banded system plus the low-rank ergodic term. The inequality terms are
+  // smoothed by a slack barrier (initial_slack_barrier); without it, each step is refined for
+  // the inequalities it would activate (active_set_iterations).
   second_order,
   // The SC-ETO reference method: one RMSProp-scaled gradient step per multiplier update, with
   // a fixed penalty (Lerch, Dong, Abraham, ICRA 2023, and its public code).
@@ -18,7 +19,7 @@ enum class InnerMethod {
 };
 
 enum class SolverStatus {
-  converged,           // max violation and stationarity within tolerance
+  converged,           // max violation, stationarity and complementarity within tolerance
   max_iterations,      // the iteration budget ran out first
   stalled,             // no further progress: infeasible constraints, or a line search that failed
   numerical_failure,   // a non-finite value or a factorisation that regularisation could not rescue
@@ -40,7 +41,8 @@ struct SolverSettings {
 
   // Converged means max constraint violation <= feasibility_tolerance (dynamics, start, goal,
   // bounds, every barrier condition), max |grad_z L(z, lambda, mu)| <= stationarity_tolerance
-  // and max_j mu_j |g_j| <= stationarity_tolerance over the satisfied inequalities g_j <= 0.
+  // and max_j y_j |g_j| <= stationarity_tolerance over the satisfied inequalities g_j <= 0,
+  // with y the final inequality multipliers.
   double feasibility_tolerance = 1e-6;
   double stationarity_tolerance = 1e-5;
 
@@ -70,8 +72,8 @@ struct SolverSettings {
   // attempt.
   int stall_restarts = 1;
   // A second-order solve has stalled, too, when its max violation, above the tolerance, fell by
-  // less than a tenth in each of this many consecutive outer iterations, the penalty growing
-  // all the while: in the lab, the stalls above kept their violation to three digits from the
+  // less than a tenth in each of this many consecutive outer iterations although the penalty
+  // grew in each: in the lab, the stalls above kept their violation to three digits from the
   // first penalty to 1e8, and at the maximum penalty spent their 2000 inner steps per outer
   // iteration to no avail. Converging lab solves shrink their violation every outer iteration.
   int stall_outer_iterations = 3;
@@ -91,7 +93,11 @@ struct SolverSettings {
   // how close it is to active. On 21 plans in the cluttered lab, 1e-4 took half the
   // Gauss-Newton steps of the plain terms (5354 against 11040) and found plans of lower
   // ergodic metric (mean 0.0107 against 0.0199); 3e-5 and 3e-4 took more steps, and so did
-  // decreases of 0.2 and 0.03.
+  // decreases of 0.2 and 0.03. A team of N robots starts from initial_slack_barrier / N: the
+  // team's ergodic metric averages the robots' coefficients, so each robot's samples weigh 1/N
+  // of a lone robot's. On 10 team problems (the four drones at three gammas, two separations
+  // and shifted corners; 2, 4 and 8 antipodal robots) that took 1919 steps in all, against 2748
+  // from 1e-4 and 2047 from 3e-5 for every team; the four drones, 261 against 872.
   double initial_slack_barrier = 1e-4;
   double slack_barrier_decrease = 0.1;
 
@@ -135,7 +141,7 @@ struct SolverReport {
   double objective = 0.0;
   double max_violation = 0.0;
   double stationarity = 0.0;
-  double complementarity = 0.0;  // max_j mu_j |g_j| over the satisfied inequalities
+  double complementarity = 0.0;  // max_j y_j |g_j| over the satisfied inequalities, y the multipliers
   double solve_time_ms = 0.0;
 };
 

@@ -1544,14 +1544,13 @@ class SuperellipseBarrier {
   }
 
   double value(const Point& x, Point& gradient, Hessian& hessian) const {
-    const double h = value(x, gradient);
     const Point z = local(x);
-    const double n = h + 1.0;
+    const double n = norm(z);
     // d2||z||_p / dz_i dz_j = (p - 1) / ||z||_p [delta_ij a_i^(p-2) - d_i d_j], with
     // a_i = |z_i| / ||z||_p and d = grad ||z||_p; mapped back by R diag(1/(l+b)).
+    Point dz = Point::Zero();
     Hessian local_hessian = Hessian::Zero();
     if (n > 0.0) {
-      Point dz;
       for (int i = 0; i < V; ++i) {
         const double a = std::abs(z[i]) / n;
         dz[i] = std::copysign(detail::power(a, exponent_ - 1.0, integer_exponent_), z[i]);
@@ -1561,8 +1560,9 @@ class SuperellipseBarrier {
       local_hessian *= (exponent_ - 1.0) / n;
     }
     const Hessian scaled_rotation = rotation_ * inverse_size_.asDiagonal();
+    gradient = scaled_rotation * dz;
     hessian = scaled_rotation * local_hessian * scaled_rotation.transpose();
-    return h;
+    return n - 1.0;
   }
 
  private:
@@ -2586,8 +2586,9 @@ namespace sceto {
 // The inner strategy of the augmented-Lagrangian solver.
 enum class InnerMethod {
   // Gauss-Newton steps on the augmented Lagrangian with an Armijo line search; the step
-  // solves a time-banded system plus the low-rank ergodic term, refined for the inequalities
-  // it would activate (active_set_iterations).
+  // solves a time-banded system plus the low-rank ergodic term. The inequality terms are
+  // smoothed by a slack barrier (initial_slack_barrier); without it, each step is refined for
+  // the inequalities it would activate (active_set_iterations).
   second_order,
   // The SC-ETO reference method: one RMSProp-scaled gradient step per multiplier update, with
   // a fixed penalty (Lerch, Dong, Abraham, ICRA 2023, and its public code).
@@ -2595,7 +2596,7 @@ enum class InnerMethod {
 };
 
 enum class SolverStatus {
-  converged,           // max violation and stationarity within tolerance
+  converged,           // max violation, stationarity and complementarity within tolerance
   max_iterations,      // the iteration budget ran out first
   stalled,             // no further progress: infeasible constraints, or a line search that failed
   numerical_failure,   // a non-finite value or a factorisation that regularisation could not rescue
@@ -2617,7 +2618,8 @@ struct SolverSettings {
 
   // Converged means max constraint violation <= feasibility_tolerance (dynamics, start, goal,
   // bounds, every barrier condition), max |grad_z L(z, lambda, mu)| <= stationarity_tolerance
-  // and max_j mu_j |g_j| <= stationarity_tolerance over the satisfied inequalities g_j <= 0.
+  // and max_j y_j |g_j| <= stationarity_tolerance over the satisfied inequalities g_j <= 0,
+  // with y the final inequality multipliers.
   double feasibility_tolerance = 1e-6;
   double stationarity_tolerance = 1e-5;
 
@@ -2647,8 +2649,8 @@ struct SolverSettings {
   // attempt.
   int stall_restarts = 1;
   // A second-order solve has stalled, too, when its max violation, above the tolerance, fell by
-  // less than a tenth in each of this many consecutive outer iterations, the penalty growing
-  // all the while: in the lab, the stalls above kept their violation to three digits from the
+  // less than a tenth in each of this many consecutive outer iterations although the penalty
+  // grew in each: in the lab, the stalls above kept their violation to three digits from the
   // first penalty to 1e8, and at the maximum penalty spent their 2000 inner steps per outer
   // iteration to no avail. Converging lab solves shrink their violation every outer iteration.
   int stall_outer_iterations = 3;
@@ -2668,7 +2670,11 @@ struct SolverSettings {
   // how close it is to active. On 21 plans in the cluttered lab, 1e-4 took half the
   // Gauss-Newton steps of the plain terms (5354 against 11040) and found plans of lower
   // ergodic metric (mean 0.0107 against 0.0199); 3e-5 and 3e-4 took more steps, and so did
-  // decreases of 0.2 and 0.03.
+  // decreases of 0.2 and 0.03. A team of N robots starts from initial_slack_barrier / N: the
+  // team's ergodic metric averages the robots' coefficients, so each robot's samples weigh 1/N
+  // of a lone robot's. On 10 team problems (the four drones at three gammas, two separations
+  // and shifted corners; 2, 4 and 8 antipodal robots) that took 1919 steps in all, against 2748
+  // from 1e-4 and 2047 from 3e-5 for every team; the four drones, 261 against 872.
   double initial_slack_barrier = 1e-4;
   double slack_barrier_decrease = 0.1;
 
@@ -2712,7 +2718,7 @@ struct SolverReport {
   double objective = 0.0;
   double max_violation = 0.0;
   double stationarity = 0.0;
-  double complementarity = 0.0;  // max_j mu_j |g_j| over the satisfied inequalities
+  double complementarity = 0.0;  // max_j y_j |g_j| over the satisfied inequalities, y the multipliers
   double solve_time_ms = 0.0;
 };
 
@@ -2877,7 +2883,7 @@ class AugmentedLagrangian {
         report.restarts = attempt;
         const double next_penalty = std::min(penalty * settings_.restart_penalty_factor, settings_.max_penalty);
         const double next_barrier = barrier * settings_.restart_barrier_factor;
-        const bool changes = next_penalty > penalty || next_barrier > barrier;
+        const bool changes = next_penalty > penalty || (next_barrier > barrier && nlp_.inequalities() > 0);
         if (report.status != SolverStatus::stalled || attempt >= settings_.stall_restarts || !changes) break;
         z = guess_;
         lambda_.setZero();
@@ -3035,8 +3041,9 @@ class AugmentedLagrangian {
         }
         if (lagrangian_gradient_.cwiseAbs().maxCoeff() <= inner_tolerance) break;
         ++report.inner_iterations;
-        // The factorised matrix weights the rows active at z and those active where the last
-        // step's model ended. A full step often leaves rows of its model's activity just inside
+        // With the slack barrier, the factorised matrix weights every row by its curvature.
+        // Without, it weights the rows active at z and those active where the last step's model
+        // ended. A full step often leaves rows of its model's activity just inside
         // their nonlinear constraint (inactive at z); a matrix without them sends the next step
         // straight back across, and the steps alternate between long and short. Keeping them
         // costs nothing: the refinement's systems drop the rows it finds inactive.
@@ -3100,7 +3107,8 @@ class AugmentedLagrangian {
       if (worst > settings_.feasibility_tolerance && at_max_penalty && !penalty_grew) {
         return finish(report, f, SolverStatus::stalled, Ending::infeasible, worst);
       }
-      flat_outer_iterations = worst > settings_.feasibility_tolerance && worst > 0.9 * previous_worst ? flat_outer_iterations + 1 : 0;
+      const bool flat = worst > settings_.feasibility_tolerance && worst > 0.9 * previous_worst && penalty_grew;
+      flat_outer_iterations = flat ? flat_outer_iterations + 1 : 0;
       previous_worst = worst;
       if (flat_outer_iterations >= settings_.stall_outer_iterations) {
         return finish(report, f, SolverStatus::stalled, Ending::no_progress, worst);
@@ -3109,7 +3117,9 @@ class AugmentedLagrangian {
         return finish(report, f, SolverStatus::stalled, Ending::no_decrease);
       }
       inner_tolerance = std::max(settings_.stationarity_tolerance, inner_tolerance * settings_.inner_tolerance_decrease);
-      barrier_ *= settings_.slack_barrier_decrease;
+      // The floor keeps the slacks far from underflow, where their logarithm would be infinite;
+      // the complementarity it leaves (about beta) is far below any tolerance.
+      barrier_ = std::max(barrier_ * settings_.slack_barrier_decrease, std::min(barrier_, minimum_barrier));
       augment();
     }
     return finish(report, f, SolverStatus::max_iterations, Ending::outer_limit, settings_.max_outer_iterations);
@@ -3294,7 +3304,8 @@ class AugmentedLagrangian {
       const double worst = violation(eq_, in_);
       // The reference stops on a small change of the Lagrangian; we also stop when converged.
       if (worst <= settings_.feasibility_tolerance &&
-          lagrangian_gradient_.cwiseAbs().maxCoeff() <= settings_.stationarity_tolerance) {
+          lagrangian_gradient_.cwiseAbs().maxCoeff() <= settings_.stationarity_tolerance &&
+          complementarity() <= settings_.stationarity_tolerance) {
         return finish(report, f, SolverStatus::converged, Ending::converged);
       }
       if (std::abs(current - previous) < settings_.first_order_lagrangian_change) {
@@ -3310,6 +3321,7 @@ class AugmentedLagrangian {
   Ending ending_ = Ending::converged;
   double ending_value_ = 0.0;
   double barrier_ = 0.0;  // beta of the slack barrier; zero in the first-order method
+  static constexpr double minimum_barrier = 1e-30;
   Eigen::VectorXd gradient_, guess_, lagrangian_gradient_, direction_, rhs_, trial_, rms_;
   Eigen::VectorXd candidate_, step_, model_product_, change_, matrix_change_, zero_eq_;
   Eigen::VectorXd eq_, eq_trial_, lambda_, rho_eq_, y_eq_, previous_eq_;
@@ -4235,7 +4247,7 @@ class Solver {
   using ProblemType = Problem<Model, Basis>;
 
   explicit Solver(const ProblemType& problem, const SolverSettings& settings = {})
-      : problem_(problem), transcription_(problem), core_(transcription_, settings) {
+      : problem_(problem), transcription_(problem), core_(transcription_, per_robot(settings)) {
     z_.resize(transcription_.size());
   }
 
@@ -4268,6 +4280,12 @@ class Solver {
   }
 
  private:
+  // The slack barrier is set per robot (see SolverSettings::initial_slack_barrier).
+  static SolverSettings per_robot(SolverSettings settings) {
+    settings.initial_slack_barrier /= ProblemType::robots;
+    return settings;
+  }
+
   const ProblemType& problem_;
   detail::TranscribedProblem<Model, Basis> transcription_;
   detail::AugmentedLagrangian<detail::TranscribedProblem<Model, Basis>> core_;

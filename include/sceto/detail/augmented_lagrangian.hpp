@@ -80,7 +80,7 @@ class AugmentedLagrangian {
         report.restarts = attempt;
         const double next_penalty = std::min(penalty * settings_.restart_penalty_factor, settings_.max_penalty);
         const double next_barrier = barrier * settings_.restart_barrier_factor;
-        const bool changes = next_penalty > penalty || next_barrier > barrier;
+        const bool changes = next_penalty > penalty || (next_barrier > barrier && nlp_.inequalities() > 0);
         if (report.status != SolverStatus::stalled || attempt >= settings_.stall_restarts || !changes) break;
         z = guess_;
         lambda_.setZero();
@@ -238,8 +238,9 @@ class AugmentedLagrangian {
         }
         if (lagrangian_gradient_.cwiseAbs().maxCoeff() <= inner_tolerance) break;
         ++report.inner_iterations;
-        // The factorised matrix weights the rows active at z and those active where the last
-        // step's model ended. A full step often leaves rows of its model's activity just inside
+        // With the slack barrier, the factorised matrix weights every row by its curvature.
+        // Without, it weights the rows active at z and those active where the last step's model
+        // ended. A full step often leaves rows of its model's activity just inside
         // their nonlinear constraint (inactive at z); a matrix without them sends the next step
         // straight back across, and the steps alternate between long and short. Keeping them
         // costs nothing: the refinement's systems drop the rows it finds inactive.
@@ -303,7 +304,8 @@ class AugmentedLagrangian {
       if (worst > settings_.feasibility_tolerance && at_max_penalty && !penalty_grew) {
         return finish(report, f, SolverStatus::stalled, Ending::infeasible, worst);
       }
-      flat_outer_iterations = worst > settings_.feasibility_tolerance && worst > 0.9 * previous_worst ? flat_outer_iterations + 1 : 0;
+      const bool flat = worst > settings_.feasibility_tolerance && worst > 0.9 * previous_worst && penalty_grew;
+      flat_outer_iterations = flat ? flat_outer_iterations + 1 : 0;
       previous_worst = worst;
       if (flat_outer_iterations >= settings_.stall_outer_iterations) {
         return finish(report, f, SolverStatus::stalled, Ending::no_progress, worst);
@@ -312,7 +314,9 @@ class AugmentedLagrangian {
         return finish(report, f, SolverStatus::stalled, Ending::no_decrease);
       }
       inner_tolerance = std::max(settings_.stationarity_tolerance, inner_tolerance * settings_.inner_tolerance_decrease);
-      barrier_ *= settings_.slack_barrier_decrease;
+      // The floor keeps the slacks far from underflow, where their logarithm would be infinite;
+      // the complementarity it leaves (about beta) is far below any tolerance.
+      barrier_ = std::max(barrier_ * settings_.slack_barrier_decrease, std::min(barrier_, minimum_barrier));
       augment();
     }
     return finish(report, f, SolverStatus::max_iterations, Ending::outer_limit, settings_.max_outer_iterations);
@@ -497,7 +501,8 @@ class AugmentedLagrangian {
       const double worst = violation(eq_, in_);
       // The reference stops on a small change of the Lagrangian; we also stop when converged.
       if (worst <= settings_.feasibility_tolerance &&
-          lagrangian_gradient_.cwiseAbs().maxCoeff() <= settings_.stationarity_tolerance) {
+          lagrangian_gradient_.cwiseAbs().maxCoeff() <= settings_.stationarity_tolerance &&
+          complementarity() <= settings_.stationarity_tolerance) {
         return finish(report, f, SolverStatus::converged, Ending::converged);
       }
       if (std::abs(current - previous) < settings_.first_order_lagrangian_change) {
@@ -513,6 +518,7 @@ class AugmentedLagrangian {
   Ending ending_ = Ending::converged;
   double ending_value_ = 0.0;
   double barrier_ = 0.0;  // beta of the slack barrier; zero in the first-order method
+  static constexpr double minimum_barrier = 1e-30;
   Eigen::VectorXd gradient_, guess_, lagrangian_gradient_, direction_, rhs_, trial_, rms_;
   Eigen::VectorXd candidate_, step_, model_product_, change_, matrix_change_, zero_eq_;
   Eigen::VectorXd eq_, eq_trial_, lambda_, rho_eq_, y_eq_, previous_eq_;
