@@ -2640,11 +2640,11 @@ struct SolverSettings {
   // After a stall, the second-order method solves again from the same guess, with zero
   // multipliers, the initial penalty multiplied by restart_penalty_factor and the slack barrier
   // by restart_barrier_factor, up to this many times. A stall is often a point that minimises
-  // the violation only locally, reached along one penalty and barrier path: of 50 plans of the
-  // Monte-Carlo study in the cluttered lab, 1 stalled with the default barrier, and 2 with the
-  // workspace as a constraint; all converged from a penalty of 100 and a barrier of 3e-4
-  // (without the barrier, a penalty of 100 alone had rescued the 4 stalls of 50 with the
-  // workspace constraint). There is no restart when neither can grow (factors of 1, the
+  // the violation only locally, reached along one penalty and barrier path: of 50 seeded
+  // start-goal pairs drawn in the cluttered lab by the Monte-Carlo study's rule, 1 stalled with
+  // the default barrier, and 2 with the workspace as a constraint; all converged from a penalty
+  // of 100 and a barrier of 3e-4 (without the barrier, a penalty of 100 alone had rescued the 4
+  // stalls among the study's own 50 pairs with the workspace constraint). There is no restart when neither can grow (factors of 1, the
   // penalty at the maximum and the barrier 0); the report and the plan are those of the last
   // attempt.
   int stall_restarts = 1;
