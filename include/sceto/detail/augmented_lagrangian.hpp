@@ -52,7 +52,7 @@ class AugmentedLagrangian {
     zero_eq_.setZero(me);
     for (auto* v : {&eq_, &eq_trial_, &lambda_, &rho_eq_, &y_eq_, &previous_eq_}) v->resize(me);
     for (auto* v : {&in_, &in_trial_, &mu_, &rho_in_, &y_in_, &w_in_, &previous_in_, &linearised_, &w_active_, &y_model_,
-                    &jacobian_change_, &weighted_, &activity_change_, &model_activity_, &barrier_weight_}) {
+                    &jacobian_change_, &weighted_, &activity_change_, &model_activity_, &barrier_weight_, &value_slack_}) {
       v->resize(mi);
     }
     switching_rows_.resize(mi);
@@ -116,27 +116,32 @@ class AugmentedLagrangian {
     return worst;
   }
 
-  // The slack minimising psi_j for shifted = mu_j + rho g_j: the positive root of
-  // rho s^2 + shifted s - beta = 0, in the form that does not cancel.
-  static double barrier_slack(double shifted, double rho, double beta) {
-    const double root = std::sqrt(shifted * shifted + 4.0 * rho * beta);
-    return shifted > 0.0 ? 2.0 * beta / (shifted + root) : (root - shifted) / (2.0 * rho);
+  // Into slack, per row, the slack minimising psi_j for shifted = mu_j + rho_j g_j: the positive
+  // root of rho s^2 + shifted s - beta = 0, in the form that does not cancel. Written over whole
+  // arrays so that the square roots (and the callers' logarithms) run vectorised: they are
+  // evaluated for every row at every line-search trial. select() discards the other form, which
+  // may divide by zero.
+  void barrier_slacks(const Eigen::VectorXd& in, Eigen::VectorXd& slack) const {
+    const auto rho = rho_in_.array();
+    const auto shifted = mu_.array() + rho * in.array();
+    slack.array() = (shifted.square() + 4.0 * barrier_ * rho).sqrt();
+    slack.array() =
+        (shifted > 0.0).select(2.0 * barrier_ / (shifted + slack.array()), (slack.array() - shifted) / (2.0 * rho));
   }
 
-  double augmented_value(double f, const Eigen::VectorXd& eq, const Eigen::VectorXd& in) const {
+  double augmented_value(double f, const Eigen::VectorXd& eq, const Eigen::VectorXd& in) {
     double value = f + lambda_.dot(eq) + 0.5 * (rho_eq_.array() * eq.array().square()).sum();
-    for (Eigen::Index j = 0; j < in.size(); ++j) {
-      if (barrier_ > 0.0) {
-        // log of the slack itself: recovered as gap - g_j it can round to zero on a violated row.
-        const double slack = barrier_slack(mu_[j] + rho_in_[j] * in[j], rho_in_[j], barrier_);
-        const double gap = in[j] + slack;
-        value += mu_[j] * gap + 0.5 * rho_in_[j] * gap * gap - barrier_ * std::log(slack);
-        continue;
-      }
-      const double shifted = std::max(0.0, mu_[j] + rho_in_[j] * in[j]);
-      value += (shifted * shifted - mu_[j] * mu_[j]) / (2.0 * rho_in_[j]);
+    if (in.size() == 0) return value;
+    const auto mu = mu_.array();
+    const auto rho = rho_in_.array();
+    if (barrier_ > 0.0) {
+      // log of the slack itself: recovered as gap - g_j it can round to zero on a violated row.
+      barrier_slacks(in, value_slack_);
+      const auto gap = in.array() + value_slack_.array();
+      return value + (mu * gap + 0.5 * rho * gap.square()).sum() - barrier_ * value_slack_.array().log().sum();
     }
-    return value;
+    const auto shifted = (mu + rho * in.array()).cwiseMax(0.0);
+    return value + ((shifted.square() - mu.square()) / (2.0 * rho)).sum();
   }
 
   // Evaluates at z: f, and into lagrangian_gradient_ the gradient of L_A; y_eq_, y_in_ hold
@@ -152,11 +157,10 @@ class AugmentedLagrangian {
   void augment() {
     y_eq_ = lambda_ + rho_eq_.cwiseProduct(eq_);
     if (barrier_ > 0.0) {
-      for (Eigen::Index j = 0; j < in_.size(); ++j) {
-        const double slack = barrier_slack(mu_[j] + rho_in_[j] * in_[j], rho_in_[j], barrier_);
-        y_in_[j] = barrier_ / slack;
-        barrier_weight_[j] = barrier_ * rho_in_[j] / (rho_in_[j] * slack * slack + barrier_);
-      }
+      barrier_slacks(in_, value_slack_);
+      const auto slack = value_slack_.array();
+      y_in_.array() = barrier_ / slack;
+      barrier_weight_.array() = barrier_ * rho_in_.array() / (rho_in_.array() * slack.square() + barrier_);
     } else {
       y_in_ = (mu_ + rho_in_.cwiseProduct(in_)).cwiseMax(0.0);
     }
@@ -199,18 +203,29 @@ class AugmentedLagrangian {
     return "unknown";
   }
 
+  // The convergence test: feasible, stationary and complementary within the tolerances.
+  bool meets_tolerances(double worst_violation, double worst_gradient, double worst_complementarity) const {
+    return worst_violation <= settings_.feasibility_tolerance && worst_gradient <= settings_.stationarity_tolerance &&
+           worst_complementarity <= settings_.stationarity_tolerance;
+  }
+
+  // max |grad_z L| at the last evaluation, where it equals the gradient of L_A.
+  double stationarity() const { return lagrangian_gradient_.size() ? lagrangian_gradient_.cwiseAbs().maxCoeff() : 0.0; }
+
+  // The convergence test at the last evaluation, with the current multipliers.
+  bool converged_here() const { return meets_tolerances(violation(eq_, in_), stationarity(), complementarity()); }
+
   SolverReport finish(SolverReport report, double f, SolverStatus status, Ending ending, double value = 0.0) {
     report.objective = f;
     report.max_violation = violation(eq_, in_);
-    report.stationarity = lagrangian_gradient_.size() ? lagrangian_gradient_.cwiseAbs().maxCoeff() : 0.0;
+    report.stationarity = stationarity();
     report.complementarity = complementarity();
     report.status = status;
     ending_ = ending;
     ending_value_ = value;
     // Never report convergence on a point that is not feasible and stationary.
-    if (status == SolverStatus::converged && !(report.max_violation <= settings_.feasibility_tolerance &&
-                                               report.stationarity <= settings_.stationarity_tolerance &&
-                                               report.complementarity <= settings_.stationarity_tolerance)) {
+    if (status == SolverStatus::converged &&
+        !meets_tolerances(report.max_violation, report.stationarity, report.complementarity)) {
       report.status = SolverStatus::stalled;
       ending_ = Ending::not_stationary;
     }
@@ -289,12 +304,8 @@ class AugmentedLagrangian {
       // multipliers, where grad L(z, lambda, mu) equals the last grad L_A.
       lambda_ = y_eq_.cwiseMax(-settings_.multiplier_bound).cwiseMin(settings_.multiplier_bound);
       mu_ = y_in_.cwiseMin(settings_.multiplier_bound);
+      if (converged_here()) return finish(report, f, SolverStatus::converged, Ending::converged);
       const double worst = violation(eq_, in_);
-      const double stationarity = lagrangian_gradient_.cwiseAbs().maxCoeff();
-      if (worst <= settings_.feasibility_tolerance && stationarity <= settings_.stationarity_tolerance &&
-          complementarity() <= settings_.stationarity_tolerance) {
-        return finish(report, f, SolverStatus::converged, Ending::converged);
-      }
 
       // Grow the penalty only where feasibility stalls.
       bool penalty_grew = false;
@@ -498,13 +509,8 @@ class AugmentedLagrangian {
       mu_ = (mu_ + rho_in_.cwiseProduct(in_)).cwiseMax(0.0);
       augment();
       const double current = augmented_value(f, eq_, in_);
-      const double worst = violation(eq_, in_);
       // The reference stops on a small change of the Lagrangian; we also stop when converged.
-      if (worst <= settings_.feasibility_tolerance &&
-          lagrangian_gradient_.cwiseAbs().maxCoeff() <= settings_.stationarity_tolerance &&
-          complementarity() <= settings_.stationarity_tolerance) {
-        return finish(report, f, SolverStatus::converged, Ending::converged);
-      }
+      if (converged_here()) return finish(report, f, SolverStatus::converged, Ending::converged);
       if (std::abs(current - previous) < settings_.first_order_lagrangian_change) {
         return finish(report, f, SolverStatus::stalled, Ending::small_change, settings_.first_order_lagrangian_change);
       }
@@ -524,7 +530,7 @@ class AugmentedLagrangian {
   Eigen::VectorXd eq_, eq_trial_, lambda_, rho_eq_, y_eq_, previous_eq_;
   Eigen::VectorXd in_, in_trial_, mu_, rho_in_, y_in_, w_in_, previous_in_;
   Eigen::VectorXd linearised_, w_active_, y_model_, jacobian_change_, weighted_, activity_change_, model_activity_;
-  Eigen::VectorXd barrier_weight_;
+  Eigen::VectorXd barrier_weight_, value_slack_;  // psi_j's curvature, and the slacks of the last barrier_slacks()
   Eigen::VectorXd cg_residual_, cg_preconditioned_, cg_direction_, cg_product_, cg_factorised_product_;
   Eigen::Matrix<Eigen::Index, Eigen::Dynamic, 1> switching_rows_;
 };
