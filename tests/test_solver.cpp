@@ -124,27 +124,38 @@ long allocations_in_solve(sceto::Solver<Model, Basis>& solver, const sceto::Plan
   return sceto_test::heap_allocations([&] { solver.solve(guess, result); });
 }
 
+struct CountedSolve {
+  long allocations = 0;
+  sceto::PlanResult<Model> result;
+};
+
+// A solver set up for problem plans from guess into a result given its storage beforehand.
+CountedSolve counted_solve(const LabProblem& problem, const sceto::Plan<Model>& guess,
+                           const sceto::SolverSettings& settings = {}) {
+  sceto::Solver<Model, Basis> solver(problem, settings);
+  CountedSolve counted;
+  counted.result.plan = guess;
+  counted.allocations = allocations_in_solve(solver, guess, counted.result);
+  return counted;
+}
+
 }  // namespace
 
 TEST_CASE("a whole solve from the straight line allocates nothing once the solver is set up", "[lab]") {
   const LabProblem problem = cluttered_lab({0.1, 0.0}, {2.0, 3.2}, sceto::SafetyConstraint::dcbf);
-  sceto::Solver<Model, Basis> solver(problem);
   const sceto::Plan<Model> guess = problem.straight_line_guess();
-  sceto::PlanResult<Model> result;
-  result.plan = guess;
-  CHECK(allocations_in_solve(solver, guess, result) == 0);
-  INFO(result.report.reason);
-  CHECK(result.report.status == sceto::SolverStatus::converged);
-  CHECK(result.report.inner_iterations > 100);
+  const CountedSolve smoothed = counted_solve(problem, guess);
+  CHECK(smoothed.allocations == 0);
+  INFO(smoothed.result.report.reason);
+  CHECK(smoothed.result.report.status == sceto::SolverStatus::converged);
+  CHECK(smoothed.result.report.inner_iterations > 100);
   // Without the slack barrier the steps run the active-set refinement and its conjugate
   // gradients, which must not allocate either.
   sceto::SolverSettings plain;
   plain.initial_slack_barrier = 0.0;
-  sceto::Solver<Model, Basis> plain_solver(problem, plain);
-  sceto::PlanResult<Model> plain_result;
-  plain_result.plan = guess;
-  CHECK(allocations_in_solve(plain_solver, guess, plain_result) == 0);
-  CHECK(plain_result.report.status == sceto::SolverStatus::converged);
+  const CountedSolve unsmoothed = counted_solve(problem, guess, plain);
+  CHECK(unsmoothed.allocations == 0);
+  CHECK(unsmoothed.result.report.status == sceto::SolverStatus::converged);
 }
 
 TEST_CASE("a lab plan that stalls along its first penalty path converges after a restart", "[lab]") {
@@ -161,11 +172,9 @@ TEST_CASE("a lab plan that stalls along its first penalty path converges after a
   CHECK_THAT(stalled.report.reason, Contains("fell by less than a tenth in each of 3 outer iterations"));
   CHECK_FALSE(sceto::certify(problem, stalled.plan).certified);
   // The restart begins where the stalled solve began, and allocates nothing either.
-  sceto::Solver<Model, Basis> solver(problem);
-  const sceto::Plan<Model> guess = problem.initial_guess();
-  sceto::PlanResult<Model> restarted;
-  restarted.plan = guess;
-  CHECK(allocations_in_solve(solver, guess, restarted) == 0);
+  const CountedSolve counted = counted_solve(problem, problem.initial_guess());
+  CHECK(counted.allocations == 0);
+  const sceto::PlanResult<Model>& restarted = counted.result;
   INFO(restarted.report.reason);
   CHECK(restarted.report.status == sceto::SolverStatus::converged);
   CHECK(restarted.report.restarts == 1);
