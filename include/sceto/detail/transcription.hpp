@@ -82,6 +82,7 @@ class TranscribedProblem {
     coefficient_jacobian_.resize(modes, P * samples);
     barrier_values_.resize(barriers_, T);
     barrier_gradients_.resize(P, barriers_ * T);
+    barrier_hessians_.resize(P * P, barrier_rows_ > 0 ? barriers_ * T : 0);
     trial_barrier_gradients_.resize(P, barriers_ * T);
     segment_from_.resize(P, barriers_ * (T - 1));
     segment_to_.resize(P, barriers_ * (T - 1));
@@ -410,11 +411,21 @@ class TranscribedProblem {
     auto& gradients = derivatives ? barrier_gradients_ : trial_barrier_gradients_;
     if (barrier_rows_ > 0 || segment_rows_ > 0) {
       const auto& obstacles = problem_.obstacles();
+      // At the point the next Newton matrix is built, the Hessians come from the same
+      // evaluation (position_curvature() weights them by the multipliers).
+      const bool hessians = derivatives && barrier_rows_ > 0;
       for (int k = 0; k < barriers_; ++k) {
         const int o = k % obstacles_, r = k / obstacles_;
         for (int t = 0; t < T; ++t) {
+          const Position x = z.template segment<P>(position_index(t, r));
           Position g;
-          barrier_values_(k, t) = obstacles[o].value(Position(z.template segment<P>(position_index(t, r))), g);
+          if (hessians) {
+            Eigen::Matrix<double, P, P> hessian;
+            barrier_values_(k, t) = obstacles[o].value(x, g, hessian);
+            Eigen::Map<Eigen::Matrix<double, P, P>>(barrier_hessians_.col(k * T + t).data()) = hessian;
+          } else {
+            barrier_values_(k, t) = obstacles[o].value(x, g);
+          }
           gradients.col(k * T + t) = g;
         }
       }
@@ -658,9 +669,8 @@ class TranscribedProblem {
       const Eigen::Index first = static_cast<Eigen::Index>(bounds_.size()) * (T - 1);
       const double keep = 1.0 - problem_.dcbf().gamma();
       const bool dcbf = problem_.safety() == SafetyConstraint::dcbf;
-      const auto& obstacles = problem_.obstacles();
       for (int k = 0; k < barriers_; ++k) {
-        const int o = k % obstacles_, r = k / obstacles_;
+        const int r = k / obstacles_;
         for (int t = 0; t < T; ++t) {
           // The coefficient of h(x_t) in sum_j y_j g_j.
           const Eigen::Index row = first + static_cast<Eigen::Index>(k) * (T - 1);
@@ -668,10 +678,7 @@ class TranscribedProblem {
           if (dcbf && t + 1 < T) weight += keep * y_in[row + t];
           if (t > 0) weight -= y_in[row + t - 1];
           if (weight == 0.0) continue;
-          Position gradient;
-          Eigen::Matrix<double, P, P> hessian;
-          obstacles[o].value(Position(positions_.col(sample(t, r))), gradient, hessian);
-          Eigen::Map<Eigen::Matrix<double, P, P>>(curvature_.col(sample(t, r)).data()) += weight * hessian;
+          curvature_.col(sample(t, r)) += weight * barrier_hessians_.col(k * T + t);
         }
       }
     }
@@ -702,6 +709,7 @@ class TranscribedProblem {
   typename Basis::Coefficients weights_sqrt_;
   Eigen::MatrixXd barrier_values_;
   Eigen::Matrix<double, P, Eigen::Dynamic> barrier_gradients_, trial_barrier_gradients_;
+  Eigen::Matrix<double, P * P, Eigen::Dynamic> barrier_hessians_;  // column-major P x P, at the last evaluate()
   // dg/dp_t and dg/dp_{t+1} of each segment constraint.
   Eigen::Matrix<double, P, Eigen::Dynamic> segment_from_, segment_to_;
   // h_ij per pair and sample, dh_ij/dp_i, and each separation row's gradient in p_i at t and t + 1.
