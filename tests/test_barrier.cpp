@@ -107,6 +107,21 @@ TEST_CASE("superellipse gradients match finite differences for any p >= 2 and in
   const sceto::SuperellipseBarrier<2> sharp(Eigen::Vector2d::Zero(), Eigen::Vector2d(0.1, 0.1), 0.0, 200.0, 0.0);
   CHECK(std::isfinite(sharp.value(Eigen::Vector2d(100.0, 90.0))));
   CHECK(sharp.value(Eigen::Vector2d(100.0, 0.0)) == Approx(999.0).epsilon(1e-12));
+  // p = 2 and 4 take a direct form for 1e-60 < max |z_i| < 1e60 and the scaled one beyond, where
+  // z^4 alone would overflow or underflow. Both give the norm by hand, and the same gradient at
+  // every scale (the norm is homogeneous of degree 1).
+  for (double p : {2.0, 4.0}) {
+    const sceto::SuperellipseBarrier<2> unit(Eigen::Vector2d::Zero(), Eigen::Vector2d(1.0, 1.0), 0.0, p, 0.0);
+    const double norm = std::pow(std::pow(3.0, p) + std::pow(4.0, p), 1.0 / p);
+    Eigen::Vector2d reference;
+    unit.value(Eigen::Vector2d(3.0, -4.0), reference);
+    for (double scale : {1e-100, 1e-61, 1e-59, 1.0, 1e59, 1e61, 1e100}) {
+      Eigen::Vector2d gradient;
+      const double h = unit.value(Eigen::Vector2d(3.0 * scale, -4.0 * scale), gradient);
+      if (scale >= 1.0) CHECK(h + 1.0 == Approx(scale * norm).epsilon(1e-14));
+      CHECK((gradient - reference).cwiseAbs().maxCoeff() < 1e-15);
+    }
+  }
 }
 
 TEST_CASE("obstacle Hessians match finite differences of the gradients") {

@@ -35,6 +35,13 @@ inline double power(double x, double p, bool integer_exponent) {
   return result;
 }
 
+// sign(v) |v|^p, with the odd powers of the usual exponents (2 and 4, so p = 1 and 3) as products.
+inline double signed_power(double v, double p, bool integer_exponent) {
+  if (p == 1.0) return v;
+  if (p == 3.0) return v * v * v;
+  return std::copysign(power(std::abs(v), p, integer_exponent), v);
+}
+
 inline double root(double x, double p, bool integer_exponent) {
   if (integer_exponent && p == 2.0) return std::sqrt(x);
   if (integer_exponent && p == 4.0) return std::sqrt(std::sqrt(x));
@@ -78,6 +85,7 @@ class SuperellipseBarrier {
       detail::throw_invalid(what, "buffer must be finite and non-negative, got " + detail::format_number(buffer));
     }
     inverse_size_ = (half_extents_.array() + buffer_).inverse().matrix();
+    scaled_rotation_ = rotation_ * inverse_size_.asDiagonal();
     integer_exponent_ = exponent_ == std::floor(exponent_) && exponent_ <= 16.0;
   }
 
@@ -110,11 +118,10 @@ class SuperellipseBarrier {
     // norm has no derivative and no solver should ever be.
     Point dz = Point::Zero();
     if (n > 0.0) {
-      for (int i = 0; i < V; ++i) {
-        dz[i] = std::copysign(detail::power(std::abs(z[i]) / n, exponent_ - 1.0, integer_exponent_), z[i]);
-      }
+      const Point unit = z / n;
+      for (int i = 0; i < V; ++i) dz[i] = detail::signed_power(unit[i], exponent_ - 1.0, integer_exponent_);
     }
-    gradient = rotation_ * dz.cwiseProduct(inverse_size_);
+    gradient = scaled_rotation_ * dz;
     return n - 1.0;
   }
 
@@ -126,17 +133,16 @@ class SuperellipseBarrier {
     Point dz = Point::Zero();
     Hessian local_hessian = Hessian::Zero();
     if (n > 0.0) {
+      const Point unit = z / n;
       for (int i = 0; i < V; ++i) {
-        const double a = std::abs(z[i]) / n;
-        dz[i] = std::copysign(detail::power(a, exponent_ - 1.0, integer_exponent_), z[i]);
-        local_hessian(i, i) = detail::power(a, exponent_ - 2.0, integer_exponent_);
+        dz[i] = detail::signed_power(unit[i], exponent_ - 1.0, integer_exponent_);
+        local_hessian(i, i) = detail::power(std::abs(unit[i]), exponent_ - 2.0, integer_exponent_);
       }
       local_hessian -= dz * dz.transpose();
       local_hessian *= (exponent_ - 1.0) / n;
     }
-    const Hessian scaled_rotation = rotation_ * inverse_size_.asDiagonal();
-    gradient = scaled_rotation * dz;
-    hessian = scaled_rotation * local_hessian * scaled_rotation.transpose();
+    gradient = scaled_rotation_ * dz;
+    hessian = scaled_rotation_ * local_hessian * scaled_rotation_.transpose();
     return n - 1.0;
   }
 
@@ -148,12 +154,17 @@ class SuperellipseBarrier {
     return r;
   }
 
-  Point local(const Point& x) const { return (rotation_.transpose() * (x - center_)).cwiseProduct(inverse_size_); }
+  Point local(const Point& x) const { return scaled_rotation_.transpose() * (x - center_); }
 
-  // ||z||_p scaled by max |z_i| so that large p neither overflows nor underflows.
+  // ||z||_p. For p = 2 and 4 (the paper's shapes) directly while z^4 stays far from overflow
+  // and underflow; otherwise scaled by max |z_i| so that large p does neither.
   double norm(const Point& z) const {
     const double largest = z.cwiseAbs().maxCoeff();
     if (!(largest > 0.0)) return largest;
+    if ((exponent_ == 2.0 || exponent_ == 4.0) && largest > 1e-60 && largest < 1e60) {
+      const Point square = z.cwiseAbs2();
+      return exponent_ == 2.0 ? std::sqrt(square.sum()) : std::sqrt(std::sqrt(square.squaredNorm()));
+    }
     double sum = 0.0;
     for (int i = 0; i < V; ++i) sum += detail::power(std::abs(z[i]) / largest, exponent_, integer_exponent_);
     return largest * detail::root(sum, exponent_, integer_exponent_);
@@ -166,6 +177,7 @@ class SuperellipseBarrier {
   double buffer_;
   std::string name_;
   Point inverse_size_;
+  Eigen::Matrix<double, V, V> scaled_rotation_;  // R diag(1 / (l + b)): local coordinates are its transpose times x - c
   bool integer_exponent_ = false;
 };
 

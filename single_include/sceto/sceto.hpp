@@ -1460,6 +1460,13 @@ inline double power(double x, double p, bool integer_exponent) {
   return result;
 }
 
+// sign(v) |v|^p, with the odd powers of the usual exponents (2 and 4, so p = 1 and 3) as products.
+inline double signed_power(double v, double p, bool integer_exponent) {
+  if (p == 1.0) return v;
+  if (p == 3.0) return v * v * v;
+  return std::copysign(power(std::abs(v), p, integer_exponent), v);
+}
+
 inline double root(double x, double p, bool integer_exponent) {
   if (integer_exponent && p == 2.0) return std::sqrt(x);
   if (integer_exponent && p == 4.0) return std::sqrt(std::sqrt(x));
@@ -1503,6 +1510,7 @@ class SuperellipseBarrier {
       detail::throw_invalid(what, "buffer must be finite and non-negative, got " + detail::format_number(buffer));
     }
     inverse_size_ = (half_extents_.array() + buffer_).inverse().matrix();
+    scaled_rotation_ = rotation_ * inverse_size_.asDiagonal();
     integer_exponent_ = exponent_ == std::floor(exponent_) && exponent_ <= 16.0;
   }
 
@@ -1535,11 +1543,10 @@ class SuperellipseBarrier {
     // norm has no derivative and no solver should ever be.
     Point dz = Point::Zero();
     if (n > 0.0) {
-      for (int i = 0; i < V; ++i) {
-        dz[i] = std::copysign(detail::power(std::abs(z[i]) / n, exponent_ - 1.0, integer_exponent_), z[i]);
-      }
+      const Point unit = z / n;
+      for (int i = 0; i < V; ++i) dz[i] = detail::signed_power(unit[i], exponent_ - 1.0, integer_exponent_);
     }
-    gradient = rotation_ * dz.cwiseProduct(inverse_size_);
+    gradient = scaled_rotation_ * dz;
     return n - 1.0;
   }
 
@@ -1551,17 +1558,16 @@ class SuperellipseBarrier {
     Point dz = Point::Zero();
     Hessian local_hessian = Hessian::Zero();
     if (n > 0.0) {
+      const Point unit = z / n;
       for (int i = 0; i < V; ++i) {
-        const double a = std::abs(z[i]) / n;
-        dz[i] = std::copysign(detail::power(a, exponent_ - 1.0, integer_exponent_), z[i]);
-        local_hessian(i, i) = detail::power(a, exponent_ - 2.0, integer_exponent_);
+        dz[i] = detail::signed_power(unit[i], exponent_ - 1.0, integer_exponent_);
+        local_hessian(i, i) = detail::power(std::abs(unit[i]), exponent_ - 2.0, integer_exponent_);
       }
       local_hessian -= dz * dz.transpose();
       local_hessian *= (exponent_ - 1.0) / n;
     }
-    const Hessian scaled_rotation = rotation_ * inverse_size_.asDiagonal();
-    gradient = scaled_rotation * dz;
-    hessian = scaled_rotation * local_hessian * scaled_rotation.transpose();
+    gradient = scaled_rotation_ * dz;
+    hessian = scaled_rotation_ * local_hessian * scaled_rotation_.transpose();
     return n - 1.0;
   }
 
@@ -1573,12 +1579,17 @@ class SuperellipseBarrier {
     return r;
   }
 
-  Point local(const Point& x) const { return (rotation_.transpose() * (x - center_)).cwiseProduct(inverse_size_); }
+  Point local(const Point& x) const { return scaled_rotation_.transpose() * (x - center_); }
 
-  // ||z||_p scaled by max |z_i| so that large p neither overflows nor underflows.
+  // ||z||_p. For p = 2 and 4 (the paper's shapes) directly while z^4 stays far from overflow
+  // and underflow; otherwise scaled by max |z_i| so that large p does neither.
   double norm(const Point& z) const {
     const double largest = z.cwiseAbs().maxCoeff();
     if (!(largest > 0.0)) return largest;
+    if ((exponent_ == 2.0 || exponent_ == 4.0) && largest > 1e-60 && largest < 1e60) {
+      const Point square = z.cwiseAbs2();
+      return exponent_ == 2.0 ? std::sqrt(square.sum()) : std::sqrt(std::sqrt(square.squaredNorm()));
+    }
     double sum = 0.0;
     for (int i = 0; i < V; ++i) sum += detail::power(std::abs(z[i]) / largest, exponent_, integer_exponent_);
     return largest * detail::root(sum, exponent_, integer_exponent_);
@@ -1591,6 +1602,7 @@ class SuperellipseBarrier {
   double buffer_;
   std::string name_;
   Point inverse_size_;
+  Eigen::Matrix<double, V, V> scaled_rotation_;  // R diag(1 / (l + b)): local coordinates are its transpose times x - c
   bool integer_exponent_ = false;
 };
 
@@ -3590,6 +3602,7 @@ class TranscribedProblem {
     coefficient_jacobian_.resize(modes, P * samples);
     barrier_values_.resize(barriers_, T);
     barrier_gradients_.resize(P, barriers_ * T);
+    barrier_hessians_.resize(P * P, barrier_rows_ > 0 ? barriers_ * T : 0);
     trial_barrier_gradients_.resize(P, barriers_ * T);
     segment_from_.resize(P, barriers_ * (T - 1));
     segment_to_.resize(P, barriers_ * (T - 1));
@@ -3918,11 +3931,21 @@ class TranscribedProblem {
     auto& gradients = derivatives ? barrier_gradients_ : trial_barrier_gradients_;
     if (barrier_rows_ > 0 || segment_rows_ > 0) {
       const auto& obstacles = problem_.obstacles();
+      // At the point the next Newton matrix is built, the Hessians come from the same
+      // evaluation (position_curvature() weights them by the multipliers).
+      const bool hessians = derivatives && barrier_rows_ > 0;
       for (int k = 0; k < barriers_; ++k) {
         const int o = k % obstacles_, r = k / obstacles_;
         for (int t = 0; t < T; ++t) {
+          const Position x = z.template segment<P>(position_index(t, r));
           Position g;
-          barrier_values_(k, t) = obstacles[o].value(Position(z.template segment<P>(position_index(t, r))), g);
+          if (hessians) {
+            Eigen::Matrix<double, P, P> hessian;
+            barrier_values_(k, t) = obstacles[o].value(x, g, hessian);
+            Eigen::Map<Eigen::Matrix<double, P, P>>(barrier_hessians_.col(k * T + t).data()) = hessian;
+          } else {
+            barrier_values_(k, t) = obstacles[o].value(x, g);
+          }
           gradients.col(k * T + t) = g;
         }
       }
@@ -4166,9 +4189,8 @@ class TranscribedProblem {
       const Eigen::Index first = static_cast<Eigen::Index>(bounds_.size()) * (T - 1);
       const double keep = 1.0 - problem_.dcbf().gamma();
       const bool dcbf = problem_.safety() == SafetyConstraint::dcbf;
-      const auto& obstacles = problem_.obstacles();
       for (int k = 0; k < barriers_; ++k) {
-        const int o = k % obstacles_, r = k / obstacles_;
+        const int r = k / obstacles_;
         for (int t = 0; t < T; ++t) {
           // The coefficient of h(x_t) in sum_j y_j g_j.
           const Eigen::Index row = first + static_cast<Eigen::Index>(k) * (T - 1);
@@ -4176,10 +4198,7 @@ class TranscribedProblem {
           if (dcbf && t + 1 < T) weight += keep * y_in[row + t];
           if (t > 0) weight -= y_in[row + t - 1];
           if (weight == 0.0) continue;
-          Position gradient;
-          Eigen::Matrix<double, P, P> hessian;
-          obstacles[o].value(Position(positions_.col(sample(t, r))), gradient, hessian);
-          Eigen::Map<Eigen::Matrix<double, P, P>>(curvature_.col(sample(t, r)).data()) += weight * hessian;
+          curvature_.col(sample(t, r)) += weight * barrier_hessians_.col(k * T + t);
         }
       }
     }
@@ -4210,6 +4229,7 @@ class TranscribedProblem {
   typename Basis::Coefficients weights_sqrt_;
   Eigen::MatrixXd barrier_values_;
   Eigen::Matrix<double, P, Eigen::Dynamic> barrier_gradients_, trial_barrier_gradients_;
+  Eigen::Matrix<double, P * P, Eigen::Dynamic> barrier_hessians_;  // column-major P x P, at the last evaluate()
   // dg/dp_t and dg/dp_{t+1} of each segment constraint.
   Eigen::Matrix<double, P, Eigen::Dynamic> segment_from_, segment_to_;
   // h_ij per pair and sample, dh_ij/dp_i, and each separation row's gradient in p_i at t and t + 1.
