@@ -24,7 +24,6 @@ class BlockTridiagonal {
     factors_.resize(blocks);
     inverse_pivots_.resize(blocks);
     couplings_.resize(blocks > 0 ? blocks - 1 : 0);
-    if constexpr (B <= small_block) coupling_transposes_.resize(couplings_.size());
   }
 
   int blocks() const { return static_cast<int>(diagonal.size()); }
@@ -46,7 +45,6 @@ class BlockTridiagonal {
       if (t + 1 < blocks()) {
         // M_t = S_t L_t^-T, then the next pivot D_{t+1} - M_t M_t^T.
         couplings_[t] = factors_[t].template triangularView<Eigen::Lower>().solve(sub_diagonal[t].transpose()).transpose();
-        if constexpr (B <= small_block) coupling_transposes_[t] = couplings_[t].transpose();
         pivot = diagonal[t + 1] - couplings_[t] * couplings_[t].transpose();
       }
     }
@@ -95,6 +93,32 @@ class BlockTridiagonal {
       }
       return;
     }
+    if constexpr (B <= small_block) {
+      // Small blocks (one robot's 4 x 4) as row operations: each is one vectorised pass over a
+      // row of the many columns (row-major in the solver), where Eigen's general products and
+      // triangular solves spent more on packing and blocking than on the arithmetic.
+      for (int t = 0; t < n; ++t) {
+        for (int i = 0; i < B; ++i) {
+          auto row = rhs.row(t * B + i);
+          if (t > 0) {
+            for (int k = 0; k < B; ++k) row -= couplings_[t - 1](i, k) * rhs.row((t - 1) * B + k);
+          }
+          for (int k = 0; k < i; ++k) row -= factors_[t](i, k) * rhs.row(t * B + k);
+          row *= inverse_pivots_[t][i];
+        }
+      }
+      for (int t = n - 1; t >= 0; --t) {
+        for (int i = B - 1; i >= 0; --i) {
+          auto row = rhs.row(t * B + i);
+          if (t + 1 < n) {
+            for (int k = 0; k < B; ++k) row -= couplings_[t](k, i) * rhs.row((t + 1) * B + k);
+          }
+          for (int k = i + 1; k < B; ++k) row -= factors_[t](k, i) * rhs.row(t * B + k);
+          row *= inverse_pivots_[t][i];
+        }
+      }
+      return;
+    }
     for (int t = 0; t < n; ++t) {
       auto block = rhs.template middleRows<B>(t * B);
       if (t > 0) block.noalias() -= couplings_[t - 1] * rhs.template middleRows<B>((t - 1) * B);
@@ -102,13 +126,7 @@ class BlockTridiagonal {
     }
     for (int t = n - 1; t >= 0; --t) {
       auto block = rhs.template middleRows<B>(t * B);
-      if (t + 1 < n) {
-        if constexpr (B <= small_block) {
-          block.noalias() -= coupling_transposes_[t] * rhs.template middleRows<B>((t + 1) * B);
-        } else {
-          block.noalias() -= couplings_[t].transpose() * rhs.template middleRows<B>((t + 1) * B);
-        }
-      }
+      if (t + 1 < n) block.noalias() -= couplings_[t].transpose() * rhs.template middleRows<B>((t + 1) * B);
       factors_[t].transpose().template triangularView<Eigen::Upper>().solveInPlace(block);
     }
   }
@@ -119,13 +137,9 @@ class BlockTridiagonal {
  private:
   std::vector<Block> factors_;
   std::vector<Vector> inverse_pivots_;  // 1 / diag(L_t)
-  // Up to this block size the backward sweep multiplies by a stored copy of M_t^T: with a
-  // transposed view of a 4 x 4 block, Eigen's product ran as an unvectorised coefficient loop
-  // over the many columns of the solver's low-rank factor. For 32 x 32 blocks the view was the
-  // faster of the two (the team benchmarks), and 16 x 16 showed no difference.
+  // Up to this block size solves with many columns run as row operations.
   static constexpr int small_block = 8;
   std::vector<Block> couplings_;
-  std::vector<Block> coupling_transposes_;  // M_t^T, for blocks up to small_block
 };
 
 }  // namespace sceto::detail
