@@ -3388,7 +3388,6 @@ class BlockTridiagonal {
     factors_.resize(blocks);
     inverse_pivots_.resize(blocks);
     couplings_.resize(blocks > 0 ? blocks - 1 : 0);
-    if constexpr (B <= small_block) coupling_transposes_.resize(couplings_.size());
   }
 
   int blocks() const { return static_cast<int>(diagonal.size()); }
@@ -3410,7 +3409,6 @@ class BlockTridiagonal {
       if (t + 1 < blocks()) {
         // M_t = S_t L_t^-T, then the next pivot D_{t+1} - M_t M_t^T.
         couplings_[t] = factors_[t].template triangularView<Eigen::Lower>().solve(sub_diagonal[t].transpose()).transpose();
-        if constexpr (B <= small_block) coupling_transposes_[t] = couplings_[t].transpose();
         pivot = diagonal[t + 1] - couplings_[t] * couplings_[t].transpose();
       }
     }
@@ -3459,6 +3457,32 @@ class BlockTridiagonal {
       }
       return;
     }
+    if constexpr (B <= small_block) {
+      // Small blocks (one robot's 4 x 4) as row operations: each is one vectorised pass over a
+      // row of the many columns (row-major in the solver), where Eigen's general products and
+      // triangular solves spent more on packing and blocking than on the arithmetic.
+      for (int t = 0; t < n; ++t) {
+        for (int i = 0; i < B; ++i) {
+          auto row = rhs.row(t * B + i);
+          if (t > 0) {
+            for (int k = 0; k < B; ++k) row -= couplings_[t - 1](i, k) * rhs.row((t - 1) * B + k);
+          }
+          for (int k = 0; k < i; ++k) row -= factors_[t](i, k) * rhs.row(t * B + k);
+          row *= inverse_pivots_[t][i];
+        }
+      }
+      for (int t = n - 1; t >= 0; --t) {
+        for (int i = B - 1; i >= 0; --i) {
+          auto row = rhs.row(t * B + i);
+          if (t + 1 < n) {
+            for (int k = 0; k < B; ++k) row -= couplings_[t](k, i) * rhs.row((t + 1) * B + k);
+          }
+          for (int k = i + 1; k < B; ++k) row -= factors_[t](k, i) * rhs.row(t * B + k);
+          row *= inverse_pivots_[t][i];
+        }
+      }
+      return;
+    }
     for (int t = 0; t < n; ++t) {
       auto block = rhs.template middleRows<B>(t * B);
       if (t > 0) block.noalias() -= couplings_[t - 1] * rhs.template middleRows<B>((t - 1) * B);
@@ -3466,13 +3490,7 @@ class BlockTridiagonal {
     }
     for (int t = n - 1; t >= 0; --t) {
       auto block = rhs.template middleRows<B>(t * B);
-      if (t + 1 < n) {
-        if constexpr (B <= small_block) {
-          block.noalias() -= coupling_transposes_[t] * rhs.template middleRows<B>((t + 1) * B);
-        } else {
-          block.noalias() -= couplings_[t].transpose() * rhs.template middleRows<B>((t + 1) * B);
-        }
-      }
+      if (t + 1 < n) block.noalias() -= couplings_[t].transpose() * rhs.template middleRows<B>((t + 1) * B);
       factors_[t].transpose().template triangularView<Eigen::Upper>().solveInPlace(block);
     }
   }
@@ -3483,13 +3501,9 @@ class BlockTridiagonal {
  private:
   std::vector<Block> factors_;
   std::vector<Vector> inverse_pivots_;  // 1 / diag(L_t)
-  // Up to this block size the backward sweep multiplies by a stored copy of M_t^T: with a
-  // transposed view of a 4 x 4 block, Eigen's product ran as an unvectorised coefficient loop
-  // over the many columns of the solver's low-rank factor. For 32 x 32 blocks the view was the
-  // faster of the two (the team benchmarks), and 16 x 16 showed no difference.
+  // Up to this block size solves with many columns run as row operations.
   static constexpr int small_block = 8;
   std::vector<Block> couplings_;
-  std::vector<Block> coupling_transposes_;  // M_t^T, for blocks up to small_block
 };
 
 }  // namespace sceto::detail
@@ -3603,7 +3617,6 @@ class TranscribedProblem {
     barrier_values_.resize(barriers_, T);
     barrier_gradients_.resize(P, barriers_ * T);
     barrier_hessians_.resize(P * P, barrier_rows_ > 0 ? barriers_ * T : 0);
-    trial_barrier_gradients_.resize(P, barriers_ * T);
     segment_from_.resize(P, barriers_ * (T - 1));
     segment_to_.resize(P, barriers_ * (T - 1));
     separation_values_.resize(pairs, T);
@@ -3926,18 +3939,22 @@ class TranscribedProblem {
     for (int t = 0; t + 1 < T; ++t) {
       for (const auto& bound : bounds_) in[j++] = bound.sign * (z[t * block + n + bound.index] - bound.value);
     }
-    // Gradients at the samples serve the Jacobian and the segment minima; trial points keep
-    // theirs apart, so the Jacobian stays that of the last evaluate().
-    auto& gradients = derivatives ? barrier_gradients_ : trial_barrier_gradients_;
+    // With derivatives, the gradients at the samples serve the Jacobian and the segment minima,
+    // and the Hessians the next Newton matrix (position_curvature() weights them by the
+    // multipliers). A trial point of the line search takes the values alone, and gradients only
+    // at the ends of the segments that need an exact minimum; the Jacobian stays that of the
+    // last evaluate().
+    const auto& obstacles = problem_.obstacles();
     if (barrier_rows_ > 0 || segment_rows_ > 0) {
-      const auto& obstacles = problem_.obstacles();
-      // At the point the next Newton matrix is built, the Hessians come from the same
-      // evaluation (position_curvature() weights them by the multipliers).
       const bool hessians = derivatives && barrier_rows_ > 0;
       for (int k = 0; k < barriers_; ++k) {
         const int o = k % obstacles_, r = k / obstacles_;
         for (int t = 0; t < T; ++t) {
           const Position x = z.template segment<P>(position_index(t, r));
+          if (!derivatives) {
+            barrier_values_(k, t) = obstacles[o].value(x);
+            continue;
+          }
           Position g;
           if (hessians) {
             Eigen::Matrix<double, P, P> hessian;
@@ -3946,10 +3963,16 @@ class TranscribedProblem {
           } else {
             barrier_values_(k, t) = obstacles[o].value(x, g);
           }
-          gradients.col(k * T + t) = g;
+          barrier_gradients_.col(k * T + t) = g;
         }
       }
     }
+    const auto sample_gradient = [&](int k, int t) -> Position {
+      if (derivatives) return barrier_gradients_.col(k * T + t);
+      Position g;
+      obstacles[k % obstacles_].value(Position(z.template segment<P>(position_index(t, k / obstacles_))), g);
+      return g;
+    };
     if (barrier_rows_ > 0) {
       for (int k = 0; k < barriers_; ++k) {
         const double keep = 1.0 - problem_.dcbf().gamma();
@@ -3960,7 +3983,6 @@ class TranscribedProblem {
       }
     }
     if (segment_rows_ > 0) {
-      const auto& obstacles = problem_.obstacles();
       for (int k = 0; k < barriers_; ++k) {
         const int o = k % obstacles_, r = k / obstacles_;
         for (int t = 0; t + 1 < T; ++t) {
@@ -3982,17 +4004,17 @@ class TranscribedProblem {
               segment_from_.col(column) = -stretch;
               segment_to_.col(column) = stretch;
               if (start_lower) {
-                segment_from_.col(column) -= gradients.col(k * T + t);
+                segment_from_.col(column) -= barrier_gradients_.col(k * T + t);
               } else {
-                segment_to_.col(column) -= gradients.col(k * T + t + 1);
+                segment_to_.col(column) -= barrier_gradients_.col(k * T + t + 1);
               }
             }
             continue;
           }
           Position lowest_gradient;
           const SegmentMinimum lowest = convex_minimum_from_slopes(
-              barrier_values_(k, t), gradients.col(k * T + t).dot(step), barrier_values_(k, t + 1),
-              gradients.col(k * T + t + 1).dot(step), [&](double s, double& slope) {
+              barrier_values_(k, t), sample_gradient(k, t).dot(step), barrier_values_(k, t + 1),
+              sample_gradient(k, t + 1).dot(step), [&](double s, double& slope) {
                 Position g;
                 const double h = obstacles[o].value(Position(from + s * step), g);
                 slope = g.dot(step);
@@ -4228,7 +4250,7 @@ class TranscribedProblem {
   typename Metric::CoefficientJacobian coefficient_jacobian_;
   typename Basis::Coefficients weights_sqrt_;
   Eigen::MatrixXd barrier_values_;
-  Eigen::Matrix<double, P, Eigen::Dynamic> barrier_gradients_, trial_barrier_gradients_;
+  Eigen::Matrix<double, P, Eigen::Dynamic> barrier_gradients_;
   Eigen::Matrix<double, P * P, Eigen::Dynamic> barrier_hessians_;  // column-major P x P, at the last evaluate()
   // dg/dp_t and dg/dp_{t+1} of each segment constraint.
   Eigen::Matrix<double, P, Eigen::Dynamic> segment_from_, segment_to_;

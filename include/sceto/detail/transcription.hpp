@@ -83,7 +83,6 @@ class TranscribedProblem {
     barrier_values_.resize(barriers_, T);
     barrier_gradients_.resize(P, barriers_ * T);
     barrier_hessians_.resize(P * P, barrier_rows_ > 0 ? barriers_ * T : 0);
-    trial_barrier_gradients_.resize(P, barriers_ * T);
     segment_from_.resize(P, barriers_ * (T - 1));
     segment_to_.resize(P, barriers_ * (T - 1));
     separation_values_.resize(pairs, T);
@@ -406,18 +405,22 @@ class TranscribedProblem {
     for (int t = 0; t + 1 < T; ++t) {
       for (const auto& bound : bounds_) in[j++] = bound.sign * (z[t * block + n + bound.index] - bound.value);
     }
-    // Gradients at the samples serve the Jacobian and the segment minima; trial points keep
-    // theirs apart, so the Jacobian stays that of the last evaluate().
-    auto& gradients = derivatives ? barrier_gradients_ : trial_barrier_gradients_;
+    // With derivatives, the gradients at the samples serve the Jacobian and the segment minima,
+    // and the Hessians the next Newton matrix (position_curvature() weights them by the
+    // multipliers). A trial point of the line search takes the values alone, and gradients only
+    // at the ends of the segments that need an exact minimum; the Jacobian stays that of the
+    // last evaluate().
+    const auto& obstacles = problem_.obstacles();
     if (barrier_rows_ > 0 || segment_rows_ > 0) {
-      const auto& obstacles = problem_.obstacles();
-      // At the point the next Newton matrix is built, the Hessians come from the same
-      // evaluation (position_curvature() weights them by the multipliers).
       const bool hessians = derivatives && barrier_rows_ > 0;
       for (int k = 0; k < barriers_; ++k) {
         const int o = k % obstacles_, r = k / obstacles_;
         for (int t = 0; t < T; ++t) {
           const Position x = z.template segment<P>(position_index(t, r));
+          if (!derivatives) {
+            barrier_values_(k, t) = obstacles[o].value(x);
+            continue;
+          }
           Position g;
           if (hessians) {
             Eigen::Matrix<double, P, P> hessian;
@@ -426,10 +429,16 @@ class TranscribedProblem {
           } else {
             barrier_values_(k, t) = obstacles[o].value(x, g);
           }
-          gradients.col(k * T + t) = g;
+          barrier_gradients_.col(k * T + t) = g;
         }
       }
     }
+    const auto sample_gradient = [&](int k, int t) -> Position {
+      if (derivatives) return barrier_gradients_.col(k * T + t);
+      Position g;
+      obstacles[k % obstacles_].value(Position(z.template segment<P>(position_index(t, k / obstacles_))), g);
+      return g;
+    };
     if (barrier_rows_ > 0) {
       for (int k = 0; k < barriers_; ++k) {
         const double keep = 1.0 - problem_.dcbf().gamma();
@@ -440,7 +449,6 @@ class TranscribedProblem {
       }
     }
     if (segment_rows_ > 0) {
-      const auto& obstacles = problem_.obstacles();
       for (int k = 0; k < barriers_; ++k) {
         const int o = k % obstacles_, r = k / obstacles_;
         for (int t = 0; t + 1 < T; ++t) {
@@ -462,17 +470,17 @@ class TranscribedProblem {
               segment_from_.col(column) = -stretch;
               segment_to_.col(column) = stretch;
               if (start_lower) {
-                segment_from_.col(column) -= gradients.col(k * T + t);
+                segment_from_.col(column) -= barrier_gradients_.col(k * T + t);
               } else {
-                segment_to_.col(column) -= gradients.col(k * T + t + 1);
+                segment_to_.col(column) -= barrier_gradients_.col(k * T + t + 1);
               }
             }
             continue;
           }
           Position lowest_gradient;
           const SegmentMinimum lowest = convex_minimum_from_slopes(
-              barrier_values_(k, t), gradients.col(k * T + t).dot(step), barrier_values_(k, t + 1),
-              gradients.col(k * T + t + 1).dot(step), [&](double s, double& slope) {
+              barrier_values_(k, t), sample_gradient(k, t).dot(step), barrier_values_(k, t + 1),
+              sample_gradient(k, t + 1).dot(step), [&](double s, double& slope) {
                 Position g;
                 const double h = obstacles[o].value(Position(from + s * step), g);
                 slope = g.dot(step);
@@ -708,7 +716,7 @@ class TranscribedProblem {
   typename Metric::CoefficientJacobian coefficient_jacobian_;
   typename Basis::Coefficients weights_sqrt_;
   Eigen::MatrixXd barrier_values_;
-  Eigen::Matrix<double, P, Eigen::Dynamic> barrier_gradients_, trial_barrier_gradients_;
+  Eigen::Matrix<double, P, Eigen::Dynamic> barrier_gradients_;
   Eigen::Matrix<double, P * P, Eigen::Dynamic> barrier_hessians_;  // column-major P x P, at the last evaluate()
   // dg/dp_t and dg/dp_{t+1} of each segment constraint.
   Eigen::Matrix<double, P, Eigen::Dynamic> segment_from_, segment_to_;
