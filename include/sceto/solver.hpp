@@ -26,7 +26,9 @@ class Solver {
   using ProblemType = Problem<Model, Basis>;
 
   explicit Solver(const ProblemType& problem, const SolverSettings& settings = {})
-      : problem_(problem), transcription_(problem), core_(transcription_, per_robot(settings)) {
+      : problem_(problem),
+        transcription_(problem, settings.inner == InnerMethod::second_order),
+        core_(transcription_, per_robot(settings)) {
     z_.resize(transcription_.size());
   }
 

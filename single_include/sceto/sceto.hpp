@@ -3356,6 +3356,7 @@ class AugmentedLagrangian {
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <utility>
 #include <vector>
 
@@ -3580,8 +3581,12 @@ class TranscribedProblem {
   using Block = Eigen::Matrix<double, block, block>;
   using Position = Eigen::Matrix<double, P, 1>;
 
-  explicit TranscribedProblem(const ProblemType& problem)
+  // With newton_curvature, evaluate() also keeps the obstacle Hessians that newton_direction()
+  // weights by the multipliers; a method that never builds the Newton matrix (the first-order
+  // reference) passes false and is spared them.
+  explicit TranscribedProblem(const ProblemType& problem, bool newton_curvature = true)
       : problem_(problem),
+        newton_curvature_(newton_curvature),
         horizon_(problem.horizon()),
         obstacles_(static_cast<int>(problem.obstacles().size())),
         barriers_(robots * obstacles_),
@@ -3946,7 +3951,7 @@ class TranscribedProblem {
     // last evaluate().
     const auto& obstacles = problem_.obstacles();
     if (barrier_rows_ > 0 || segment_rows_ > 0) {
-      const bool hessians = derivatives && barrier_rows_ > 0;
+      const bool hessians = derivatives && barrier_rows_ > 0 && newton_curvature_;
       for (int k = 0; k < barriers_; ++k) {
         const int o = k % obstacles_, r = k / obstacles_;
         for (int t = 0; t < T; ++t) {
@@ -4208,6 +4213,7 @@ class TranscribedProblem {
       problem_.metric().add_sample_hessians(cache_, y, curvature_);
     }
     if (barrier_rows_ > 0) {
+      if (!newton_curvature_) throw std::logic_error("TranscribedProblem: built without the Newton matrix's curvature");
       const Eigen::Index first = static_cast<Eigen::Index>(bounds_.size()) * (T - 1);
       const double keep = 1.0 - problem_.dcbf().gamma();
       const bool dcbf = problem_.safety() == SafetyConstraint::dcbf;
@@ -4231,6 +4237,7 @@ class TranscribedProblem {
   }
 
   const ProblemType& problem_;
+  bool newton_curvature_;
   int horizon_;
   int obstacles_;
   int barriers_;  // robot-obstacle pairs k = r * obstacles + o
@@ -4295,7 +4302,9 @@ class Solver {
   using ProblemType = Problem<Model, Basis>;
 
   explicit Solver(const ProblemType& problem, const SolverSettings& settings = {})
-      : problem_(problem), transcription_(problem), core_(transcription_, per_robot(settings)) {
+      : problem_(problem),
+        transcription_(problem, settings.inner == InnerMethod::second_order),
+        core_(transcription_, per_robot(settings)) {
     z_.resize(transcription_.size());
   }
 

@@ -172,3 +172,23 @@ TEST_CASE("a team's Newton matrix holds the pairwise rows' G^T W G") {
     check_products(small_team(safety, sceto::WorkspaceBound::constraint));
   }
 }
+
+TEST_CASE("a transcription without the Newton curvature evaluates the same and refuses the Newton matrix") {
+  const LabProblem problem = small_lab(sceto::SafetyConstraint::dcbf, sceto::WorkspaceBound::penalty);
+  sceto::detail::TranscribedProblem<Model, Basis> newton(problem);
+  sceto::detail::TranscribedProblem<Model, Basis> first_order(problem, false);
+  std::mt19937 rng(7);
+  const Eigen::VectorXd z = sceto_test::random_vector(rng, newton.size(), -1.2, 3.8);
+  Eigen::VectorXd gradient(newton.size()), eq(newton.equalities()), in(newton.inequalities());
+  Eigen::VectorXd other_gradient(newton.size()), other_eq(newton.equalities()), other_in(newton.inequalities());
+  CHECK(newton.evaluate(z, gradient, eq, in) == first_order.evaluate(z, other_gradient, other_eq, other_in));
+  CHECK(gradient == other_gradient);
+  CHECK(eq == other_eq);
+  CHECK(in == other_in);
+  const Eigen::VectorXd multipliers = Eigen::VectorXd::Constant(newton.inequalities(), 0.5);
+  const Eigen::VectorXd w_eq = Eigen::VectorXd::Constant(newton.equalities(), 10.0);
+  const Eigen::VectorXd w_in = Eigen::VectorXd::Constant(newton.inequalities(), 1.0);
+  Eigen::VectorXd direction(newton.size());
+  CHECK(newton.newton_direction(multipliers, w_eq, w_in, 1e-6, gradient, direction));
+  CHECK_THROWS_AS(first_order.newton_direction(multipliers, w_eq, w_in, 1e-6, gradient, direction), std::logic_error);
+}
