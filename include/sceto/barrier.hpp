@@ -86,6 +86,7 @@ class SuperellipseBarrier {
     }
     inverse_size_ = (half_extents_.array() + buffer_).inverse().matrix();
     scaled_rotation_ = rotation_ * inverse_size_.asDiagonal();
+    local_map_ = scaled_rotation_.transpose();
     integer_exponent_ = exponent_ == std::floor(exponent_) && exponent_ <= 16.0;
   }
 
@@ -142,7 +143,7 @@ class SuperellipseBarrier {
       local_hessian *= (exponent_ - 1.0) / n;
     }
     gradient = scaled_rotation_ * dz;
-    hessian = scaled_rotation_ * local_hessian * scaled_rotation_.transpose();
+    hessian = scaled_rotation_ * local_hessian * local_map_;
     return n - 1.0;
   }
 
@@ -154,7 +155,7 @@ class SuperellipseBarrier {
     return r;
   }
 
-  Point local(const Point& x) const { return scaled_rotation_.transpose() * (x - center_); }
+  Point local(const Point& x) const { return local_map_ * (x - center_); }
 
   // ||z||_p. For p = 2 and 4 (the paper's shapes) directly while z^4 stays far from overflow
   // and underflow; otherwise scaled by max |z_i| so that large p does neither.
@@ -177,7 +178,9 @@ class SuperellipseBarrier {
   double buffer_;
   std::string name_;
   Point inverse_size_;
-  Eigen::Matrix<double, V, V> scaled_rotation_;  // R diag(1 / (l + b)): local coordinates are its transpose times x - c
+  // R diag(1 / (l + b)), which maps local gradients back, and its transpose, which gives the
+  // local coordinates of x - c (stored: a transposed view takes a slow product without -march).
+  Eigen::Matrix<double, V, V> scaled_rotation_, local_map_;
   bool integer_exponent_ = false;
 };
 
