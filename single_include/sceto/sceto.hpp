@@ -1511,6 +1511,7 @@ class SuperellipseBarrier {
     }
     inverse_size_ = (half_extents_.array() + buffer_).inverse().matrix();
     scaled_rotation_ = rotation_ * inverse_size_.asDiagonal();
+    local_map_ = scaled_rotation_.transpose();
     integer_exponent_ = exponent_ == std::floor(exponent_) && exponent_ <= 16.0;
   }
 
@@ -1567,7 +1568,7 @@ class SuperellipseBarrier {
       local_hessian *= (exponent_ - 1.0) / n;
     }
     gradient = scaled_rotation_ * dz;
-    hessian = scaled_rotation_ * local_hessian * scaled_rotation_.transpose();
+    hessian = scaled_rotation_ * local_hessian * local_map_;
     return n - 1.0;
   }
 
@@ -1579,7 +1580,7 @@ class SuperellipseBarrier {
     return r;
   }
 
-  Point local(const Point& x) const { return scaled_rotation_.transpose() * (x - center_); }
+  Point local(const Point& x) const { return local_map_ * (x - center_); }
 
   // ||z||_p. For p = 2 and 4 (the paper's shapes) directly while z^4 stays far from overflow
   // and underflow; otherwise scaled by max |z_i| so that large p does neither.
@@ -1602,7 +1603,9 @@ class SuperellipseBarrier {
   double buffer_;
   std::string name_;
   Point inverse_size_;
-  Eigen::Matrix<double, V, V> scaled_rotation_;  // R diag(1 / (l + b)): local coordinates are its transpose times x - c
+  // R diag(1 / (l + b)), which maps local gradients back, and its transpose, which gives the
+  // local coordinates of x - c (stored: a transposed view takes a slow product without -march).
+  Eigen::Matrix<double, V, V> scaled_rotation_, local_map_;
   bool integer_exponent_ = false;
 };
 
@@ -2867,7 +2870,7 @@ class AugmentedLagrangian {
     zero_eq_.setZero(me);
     for (auto* v : {&eq_, &eq_trial_, &lambda_, &rho_eq_, &y_eq_, &previous_eq_}) v->resize(me);
     for (auto* v : {&in_, &in_trial_, &mu_, &rho_in_, &y_in_, &w_in_, &previous_in_, &linearised_, &w_active_, &y_model_,
-                    &jacobian_change_, &weighted_, &activity_change_, &model_activity_, &barrier_weight_, &value_slack_}) {
+                    &jacobian_change_, &weighted_, &activity_change_, &model_activity_, &barrier_weight_, &slack_}) {
       v->resize(mi);
     }
     switching_rows_.resize(mi);
@@ -2951,9 +2954,9 @@ class AugmentedLagrangian {
     const auto rho = rho_in_.array();
     if (barrier_ > 0.0) {
       // log of the slack itself: recovered as gap - g_j it can round to zero on a violated row.
-      barrier_slacks(in, value_slack_);
-      const auto gap = in.array() + value_slack_.array();
-      return value + (mu * gap + 0.5 * rho * gap.square()).sum() - barrier_ * value_slack_.array().log().sum();
+      barrier_slacks(in, slack_);
+      const auto gap = in.array() + slack_.array();
+      return value + (mu * gap + 0.5 * rho * gap.square()).sum() - barrier_ * slack_.array().log().sum();
     }
     const auto shifted = (mu + rho * in.array()).cwiseMax(0.0);
     return value + ((shifted.square() - mu.square()) / (2.0 * rho)).sum();
@@ -2972,8 +2975,8 @@ class AugmentedLagrangian {
   void augment() {
     y_eq_ = lambda_ + rho_eq_.cwiseProduct(eq_);
     if (barrier_ > 0.0) {
-      barrier_slacks(in_, value_slack_);
-      const auto slack = value_slack_.array();
+      barrier_slacks(in_, slack_);
+      const auto slack = slack_.array();
       y_in_.array() = barrier_ / slack;
       barrier_weight_.array() = barrier_ * rho_in_.array() / (rho_in_.array() * slack.square() + barrier_);
     } else {
@@ -3027,7 +3030,7 @@ class AugmentedLagrangian {
   // max |grad_z L| at the last evaluation, where it equals the gradient of L_A.
   double stationarity() const { return lagrangian_gradient_.size() ? lagrangian_gradient_.cwiseAbs().maxCoeff() : 0.0; }
 
-  // The convergence test at the last evaluation, with the current multipliers.
+  // The convergence test at the last evaluation, with its multiplier estimates y.
   bool converged_here() const { return meets_tolerances(violation(eq_, in_), stationarity(), complementarity()); }
 
   SolverReport finish(SolverReport report, double f, SolverStatus status, Ending ending, double value = 0.0) {
@@ -3119,8 +3122,10 @@ class AugmentedLagrangian {
       // multipliers, where grad L(z, lambda, mu) equals the last grad L_A.
       lambda_ = y_eq_.cwiseMax(-settings_.multiplier_bound).cwiseMin(settings_.multiplier_bound);
       mu_ = y_in_.cwiseMin(settings_.multiplier_bound);
-      if (converged_here()) return finish(report, f, SolverStatus::converged, Ending::converged);
       const double worst = violation(eq_, in_);
+      if (meets_tolerances(worst, stationarity(), complementarity())) {
+        return finish(report, f, SolverStatus::converged, Ending::converged);
+      }
 
       // Grow the penalty only where feasibility stalls.
       bool penalty_grew = false;
@@ -3345,7 +3350,7 @@ class AugmentedLagrangian {
   Eigen::VectorXd eq_, eq_trial_, lambda_, rho_eq_, y_eq_, previous_eq_;
   Eigen::VectorXd in_, in_trial_, mu_, rho_in_, y_in_, w_in_, previous_in_;
   Eigen::VectorXd linearised_, w_active_, y_model_, jacobian_change_, weighted_, activity_change_, model_activity_;
-  Eigen::VectorXd barrier_weight_, value_slack_;  // psi_j's curvature, and the slacks of the last barrier_slacks()
+  Eigen::VectorXd barrier_weight_, slack_;  // psi_j's curvature, and the slacks of the last barrier_slacks()
   Eigen::VectorXd cg_residual_, cg_preconditioned_, cg_direction_, cg_product_, cg_factorised_product_;
   Eigen::Matrix<Eigen::Index, Eigen::Dynamic, 1> switching_rows_;
 };
@@ -3459,9 +3464,10 @@ class BlockTridiagonal {
       return;
     }
     if constexpr (B <= small_block) {
-      // Small blocks (one robot's 4 x 4) as row operations: each is one vectorised pass over a
-      // row of the many columns (row-major in the solver), where Eigen's general products and
-      // triangular solves spent more on packing and blocking than on the arithmetic.
+      // Small blocks (one robot's, or two single integrators') as row operations: each is one
+      // vectorised pass over a row of the many columns (row-major in the solver), where Eigen's
+      // general products and triangular solves spent more on packing and blocking than on the
+      // arithmetic.
       for (int t = 0; t < n; ++t) {
         for (int i = 0; i < B; ++i) {
           auto row = rhs.row(t * B + i);
@@ -3614,6 +3620,7 @@ class TranscribedProblem {
 
     const int samples = robots * T;
     positions_.resize(P, samples);
+    trial_positions_.resize(P, samples);
     position_gradient_.resize(P, samples);
     curvature_.resize(P * P, samples);
     cache_ = typename Metric::Cache(samples);
@@ -3621,7 +3628,7 @@ class TranscribedProblem {
     coefficient_jacobian_.resize(modes, P * samples);
     barrier_values_.resize(barriers_, T);
     barrier_gradients_.resize(P, barriers_ * T);
-    barrier_hessians_.resize(P * P, barrier_rows_ > 0 ? barriers_ * T : 0);
+    barrier_hessians_.resize(P * P, barrier_rows_ > 0 && newton_curvature_ ? barriers_ * T : 0);
     segment_from_.resize(P, barriers_ * (T - 1));
     segment_to_.resize(P, barriers_ * (T - 1));
     separation_values_.resize(pairs, T);
@@ -3740,6 +3747,7 @@ class TranscribedProblem {
 
   bool newton_direction(const Eigen::VectorXd& y_in, const Eigen::VectorXd& w_eq, const Eigen::VectorXd& w_in,
                         double delta, const Eigen::VectorXd& rhs, Eigen::VectorXd& direction) {
+    if (!newton_curvature_) throw std::logic_error("TranscribedProblem: built without the Newton matrix's curvature");
     assemble(y_in, w_eq, w_in, delta);
     if (!matrix_.factorize()) return false;
     if (problem_.weights().ergodic > 0.0) {
@@ -3887,12 +3895,14 @@ class TranscribedProblem {
   double objective(const Eigen::VectorXd& z, typename Metric::Cache& cache, Eigen::VectorXd* gradient) {
     const int T = horizon_;
     const auto& weights = problem_.weights();
+    // A trial point keeps its positions apart: the Newton matrix reads those of the last evaluate().
+    auto& positions = gradient ? positions_ : trial_positions_;
     for (int t = 0; t < T; ++t) {
-      for (int r = 0; r < robots; ++r) positions_.col(sample(t, r)) = z.template segment<P>(position_index(t, r));
+      for (int r = 0; r < robots; ++r) positions.col(sample(t, r)) = z.template segment<P>(position_index(t, r));
     }
     double f = 0.0;
     if (weights.ergodic > 0.0) {
-      f += weights.ergodic * problem_.metric().evaluate(positions_, cache);
+      f += weights.ergodic * problem_.metric().evaluate(positions, cache);
       if (gradient) {
         problem_.metric().gradient(cache, position_gradient_);
         for (int t = 0; t < T; ++t) {
@@ -4213,7 +4223,6 @@ class TranscribedProblem {
       problem_.metric().add_sample_hessians(cache_, y, curvature_);
     }
     if (barrier_rows_ > 0) {
-      if (!newton_curvature_) throw std::logic_error("TranscribedProblem: built without the Newton matrix's curvature");
       const Eigen::Index first = static_cast<Eigen::Index>(bounds_.size()) * (T - 1);
       const double keep = 1.0 - problem_.dcbf().gamma();
       const bool dcbf = problem_.safety() == SafetyConstraint::dcbf;
@@ -4251,7 +4260,7 @@ class TranscribedProblem {
   int separation_segment_rows_ = 0;
   int workspace_rows_ = 0;
 
-  typename Metric::Positions positions_, position_gradient_;
+  typename Metric::Positions positions_, trial_positions_, position_gradient_;
   Eigen::Matrix<double, P * P, Eigen::Dynamic> curvature_;
   typename Metric::Cache cache_, trial_cache_;
   typename Metric::CoefficientJacobian coefficient_jacobian_;

@@ -4,8 +4,8 @@
 
 #include <sceto/detail/block_tridiagonal.hpp>
 
-// Small blocks (up to 8) and large ones take different products in the backward sweep.
-TEMPLATE_TEST_CASE_SIG("block-tridiagonal Cholesky solves like a dense factorisation", "", ((int B), B), 3, 12) {
+// Blocks up to 8 solve many columns by row operations, larger ones by Eigen's products.
+TEMPLATE_TEST_CASE_SIG("block-tridiagonal Cholesky solves like a dense factorisation", "", ((int B), B), 3, 4, 8, 9, 12) {
   using Block = Eigen::Matrix<double, B, B>;
   const int blocks = 6;
   sceto::detail::BlockTridiagonal<B> banded;

@@ -192,3 +192,26 @@ TEST_CASE("a transcription without the Newton curvature evaluates the same and r
   CHECK(newton.newton_direction(multipliers, w_eq, w_in, 1e-6, gradient, direction));
   CHECK_THROWS_AS(first_order.newton_direction(multipliers, w_eq, w_in, 1e-6, gradient, direction), std::logic_error);
 }
+
+TEST_CASE("a line-search trial leaves the Newton matrix of the last evaluation unchanged") {
+  // The workspace penalty's curvature depends on where the samples are: outside the workspace
+  // at z, inside it at the trial point.
+  const LabProblem problem = small_lab(sceto::SafetyConstraint::dcbf, sceto::WorkspaceBound::penalty);
+  sceto::detail::TranscribedProblem<Model, Basis> tried(problem);
+  sceto::detail::TranscribedProblem<Model, Basis> fresh(problem);
+  std::mt19937 rng(11);
+  const Eigen::VectorXd z = sceto_test::random_vector(rng, tried.size(), -1.5, 4.0);
+  const Eigen::VectorXd trial = sceto_test::random_vector(rng, tried.size(), 0.5, 1.5);
+  Eigen::VectorXd gradient(tried.size()), eq(tried.equalities()), in(tried.inequalities());
+  tried.evaluate(z, gradient, eq, in);
+  fresh.evaluate(z, gradient, eq, in);
+  Eigen::VectorXd trial_eq(tried.equalities()), trial_in(tried.inequalities());
+  tried.evaluate_values(trial, trial_eq, trial_in);
+  const Eigen::VectorXd multipliers = Eigen::VectorXd::Constant(tried.inequalities(), 0.5);
+  const Eigen::VectorXd w_eq = Eigen::VectorXd::Constant(tried.equalities(), 10.0);
+  const Eigen::VectorXd w_in = Eigen::VectorXd::Constant(tried.inequalities(), 1.0);
+  Eigen::VectorXd after_trial(tried.size()), expected(tried.size());
+  REQUIRE(tried.newton_direction(multipliers, w_eq, w_in, 1e-6, gradient, after_trial));
+  REQUIRE(fresh.newton_direction(multipliers, w_eq, w_in, 1e-6, gradient, expected));
+  CHECK(after_trial == expected);
+}

@@ -52,7 +52,7 @@ class AugmentedLagrangian {
     zero_eq_.setZero(me);
     for (auto* v : {&eq_, &eq_trial_, &lambda_, &rho_eq_, &y_eq_, &previous_eq_}) v->resize(me);
     for (auto* v : {&in_, &in_trial_, &mu_, &rho_in_, &y_in_, &w_in_, &previous_in_, &linearised_, &w_active_, &y_model_,
-                    &jacobian_change_, &weighted_, &activity_change_, &model_activity_, &barrier_weight_, &value_slack_}) {
+                    &jacobian_change_, &weighted_, &activity_change_, &model_activity_, &barrier_weight_, &slack_}) {
       v->resize(mi);
     }
     switching_rows_.resize(mi);
@@ -136,9 +136,9 @@ class AugmentedLagrangian {
     const auto rho = rho_in_.array();
     if (barrier_ > 0.0) {
       // log of the slack itself: recovered as gap - g_j it can round to zero on a violated row.
-      barrier_slacks(in, value_slack_);
-      const auto gap = in.array() + value_slack_.array();
-      return value + (mu * gap + 0.5 * rho * gap.square()).sum() - barrier_ * value_slack_.array().log().sum();
+      barrier_slacks(in, slack_);
+      const auto gap = in.array() + slack_.array();
+      return value + (mu * gap + 0.5 * rho * gap.square()).sum() - barrier_ * slack_.array().log().sum();
     }
     const auto shifted = (mu + rho * in.array()).cwiseMax(0.0);
     return value + ((shifted.square() - mu.square()) / (2.0 * rho)).sum();
@@ -157,8 +157,8 @@ class AugmentedLagrangian {
   void augment() {
     y_eq_ = lambda_ + rho_eq_.cwiseProduct(eq_);
     if (barrier_ > 0.0) {
-      barrier_slacks(in_, value_slack_);
-      const auto slack = value_slack_.array();
+      barrier_slacks(in_, slack_);
+      const auto slack = slack_.array();
       y_in_.array() = barrier_ / slack;
       barrier_weight_.array() = barrier_ * rho_in_.array() / (rho_in_.array() * slack.square() + barrier_);
     } else {
@@ -212,7 +212,7 @@ class AugmentedLagrangian {
   // max |grad_z L| at the last evaluation, where it equals the gradient of L_A.
   double stationarity() const { return lagrangian_gradient_.size() ? lagrangian_gradient_.cwiseAbs().maxCoeff() : 0.0; }
 
-  // The convergence test at the last evaluation, with the current multipliers.
+  // The convergence test at the last evaluation, with its multiplier estimates y.
   bool converged_here() const { return meets_tolerances(violation(eq_, in_), stationarity(), complementarity()); }
 
   SolverReport finish(SolverReport report, double f, SolverStatus status, Ending ending, double value = 0.0) {
@@ -304,8 +304,10 @@ class AugmentedLagrangian {
       // multipliers, where grad L(z, lambda, mu) equals the last grad L_A.
       lambda_ = y_eq_.cwiseMax(-settings_.multiplier_bound).cwiseMin(settings_.multiplier_bound);
       mu_ = y_in_.cwiseMin(settings_.multiplier_bound);
-      if (converged_here()) return finish(report, f, SolverStatus::converged, Ending::converged);
       const double worst = violation(eq_, in_);
+      if (meets_tolerances(worst, stationarity(), complementarity())) {
+        return finish(report, f, SolverStatus::converged, Ending::converged);
+      }
 
       // Grow the penalty only where feasibility stalls.
       bool penalty_grew = false;
@@ -530,7 +532,7 @@ class AugmentedLagrangian {
   Eigen::VectorXd eq_, eq_trial_, lambda_, rho_eq_, y_eq_, previous_eq_;
   Eigen::VectorXd in_, in_trial_, mu_, rho_in_, y_in_, w_in_, previous_in_;
   Eigen::VectorXd linearised_, w_active_, y_model_, jacobian_change_, weighted_, activity_change_, model_activity_;
-  Eigen::VectorXd barrier_weight_, value_slack_;  // psi_j's curvature, and the slacks of the last barrier_slacks()
+  Eigen::VectorXd barrier_weight_, slack_;  // psi_j's curvature, and the slacks of the last barrier_slacks()
   Eigen::VectorXd cg_residual_, cg_preconditioned_, cg_direction_, cg_product_, cg_factorised_product_;
   Eigen::Matrix<Eigen::Index, Eigen::Dynamic, 1> switching_rows_;
 };

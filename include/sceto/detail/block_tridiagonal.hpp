@@ -94,9 +94,10 @@ class BlockTridiagonal {
       return;
     }
     if constexpr (B <= small_block) {
-      // Small blocks (one robot's 4 x 4) as row operations: each is one vectorised pass over a
-      // row of the many columns (row-major in the solver), where Eigen's general products and
-      // triangular solves spent more on packing and blocking than on the arithmetic.
+      // Small blocks (one robot's, or two single integrators') as row operations: each is one
+      // vectorised pass over a row of the many columns (row-major in the solver), where Eigen's
+      // general products and triangular solves spent more on packing and blocking than on the
+      // arithmetic.
       for (int t = 0; t < n; ++t) {
         for (int i = 0; i < B; ++i) {
           auto row = rhs.row(t * B + i);

@@ -80,6 +80,7 @@ class TranscribedProblem {
 
     const int samples = robots * T;
     positions_.resize(P, samples);
+    trial_positions_.resize(P, samples);
     position_gradient_.resize(P, samples);
     curvature_.resize(P * P, samples);
     cache_ = typename Metric::Cache(samples);
@@ -87,7 +88,7 @@ class TranscribedProblem {
     coefficient_jacobian_.resize(modes, P * samples);
     barrier_values_.resize(barriers_, T);
     barrier_gradients_.resize(P, barriers_ * T);
-    barrier_hessians_.resize(P * P, barrier_rows_ > 0 ? barriers_ * T : 0);
+    barrier_hessians_.resize(P * P, barrier_rows_ > 0 && newton_curvature_ ? barriers_ * T : 0);
     segment_from_.resize(P, barriers_ * (T - 1));
     segment_to_.resize(P, barriers_ * (T - 1));
     separation_values_.resize(pairs, T);
@@ -206,6 +207,7 @@ class TranscribedProblem {
 
   bool newton_direction(const Eigen::VectorXd& y_in, const Eigen::VectorXd& w_eq, const Eigen::VectorXd& w_in,
                         double delta, const Eigen::VectorXd& rhs, Eigen::VectorXd& direction) {
+    if (!newton_curvature_) throw std::logic_error("TranscribedProblem: built without the Newton matrix's curvature");
     assemble(y_in, w_eq, w_in, delta);
     if (!matrix_.factorize()) return false;
     if (problem_.weights().ergodic > 0.0) {
@@ -353,12 +355,14 @@ class TranscribedProblem {
   double objective(const Eigen::VectorXd& z, typename Metric::Cache& cache, Eigen::VectorXd* gradient) {
     const int T = horizon_;
     const auto& weights = problem_.weights();
+    // A trial point keeps its positions apart: the Newton matrix reads those of the last evaluate().
+    auto& positions = gradient ? positions_ : trial_positions_;
     for (int t = 0; t < T; ++t) {
-      for (int r = 0; r < robots; ++r) positions_.col(sample(t, r)) = z.template segment<P>(position_index(t, r));
+      for (int r = 0; r < robots; ++r) positions.col(sample(t, r)) = z.template segment<P>(position_index(t, r));
     }
     double f = 0.0;
     if (weights.ergodic > 0.0) {
-      f += weights.ergodic * problem_.metric().evaluate(positions_, cache);
+      f += weights.ergodic * problem_.metric().evaluate(positions, cache);
       if (gradient) {
         problem_.metric().gradient(cache, position_gradient_);
         for (int t = 0; t < T; ++t) {
@@ -679,7 +683,6 @@ class TranscribedProblem {
       problem_.metric().add_sample_hessians(cache_, y, curvature_);
     }
     if (barrier_rows_ > 0) {
-      if (!newton_curvature_) throw std::logic_error("TranscribedProblem: built without the Newton matrix's curvature");
       const Eigen::Index first = static_cast<Eigen::Index>(bounds_.size()) * (T - 1);
       const double keep = 1.0 - problem_.dcbf().gamma();
       const bool dcbf = problem_.safety() == SafetyConstraint::dcbf;
@@ -717,7 +720,7 @@ class TranscribedProblem {
   int separation_segment_rows_ = 0;
   int workspace_rows_ = 0;
 
-  typename Metric::Positions positions_, position_gradient_;
+  typename Metric::Positions positions_, trial_positions_, position_gradient_;
   Eigen::Matrix<double, P * P, Eigen::Dynamic> curvature_;
   typename Metric::Cache cache_, trial_cache_;
   typename Metric::CoefficientJacobian coefficient_jacobian_;
