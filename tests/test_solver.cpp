@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <vector>
 
 #include <catch2/catch.hpp>
 
@@ -215,6 +216,96 @@ TEST_CASE("a warm start from a solution converges at once, without allocating", 
   CHECK(allocations_in_solve(solver, first.plan, again) == 0);
   CHECK(again.report.status == sceto::SolverStatus::converged);
   CHECK(again.report.inner_iterations < first.report.inner_iterations);
+}
+
+TEST_CASE("a progress callback sees the start and every step, and can stop the solve", "[lab]") {
+  const LabProblem problem = cluttered_lab({0.1, 0.0}, {2.0, 3.2}, sceto::SafetyConstraint::dcbf);
+  sceto::Solver<Model, Basis> solver(problem);
+  std::vector<sceto::SolverProgress> seen;
+  seen.reserve(2000);
+  solver.set_progress_callback([&](const sceto::SolverProgress& progress) {
+    seen.push_back(progress);
+    return true;
+  });
+  const auto result = solver.solve();
+  REQUIRE(result.report.status == sceto::SolverStatus::converged);
+  REQUIRE(result.report.restarts == 0);
+  // Once at the start, then once per step, in order.
+  REQUIRE(seen.size() == static_cast<std::size_t>(result.report.inner_iterations) + 1);
+  for (std::size_t i = 0; i < seen.size(); ++i) {
+    CHECK(seen[i].inner_iterations == static_cast<int>(i));
+    CHECK(seen[i].method == sceto::InnerMethod::second_order);
+    if (i > 0) {
+      CHECK(seen[i].elapsed_ms >= seen[i - 1].elapsed_ms);
+      CHECK(seen[i].outer_iteration >= seen[i - 1].outer_iteration);
+    }
+  }
+  // The guess breaks the dynamics (its controls are zero) by at least its longest step.
+  const sceto::Plan<Model> guess = problem.initial_guess();
+  double residual = 0.0;
+  for (int t = 0; t + 1 < problem.horizon(); ++t) {
+    const Eigen::Vector2d next = guess.states.col(t) + 0.1 * guess.controls.col(t);
+    residual = std::max(residual, (guess.states.col(t + 1) - next).cwiseAbs().maxCoeff());
+  }
+  CHECK(residual > 0.0);
+  CHECK(seen.front().max_violation >= residual);
+  CHECK(seen.front().ergodic_metric == Approx(problem.metric().value(guess.states)).epsilon(1e-12));
+  CHECK(seen.back().outer_iteration == result.report.outer_iterations);
+  CHECK(seen.back().max_violation == result.report.max_violation);
+  CHECK(seen.back().objective == result.report.objective);
+  CHECK(seen.back().ergodic_metric == Approx(result.ergodic_metric).epsilon(1e-12));
+  CHECK(seen.back().elapsed_ms <= result.report.solve_time_ms);
+
+  // Stopped after 10 steps: the plan is the point reached, as the callback saw it.
+  solver.set_progress_callback([&](const sceto::SolverProgress& progress) { return progress.inner_iterations < 10; });
+  const auto stopped = solver.solve();
+  CHECK(stopped.report.status == sceto::SolverStatus::stopped);
+  CHECK(stopped.report.inner_iterations == 10);
+  CHECK_THAT(stopped.report.reason, Contains("stopped by the progress callback"));
+  CHECK(stopped.ergodic_metric == Approx(seen[10].ergodic_metric).epsilon(1e-12));
+  CHECK(stopped.report.max_violation == seen[10].max_violation);
+
+  // Removed, it no longer runs.
+  solver.set_progress_callback(nullptr);
+  CHECK(solver.solve().report.inner_iterations == result.report.inner_iterations);
+}
+
+TEST_CASE("the first-order method reports its progress and stops when asked") {
+  const LabProblem problem = cluttered_lab({0.1, 0.0}, {2.0, 3.2}, sceto::SafetyConstraint::dcbf, 40, 0.5);
+  sceto::SolverSettings settings;
+  settings.inner = sceto::InnerMethod::first_order;
+  sceto::Solver<Model, Basis> solver(problem, settings);
+  int calls = 0;
+  double last_violation = -1.0;
+  solver.set_progress_callback([&](const sceto::SolverProgress& progress) {
+    CHECK(progress.method == sceto::InnerMethod::first_order);
+    CHECK(progress.inner_iterations == calls);
+    CHECK(progress.outer_iteration == calls);
+    ++calls;
+    last_violation = progress.max_violation;
+    return progress.inner_iterations < 25;
+  });
+  const auto result = solver.solve();
+  CHECK(result.report.status == sceto::SolverStatus::stopped);
+  CHECK(result.report.inner_iterations == 25);
+  CHECK(calls == 26);
+  CHECK(result.report.max_violation == last_violation);
+}
+
+TEST_CASE("a solve with a progress callback allocates nothing once the solver is set up", "[lab]") {
+  const LabProblem problem = cluttered_lab({0.1, 0.0}, {2.0, 3.2}, sceto::SafetyConstraint::dcbf);
+  sceto::Solver<Model, Basis> solver(problem);
+  double lowest_violation = 1e300;
+  solver.set_progress_callback([&](const sceto::SolverProgress& progress) {
+    lowest_violation = std::min(lowest_violation, progress.max_violation);
+    return true;
+  });
+  const sceto::Plan<Model> guess = problem.initial_guess();
+  sceto::PlanResult<Model> result;
+  result.plan = guess;
+  CHECK(allocations_in_solve(solver, guess, result) == 0);
+  CHECK(result.report.status == sceto::SolverStatus::converged);
+  CHECK(lowest_violation <= result.report.max_violation);
 }
 
 TEST_CASE("bad solver input is a clear std::invalid_argument") {

@@ -1,5 +1,7 @@
 #pragma once
 
+#include <utility>
+
 #include <Eigen/Core>
 
 #include <sceto/detail/augmented_lagrangian.hpp>
@@ -30,6 +32,25 @@ class Solver {
         transcription_(problem, settings.inner == InnerMethod::second_order),
         core_(transcription_, per_robot(settings)) {
     z_.resize(transcription_.size());
+  }
+
+  // The core and the transcription refer to each other's members and to this solver.
+  Solver(const Solver&) = delete;
+  Solver& operator=(const Solver&) = delete;
+
+  // Called by every later solve with its progress (SolverProgress), the plan's ergodic metric
+  // included; returning false stops it (SolverStatus::stopped). An empty callback removes it.
+  void set_progress_callback(ProgressCallback callback) {
+    progress_ = std::move(callback);
+    if (!progress_) {
+      core_.set_progress_callback(nullptr);
+      return;
+    }
+    core_.set_progress_callback([this](const SolverProgress& progress) {
+      SolverProgress with_metric = progress;
+      with_metric.ergodic_metric = transcription_.ergodic_metric();
+      return progress_(with_metric);
+    });
   }
 
   // Solves from the problem's initial_guess(): the straight line, bent where it runs through an
@@ -70,6 +91,7 @@ class Solver {
   const ProblemType& problem_;
   detail::TranscribedProblem<Model, Basis> transcription_;
   detail::AugmentedLagrangian<detail::TranscribedProblem<Model, Basis>> core_;
+  ProgressCallback progress_;
   Eigen::VectorXd z_;
 };
 

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <functional>
 #include <string>
 
 #include <sceto/detail/validation.hpp>
@@ -23,6 +24,7 @@ enum class SolverStatus {
   max_iterations,      // the iteration budget ran out first
   stalled,             // no further progress: infeasible constraints, or a line search that failed
   numerical_failure,   // a non-finite value or a factorisation that regularisation could not rescue
+  stopped,             // the progress callback asked the solve to stop
 };
 
 inline const char* to_string(SolverStatus status) {
@@ -31,6 +33,7 @@ inline const char* to_string(SolverStatus status) {
     case SolverStatus::max_iterations: return "max_iterations";
     case SolverStatus::stalled: return "stalled";
     case SolverStatus::numerical_failure: return "numerical_failure";
+    case SolverStatus::stopped: return "stopped";
   }
   return "unknown";
 }
@@ -47,8 +50,8 @@ struct SolverSettings {
   double stationarity_tolerance = 1e-5;
 
   // Outer (multiplier) iterations of the second-order method, and inner Gauss-Newton steps per
-  // outer iteration. The first inner solve, from a guess that crosses obstacles, takes the most
-  // (about 480 of the 520 steps in the cluttered lab); later ones take a few to tens.
+  // outer iteration. The default plan in the cluttered lab takes 5 outer iterations of 34, 35,
+  // 55, 25 and 10 steps.
   int max_outer_iterations = 60;
   int max_inner_iterations = 2000;
 
@@ -144,6 +147,26 @@ struct SolverReport {
   double complementarity = 0.0;  // max_j y_j |g_j| over the satisfied inequalities, y the multipliers
   double solve_time_ms = 0.0;
 };
+
+// Where a solve stands, as its progress callback sees it: once at the start of each attempt,
+// then after every accepted step (an inner Gauss-Newton step, or a first-order step).
+struct SolverProgress {
+  InnerMethod method = InnerMethod::second_order;
+  int attempt = 0;            // 0, then 1, 2, ... for the solves begun again after a stall
+  int outer_iteration = 0;    // under way, 1-based within the attempt; the first-order method's
+                              // steps are outer and inner iterations at once (0 at its start)
+  int inner_iterations = 0;   // steps so far, over every attempt
+  double objective = 0.0;     // f: ergodic, control and workspace-penalty terms
+  double ergodic_metric = 0.0;
+  double max_violation = 0.0;  // as in SolverReport, at the current point
+  double stationarity = 0.0;   // max |grad L_A| at the current multipliers and penalties
+  double elapsed_ms = 0.0;     // since the solve began
+};
+
+// Called with each SolverProgress; returning false stops the solve, which then reports
+// SolverStatus::stopped with the point reached. It runs inside the iterations, so a callback
+// that must not disturb the solver's timing or its freedom from allocation should do neither.
+using ProgressCallback = std::function<bool(const SolverProgress&)>;
 
 // Throws std::invalid_argument naming the first setting outside its range. Every solve checks
 // its settings this way before it starts.

@@ -2593,6 +2593,7 @@ Certificate certify(const Problem<Model, Basis>& problem, const Plan<Model>& pla
 // end file include/sceto/certificate.hpp
 // begin file include/sceto/solver_settings.hpp
 
+#include <functional>
 #include <string>
 
 
@@ -2615,6 +2616,7 @@ enum class SolverStatus {
   max_iterations,      // the iteration budget ran out first
   stalled,             // no further progress: infeasible constraints, or a line search that failed
   numerical_failure,   // a non-finite value or a factorisation that regularisation could not rescue
+  stopped,             // the progress callback asked the solve to stop
 };
 
 inline const char* to_string(SolverStatus status) {
@@ -2623,6 +2625,7 @@ inline const char* to_string(SolverStatus status) {
     case SolverStatus::max_iterations: return "max_iterations";
     case SolverStatus::stalled: return "stalled";
     case SolverStatus::numerical_failure: return "numerical_failure";
+    case SolverStatus::stopped: return "stopped";
   }
   return "unknown";
 }
@@ -2639,8 +2642,8 @@ struct SolverSettings {
   double stationarity_tolerance = 1e-5;
 
   // Outer (multiplier) iterations of the second-order method, and inner Gauss-Newton steps per
-  // outer iteration. The first inner solve, from a guess that crosses obstacles, takes the most
-  // (about 480 of the 520 steps in the cluttered lab); later ones take a few to tens.
+  // outer iteration. The default plan in the cluttered lab takes 5 outer iterations of 34, 35,
+  // 55, 25 and 10 steps.
   int max_outer_iterations = 60;
   int max_inner_iterations = 2000;
 
@@ -2737,6 +2740,26 @@ struct SolverReport {
   double solve_time_ms = 0.0;
 };
 
+// Where a solve stands, as its progress callback sees it: once at the start of each attempt,
+// then after every accepted step (an inner Gauss-Newton step, or a first-order step).
+struct SolverProgress {
+  InnerMethod method = InnerMethod::second_order;
+  int attempt = 0;            // 0, then 1, 2, ... for the solves begun again after a stall
+  int outer_iteration = 0;    // under way, 1-based within the attempt; the first-order method's
+                              // steps are outer and inner iterations at once (0 at its start)
+  int inner_iterations = 0;   // steps so far, over every attempt
+  double objective = 0.0;     // f: ergodic, control and workspace-penalty terms
+  double ergodic_metric = 0.0;
+  double max_violation = 0.0;  // as in SolverReport, at the current point
+  double stationarity = 0.0;   // max |grad L_A| at the current multipliers and penalties
+  double elapsed_ms = 0.0;     // since the solve began
+};
+
+// Called with each SolverProgress; returning false stops the solve, which then reports
+// SolverStatus::stopped with the point reached. It runs inside the iterations, so a callback
+// that must not disturb the solver's timing or its freedom from allocation should do neither.
+using ProgressCallback = std::function<bool(const SolverProgress&)>;
+
 // Throws std::invalid_argument naming the first setting outside its range. Every solve checks
 // its settings this way before it starts.
 inline void validate(const SolverSettings& settings) {
@@ -2816,6 +2839,8 @@ inline void validate(const SolverSettings& settings) {
 // end file include/sceto/solver_settings.hpp
 // begin file include/sceto/solver.hpp
 
+#include <utility>
+
 #include <Eigen/Core>
 
 // begin file include/sceto/detail/augmented_lagrangian.hpp
@@ -2824,6 +2849,7 @@ inline void validate(const SolverSettings& settings) {
 #include <chrono>
 #include <cmath>
 #include <string>
+#include <utility>
 
 #include <Eigen/Core>
 
@@ -2876,13 +2902,18 @@ class AugmentedLagrangian {
     switching_rows_.resize(mi);
   }
 
+  // Called with the solve's progress (see ProgressCallback); empty for none.
+  void set_progress_callback(ProgressCallback callback) { progress_ = std::move(callback); }
+
   // Solves from z (overwritten with the result), with zero initial multipliers; a stalled
   // second-order solve begins again from z with a larger initial penalty and slack barrier
   // (stall_restarts).
   SolverReport solve(Eigen::VectorXd& z) {
-    const auto started = std::chrono::steady_clock::now();
+    started_ = std::chrono::steady_clock::now();
     lambda_.setZero();
     mu_.setZero();
+    attempt_ = 0;
+    earlier_inner_ = 0;
     SolverReport report;
     if (settings_.inner == InnerMethod::first_order) {
       report = first_order(z);
@@ -2892,6 +2923,8 @@ class AugmentedLagrangian {
       double barrier = settings_.initial_slack_barrier;
       int inner = 0, outer = 0;
       for (int attempt = 0;; ++attempt) {
+        attempt_ = attempt;
+        earlier_inner_ = inner;
         report = second_order(z, penalty, barrier);
         inner += report.inner_iterations;
         outer += report.outer_iterations;
@@ -2912,8 +2945,7 @@ class AugmentedLagrangian {
     // The reason is written once, at the end: a string built for a stall that a restart then
     // discards would allocate in the middle of the solve.
     report.reason = describe(ending_, ending_value_);
-    report.solve_time_ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
+    report.solve_time_ms = elapsed_ms();
     return report;
   }
 
@@ -2921,6 +2953,26 @@ class AugmentedLagrangian {
   const Eigen::VectorXd& inequality_multipliers() const { return mu_; }
 
  private:
+  double elapsed_ms() const {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started_).count();
+  }
+
+  // Tells the progress callback, if any, where the solve stands at the last evaluation; false
+  // when it asks to stop.
+  bool continue_after(const SolverReport& report, double f) const {
+    if (!progress_) return true;
+    SolverProgress progress;
+    progress.method = settings_.inner;
+    progress.attempt = attempt_;
+    progress.outer_iteration = report.outer_iterations;
+    progress.inner_iterations = earlier_inner_ + report.inner_iterations;
+    progress.objective = f;
+    progress.max_violation = violation(eq_, in_);
+    progress.stationarity = stationarity();
+    progress.elapsed_ms = elapsed_ms();
+    return progress_(progress);
+  }
+
   static double violation(const Eigen::VectorXd& eq, const Eigen::VectorXd& in) {
     double worst = eq.size() ? eq.cwiseAbs().maxCoeff() : 0.0;
     if (in.size()) worst = std::max(worst, in.maxCoeff());
@@ -2998,6 +3050,7 @@ class AugmentedLagrangian {
     small_change,
     iteration_limit,
     not_stationary,
+    stopped,
   };
 
   std::string describe(Ending ending, double value) const {
@@ -3017,6 +3070,7 @@ class AugmentedLagrangian {
       case Ending::iteration_limit:
         return "no convergence within " + std::to_string(static_cast<int>(value)) + " iterations";
       case Ending::not_stationary: return "final point fails the convergence test";
+      case Ending::stopped: return "stopped by the progress callback";
     }
     return "unknown";
   }
@@ -3062,6 +3116,8 @@ class AugmentedLagrangian {
     previous_in_ = in_.cwiseMax(0.0);
     double previous_worst = violation(eq_, in_);
     int flat_outer_iterations = 0;
+    report.outer_iterations = 1;
+    if (!continue_after(report, f)) return finish(report, f, SolverStatus::stopped, Ending::stopped);
     for (int outer = 0; outer < settings_.max_outer_iterations; ++outer) {
       report.outer_iterations = outer + 1;
       bool line_search_failed = false;
@@ -3116,6 +3172,7 @@ class AugmentedLagrangian {
         }
         z = trial_;
         f = evaluate_augmented(z);
+        if (!continue_after(report, f)) return finish(report, f, SolverStatus::stopped, Ending::stopped);
       }
 
       // First-order multiplier update, safeguarded; then the convergence test at the new
@@ -3317,6 +3374,7 @@ class AugmentedLagrangian {
     rms_.setZero();
     double f = evaluate_augmented(z);
     double previous = augmented_value(f, eq_, in_);
+    if (!continue_after(report, f)) return finish(report, f, SolverStatus::stopped, Ending::stopped);
     for (int iteration = 0; iteration < settings_.first_order_iterations; ++iteration) {
       report.inner_iterations = report.outer_iterations = iteration + 1;
       if (!std::isfinite(f) || !lagrangian_gradient_.allFinite()) {
@@ -3328,6 +3386,7 @@ class AugmentedLagrangian {
       lambda_ += rho_eq_.cwiseProduct(eq_);
       mu_ = (mu_ + rho_in_.cwiseProduct(in_)).cwiseMax(0.0);
       augment();
+      if (!continue_after(report, f)) return finish(report, f, SolverStatus::stopped, Ending::stopped);
       const double current = augmented_value(f, eq_, in_);
       // The reference stops on a small change of the Lagrangian; we also stop when converged.
       if (converged_here()) return finish(report, f, SolverStatus::converged, Ending::converged);
@@ -3341,6 +3400,10 @@ class AugmentedLagrangian {
 
   Nlp& nlp_;
   SolverSettings settings_;
+  ProgressCallback progress_;
+  std::chrono::steady_clock::time_point started_;
+  int attempt_ = 0;        // of the second-order solve under way
+  int earlier_inner_ = 0;  // inner iterations of its earlier attempts
   Ending ending_ = Ending::converged;
   double ending_value_ = 0.0;
   double barrier_ = 0.0;  // beta of the slack barrier; zero in the first-order method
@@ -4317,6 +4380,25 @@ class Solver {
     z_.resize(transcription_.size());
   }
 
+  // The core and the transcription refer to each other's members and to this solver.
+  Solver(const Solver&) = delete;
+  Solver& operator=(const Solver&) = delete;
+
+  // Called by every later solve with its progress (SolverProgress), the plan's ergodic metric
+  // included; returning false stops it (SolverStatus::stopped). An empty callback removes it.
+  void set_progress_callback(ProgressCallback callback) {
+    progress_ = std::move(callback);
+    if (!progress_) {
+      core_.set_progress_callback(nullptr);
+      return;
+    }
+    core_.set_progress_callback([this](const SolverProgress& progress) {
+      SolverProgress with_metric = progress;
+      with_metric.ergodic_metric = transcription_.ergodic_metric();
+      return progress_(with_metric);
+    });
+  }
+
   // Solves from the problem's initial_guess(): the straight line, bent where it runs through an
   // obstacle's centre.
   PlanResult<Model> solve() {
@@ -4355,6 +4437,7 @@ class Solver {
   const ProblemType& problem_;
   detail::TranscribedProblem<Model, Basis> transcription_;
   detail::AugmentedLagrangian<detail::TranscribedProblem<Model, Basis>> core_;
+  ProgressCallback progress_;
   Eigen::VectorXd z_;
 };
 

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <string>
+#include <utility>
 
 #include <Eigen/Core>
 
@@ -58,13 +59,18 @@ class AugmentedLagrangian {
     switching_rows_.resize(mi);
   }
 
+  // Called with the solve's progress (see ProgressCallback); empty for none.
+  void set_progress_callback(ProgressCallback callback) { progress_ = std::move(callback); }
+
   // Solves from z (overwritten with the result), with zero initial multipliers; a stalled
   // second-order solve begins again from z with a larger initial penalty and slack barrier
   // (stall_restarts).
   SolverReport solve(Eigen::VectorXd& z) {
-    const auto started = std::chrono::steady_clock::now();
+    started_ = std::chrono::steady_clock::now();
     lambda_.setZero();
     mu_.setZero();
+    attempt_ = 0;
+    earlier_inner_ = 0;
     SolverReport report;
     if (settings_.inner == InnerMethod::first_order) {
       report = first_order(z);
@@ -74,6 +80,8 @@ class AugmentedLagrangian {
       double barrier = settings_.initial_slack_barrier;
       int inner = 0, outer = 0;
       for (int attempt = 0;; ++attempt) {
+        attempt_ = attempt;
+        earlier_inner_ = inner;
         report = second_order(z, penalty, barrier);
         inner += report.inner_iterations;
         outer += report.outer_iterations;
@@ -94,8 +102,7 @@ class AugmentedLagrangian {
     // The reason is written once, at the end: a string built for a stall that a restart then
     // discards would allocate in the middle of the solve.
     report.reason = describe(ending_, ending_value_);
-    report.solve_time_ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
+    report.solve_time_ms = elapsed_ms();
     return report;
   }
 
@@ -103,6 +110,26 @@ class AugmentedLagrangian {
   const Eigen::VectorXd& inequality_multipliers() const { return mu_; }
 
  private:
+  double elapsed_ms() const {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started_).count();
+  }
+
+  // Tells the progress callback, if any, where the solve stands at the last evaluation; false
+  // when it asks to stop.
+  bool continue_after(const SolverReport& report, double f) const {
+    if (!progress_) return true;
+    SolverProgress progress;
+    progress.method = settings_.inner;
+    progress.attempt = attempt_;
+    progress.outer_iteration = report.outer_iterations;
+    progress.inner_iterations = earlier_inner_ + report.inner_iterations;
+    progress.objective = f;
+    progress.max_violation = violation(eq_, in_);
+    progress.stationarity = stationarity();
+    progress.elapsed_ms = elapsed_ms();
+    return progress_(progress);
+  }
+
   static double violation(const Eigen::VectorXd& eq, const Eigen::VectorXd& in) {
     double worst = eq.size() ? eq.cwiseAbs().maxCoeff() : 0.0;
     if (in.size()) worst = std::max(worst, in.maxCoeff());
@@ -180,6 +207,7 @@ class AugmentedLagrangian {
     small_change,
     iteration_limit,
     not_stationary,
+    stopped,
   };
 
   std::string describe(Ending ending, double value) const {
@@ -199,6 +227,7 @@ class AugmentedLagrangian {
       case Ending::iteration_limit:
         return "no convergence within " + std::to_string(static_cast<int>(value)) + " iterations";
       case Ending::not_stationary: return "final point fails the convergence test";
+      case Ending::stopped: return "stopped by the progress callback";
     }
     return "unknown";
   }
@@ -244,6 +273,8 @@ class AugmentedLagrangian {
     previous_in_ = in_.cwiseMax(0.0);
     double previous_worst = violation(eq_, in_);
     int flat_outer_iterations = 0;
+    report.outer_iterations = 1;
+    if (!continue_after(report, f)) return finish(report, f, SolverStatus::stopped, Ending::stopped);
     for (int outer = 0; outer < settings_.max_outer_iterations; ++outer) {
       report.outer_iterations = outer + 1;
       bool line_search_failed = false;
@@ -298,6 +329,7 @@ class AugmentedLagrangian {
         }
         z = trial_;
         f = evaluate_augmented(z);
+        if (!continue_after(report, f)) return finish(report, f, SolverStatus::stopped, Ending::stopped);
       }
 
       // First-order multiplier update, safeguarded; then the convergence test at the new
@@ -499,6 +531,7 @@ class AugmentedLagrangian {
     rms_.setZero();
     double f = evaluate_augmented(z);
     double previous = augmented_value(f, eq_, in_);
+    if (!continue_after(report, f)) return finish(report, f, SolverStatus::stopped, Ending::stopped);
     for (int iteration = 0; iteration < settings_.first_order_iterations; ++iteration) {
       report.inner_iterations = report.outer_iterations = iteration + 1;
       if (!std::isfinite(f) || !lagrangian_gradient_.allFinite()) {
@@ -510,6 +543,7 @@ class AugmentedLagrangian {
       lambda_ += rho_eq_.cwiseProduct(eq_);
       mu_ = (mu_ + rho_in_.cwiseProduct(in_)).cwiseMax(0.0);
       augment();
+      if (!continue_after(report, f)) return finish(report, f, SolverStatus::stopped, Ending::stopped);
       const double current = augmented_value(f, eq_, in_);
       // The reference stops on a small change of the Lagrangian; we also stop when converged.
       if (converged_here()) return finish(report, f, SolverStatus::converged, Ending::converged);
@@ -523,6 +557,10 @@ class AugmentedLagrangian {
 
   Nlp& nlp_;
   SolverSettings settings_;
+  ProgressCallback progress_;
+  std::chrono::steady_clock::time_point started_;
+  int attempt_ = 0;        // of the second-order solve under way
+  int earlier_inner_ = 0;  // inner iterations of its earlier attempts
   Ending ending_ = Ending::converged;
   double ending_value_ = 0.0;
   double barrier_ = 0.0;  // beta of the slack barrier; zero in the first-order method
