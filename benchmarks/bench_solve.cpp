@@ -50,6 +50,46 @@ void solve_lab(benchmark::State& state, sceto::SafetyConstraint safety, sceto::I
   report(state, problem, result);
 }
 
+// Where the first-order reference method ends after its 10 000 iterations in the lab: it never
+// reaches the 1e-6 feasibility of a converged plan.
+struct FirstOrderEnd {
+  double max_violation;
+  double ergodic_metric;
+};
+
+const FirstOrderEnd& first_order_end() {
+  static const FirstOrderEnd end = [] {
+    sceto::SolverSettings settings;
+    settings.inner = sceto::InnerMethod::first_order;
+    const auto result = sceto::solve(cluttered_lab(sceto::SafetyConstraint::dcbf), settings);
+    return FirstOrderEnd{result.report.max_violation, result.ergodic_metric};
+  }();
+  return end;
+}
+
+// Each method run only until its iterate is as feasible as the first-order method's end, with an
+// ergodic metric at most 1.05 times that end's: the comparison at the feasibility the first-order
+// method reaches. The progress callback stops the solve there.
+void solve_lab_to_first_order_end(benchmark::State& state, sceto::InnerMethod inner) {
+  const auto problem = cluttered_lab(sceto::SafetyConstraint::dcbf);
+  const FirstOrderEnd& end = first_order_end();
+  sceto::SolverSettings settings;
+  settings.inner = inner;
+  sceto::PlanResult<Model> result;
+  for (auto _ : state) {
+    sceto::Solver<Model, Basis> solver(problem, settings);
+    solver.set_progress_callback([&](const sceto::SolverProgress& progress) {
+      return !(progress.max_violation <= end.max_violation && progress.ergodic_metric <= 1.05 * end.ergodic_metric);
+    });
+    result = solver.solve();
+    benchmark::DoNotOptimize(result.plan.states.data());
+  }
+  report(state, problem, result);
+  state.counters["stopped_there"] = result.report.status == sceto::SolverStatus::stopped;
+  state.counters["end_max_violation"] = end.max_violation;
+  state.counters["end_ergodic_metric"] = end.ergodic_metric;
+}
+
 template <class Model>
 void solve_team(benchmark::State& state, const sceto::Problem<Model, Basis>& problem) {
   sceto::PlanResult<Model> result;
@@ -107,6 +147,11 @@ int main(int argc, char** argv) {
   register_solve("solve/cluttered_lab/sc-eto/second-order", sceto::SafetyConstraint::dcbf, sceto::InnerMethod::second_order);
   register_solve("solve/cluttered_lab/sc-eto/first-order", sceto::SafetyConstraint::dcbf, sceto::InnerMethod::first_order);
   register_solve("solve/cluttered_lab/eto/second-order", sceto::SafetyConstraint::distance, sceto::InnerMethod::second_order);
+  const auto register_to_end = [](const char* name, sceto::InnerMethod inner) {
+    benchmark::RegisterBenchmark(name, solve_lab_to_first_order_end, inner)->Unit(benchmark::kMillisecond)->Iterations(1);
+  };
+  register_to_end("solve/cluttered_lab/sc-eto/second-order/to-first-order-end", sceto::InnerMethod::second_order);
+  register_to_end("solve/cluttered_lab/sc-eto/first-order/to-first-order-end", sceto::InnerMethod::first_order);
   const auto register_team = [](const char* name, void (*solve)(benchmark::State&)) {
     benchmark::RegisterBenchmark(name, solve)->Unit(benchmark::kMillisecond)->Iterations(1);
   };
