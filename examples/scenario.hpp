@@ -346,7 +346,8 @@ inline Scenario parse_scenario(const std::string& text) {
           .fail("the programs plan teams with " + std::to_string(team_modes_per_axis) + " modes per axis only, got " +
                 std::to_string(scenario.modes_per_axis));
     }
-    // The paper weighs the ergodic metric twice as much for a team (PAPER_FACTS: multi-robot 10 E).
+    // The paper weighs the ergodic metric twice as much for a team: 10 E against 5 E for one
+    // robot (Lerch, Dong, Abraham, ICRA 2023, and its public code).
     scenario.weights.ergodic = 10.0;
   }
 

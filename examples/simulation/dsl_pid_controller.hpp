@@ -5,7 +5,7 @@
 // thrust vector (gravity fed forward), hence a collective PWM and a desired attitude with the
 // requested yaw; the inner loop turns the attitude error into roll, pitch and yaw torques in PWM
 // units, mixed onto the four rotors of the X configuration. The gains default to that
-// simulator's (PAPER_FACTS.md of this project's sources: position P (0.4, 0.4, 1.25),
+// simulator's (gym-pybullet-drones, DSLPIDControl: position P (0.4, 0.4, 1.25),
 // I (0.05, 0.05, 0.05), D (0.2, 0.2, 0.5); attitude P (70000, 70000, 60000), I (0, 0, 500),
 // D (20000, 20000, 12000)). Like the original, the attitude loop's derivative acts on the rate
 // of the roll, pitch and yaw angles, differenced between control steps, and the target angular

@@ -91,7 +91,8 @@ class TargetMeasure {
   static constexpr int modes_per_axis = Basis::modes_per_axis;
   using Coefficients = typename Basis::Coefficients;
 
-  // Relative accuracy the Gaussian-mixture quadrature is refined to (see gaussian_mixture).
+  // Accuracy the Gaussian-mixture quadrature is refined to, absolute on coefficients with
+  // phi_0 = 1 (see gaussian_mixture).
   static constexpr double quadrature_tolerance = 1e-10;
 
   // The uniform measure, exactly: phi_0 = 1 and every other phi_k = 0, since the cosines with

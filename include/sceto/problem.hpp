@@ -233,7 +233,7 @@ class Problem {
     if (goal_) check_endpoint(*goal_, "goal");
   }
 
-  // The robot pairs (i, j), i < j, and h_ij of a state.
+  // The robot pairs (i, j), i < j.
   static std::vector<std::pair<int, int>> robot_pairs() {
     std::vector<std::pair<int, int>> pairs;
     for (int i = 0; i < robots; ++i) {

@@ -54,7 +54,7 @@ class Solver {
   }
 
   // Solves from the problem's initial_guess(): the straight line, bent where it runs through an
-  // obstacle's centre.
+  // obstacle's centre (and, in a team, where two robots' lines meet).
   PlanResult<Model> solve() {
     PlanResult<Model> result;
     solve(problem_.initial_guess(), result);

@@ -100,7 +100,8 @@ struct SolverSettings {
   // team's ergodic metric averages the robots' coefficients, so each robot's samples weigh 1/N
   // of a lone robot's. On 10 team problems (the four drones at three gammas, two separations
   // and shifted corners; 2, 4 and 8 antipodal robots) that took 1919 steps in all, against 2748
-  // from 1e-4 and 2047 from 3e-5 for every team; the four drones, 261 against 872.
+  // from 1e-4 and 2047 from 3e-5 for every team; the four drones, 261 against 872 (262 and 875
+  // in the benchmarks' -march=x86-64-v3 build).
   double initial_slack_barrier = 1e-4;
   double slack_barrier_decrease = 0.1;
 

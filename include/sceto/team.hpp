@@ -65,7 +65,7 @@ class Team {
     return next;
   }
 
-  // The team's state from the robots' states, and robot r's state back from it.
+  // The team's state from the robots' states.
   static State stack(const std::array<typename Robot::State, N>& states) {
     State x;
     for (int r = 0; r < N; ++r) x.template segment<robot_state_dim>(r * robot_state_dim) = states[r];

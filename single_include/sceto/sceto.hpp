@@ -575,7 +575,8 @@ class TargetMeasure {
   static constexpr int modes_per_axis = Basis::modes_per_axis;
   using Coefficients = typename Basis::Coefficients;
 
-  // Relative accuracy the Gaussian-mixture quadrature is refined to (see gaussian_mixture).
+  // Accuracy the Gaussian-mixture quadrature is refined to, absolute on coefficients with
+  // phi_0 = 1 (see gaussian_mixture).
   static constexpr double quadrature_tolerance = 1e-10;
 
   // The uniform measure, exactly: phi_0 = 1 and every other phi_k = 0, since the cosines with
@@ -1389,7 +1390,7 @@ class Team {
     return next;
   }
 
-  // The team's state from the robots' states, and robot r's state back from it.
+  // The team's state from the robots' states.
   static State stack(const std::array<typename Robot::State, N>& states) {
     State x;
     for (int r = 0; r < N; ++r) x.template segment<robot_state_dim>(r * robot_state_dim) = states[r];
@@ -2119,7 +2120,7 @@ class Problem {
     if (goal_) check_endpoint(*goal_, "goal");
   }
 
-  // The robot pairs (i, j), i < j, and h_ij of a state.
+  // The robot pairs (i, j), i < j.
   static std::vector<std::pair<int, int>> robot_pairs() {
     std::vector<std::pair<int, int>> pairs;
     for (int i = 0; i < robots; ++i) {
@@ -2692,7 +2693,8 @@ struct SolverSettings {
   // team's ergodic metric averages the robots' coefficients, so each robot's samples weigh 1/N
   // of a lone robot's. On 10 team problems (the four drones at three gammas, two separations
   // and shifted corners; 2, 4 and 8 antipodal robots) that took 1919 steps in all, against 2748
-  // from 1e-4 and 2047 from 3e-5 for every team; the four drones, 261 against 872.
+  // from 1e-4 and 2047 from 3e-5 for every team; the four drones, 261 against 872 (262 and 875
+  // in the benchmarks' -march=x86-64-v3 build).
   double initial_slack_barrier = 1e-4;
   double slack_barrier_decrease = 0.1;
 
@@ -3626,7 +3628,7 @@ namespace sceto::detail {
 // Variables, one block per time step: z = [x_0 u_0 x_1 u_1 ... x_{T-1} u_{T-1}]; u_{T-1} has
 // no role and stays zero. Equalities: dynamics x_{t+1} - f(x_t, u_t) for t < T-1, x_0 - start,
 // and x_{T-1} - goal. Inequalities g <= 0: finite control bounds, the obstacle conditions
-// (DCBF (1 - gamma) h(x_t) - h(x_{t+1}), or distance -h(x_t)), and with a workspace
+// (DCBF (1 - gamma) h(x_t) - h(x_{t+1}), or distance -h(x_{t+1})), and with a workspace
 // constraint w - 1 and -w. With segment safety, also -min_s h((1 - s) p_t + s p_{t+1}) per
 // obstacle and step. A team of robots has one such set of obstacle rows per robot, and per pair
 // of robots a separation row of the same kind (DCBF or distance) and, with segment safety, the
@@ -4400,7 +4402,7 @@ class Solver {
   }
 
   // Solves from the problem's initial_guess(): the straight line, bent where it runs through an
-  // obstacle's centre.
+  // obstacle's centre (and, in a team, where two robots' lines meet).
   PlanResult<Model> solve() {
     PlanResult<Model> result;
     solve(problem_.initial_guess(), result);

@@ -14,8 +14,8 @@ function(sceto_cli_test name check program)
   set_tests_properties(${name} PROPERTIES LABELS cli)
 endfunction()
 
-# The built-in cluttered lab is a full-size solve: seconds here, ten times that under the
-# sanitizers, which run the short scenarios instead.
+# The built-in cluttered lab is a full-size solve, about ten times slower under the sanitizers,
+# which run the short scenarios instead.
 if(NOT SCETO_SANITIZE)
   sceto_cli_test(sceto-plan.default_lab plan sceto-plan --rows 200 --expect-exit 0)
 endif()

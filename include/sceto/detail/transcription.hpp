@@ -23,7 +23,7 @@ namespace sceto::detail {
 // Variables, one block per time step: z = [x_0 u_0 x_1 u_1 ... x_{T-1} u_{T-1}]; u_{T-1} has
 // no role and stays zero. Equalities: dynamics x_{t+1} - f(x_t, u_t) for t < T-1, x_0 - start,
 // and x_{T-1} - goal. Inequalities g <= 0: finite control bounds, the obstacle conditions
-// (DCBF (1 - gamma) h(x_t) - h(x_{t+1}), or distance -h(x_t)), and with a workspace
+// (DCBF (1 - gamma) h(x_t) - h(x_{t+1}), or distance -h(x_{t+1})), and with a workspace
 // constraint w - 1 and -w. With segment safety, also -min_s h((1 - s) p_t + s p_{t+1}) per
 // obstacle and step. A team of robots has one such set of obstacle rows per robot, and per pair
 // of robots a separation row of the same kind (DCBF or distance) and, with segment safety, the
