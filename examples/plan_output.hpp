@@ -50,6 +50,20 @@ inline std::string plan_csv(const PlanOutcome& outcome, double dt) {
   return csv;
 }
 
+// One row per report of the solver's progress: its start (step 0 of each attempt), then every
+// step, with the time since the solve began and where the iterate stood, for convergence plots.
+inline std::string convergence_csv(const PlanOutcome& outcome) {
+  std::string csv = "attempt,outer,step,elapsed_ms,objective,ergodic_metric,max_violation,stationarity\n";
+  char row[200];
+  for (const auto& progress : outcome.progress) {
+    std::snprintf(row, sizeof row, "%d,%d,%d,%.17g,%.17g,%.17g,%.17g,%.17g\n", progress.attempt, progress.outer_iteration,
+                  progress.inner_iterations, progress.elapsed_ms, progress.objective, progress.ergodic_metric,
+                  progress.max_violation, progress.stationarity);
+    csv += row;
+  }
+  return csv;
+}
+
 // How the solve was asked for, for the summary.
 struct PlanRequest {
   std::string scenario_name;

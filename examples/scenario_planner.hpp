@@ -25,6 +25,7 @@ struct PlanOutcome {
   double ergodic_metric = 0.0;  // of the robots' averaged coefficients, for a team
   std::vector<double> robot_ergodic_metrics;  // each robot's own E, as if it explored alone
   sceto::Certificate certificate;
+  std::vector<sceto::SolverProgress> progress;  // the solve's start and every step, in order
 
   bool converged() const { return report.status == sceto::SolverStatus::converged; }
   bool certified() const { return certificate.certified; }

@@ -1,5 +1,5 @@
 // sceto-plan: plans one scenario with SC-ETO (or the ETO baseline), certifies the plan
-// independently, and writes plan.csv, summary.json and plan.svg.
+// independently, and writes plan.csv, summary.json, plan.svg and convergence.csv.
 //
 // Without --scenario it plans the SC-ETO paper's cluttered lab (Lerch, Dong, Abraham,
 // ICRA 2023), compiled in from examples/data/cluttered_lab.json.
@@ -67,8 +67,9 @@ void print_summary(const sceto_examples::PlanOutcome& outcome, double dt, const 
     std::printf("  certificate     NOT certified\n");
     for (const auto& failure : outcome.certificate.failures) std::printf("    %s\n", failure.c_str());
   }
-  std::printf("  wrote           %s, %s, %s\n", (out / "plan.csv").string().c_str(),
-              (out / "summary.json").string().c_str(), (out / "plan.svg").string().c_str());
+  std::printf("  wrote           %s, %s, %s, %s\n", (out / "plan.csv").string().c_str(),
+              (out / "summary.json").string().c_str(), (out / "plan.svg").string().c_str(),
+              (out / "convergence.csv").string().c_str());
 }
 
 }  // namespace
@@ -76,7 +77,7 @@ void print_summary(const sceto_examples::PlanOutcome& outcome, double dt, const 
 int main(int argc, char** argv) {
   Options options;
   CLI::App app{"Plans an ergodic exploration path with discrete-time control barrier functions (SC-ETO),\n"
-               "certifies it, and writes plan.csv, summary.json and plan.svg."};
+               "certifies it, and writes plan.csv, summary.json, plan.svg and convergence.csv."};
   app.add_option("--scenario", options.scenario_path,
                  "Scenario JSON file (docs/scenario-format.md); default: the paper's cluttered lab, built in");
   auto* gamma_option = app.add_option("--gamma", options.gamma, "DCBF rate gamma in (0, 1], overrides the scenario's");
@@ -100,7 +101,7 @@ int main(int argc, char** argv) {
   const bool built_in = options.scenario_path.empty();
   const std::string scenario_name = built_in ? "cluttered_lab.json (built in)" : options.scenario_path;
   const std::filesystem::path out(options.out);
-  const char* const output_files[] = {"plan.csv", "summary.json", "plan.svg"};
+  const char* const output_files[] = {"plan.csv", "summary.json", "plan.svg", "convergence.csv"};
 
   sceto_examples::PlanRequest request;
   request.scenario_name = scenario_name;
@@ -160,6 +161,7 @@ int main(int argc, char** argv) {
     sceto_examples::create_output_directory(out);
     sceto_examples::write_text_file(out / "plan.csv", sceto_examples::plan_csv(outcome, scenario.dt));
     sceto_examples::write_text_file(out / "summary.json", sceto_examples::summary_json(request, outcome));
+    sceto_examples::write_text_file(out / "convergence.csv", sceto_examples::convergence_csv(outcome));
     sceto_examples::write_text_file(out / "plan.svg", outcome.robots > 1
                                                           ? sceto_examples::team_plan_figure(scenario, outcome, facts)
                                                           : sceto_examples::plan_figure(scenario, outcome.positions(), facts));

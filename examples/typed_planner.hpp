@@ -57,8 +57,13 @@ class TypedPlanner final : public ScenarioPlanner {
   }
 
   PlanOutcome plan(const sceto::SolverSettings& settings) const override {
-    const sceto::PlanResult<Model> result = sceto::solve(problem_, settings);
     PlanOutcome outcome;
+    sceto::Solver<Model, Basis> solver(problem_, settings);
+    solver.set_progress_callback([&outcome](const sceto::SolverProgress& progress) {
+      outcome.progress.push_back(progress);
+      return true;
+    });
+    const sceto::PlanResult<Model> result = solver.solve();
     outcome.report = result.report;
     outcome.robots = robots;
     outcome.states = result.plan.states;

@@ -33,7 +33,7 @@ import subprocess
 import sys
 import xml.etree.ElementTree as ElementTree
 
-PLAN_FILES = ("plan.csv", "summary.json", "plan.svg")
+PLAN_FILES = ("plan.csv", "summary.json", "plan.svg", "convergence.csv")
 
 
 def fail(message):
@@ -63,6 +63,38 @@ def checksums(directory):
         with open(os.path.join(directory, name), "rb") as file:
             sums[name] = hashlib.sha256(file.read()).hexdigest()
     return sums
+
+
+def check_convergence(out_dir, summary):
+    """convergence.csv: a row at each attempt's start and after every step, in order, ending at
+    the point the summary reports."""
+    with open(os.path.join(out_dir, "convergence.csv"), newline="") as file:
+        rows = list(csv.DictReader(file))
+    expected = summary["iterations"] + summary["restarts"] + 1
+    if len(rows) != expected:
+        fail("convergence.csv has %d rows, expected %d (steps and attempts)" % (len(rows), expected))
+    for index, row in enumerate(rows):
+        step, attempt = int(row["step"]), int(row["attempt"])
+        if index == 0:
+            if step != 0 or attempt != 0:
+                fail("convergence.csv: the first row is not the start: %s" % row)
+            continue
+        before = rows[index - 1]
+        next_step = attempt == int(before["attempt"]) and step == int(before["step"]) + 1
+        next_attempt = attempt == int(before["attempt"]) + 1 and step == int(before["step"])
+        if not (next_step or next_attempt) or float(row["elapsed_ms"]) < float(before["elapsed_ms"]):
+            fail("convergence.csv: row %d %s does not follow row %d %s" % (index, row, index - 1, before))
+    last = rows[-1]
+    if int(last["step"]) != summary["iterations"] or int(last["attempt"]) != summary["restarts"]:
+        fail("convergence.csv: the last row %s is not the summary's last step" % last)
+    # The violation and objective belong to the point; the stationarity also to the multipliers,
+    # which a converged solve leaves as they were at its last step.
+    keys = ("max_violation", "objective", "stationarity") if summary["converged"] else ("max_violation", "objective")
+    for key in keys:
+        if float(last[key]) != summary[key]:
+            fail("convergence.csv: the last %s %s differs from the summary's %r" % (key, last[key], summary[key]))
+    if not float(last["elapsed_ms"]) <= summary["solve_ms"]:
+        fail("convergence.csv: the last row's time %s exceeds the solve's %r ms" % (last["elapsed_ms"], summary["solve_ms"]))
 
 
 def check_plan_files(out_dir, rows, expect_exit):
@@ -110,6 +142,8 @@ def check_plan_files(out_dir, rows, expect_exit):
             fail("plan.csv: row %d has no control" % index)
     if any(body[-1][-2:]):
         fail("plan.csv: the last sample should have empty control fields")
+
+    check_convergence(out_dir, summary)
 
     root = ElementTree.parse(os.path.join(out_dir, "plan.svg")).getroot()
     if root.tag != "{http://www.w3.org/2000/svg}svg":
