@@ -50,8 +50,9 @@ inline std::string plan_csv(const PlanOutcome& outcome, double dt) {
   return csv;
 }
 
-// One row per report of the solver's progress: its start (step 0 of each attempt), then every
-// step, with the time since the solve began and where the iterate stood, for convergence plots.
+// One row per report of the solver's progress: the start of each attempt (the steps counted so
+// far), then every step, with the time since the solve began and where the iterate stood, for
+// convergence plots.
 inline std::string convergence_csv(const PlanOutcome& outcome) {
   std::string csv = "attempt,outer,step,elapsed_ms,objective,ergodic_metric,max_violation,stationarity\n";
   char row[200];

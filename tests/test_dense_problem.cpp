@@ -1,4 +1,5 @@
 #include <cmath>
+#include <vector>
 
 #include <catch2/catch.hpp>
 
@@ -113,6 +114,81 @@ TEST_CASE("contradictory constraints end in a non-converged status") {
     // The second-order method begins again after its stall, and stalls again.
     CHECK(result.report.restarts == (inner == sceto::InnerMethod::second_order ? settings.stall_restarts : 0));
   }
+}
+
+TEST_CASE("the progress of a dense solve counts steps across a restart, and a callback can stop it") {
+  const Eigen::Matrix2d Q = Eigen::Matrix2d::Identity();
+  Eigen::MatrixXd A(1, 2), G(1, 2);
+  A << 1.0, 1.0;
+  G << 1.0, 1.0;
+  const auto contradictory = quadratic(Q, Eigen::Vector2d::Zero(), A, Eigen::VectorXd::Constant(1, 3.0), G,
+                                       Eigen::VectorXd::Constant(1, 1.0));
+  std::vector<sceto::SolverProgress> seen;
+  const auto record = [&](const sceto::SolverProgress& progress) {
+    seen.push_back(progress);
+    return true;
+  };
+  const auto result = sceto::solve(contradictory, Eigen::Vector2d::Zero(), sceto::SolverSettings{}, record);
+  REQUIRE(result.report.restarts == 1);
+  // A report at each attempt's start, then one per step; the steps count on over the restart.
+  REQUIRE(seen.size() == static_cast<std::size_t>(result.report.inner_iterations + 2));
+  std::size_t restart_at = 0;
+  for (std::size_t i = 1; i < seen.size(); ++i) {
+    if (seen[i].attempt == seen[i - 1].attempt) {
+      CHECK(seen[i].inner_iterations == seen[i - 1].inner_iterations + 1);
+    } else {
+      CHECK(seen[i].attempt == 1);
+      CHECK(seen[i].inner_iterations == seen[i - 1].inner_iterations);
+      CHECK(seen[i].outer_iteration == 1);
+      restart_at = i;
+    }
+  }
+  CHECK(restart_at > 1);
+  CHECK(seen.back().max_violation == result.report.max_violation);
+  CHECK(seen.back().ergodic_metric == 0.0);
+
+  // Steps the line search rejects are reported too: line-search trials (evaluated without a
+  // gradient) that look 1e-6 worse than they are reject every step that gains less.
+  sceto::DenseProblem biased = contradictory;
+  biased.objective = [objective = contradictory.objective](const Eigen::VectorXd& x, Eigen::VectorXd* gradient,
+                                                           Eigen::MatrixXd* hessian) {
+    return objective(x, gradient, hessian) + (gradient ? 0.0 : 1e-6);
+  };
+  seen.clear();
+  const auto rejected = sceto::solve(biased, Eigen::Vector2d::Zero(), sceto::SolverSettings{}, record);
+  REQUIRE(seen.size() == static_cast<std::size_t>(rejected.report.inner_iterations + rejected.report.restarts + 1));
+  int repeated_points = 0;
+  for (std::size_t i = 1; i < seen.size(); ++i) {
+    const bool next_step = seen[i].attempt == seen[i - 1].attempt && seen[i].inner_iterations == seen[i - 1].inner_iterations + 1;
+    const bool next_attempt = seen[i].attempt == seen[i - 1].attempt + 1 && seen[i].inner_iterations == seen[i - 1].inner_iterations;
+    CHECK((next_step || next_attempt));
+    if (next_step && seen[i].objective == seen[i - 1].objective && seen[i].max_violation == seen[i - 1].max_violation) {
+      ++repeated_points;
+    }
+  }
+  CHECK(repeated_points > 0);
+  CHECK(seen.back().inner_iterations == rejected.report.inner_iterations);
+
+  // The toy problem, stopped after two steps: not converged, at the point reached.
+  Eigen::Matrix2d toy_q;
+  toy_q << 26.0, 10.0, 10.0, 14.0;
+  Eigen::MatrixXd toy_a(1, 2), toy_g(1, 2);
+  toy_a << 2.0, -5.0;
+  toy_g << 1.0, 1.0;
+  const auto toy = quadratic(toy_q, Eigen::Vector2d(1.0, 1.0), toy_a, Eigen::VectorXd::Constant(1, 2.0), toy_g,
+                             Eigen::VectorXd::Constant(1, 1.0));
+  double violation_seen = -1.0;
+  const auto stopped = sceto::solve(toy, Eigen::Vector2d(0.0, 0.0), sceto::SolverSettings{},
+                                    [&](const sceto::SolverProgress& progress) {
+                                      violation_seen = progress.max_violation;
+                                      return progress.inner_iterations < 2;
+                                    });
+  CHECK(stopped.report.status == sceto::SolverStatus::stopped);
+  CHECK(stopped.report.inner_iterations == 2);
+  CHECK(stopped.report.max_violation == violation_seen);
+  // The violation it reports belongs to the point it returns: at least the equality's residual there.
+  CHECK(violation_seen > 0.0);
+  CHECK(std::abs(2.0 * stopped.x[0] - 5.0 * stopped.x[1] - 2.0) <= violation_seen);
 }
 
 TEST_CASE("the first-order reference method approaches the toy optimum") {

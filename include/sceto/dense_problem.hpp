@@ -103,8 +103,10 @@ class DenseNlp {
 
 }  // namespace detail
 
+// Solves from initial_guess. A progress callback, if given, sees the solve as a Solver's does
+// (SolverProgress, with ergodic_metric 0: a dense problem has none) and may stop it.
 inline DenseResult solve(const DenseProblem& problem, const Eigen::VectorXd& initial_guess,
-                         const SolverSettings& settings = {}) {
+                         const SolverSettings& settings = {}, ProgressCallback progress = {}) {
   if (problem.variables < 1 || problem.equalities < 0 || problem.inequalities < 0) {
     detail::throw_invalid("solve", "a dense problem needs at least one variable and non-negative constraint counts");
   }
@@ -118,6 +120,7 @@ inline DenseResult solve(const DenseProblem& problem, const Eigen::VectorXd& ini
   detail::require_finite(initial_guess, "solve", "initial guess");
   detail::DenseNlp nlp(problem);
   detail::AugmentedLagrangian<detail::DenseNlp> solver(nlp, settings);
+  solver.set_progress_callback(std::move(progress));
   DenseResult result;
   result.x = initial_guess;
   result.report = solver.solve(result.x);

@@ -34,12 +34,13 @@ class Solver {
     z_.resize(transcription_.size());
   }
 
-  // The core and the transcription refer to each other's members and to this solver.
+  // The core refers to this solver's transcription, and the progress wrapper to the solver.
   Solver(const Solver&) = delete;
   Solver& operator=(const Solver&) = delete;
 
   // Called by every later solve with its progress (SolverProgress), the plan's ergodic metric
   // included; returning false stops it (SolverStatus::stopped). An empty callback removes it.
+  // Not to be called from within the callback itself.
   void set_progress_callback(ProgressCallback callback) {
     progress_ = std::move(callback);
     if (!progress_) {

@@ -150,13 +150,14 @@ struct SolverReport {
 };
 
 // Where a solve stands, as its progress callback sees it: once at the start of each attempt,
-// then after every accepted step (an inner Gauss-Newton step, or a first-order step).
+// then after every step (an inner Gauss-Newton step, or a first-order step), also one the
+// solver rejects, which leaves the point as it was.
 struct SolverProgress {
   InnerMethod method = InnerMethod::second_order;
   int attempt = 0;            // 0, then 1, 2, ... for the solves begun again after a stall
   int outer_iteration = 0;    // under way, 1-based within the attempt; the first-order method's
                               // steps are outer and inner iterations at once (0 at its start)
-  int inner_iterations = 0;   // steps so far, over every attempt
+  int inner_iterations = 0;   // steps so far, over every attempt (as SolverReport counts them)
   double objective = 0.0;     // f: ergodic, control and workspace-penalty terms
   double ergodic_metric = 0.0;
   double max_violation = 0.0;  // as in SolverReport, at the current point
@@ -165,8 +166,10 @@ struct SolverProgress {
 };
 
 // Called with each SolverProgress; returning false stops the solve, which then reports
-// SolverStatus::stopped with the point reached. It runs inside the iterations, so a callback
-// that must not disturb the solver's timing or its freedom from allocation should do neither.
+// SolverStatus::stopped with the point reached (a solve that fails at that step reports its
+// failure instead). It runs inside the iterations, so a callback that must not disturb the
+// solver's timing or its freedom from allocation should do neither; it must not replace
+// itself (set_progress_callback) while it runs.
 using ProgressCallback = std::function<bool(const SolverProgress&)>;
 
 // Throws std::invalid_argument naming the first setting outside its range. Every solve checks

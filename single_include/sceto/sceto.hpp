@@ -2743,13 +2743,14 @@ struct SolverReport {
 };
 
 // Where a solve stands, as its progress callback sees it: once at the start of each attempt,
-// then after every accepted step (an inner Gauss-Newton step, or a first-order step).
+// then after every step (an inner Gauss-Newton step, or a first-order step), also one the
+// solver rejects, which leaves the point as it was.
 struct SolverProgress {
   InnerMethod method = InnerMethod::second_order;
   int attempt = 0;            // 0, then 1, 2, ... for the solves begun again after a stall
   int outer_iteration = 0;    // under way, 1-based within the attempt; the first-order method's
                               // steps are outer and inner iterations at once (0 at its start)
-  int inner_iterations = 0;   // steps so far, over every attempt
+  int inner_iterations = 0;   // steps so far, over every attempt (as SolverReport counts them)
   double objective = 0.0;     // f: ergodic, control and workspace-penalty terms
   double ergodic_metric = 0.0;
   double max_violation = 0.0;  // as in SolverReport, at the current point
@@ -2758,8 +2759,10 @@ struct SolverProgress {
 };
 
 // Called with each SolverProgress; returning false stops the solve, which then reports
-// SolverStatus::stopped with the point reached. It runs inside the iterations, so a callback
-// that must not disturb the solver's timing or its freedom from allocation should do neither.
+// SolverStatus::stopped with the point reached (a solve that fails at that step reports its
+// failure instead). It runs inside the iterations, so a callback that must not disturb the
+// solver's timing or its freedom from allocation should do neither; it must not replace
+// itself (set_progress_callback) while it runs.
 using ProgressCallback = std::function<bool(const SolverProgress&)>;
 
 // Throws std::invalid_argument naming the first setting outside its range. Every solve checks
@@ -3147,17 +3150,23 @@ class AugmentedLagrangian {
           delta *= 10.0;
           factorised = nlp_.newton_direction(y_in_, rho_eq_, w_in_, delta, rhs_, direction_);
         }
+        // A step that fails is counted and reported too, at the point it leaves unchanged.
         if (!factorised || !direction_.allFinite()) {
+          continue_after(report, f);
           return finish(report, f, SolverStatus::numerical_failure, Ending::not_factorised);
         }
         if (barrier_ == 0.0) refine_active_set();
         const double slope = lagrangian_gradient_.dot(direction_);
         if (!(slope < 0.0)) {
+          if (!continue_after(report, f)) return finish(report, f, SolverStatus::stopped, Ending::stopped);
           line_search_failed = true;
           break;
         }
         const double current = augmented_value(f, eq_, in_);
-        if (!std::isfinite(current)) return finish(report, f, SolverStatus::numerical_failure, Ending::non_finite);
+        if (!std::isfinite(current)) {
+          continue_after(report, f);
+          return finish(report, f, SolverStatus::numerical_failure, Ending::non_finite);
+        }
         double step = 1.0;
         bool accepted = false;
         for (int halving = 0; halving < 40; ++halving, step *= 0.5) {
@@ -3169,6 +3178,7 @@ class AugmentedLagrangian {
           }
         }
         if (!accepted) {
+          if (!continue_after(report, f)) return finish(report, f, SolverStatus::stopped, Ending::stopped);
           line_search_failed = true;
           break;
         }
@@ -3378,10 +3388,10 @@ class AugmentedLagrangian {
     double previous = augmented_value(f, eq_, in_);
     if (!continue_after(report, f)) return finish(report, f, SolverStatus::stopped, Ending::stopped);
     for (int iteration = 0; iteration < settings_.first_order_iterations; ++iteration) {
-      report.inner_iterations = report.outer_iterations = iteration + 1;
       if (!std::isfinite(f) || !lagrangian_gradient_.allFinite()) {
         return finish(report, f, SolverStatus::numerical_failure, Ending::non_finite);
       }
+      report.inner_iterations = report.outer_iterations = iteration + 1;
       rms_ = settings_.rmsprop_decay * rms_ + (1.0 - settings_.rmsprop_decay) * lagrangian_gradient_.cwiseAbs2();
       z.array() -= settings_.learning_rate * lagrangian_gradient_.array() / (rms_.array().sqrt() + settings_.rmsprop_epsilon);
       f = nlp_.evaluate(z, gradient_, eq_, in_);
@@ -4382,12 +4392,13 @@ class Solver {
     z_.resize(transcription_.size());
   }
 
-  // The core and the transcription refer to each other's members and to this solver.
+  // The core refers to this solver's transcription, and the progress wrapper to the solver.
   Solver(const Solver&) = delete;
   Solver& operator=(const Solver&) = delete;
 
   // Called by every later solve with its progress (SolverProgress), the plan's ergodic metric
   // included; returning false stops it (SolverStatus::stopped). An empty callback removes it.
+  // Not to be called from within the callback itself.
   void set_progress_callback(ProgressCallback callback) {
     progress_ = std::move(callback);
     if (!progress_) {
@@ -4562,8 +4573,10 @@ class DenseNlp {
 
 }  // namespace detail
 
+// Solves from initial_guess. A progress callback, if given, sees the solve as a Solver's does
+// (SolverProgress, with ergodic_metric 0: a dense problem has none) and may stop it.
 inline DenseResult solve(const DenseProblem& problem, const Eigen::VectorXd& initial_guess,
-                         const SolverSettings& settings = {}) {
+                         const SolverSettings& settings = {}, ProgressCallback progress = {}) {
   if (problem.variables < 1 || problem.equalities < 0 || problem.inequalities < 0) {
     detail::throw_invalid("solve", "a dense problem needs at least one variable and non-negative constraint counts");
   }
@@ -4577,6 +4590,7 @@ inline DenseResult solve(const DenseProblem& problem, const Eigen::VectorXd& ini
   detail::require_finite(initial_guess, "solve", "initial guess");
   detail::DenseNlp nlp(problem);
   detail::AugmentedLagrangian<detail::DenseNlp> solver(nlp, settings);
+  solver.set_progress_callback(std::move(progress));
   DenseResult result;
   result.x = initial_guess;
   result.report = solver.solve(result.x);

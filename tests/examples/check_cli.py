@@ -88,10 +88,13 @@ def check_convergence(out_dir, summary):
     if int(last["step"]) != summary["iterations"] or int(last["attempt"]) != summary["restarts"]:
         fail("convergence.csv: the last row %s is not the summary's last step" % last)
     # The violation and objective belong to the point; the stationarity also to the multipliers,
-    # which a converged solve leaves as they were at its last step.
-    keys = ("max_violation", "objective", "stationarity") if summary["converged"] else ("max_violation", "objective")
+    # which a converged solve leaves as they were at its last step when that step was in the
+    # last outer iteration. A non-finite value is null in the summary and skipped.
+    keys = ["max_violation", "objective"]
+    if summary["converged"] and summary["restarts"] == 0 and int(last["outer"]) == summary["outer_iterations"]:
+        keys.append("stationarity")
     for key in keys:
-        if float(last[key]) != summary[key]:
+        if summary[key] is not None and float(last[key]) != summary[key]:
             fail("convergence.csv: the last %s %s differs from the summary's %r" % (key, last[key], summary[key]))
     if not float(last["elapsed_ms"]) <= summary["solve_ms"]:
         fail("convergence.csv: the last row's time %s exceeds the solve's %r ms" % (last["elapsed_ms"], summary["solve_ms"]))

@@ -302,17 +302,23 @@ class AugmentedLagrangian {
           delta *= 10.0;
           factorised = nlp_.newton_direction(y_in_, rho_eq_, w_in_, delta, rhs_, direction_);
         }
+        // A step that fails is counted and reported too, at the point it leaves unchanged.
         if (!factorised || !direction_.allFinite()) {
+          continue_after(report, f);
           return finish(report, f, SolverStatus::numerical_failure, Ending::not_factorised);
         }
         if (barrier_ == 0.0) refine_active_set();
         const double slope = lagrangian_gradient_.dot(direction_);
         if (!(slope < 0.0)) {
+          if (!continue_after(report, f)) return finish(report, f, SolverStatus::stopped, Ending::stopped);
           line_search_failed = true;
           break;
         }
         const double current = augmented_value(f, eq_, in_);
-        if (!std::isfinite(current)) return finish(report, f, SolverStatus::numerical_failure, Ending::non_finite);
+        if (!std::isfinite(current)) {
+          continue_after(report, f);
+          return finish(report, f, SolverStatus::numerical_failure, Ending::non_finite);
+        }
         double step = 1.0;
         bool accepted = false;
         for (int halving = 0; halving < 40; ++halving, step *= 0.5) {
@@ -324,6 +330,7 @@ class AugmentedLagrangian {
           }
         }
         if (!accepted) {
+          if (!continue_after(report, f)) return finish(report, f, SolverStatus::stopped, Ending::stopped);
           line_search_failed = true;
           break;
         }
@@ -533,10 +540,10 @@ class AugmentedLagrangian {
     double previous = augmented_value(f, eq_, in_);
     if (!continue_after(report, f)) return finish(report, f, SolverStatus::stopped, Ending::stopped);
     for (int iteration = 0; iteration < settings_.first_order_iterations; ++iteration) {
-      report.inner_iterations = report.outer_iterations = iteration + 1;
       if (!std::isfinite(f) || !lagrangian_gradient_.allFinite()) {
         return finish(report, f, SolverStatus::numerical_failure, Ending::non_finite);
       }
+      report.inner_iterations = report.outer_iterations = iteration + 1;
       rms_ = settings_.rmsprop_decay * rms_ + (1.0 - settings_.rmsprop_decay) * lagrangian_gradient_.cwiseAbs2();
       z.array() -= settings_.learning_rate * lagrangian_gradient_.array() / (rms_.array().sqrt() + settings_.rmsprop_epsilon);
       f = nlp_.evaluate(z, gradient_, eq_, in_);
