@@ -34,6 +34,26 @@ sceto::DenseProblem quadratic(const Eigen::MatrixXd& Q, const Eigen::VectorXd& q
   return problem;
 }
 
+// The reference's toy problem: min 13 x0^2 + 10 x0 x1 + 7 x1^2 + x0 + x1 subject to
+// 2 x0 - 5 x1 - 2 = 0 and x0 + x1 - 1 <= 0.
+sceto::DenseProblem toy_problem() {
+  Eigen::Matrix2d Q;
+  Q << 26.0, 10.0, 10.0, 14.0;
+  Eigen::MatrixXd A(1, 2), G(1, 2);
+  A << 2.0, -5.0;
+  G << 1.0, 1.0;
+  return quadratic(Q, Eigen::Vector2d(1.0, 1.0), A, Eigen::VectorXd::Constant(1, 2.0), G, Eigen::VectorXd::Constant(1, 1.0));
+}
+
+// x0 + x1 = 3 and x0 + x1 <= 1 cannot both hold.
+sceto::DenseProblem contradictory_problem() {
+  Eigen::MatrixXd A(1, 2), G(1, 2);
+  A << 1.0, 1.0;
+  G << 1.0, 1.0;
+  return quadratic(Eigen::Matrix2d::Identity(), Eigen::Vector2d::Zero(), A, Eigen::VectorXd::Constant(1, 3.0), G,
+                   Eigen::VectorXd::Constant(1, 1.0));
+}
+
 }  // namespace
 
 TEST_CASE("the reference's toy problem reaches its KKT point") {
@@ -97,13 +117,7 @@ TEST_CASE("a QP with active inequalities reaches its known optimum") {
 }
 
 TEST_CASE("contradictory constraints end in a non-converged status") {
-  // x0 + x1 = 3 and x0 + x1 <= 1 cannot both hold.
-  const Eigen::Matrix2d Q = Eigen::Matrix2d::Identity();
-  Eigen::MatrixXd A(1, 2), G(1, 2);
-  A << 1.0, 1.0;
-  G << 1.0, 1.0;
-  const auto problem = quadratic(Q, Eigen::Vector2d::Zero(), A, Eigen::VectorXd::Constant(1, 3.0), G,
-                                 Eigen::VectorXd::Constant(1, 1.0));
+  const auto problem = contradictory_problem();
   for (auto inner : {sceto::InnerMethod::second_order, sceto::InnerMethod::first_order}) {
     sceto::SolverSettings settings;
     settings.inner = inner;
@@ -117,12 +131,7 @@ TEST_CASE("contradictory constraints end in a non-converged status") {
 }
 
 TEST_CASE("the progress of a dense solve counts steps across a restart, and a callback can stop it") {
-  const Eigen::Matrix2d Q = Eigen::Matrix2d::Identity();
-  Eigen::MatrixXd A(1, 2), G(1, 2);
-  A << 1.0, 1.0;
-  G << 1.0, 1.0;
-  const auto contradictory = quadratic(Q, Eigen::Vector2d::Zero(), A, Eigen::VectorXd::Constant(1, 3.0), G,
-                                       Eigen::VectorXd::Constant(1, 1.0));
+  const auto contradictory = contradictory_problem();
   std::vector<sceto::SolverProgress> seen;
   const auto record = [&](const sceto::SolverProgress& progress) {
     seen.push_back(progress);
@@ -170,13 +179,7 @@ TEST_CASE("the progress of a dense solve counts steps across a restart, and a ca
   CHECK(seen.back().inner_iterations == rejected.report.inner_iterations);
 
   // The toy problem, stopped after two steps: not converged, at the point reached.
-  Eigen::Matrix2d toy_q;
-  toy_q << 26.0, 10.0, 10.0, 14.0;
-  Eigen::MatrixXd toy_a(1, 2), toy_g(1, 2);
-  toy_a << 2.0, -5.0;
-  toy_g << 1.0, 1.0;
-  const auto toy = quadratic(toy_q, Eigen::Vector2d(1.0, 1.0), toy_a, Eigen::VectorXd::Constant(1, 2.0), toy_g,
-                             Eigen::VectorXd::Constant(1, 1.0));
+  const auto toy = toy_problem();
   double violation_seen = -1.0;
   const auto stopped = sceto::solve(toy, Eigen::Vector2d(0.0, 0.0), sceto::SolverSettings{},
                                     [&](const sceto::SolverProgress& progress) {
@@ -192,13 +195,7 @@ TEST_CASE("the progress of a dense solve counts steps across a restart, and a ca
 }
 
 TEST_CASE("the first-order reference method approaches the toy optimum") {
-  Eigen::Matrix2d Q;
-  Q << 26.0, 10.0, 10.0, 14.0;
-  Eigen::MatrixXd A(1, 2), G(1, 2);
-  A << 2.0, -5.0;
-  G << 1.0, 1.0;
-  const auto problem = quadratic(Q, Eigen::Vector2d(1.0, 1.0), A, Eigen::VectorXd::Constant(1, 2.0), G,
-                                 Eigen::VectorXd::Constant(1, 1.0));
+  const auto problem = toy_problem();
   sceto::SolverSettings settings;
   settings.inner = sceto::InnerMethod::first_order;
   const auto result = sceto::solve(problem, Eigen::Vector2d(0.0, 0.0), settings);
