@@ -1,7 +1,8 @@
 // Whole solves of the SC-ETO paper's cluttered lab: start (0.1, 0), goal (2, 3.2), gamma = 0.2,
 // T = 200, dt = 0.1 s, |u| <= 6 m/s, 8 x 8 modes, uniform target (Lerch, Dong, Abraham, ICRA 2023);
 // its four-drone flight (examples/data/four_drones.json); and how a team's solve grows with its
-// size: N robots on a circle in an open workspace, each flying to the opposite point.
+// size: N robots on a circle in an open workspace, each flying to the opposite point; and the
+// lab's plan without obstacles, with and without the curvature the Gauss-Newton step drops.
 #include <algorithm>
 #include <cmath>
 #include <type_traits>
@@ -42,6 +43,22 @@ void solve_lab(benchmark::State& state, sceto::SafetyConstraint safety, sceto::I
   const auto problem = cluttered_lab(safety);
   sceto::SolverSettings settings;
   settings.inner = inner;
+  sceto::PlanResult<Model> result;
+  for (auto _ : state) {
+    result = sceto::solve(problem, settings);
+    benchmark::DoNotOptimize(result.plan.states.data());
+  }
+  report(state, problem, result);
+}
+
+// The lab's workspace, start and goal without its obstacles: the Gauss-Newton step alone against
+// the step refined with the curvature its projection drops (SampleCurvature).
+void solve_lab_without_obstacles(benchmark::State& state, sceto::SampleCurvature curvature) {
+  sceto::Problem<Model, Basis> problem(Model(0.1), sceto::Workspace<2>({0.0, -1.0}, {3.5, 3.5}),
+                                       sceto::TargetMeasure<Basis>::uniform(), 200);
+  problem.set_start({0.1, 0.0}).set_goal({2.0, 3.2}).set_control_bound(6.0);
+  sceto::SolverSettings settings;
+  settings.sample_curvature = curvature;
   sceto::PlanResult<Model> result;
   for (auto _ : state) {
     result = sceto::solve(problem, settings);
@@ -152,6 +169,11 @@ int main(int argc, char** argv) {
   };
   register_to_end("solve/cluttered_lab/sc-eto/second-order/to-first-order-end", sceto::InnerMethod::second_order);
   register_to_end("solve/cluttered_lab/sc-eto/first-order/to-first-order-end", sceto::InnerMethod::first_order);
+  const auto register_open = [](const char* name, sceto::SampleCurvature curvature) {
+    benchmark::RegisterBenchmark(name, solve_lab_without_obstacles, curvature)->Unit(benchmark::kMillisecond)->Iterations(1);
+  };
+  register_open("solve/lab_without_obstacles/sample-curvature/dropped", sceto::SampleCurvature::dropped);
+  register_open("solve/lab_without_obstacles/sample-curvature/kept", sceto::SampleCurvature::kept);
   const auto register_team = [](const char* name, void (*solve)(benchmark::State&)) {
     benchmark::RegisterBenchmark(name, solve)->Unit(benchmark::kMillisecond)->Iterations(1);
   };

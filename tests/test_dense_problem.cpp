@@ -109,11 +109,17 @@ TEST_CASE("a QP with active inequalities reaches its known optimum") {
   const Eigen::VectorXd solution = kkt.lu().solve(rhs);
   REQUIRE(solution[4] > 0.0);
   REQUIRE(solution[5] > 0.0);
+  // A dense problem's matrix drops no curvature: kept, the steps are the same.
+  sceto::SolverSettings kept;
+  kept.sample_curvature = sceto::SampleCurvature::kept;
   const auto result = sceto::solve(problem, Eigen::VectorXd::Ones(3));
+  const auto with_kept = sceto::solve(problem, Eigen::VectorXd::Ones(3), kept);
   CHECK(result.report.status == sceto::SolverStatus::converged);
   CHECK((result.x - solution.head<3>()).cwiseAbs().maxCoeff() < 1e-5);
   CHECK(result.inequality_multipliers[0] == Approx(solution[4]).margin(1e-5));
   CHECK(result.inequality_multipliers[1] == Approx(solution[5]).margin(1e-5));
+  CHECK(with_kept.report.inner_iterations == result.report.inner_iterations);
+  CHECK((with_kept.x - result.x).cwiseAbs().maxCoeff() < 1e-12);
 }
 
 TEST_CASE("contradictory constraints end in a non-converged status") {

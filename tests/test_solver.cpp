@@ -199,6 +199,46 @@ TEST_CASE("the slack barrier reaches a certified lab plan in fewer steps than th
   CHECK(smoothed.report.inner_iterations < unsmoothed.report.inner_iterations);
 }
 
+TEST_CASE("without obstacles, the sample curvature kept takes a fraction of the Gauss-Newton steps", "[lab]") {
+  // The lab's workspace, start and goal, nothing inside: automatic keeps the curvature.
+  LabProblem problem(Model(0.1), sceto::Workspace<2>({0.0, -1.0}, {3.5, 3.5}), sceto::TargetMeasure<Basis>::uniform(), 200);
+  problem.set_start({0.1, 0.0}).set_goal({2.0, 3.2}).set_control_bound(6.0);
+  const CountedSolve automatic = counted_solve(problem, problem.straight_line_guess());
+  CHECK(automatic.allocations == 0);
+  sceto::SolverSettings settings;
+  settings.sample_curvature = sceto::SampleCurvature::kept;
+  const auto kept = sceto::solve(problem, settings);
+  settings.sample_curvature = sceto::SampleCurvature::dropped;
+  const auto dropped = sceto::solve(problem, settings);
+  for (const auto* result : {&automatic.result, &dropped}) {
+    INFO(result->report.reason);
+    CHECK(result->report.status == sceto::SolverStatus::converged);
+    CHECK(sceto::certify(problem, result->plan).certified);
+  }
+  CHECK(kept.plan.states == automatic.result.plan.states);
+  CHECK(kept.report.inner_iterations == automatic.result.report.inner_iterations);
+  CHECK(3 * kept.report.inner_iterations < dropped.report.inner_iterations);
+  CHECK(kept.ergodic_metric == Approx(dropped.ergodic_metric).epsilon(0.01));
+}
+
+TEST_CASE("with obstacles, automatic drops the sample curvature") {
+  const LabProblem problem = cluttered_lab({0.1, 0.0}, {2.0, 3.2}, sceto::SafetyConstraint::dcbf, 40, 0.5);
+  sceto::SolverSettings settings;
+  const auto automatic = sceto::solve(problem, settings);
+  settings.sample_curvature = sceto::SampleCurvature::dropped;
+  const auto dropped = sceto::solve(problem, settings);
+  settings.sample_curvature = sceto::SampleCurvature::kept;
+  const auto kept = sceto::solve(problem, settings);
+  CHECK(automatic.report.status == sceto::SolverStatus::converged);
+  CHECK(automatic.plan.states == dropped.plan.states);
+  CHECK(automatic.report.inner_iterations == dropped.report.inner_iterations);
+  // Kept, it takes other steps to a plan that certifies as well.
+  INFO(kept.report.reason);
+  CHECK(kept.report.status == sceto::SolverStatus::converged);
+  CHECK(sceto::certify(problem, kept.plan).certified);
+  CHECK(kept.plan.states != automatic.plan.states);
+}
+
 TEST_CASE("the allocation check does see the solver's heap use") {
   // A result without storage makes the solve size its plan: that must be counted.
   const LabProblem problem = cluttered_lab({0.1, 0.0}, {2.0, 3.2}, sceto::SafetyConstraint::dcbf, 40, 0.5);

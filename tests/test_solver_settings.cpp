@@ -40,6 +40,8 @@ TEST_CASE("a setting outside its range is a std::invalid_argument that names it 
       {[](auto& s) { s.active_set_iterations = -1; }, "active_set_iterations must be at least 0, got -1"},
       {[](auto& s) { s.conjugate_gradient_iterations = -1; }, "conjugate_gradient_iterations must be at least 0, got -1"},
       {[](auto& s) { s.conjugate_gradient_tolerance = 0.0; }, "conjugate_gradient_tolerance must be positive and finite, got 0"},
+      {[](auto& s) { s.curvature_iterations = 0; }, "curvature_iterations must be at least 1, got 0"},
+      {[](auto& s) { s.curvature_tolerance = 0.0; }, "curvature_tolerance must lie in (0, 1], got 0"},
       {[](auto& s) { s.regularization = -1e-9; }, "regularization must not be negative, got -1.0000000000000001e-09"},
       {[](auto& s) { s.first_order_iterations = 0; }, "first_order_iterations must be at least 1, got 0"},
       {[](auto& s) { s.learning_rate = 0.0; }, "learning_rate must be positive and finite, got 0"},

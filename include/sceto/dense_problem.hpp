@@ -94,6 +94,12 @@ class DenseNlp {
 
   void solve_newton(const Eigen::VectorXd& rhs, Eigen::VectorXd& direction) const { direction = factor_.solve(rhs); }
 
+  // Nothing is dropped: the matrix holds the objective's Hessian as given.
+  void subtract_dropped_curvature(const Eigen::VectorXd& /*d*/, Eigen::VectorXd& /*out*/) const {}
+
+  // Whether the callbacks' inequalities are linear is not known, so they count as nonlinear.
+  bool has_nonlinear_inequalities() const { return problem_.inequalities > 0; }
+
  private:
   const DenseProblem& problem_;
   Eigen::MatrixXd hessian_, matrix_, eq_jacobian_, in_jacobian_;

@@ -19,6 +19,21 @@ enum class InnerMethod {
   first_order,
 };
 
+// What a second-order step does with the negative curvature of each sample's block of the
+// Newton matrix (the ergodic metric's own second derivatives and the multiplier-weighted
+// obstacle Hessians), which the factorised matrix drops by projecting each block onto the
+// positive semidefinite cone.
+enum class SampleCurvature {
+  // kept for problems without nonlinear inequality constraints (obstacle barriers, robot
+  // separations), dropped otherwise: see SolverSettings::sample_curvature
+  automatic,
+  // every step solves the factorised matrix alone
+  dropped,
+  // with the slack barrier, every step is refined toward the Newton step of the whole matrix,
+  // the augmented Lagrangian's Hessian (curvature_iterations)
+  kept,
+};
+
 enum class SolverStatus {
   converged,           // max violation, stationarity and complementarity within tolerance
   max_iterations,      // the iteration budget ran out first
@@ -122,6 +137,24 @@ struct SolverSettings {
   // left one of them stalled inside an obstacle.
   int conjugate_gradient_iterations = 30;
   double conjugate_gradient_tolerance = 1e-2;
+
+  // With the slack barrier, the negative curvature each sample's block drops (SampleCurvature)
+  // can be put back: each step is then refined by up to curvature_iterations conjugate-gradient
+  // iterations on the whole matrix, preconditioned by the factorised one, to a relative
+  // residual of curvature_tolerance in the preconditioner's norm; they stop early at a
+  // direction of non-positive curvature, where the whole matrix is indefinite. Away from
+  // obstacles this is what the Gauss-Newton steps miss when they creep: on 31 plans in the
+  // cluttered lab's workspace without its obstacles (the default pair and 30 seeded pairs, one
+  // core), kept took 1117 steps in 0.50 s against 6109 in 2.06 s dropped (the default pair 27
+  // against 155), and with the workspace as a constraint 1119 steps in 0.53 s against 5302 in
+  // 1.82 s; 5 to 50 iterations and tolerances of 1e-3 to 0.1 took 1101 to 1194 steps. Along
+  // obstacles and between robots it does not pay: on 51 lab plans with the obstacles, 15055
+  // steps in 12.9 s against 16045 in 11.4 s; on 10 team problems, 1933 steps in 12.7 s against
+  // 1978 in 9.4 s, and one of them (8 antipodal robots) 221 against 32 steps. Hence automatic
+  // keeps it only for problems without nonlinear inequality constraints.
+  SampleCurvature sample_curvature = SampleCurvature::automatic;
+  int curvature_iterations = 10;
+  double curvature_tolerance = 1e-2;
 
   // Diagonal regularisation of the Gauss-Newton matrix, raised tenfold while a factorisation fails.
   double regularization = 1e-9;
@@ -229,6 +262,8 @@ inline void validate(const SolverSettings& settings) {
   require_at_least(settings.active_set_iterations, 0, "active_set_iterations");
   require_at_least(settings.conjugate_gradient_iterations, 0, "conjugate_gradient_iterations");
   detail::require_positive(settings.conjugate_gradient_tolerance, what, "conjugate_gradient_tolerance");
+  require_at_least(settings.curvature_iterations, 1, "curvature_iterations");
+  require_fraction(settings.curvature_tolerance, "curvature_tolerance");
   detail::require_finite(settings.regularization, what, "regularization");
   if (settings.regularization < 0.0) {
     detail::throw_invalid(what, "regularization must not be negative, got " + detail::format_number(settings.regularization));

@@ -2612,6 +2612,21 @@ enum class InnerMethod {
   first_order,
 };
 
+// What a second-order step does with the negative curvature of each sample's block of the
+// Newton matrix (the ergodic metric's own second derivatives and the multiplier-weighted
+// obstacle Hessians), which the factorised matrix drops by projecting each block onto the
+// positive semidefinite cone.
+enum class SampleCurvature {
+  // kept for problems without nonlinear inequality constraints (obstacle barriers, robot
+  // separations), dropped otherwise: see SolverSettings::sample_curvature
+  automatic,
+  // every step solves the factorised matrix alone
+  dropped,
+  // with the slack barrier, every step is refined toward the Newton step of the whole matrix,
+  // the augmented Lagrangian's Hessian (curvature_iterations)
+  kept,
+};
+
 enum class SolverStatus {
   converged,           // max violation, stationarity and complementarity within tolerance
   max_iterations,      // the iteration budget ran out first
@@ -2715,6 +2730,24 @@ struct SolverSettings {
   // left one of them stalled inside an obstacle.
   int conjugate_gradient_iterations = 30;
   double conjugate_gradient_tolerance = 1e-2;
+
+  // With the slack barrier, the negative curvature each sample's block drops (SampleCurvature)
+  // can be put back: each step is then refined by up to curvature_iterations conjugate-gradient
+  // iterations on the whole matrix, preconditioned by the factorised one, to a relative
+  // residual of curvature_tolerance in the preconditioner's norm; they stop early at a
+  // direction of non-positive curvature, where the whole matrix is indefinite. Away from
+  // obstacles this is what the Gauss-Newton steps miss when they creep: on 31 plans in the
+  // cluttered lab's workspace without its obstacles (the default pair and 30 seeded pairs, one
+  // core), kept took 1117 steps in 0.50 s against 6109 in 2.06 s dropped (the default pair 27
+  // against 155), and with the workspace as a constraint 1119 steps in 0.53 s against 5302 in
+  // 1.82 s; 5 to 50 iterations and tolerances of 1e-3 to 0.1 took 1101 to 1194 steps. Along
+  // obstacles and between robots it does not pay: on 51 lab plans with the obstacles, 15055
+  // steps in 12.9 s against 16045 in 11.4 s; on 10 team problems, 1933 steps in 12.7 s against
+  // 1978 in 9.4 s, and one of them (8 antipodal robots) 221 against 32 steps. Hence automatic
+  // keeps it only for problems without nonlinear inequality constraints.
+  SampleCurvature sample_curvature = SampleCurvature::automatic;
+  int curvature_iterations = 10;
+  double curvature_tolerance = 1e-2;
 
   // Diagonal regularisation of the Gauss-Newton matrix, raised tenfold while a factorisation fails.
   double regularization = 1e-9;
@@ -2822,6 +2855,8 @@ inline void validate(const SolverSettings& settings) {
   require_at_least(settings.active_set_iterations, 0, "active_set_iterations");
   require_at_least(settings.conjugate_gradient_iterations, 0, "conjugate_gradient_iterations");
   detail::require_positive(settings.conjugate_gradient_tolerance, what, "conjugate_gradient_tolerance");
+  require_at_least(settings.curvature_iterations, 1, "curvature_iterations");
+  require_fraction(settings.curvature_tolerance, "curvature_tolerance");
   detail::require_finite(settings.regularization, what, "regularization");
   if (settings.regularization < 0.0) {
     detail::throw_invalid(what, "regularization must not be negative, got " + detail::format_number(settings.regularization));
@@ -2886,11 +2921,19 @@ namespace sceto::detail {
 //       the matrix could not be factorised.
 //   void solve_newton(rhs, d);                     d = that matrix, as last factorised, inverse times rhs
 //   void apply_newton_matrix(d, out);              out = that matrix, as last factorised, times d
+//   void subtract_dropped_curvature(d, out);       out -= N d, N the positive semidefinite
+//       curvature that matrix leaves out of the Lagrangian's Hessian (SampleCurvature)
+//   bool has_nonlinear_inequalities() const;       whether some inequality has curvature
 // All work vectors are sized once, so an iteration allocates nothing the Nlp does not.
 template <class Nlp>
 class AugmentedLagrangian {
  public:
-  AugmentedLagrangian(Nlp& nlp, const SolverSettings& settings) : nlp_(nlp), settings_(settings) {
+  AugmentedLagrangian(Nlp& nlp, const SolverSettings& settings)
+      : nlp_(nlp),
+        settings_(settings),
+        keep_sample_curvature_(settings.sample_curvature == SampleCurvature::kept ||
+                               (settings.sample_curvature == SampleCurvature::automatic &&
+                                !nlp.has_nonlinear_inequalities())) {
     validate(settings);
     const Eigen::Index n = nlp.size(), me = nlp.equalities(), mi = nlp.inequalities();
     for (auto* v : {&gradient_, &guess_, &lagrangian_gradient_, &direction_, &candidate_, &step_, &model_product_, &change_,
@@ -3155,7 +3198,11 @@ class AugmentedLagrangian {
           continue_after(report, f);
           return finish(report, f, SolverStatus::numerical_failure, Ending::not_factorised);
         }
-        if (barrier_ == 0.0) refine_active_set();
+        if (barrier_ == 0.0) {
+          refine_active_set();
+        } else if (keep_sample_curvature_) {
+          add_sample_curvature();
+        }
         const double slope = lagrangian_gradient_.dot(direction_);
         if (!(slope < 0.0)) {
           if (!continue_after(report, f)) return finish(report, f, SolverStatus::stopped, Ending::stopped);
@@ -3270,6 +3317,43 @@ class AugmentedLagrangian {
     }
     if (lagrangian_gradient_.dot(step_) < 0.0) direction_ = step_;
     model_activity_ = w_active_;
+  }
+
+  // The factorised matrix M leaves out the negative curvature N of each sample's block (positive
+  // semidefinite); where M - N, the augmented Lagrangian's Hessian, is positive definite, its
+  // Newton step converges where M's creeps. Truncated conjugate gradients on
+  // (M - N) d = -grad L_A from d = 0, preconditioned by M, so that the first direction is M's own
+  // step, replace direction_ by their last iterate; they stop at the tolerance, the iteration
+  // limit or a direction of non-positive curvature, and every iterate before that descends
+  // (Nocedal and Wright, Numerical Optimization, 2006, Algorithm 7.1). As in
+  // conjugate_gradients(), M p follows by recurrence: an iteration costs one solve with the
+  // factors and the product N p.
+  void add_sample_curvature() {
+    candidate_.setZero();
+    cg_residual_ = rhs_;
+    cg_preconditioned_ = direction_;
+    cg_direction_ = direction_;
+    cg_factorised_product_ = rhs_;
+    double residual_dot = cg_residual_.dot(cg_preconditioned_);
+    const double tolerance = settings_.curvature_tolerance * settings_.curvature_tolerance * residual_dot;
+    bool moved = false;
+    for (int i = 0; i < settings_.curvature_iterations; ++i) {
+      cg_product_ = cg_factorised_product_;
+      nlp_.subtract_dropped_curvature(cg_direction_, cg_product_);
+      const double curvature = cg_direction_.dot(cg_product_);
+      if (!(curvature > 0.0)) break;
+      const double alpha = residual_dot / curvature;
+      candidate_ += alpha * cg_direction_;
+      moved = true;
+      cg_residual_ -= alpha * cg_product_;
+      nlp_.solve_newton(cg_residual_, cg_preconditioned_);
+      const double next = cg_residual_.dot(cg_preconditioned_);
+      if (next <= tolerance) break;
+      cg_direction_ = cg_preconditioned_ + (next / residual_dot) * cg_direction_;
+      cg_factorised_product_ = cg_residual_ + (next / residual_dot) * cg_factorised_product_;
+      residual_dot = next;
+    }
+    if (moved && candidate_.allFinite()) direction_ = candidate_;
   }
 
   // out = M0 d, from the factorised matrix M0 + G^T W_in G; jacobian_d receives G d.
@@ -3413,6 +3497,7 @@ class AugmentedLagrangian {
   Nlp& nlp_;
   SolverSettings settings_;
   ProgressCallback progress_;
+  bool keep_sample_curvature_;  // SolverSettings::sample_curvature, resolved for this problem
   std::chrono::steady_clock::time_point started_;
   int attempt_ = 0;        // of the second-order solve under way
   int earlier_inner_ = 0;  // inner iterations of its earlier attempts
@@ -3698,6 +3783,7 @@ class TranscribedProblem {
     trial_positions_.resize(P, samples);
     position_gradient_.resize(P, samples);
     curvature_.resize(P * P, samples);
+    dropped_.resize(P * P, samples);
     cache_ = typename Metric::Cache(samples);
     trial_cache_ = typename Metric::Cache(samples);
     coefficient_jacobian_.resize(modes, P * samples);
@@ -3849,6 +3935,22 @@ class TranscribedProblem {
     }
     solve_newton(rhs, direction);
     return true;
+  }
+
+  // out -= N d, N the positive semidefinite part each sample's block of curvature lost to its
+  // projection in the last newton_direction(). That matrix with zero penalty weights, less N,
+  // is the Hessian of f + y_in . g but for the curvature of the segment and separation rows,
+  // which is never in it, and the identity block of the unused last control.
+  void subtract_dropped_curvature(const Eigen::VectorXd& d, Eigen::VectorXd& out) const {
+    for (int column = 0; column < robots * horizon_; ++column) {
+      const Eigen::Index index = position_index(column % horizon_, column / horizon_);
+      out.template segment<P>(index).noalias() -=
+          Eigen::Map<const Eigen::Matrix<double, P, P>>(dropped_.col(column).data()) * d.template segment<P>(index);
+    }
+  }
+
+  bool has_nonlinear_inequalities() const {
+    return barrier_rows_ + segment_rows_ + separation_rows_ + separation_segment_rows_ > 0;
   }
 
   // direction = M^-1 rhs with the matrix M of the last successful newton_direction().
@@ -4316,7 +4418,9 @@ class TranscribedProblem {
     }
     for (int column = 0; column < robots * T; ++column) {
       Eigen::Map<Eigen::Matrix<double, P, P>> block(curvature_.col(column).data());
-      block = psd_projection<P>(Eigen::Matrix<double, P, P>(block));
+      const Eigen::Matrix<double, P, P> whole = block;
+      block = psd_projection<P>(whole);
+      Eigen::Map<Eigen::Matrix<double, P, P>>(dropped_.col(column).data()) = block - whole;
     }
   }
 
@@ -4337,6 +4441,7 @@ class TranscribedProblem {
 
   typename Metric::Positions positions_, trial_positions_, position_gradient_;
   Eigen::Matrix<double, P * P, Eigen::Dynamic> curvature_;
+  Eigen::Matrix<double, P * P, Eigen::Dynamic> dropped_;  // column-major P x P, per sample
   typename Metric::Cache cache_, trial_cache_;
   typename Metric::CoefficientJacobian coefficient_jacobian_;
   typename Basis::Coefficients weights_sqrt_;
@@ -4563,6 +4668,12 @@ class DenseNlp {
   }
 
   void solve_newton(const Eigen::VectorXd& rhs, Eigen::VectorXd& direction) const { direction = factor_.solve(rhs); }
+
+  // Nothing is dropped: the matrix holds the objective's Hessian as given.
+  void subtract_dropped_curvature(const Eigen::VectorXd& /*d*/, Eigen::VectorXd& /*out*/) const {}
+
+  // Whether the callbacks' inequalities are linear is not known, so they count as nonlinear.
+  bool has_nonlinear_inequalities() const { return problem_.inequalities > 0; }
 
  private:
   const DenseProblem& problem_;

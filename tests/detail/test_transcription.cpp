@@ -215,3 +215,70 @@ TEST_CASE("a line-search trial leaves the Newton matrix of the last evaluation u
   REQUIRE(fresh.newton_direction(multipliers, w_eq, w_in, 1e-6, gradient, expected));
   CHECK(after_trial == expected);
 }
+
+TEST_CASE("the Newton matrix without penalty weights, less the curvature its projection drops, is the Lagrangian's Hessian") {
+  for (auto safety : {sceto::SafetyConstraint::dcbf, sceto::SafetyConstraint::distance}) {
+    for (auto bound : {sceto::WorkspaceBound::penalty, sceto::WorkspaceBound::constraint}) {
+      // The segment rows' curvature is not in the matrix: they are left out here.
+      LabProblem problem = small_lab(safety, bound);
+      problem.set_segment_safety(false);
+      sceto::detail::TranscribedProblem<Model, Basis> nlp(problem);
+      CHECK(nlp.has_nonlinear_inequalities());
+      std::mt19937 rng(13);
+      const Eigen::VectorXd z = sceto_test::random_vector(rng, nlp.size(), -1.2, 3.8);
+      // The last control is unused (the matrix holds an identity block for it) and left still.
+      Eigen::VectorXd d = sceto_test::random_vector(rng, nlp.size(), -1.0, 1.0);
+      d.tail<Model::control_dim>().setZero();
+      const Eigen::VectorXd y_in = sceto_test::random_vector(rng, nlp.inequalities(), 0.0, 1.0);
+      const Eigen::VectorXd no_eq = Eigen::VectorXd::Zero(nlp.equalities());
+      Eigen::VectorXd gradient(nlp.size()), eq(nlp.equalities()), in(nlp.inequalities());
+      // The gradient of f + y_in . g, differenced along d.
+      const auto lagrangian_gradient = [&](const Eigen::VectorXd& p) {
+        nlp.evaluate(p, gradient, eq, in);
+        Eigen::VectorXd out = gradient;
+        nlp.add_jacobian_transpose(no_eq, y_in, out);
+        return out;
+      };
+      const double h = 1e-5;
+      const Eigen::VectorXd numeric = (lagrangian_gradient(z + h * d) - lagrangian_gradient(z - h * d)) / (2.0 * h);
+
+      nlp.evaluate(z, gradient, eq, in);
+      const double delta = 1e-6;
+      Eigen::VectorXd direction(nlp.size()), product(nlp.size());
+      REQUIRE(nlp.newton_direction(y_in, no_eq, Eigen::VectorXd::Zero(nlp.inequalities()), delta, gradient, direction));
+      nlp.apply_newton_matrix(d, product);
+      Eigen::VectorXd dropped = Eigen::VectorXd::Zero(nlp.size());
+      nlp.subtract_dropped_curvature(d, dropped);
+      // Something was dropped here, so the check below is not that of the projected matrix.
+      CHECK(dropped.cwiseAbs().maxCoeff() > 1e-3 * product.cwiseAbs().maxCoeff());
+      const Eigen::VectorXd hessian_product = product - delta * d + dropped;
+      INFO("safety " << static_cast<int>(safety) << ", workspace " << static_cast<int>(bound));
+      CHECK(sceto_test::relative_error(hessian_product, numeric) <= 1e-6);
+      // The dropped part is positive semidefinite.
+      for (int k = 0; k < 20; ++k) {
+        const Eigen::VectorXd v = sceto_test::random_vector(rng, nlp.size(), -1.0, 1.0);
+        Eigen::VectorXd minus_nv = Eigen::VectorXd::Zero(nlp.size());
+        nlp.subtract_dropped_curvature(v, minus_nv);
+        CHECK(-v.dot(minus_nv) >= -1e-12 * v.squaredNorm());
+      }
+    }
+  }
+}
+
+TEST_CASE("a problem knows whether any inequality has curvature") {
+  LabProblem open(Model(0.1), sceto::Workspace<2>({0.0, -1.0}, {3.5, 3.5}), sceto::TargetMeasure<Basis>::uniform(), 12);
+  open.set_start(Model::State(0.1, 0.0, 0.0, 0.0)).set_control_bound(6.0);
+  open.set_workspace_bound(sceto::WorkspaceBound::constraint).set_safety(sceto::SafetyConstraint::dcbf, 0.3);
+  CHECK_FALSE(sceto::detail::TranscribedProblem<Model, Basis>(open).has_nonlinear_inequalities());
+  open.add_obstacle(sceto_test::cluttered_lab_obstacles().front());
+  CHECK(sceto::detail::TranscribedProblem<Model, Basis>(open).has_nonlinear_inequalities());
+  open.set_safety(sceto::SafetyConstraint::none, 0.3);
+  CHECK_FALSE(sceto::detail::TranscribedProblem<Model, Basis>(open).has_nonlinear_inequalities());
+  // A team's separations have curvature, with or without obstacles.
+  TeamProblem team(TeamModel(Model(0.1)), sceto::Workspace<2>({0.0, -1.0}, {3.5, 3.5}),
+                   sceto::TargetMeasure<Basis>::uniform(), 10);
+  team.set_start(TeamModel::State::LinSpaced(0.0, 1.0)).set_safety(sceto::SafetyConstraint::dcbf, 0.3);
+  CHECK_FALSE(sceto::detail::TranscribedProblem<TeamModel, Basis>(team).has_nonlinear_inequalities());
+  team.set_separation(0.1);
+  CHECK(sceto::detail::TranscribedProblem<TeamModel, Basis>(team).has_nonlinear_inequalities());
+}

@@ -38,11 +38,19 @@ namespace sceto::detail {
 //       the matrix could not be factorised.
 //   void solve_newton(rhs, d);                     d = that matrix, as last factorised, inverse times rhs
 //   void apply_newton_matrix(d, out);              out = that matrix, as last factorised, times d
+//   void subtract_dropped_curvature(d, out);       out -= N d, N the positive semidefinite
+//       curvature that matrix leaves out of the Lagrangian's Hessian (SampleCurvature)
+//   bool has_nonlinear_inequalities() const;       whether some inequality has curvature
 // All work vectors are sized once, so an iteration allocates nothing the Nlp does not.
 template <class Nlp>
 class AugmentedLagrangian {
  public:
-  AugmentedLagrangian(Nlp& nlp, const SolverSettings& settings) : nlp_(nlp), settings_(settings) {
+  AugmentedLagrangian(Nlp& nlp, const SolverSettings& settings)
+      : nlp_(nlp),
+        settings_(settings),
+        keep_sample_curvature_(settings.sample_curvature == SampleCurvature::kept ||
+                               (settings.sample_curvature == SampleCurvature::automatic &&
+                                !nlp.has_nonlinear_inequalities())) {
     validate(settings);
     const Eigen::Index n = nlp.size(), me = nlp.equalities(), mi = nlp.inequalities();
     for (auto* v : {&gradient_, &guess_, &lagrangian_gradient_, &direction_, &candidate_, &step_, &model_product_, &change_,
@@ -307,7 +315,11 @@ class AugmentedLagrangian {
           continue_after(report, f);
           return finish(report, f, SolverStatus::numerical_failure, Ending::not_factorised);
         }
-        if (barrier_ == 0.0) refine_active_set();
+        if (barrier_ == 0.0) {
+          refine_active_set();
+        } else if (keep_sample_curvature_) {
+          add_sample_curvature();
+        }
         const double slope = lagrangian_gradient_.dot(direction_);
         if (!(slope < 0.0)) {
           if (!continue_after(report, f)) return finish(report, f, SolverStatus::stopped, Ending::stopped);
@@ -422,6 +434,43 @@ class AugmentedLagrangian {
     }
     if (lagrangian_gradient_.dot(step_) < 0.0) direction_ = step_;
     model_activity_ = w_active_;
+  }
+
+  // The factorised matrix M leaves out the negative curvature N of each sample's block (positive
+  // semidefinite); where M - N, the augmented Lagrangian's Hessian, is positive definite, its
+  // Newton step converges where M's creeps. Truncated conjugate gradients on
+  // (M - N) d = -grad L_A from d = 0, preconditioned by M, so that the first direction is M's own
+  // step, replace direction_ by their last iterate; they stop at the tolerance, the iteration
+  // limit or a direction of non-positive curvature, and every iterate before that descends
+  // (Nocedal and Wright, Numerical Optimization, 2006, Algorithm 7.1). As in
+  // conjugate_gradients(), M p follows by recurrence: an iteration costs one solve with the
+  // factors and the product N p.
+  void add_sample_curvature() {
+    candidate_.setZero();
+    cg_residual_ = rhs_;
+    cg_preconditioned_ = direction_;
+    cg_direction_ = direction_;
+    cg_factorised_product_ = rhs_;
+    double residual_dot = cg_residual_.dot(cg_preconditioned_);
+    const double tolerance = settings_.curvature_tolerance * settings_.curvature_tolerance * residual_dot;
+    bool moved = false;
+    for (int i = 0; i < settings_.curvature_iterations; ++i) {
+      cg_product_ = cg_factorised_product_;
+      nlp_.subtract_dropped_curvature(cg_direction_, cg_product_);
+      const double curvature = cg_direction_.dot(cg_product_);
+      if (!(curvature > 0.0)) break;
+      const double alpha = residual_dot / curvature;
+      candidate_ += alpha * cg_direction_;
+      moved = true;
+      cg_residual_ -= alpha * cg_product_;
+      nlp_.solve_newton(cg_residual_, cg_preconditioned_);
+      const double next = cg_residual_.dot(cg_preconditioned_);
+      if (next <= tolerance) break;
+      cg_direction_ = cg_preconditioned_ + (next / residual_dot) * cg_direction_;
+      cg_factorised_product_ = cg_residual_ + (next / residual_dot) * cg_factorised_product_;
+      residual_dot = next;
+    }
+    if (moved && candidate_.allFinite()) direction_ = candidate_;
   }
 
   // out = M0 d, from the factorised matrix M0 + G^T W_in G; jacobian_d receives G d.
@@ -565,6 +614,7 @@ class AugmentedLagrangian {
   Nlp& nlp_;
   SolverSettings settings_;
   ProgressCallback progress_;
+  bool keep_sample_curvature_;  // SolverSettings::sample_curvature, resolved for this problem
   std::chrono::steady_clock::time_point started_;
   int attempt_ = 0;        // of the second-order solve under way
   int earlier_inner_ = 0;  // inner iterations of its earlier attempts

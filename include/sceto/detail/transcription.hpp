@@ -83,6 +83,7 @@ class TranscribedProblem {
     trial_positions_.resize(P, samples);
     position_gradient_.resize(P, samples);
     curvature_.resize(P * P, samples);
+    dropped_.resize(P * P, samples);
     cache_ = typename Metric::Cache(samples);
     trial_cache_ = typename Metric::Cache(samples);
     coefficient_jacobian_.resize(modes, P * samples);
@@ -234,6 +235,22 @@ class TranscribedProblem {
     }
     solve_newton(rhs, direction);
     return true;
+  }
+
+  // out -= N d, N the positive semidefinite part each sample's block of curvature lost to its
+  // projection in the last newton_direction(). That matrix with zero penalty weights, less N,
+  // is the Hessian of f + y_in . g but for the curvature of the segment and separation rows,
+  // which is never in it, and the identity block of the unused last control.
+  void subtract_dropped_curvature(const Eigen::VectorXd& d, Eigen::VectorXd& out) const {
+    for (int column = 0; column < robots * horizon_; ++column) {
+      const Eigen::Index index = position_index(column % horizon_, column / horizon_);
+      out.template segment<P>(index).noalias() -=
+          Eigen::Map<const Eigen::Matrix<double, P, P>>(dropped_.col(column).data()) * d.template segment<P>(index);
+    }
+  }
+
+  bool has_nonlinear_inequalities() const {
+    return barrier_rows_ + segment_rows_ + separation_rows_ + separation_segment_rows_ > 0;
   }
 
   // direction = M^-1 rhs with the matrix M of the last successful newton_direction().
@@ -701,7 +718,9 @@ class TranscribedProblem {
     }
     for (int column = 0; column < robots * T; ++column) {
       Eigen::Map<Eigen::Matrix<double, P, P>> block(curvature_.col(column).data());
-      block = psd_projection<P>(Eigen::Matrix<double, P, P>(block));
+      const Eigen::Matrix<double, P, P> whole = block;
+      block = psd_projection<P>(whole);
+      Eigen::Map<Eigen::Matrix<double, P, P>>(dropped_.col(column).data()) = block - whole;
     }
   }
 
@@ -722,6 +741,7 @@ class TranscribedProblem {
 
   typename Metric::Positions positions_, trial_positions_, position_gradient_;
   Eigen::Matrix<double, P * P, Eigen::Dynamic> curvature_;
+  Eigen::Matrix<double, P * P, Eigen::Dynamic> dropped_;  // column-major P x P, per sample
   typename Metric::Cache cache_, trial_cache_;
   typename Metric::CoefficientJacobian coefficient_jacobian_;
   typename Basis::Coefficients weights_sqrt_;
