@@ -39,16 +39,22 @@ void report(benchmark::State& state, const sceto::Problem<Model, Basis>& problem
   if constexpr (sceto::robot_count<Model> > 1) state.counters["min_separation"] = certificate.min_separation.value;
 }
 
-void solve_lab(benchmark::State& state, sceto::SafetyConstraint safety, sceto::InnerMethod inner) {
-  const auto problem = cluttered_lab(safety);
-  sceto::SolverSettings settings;
-  settings.inner = inner;
+// Times whole solves of problem and reports the last.
+template <class Model>
+void time_solves(benchmark::State& state, const sceto::Problem<Model, Basis>& problem,
+                 const sceto::SolverSettings& settings = {}) {
   sceto::PlanResult<Model> result;
   for (auto _ : state) {
     result = sceto::solve(problem, settings);
     benchmark::DoNotOptimize(result.plan.states.data());
   }
   report(state, problem, result);
+}
+
+void solve_lab(benchmark::State& state, sceto::SafetyConstraint safety, sceto::InnerMethod inner) {
+  sceto::SolverSettings settings;
+  settings.inner = inner;
+  time_solves(state, cluttered_lab(safety), settings);
 }
 
 // The lab's workspace, start and goal without its obstacles: the Gauss-Newton step alone against
@@ -59,12 +65,7 @@ void solve_lab_without_obstacles(benchmark::State& state, sceto::SampleCurvature
   problem.set_start({0.1, 0.0}).set_goal({2.0, 3.2}).set_control_bound(6.0);
   sceto::SolverSettings settings;
   settings.sample_curvature = curvature;
-  sceto::PlanResult<Model> result;
-  for (auto _ : state) {
-    result = sceto::solve(problem, settings);
-    benchmark::DoNotOptimize(result.plan.states.data());
-  }
-  report(state, problem, result);
+  time_solves(state, problem, settings);
 }
 
 // Where the first-order reference method ends after its 10 000 iterations in the lab: it never
@@ -107,16 +108,6 @@ void solve_lab_to_first_order_end(benchmark::State& state, sceto::InnerMethod in
   state.counters["end_ergodic_metric"] = end.ergodic_metric;
 }
 
-template <class Model>
-void solve_team(benchmark::State& state, const sceto::Problem<Model, Basis>& problem) {
-  sceto::PlanResult<Model> result;
-  for (auto _ : state) {
-    result = sceto::solve(problem, sceto::SolverSettings{});
-    benchmark::DoNotOptimize(result.plan.states.data());
-  }
-  report(state, problem, result);
-}
-
 // The paper's four drones: two pairs start at opposite corners of the cluttered lab and each
 // drone ends at the opposite corner, 0.1 m between centres.
 void solve_four_drones(benchmark::State& state) {
@@ -129,7 +120,7 @@ void solve_four_drones(benchmark::State& state) {
       .set_safety(sceto::SafetyConstraint::dcbf, 0.2)
       .set_separation(0.1);
   for (const auto& obstacle : sceto_test::cluttered_lab_obstacles()) problem.add_obstacle(obstacle);
-  solve_team(state, problem);
+  time_solves(state, problem);
 }
 
 // N robots evenly on a circle of radius 1.5 m about the centre of a 4 m x 4 m room without
@@ -152,7 +143,7 @@ void solve_antipodal(benchmark::State& state) {
                                       sceto::TargetMeasure<Basis>::uniform(), 200);
   problem.set_start(start).set_goal(goal).set_control_bound(6.0).set_safety(sceto::SafetyConstraint::dcbf, 0.2);
   if constexpr (N > 1) problem.set_separation(0.1);
-  solve_team(state, problem);
+  time_solves(state, problem);
 }
 
 }  // namespace
