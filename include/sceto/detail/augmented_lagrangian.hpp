@@ -442,35 +442,18 @@ class AugmentedLagrangian {
   // (M - N) d = -grad L_A from d = 0, preconditioned by M, so that the first direction is M's own
   // step, replace direction_ by their last iterate; they stop at the tolerance, the iteration
   // limit or a direction of non-positive curvature, and every iterate before that descends
-  // (Nocedal and Wright, Numerical Optimization, 2006, Algorithm 7.1). As in
-  // conjugate_gradients(), M p follows by recurrence: an iteration costs one solve with the
-  // factors and the product N p.
+  // (Nocedal and Wright, Numerical Optimization, 2006, Algorithm 7.1).
   void add_sample_curvature() {
     candidate_.setZero();
     cg_residual_ = rhs_;
     cg_preconditioned_ = direction_;
     cg_direction_ = direction_;
     cg_factorised_product_ = rhs_;
-    double residual_dot = cg_residual_.dot(cg_preconditioned_);
-    const double tolerance = settings_.curvature_tolerance * settings_.curvature_tolerance * residual_dot;
-    bool moved = false;
-    for (int i = 0; i < settings_.curvature_iterations; ++i) {
-      cg_product_ = cg_factorised_product_;
-      nlp_.subtract_dropped_curvature(cg_direction_, cg_product_);
-      const double curvature = cg_direction_.dot(cg_product_);
-      if (!(curvature > 0.0)) break;
-      const double alpha = residual_dot / curvature;
-      candidate_ += alpha * cg_direction_;
-      moved = true;
-      cg_residual_ -= alpha * cg_product_;
-      nlp_.solve_newton(cg_residual_, cg_preconditioned_);
-      const double next = cg_residual_.dot(cg_preconditioned_);
-      if (next <= tolerance) break;
-      cg_direction_ = cg_preconditioned_ + (next / residual_dot) * cg_direction_;
-      cg_factorised_product_ = cg_residual_ + (next / residual_dot) * cg_factorised_product_;
-      residual_dot = next;
-    }
-    if (moved && candidate_.allFinite()) direction_ = candidate_;
+    int updates = 0;
+    conjugate_gradient_iterations(
+        [&](const Eigen::VectorXd& p, Eigen::VectorXd& out) { nlp_.subtract_dropped_curvature(p, out); },
+        settings_.curvature_iterations, settings_.curvature_tolerance, updates);
+    if (updates > 0 && candidate_.allFinite()) direction_ = candidate_;
   }
 
   // out = M0 d, from the factorised matrix M0 + G^T W_in G; jacobian_d receives G d.
@@ -484,9 +467,7 @@ class AugmentedLagrangian {
 
   // candidate_ ~ (M + D)^-1 rhs_ by conjugate gradients from candidate_, preconditioned by the
   // factorised matrix M = M0 + G^T W_in G, where D = G^T (W_active - W_in) G holds the rows
-  // whose activity changed; false on a breakdown (no positive curvature). Each search
-  // direction p = z + beta p' has M p = r + beta M p' (z = M^-1 r), so M is applied only once,
-  // to the starting point, and each iteration costs one solve and the sparse product D p.
+  // whose activity changed; false on a breakdown (no positive curvature).
   bool conjugate_gradients() {
     activity_change_ = w_active_ - w_in_;
     nlp_.apply_newton_matrix(candidate_, cg_product_);
@@ -495,12 +476,26 @@ class AugmentedLagrangian {
     nlp_.solve_newton(cg_residual_, cg_preconditioned_);
     cg_direction_ = cg_preconditioned_;
     cg_factorised_product_ = cg_residual_;
+    int updates = 0;
+    return conjugate_gradient_iterations(
+        [&](const Eigen::VectorXd& p, Eigen::VectorXd& out) { nlp_.add_weighted_inequality_gram(activity_change_, p, out); },
+        settings_.conjugate_gradient_iterations, settings_.conjugate_gradient_tolerance, updates);
+  }
+
+  // The iterations of conjugate gradients on (M + D) x = b, preconditioned by the factorised M,
+  // from x in candidate_ with residual r = b - (M + D) x in cg_residual_, z = M^-1 r in
+  // cg_preconditioned_ and cg_direction_, and M z in cg_factorised_product_; add_change(p, out)
+  // adds D p to out. They run until r^T M^-1 r falls by tolerance^2 or for at most limit
+  // iterations (true), or to a direction of non-positive curvature (false); updates counts the
+  // changes of candidate_. Each search direction p = z + beta p' has M p = r + beta M p', so
+  // an iteration costs one solve with the factors and the product D p.
+  template <class AddChange>
+  bool conjugate_gradient_iterations(const AddChange& add_change, int limit, double tolerance, int& updates) {
     double residual_dot = cg_residual_.dot(cg_preconditioned_);
-    const double initial = residual_dot;
-    const double tolerance = settings_.conjugate_gradient_tolerance * settings_.conjugate_gradient_tolerance * initial;
-    for (int i = 0; i < settings_.conjugate_gradient_iterations && residual_dot > tolerance; ++i) {
+    const double target = tolerance * tolerance * residual_dot;
+    for (updates = 0; updates < limit && residual_dot > target; ++updates) {
       cg_product_ = cg_factorised_product_;
-      nlp_.add_weighted_inequality_gram(activity_change_, cg_direction_, cg_product_);
+      add_change(cg_direction_, cg_product_);
       const double curvature = cg_direction_.dot(cg_product_);
       if (!(curvature > 0.0)) return false;
       const double alpha = residual_dot / curvature;
