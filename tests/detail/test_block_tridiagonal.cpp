@@ -4,7 +4,9 @@
 
 #include <sceto/detail/block_tridiagonal.hpp>
 
-// Blocks up to 8 solve many columns by row operations, larger ones by Eigen's products.
+// Row-major right-hand sides are solved in register tiles of four rows (a block size that is
+// not a multiple of four leaves a smaller last tile) by eight, four or single columns (13 columns
+// take one of each); column-major ones by Eigen's products.
 TEMPLATE_TEST_CASE_SIG("block-tridiagonal Cholesky solves like a dense factorisation", "", ((int B), B), 3, 4, 8, 9, 12) {
   using Block = Eigen::Matrix<double, B, B>;
   const int blocks = 6;
@@ -23,7 +25,7 @@ TEMPLATE_TEST_CASE_SIG("block-tridiagonal Cholesky solves like a dense factorisa
     }
   }
   REQUIRE(banded.factorize());
-  Eigen::MatrixXd rhs = Eigen::MatrixXd::Random(B * blocks, 4);
+  Eigen::MatrixXd rhs = Eigen::MatrixXd::Random(B * blocks, 13);
   const Eigen::MatrixXd expected = dense.llt().solve(rhs);
   // A row-major right-hand side, as the solver's low-rank factor is stored.
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> rows = rhs;

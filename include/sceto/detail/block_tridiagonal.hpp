@@ -93,31 +93,16 @@ class BlockTridiagonal {
       }
       return;
     }
-    if constexpr (B <= small_block) {
-      // Small blocks (one robot's, or two single integrators') as row operations: each is one
-      // vectorised pass over a row of the many columns (row-major in the solver), where Eigen's
-      // general products and triangular solves spent more on packing and blocking than on the
-      // arithmetic.
-      for (int t = 0; t < n; ++t) {
-        for (int i = 0; i < B; ++i) {
-          auto row = rhs.row(t * B + i);
-          if (t > 0) {
-            for (int k = 0; k < B; ++k) row -= couplings_[t - 1](i, k) * rhs.row((t - 1) * B + k);
-          }
-          for (int k = 0; k < i; ++k) row -= factors_[t](i, k) * rhs.row(t * B + k);
-          row *= inverse_pivots_[t][i];
-        }
-      }
-      for (int t = n - 1; t >= 0; --t) {
-        for (int i = B - 1; i >= 0; --i) {
-          auto row = rhs.row(t * B + i);
-          if (t + 1 < n) {
-            for (int k = 0; k < B; ++k) row -= couplings_[t](k, i) * rhs.row((t + 1) * B + k);
-          }
-          for (int k = i + 1; k < B; ++k) row -= factors_[t](k, i) * rhs.row(t * B + k);
-          row *= inverse_pivots_[t][i];
-        }
-      }
+    if constexpr (Derived::IsRowMajor && (Derived::Flags & Eigen::DirectAccessBit)) {
+      // Row-major columns (the solver's low-rank factor) in register tiles of four rows by
+      // eight columns: each coefficient of the factors is read once per tile and applied to a
+      // run of columns, where Eigen's general products and triangular solves spent more on
+      // packing and blocking than on the arithmetic at these sizes.
+      if (rhs.size() == 0) return;
+      double* data = rhs.derived().data();
+      const Eigen::Index stride = rhs.outerStride(), columns = rhs.cols();
+      for (int t = 0; t < n; ++t) substitute_block<true>(t, data + static_cast<Eigen::Index>(t) * B * stride, stride, columns);
+      for (int t = n - 1; t >= 0; --t) substitute_block<false>(t, data + static_cast<Eigen::Index>(t) * B * stride, stride, columns);
       return;
     }
     for (int t = 0; t < n; ++t) {
@@ -138,9 +123,100 @@ class BlockTridiagonal {
  private:
   std::vector<Block> factors_;
   std::vector<Vector> inverse_pivots_;  // 1 / diag(L_t)
-  // Up to this block size solves with many columns run as row operations.
-  static constexpr int small_block = 8;
   std::vector<Block> couplings_;
+
+  // Block t of the forward (L y = r) or back (L^T x = y) substitution on every column of a
+  // row-major right-hand side whose block starts at rows and whose rows lie stride apart.
+  template <bool forward>
+  void substitute_block(int t, double* rows, Eigen::Index stride, Eigen::Index columns) const {
+    Eigen::Index c0 = 0;
+    for (; c0 + 8 <= columns; c0 += 8) substitute_columns<forward, 8>(t, rows + c0, stride);
+    for (; c0 + 4 <= columns; c0 += 4) substitute_columns<forward, 4>(t, rows + c0, stride);
+    for (; c0 < columns; ++c0) substitute_columns<forward, 1>(t, rows + c0, stride);
+  }
+
+  template <bool forward, int W>
+  void substitute_columns(int t, double* rows, Eigen::Index stride) const {
+    constexpr int rest = B % 4;
+    if constexpr (forward) {
+      for (int i0 = 0; i0 + 4 <= B; i0 += 4) forward_tile<4, W>(t, i0, rows, stride);
+      if constexpr (rest > 0) forward_tile<rest, W>(t, B - rest, rows, stride);
+    } else {
+      if constexpr (rest > 0) back_tile<rest, W>(t, B - rest, rows, stride);
+      for (int i0 = B - rest - 4; i0 >= 0; i0 -= 4) back_tile<4, W>(t, i0, rows, stride);
+    }
+  }
+
+  // Rows i0 .. i0 + G - 1 of block t of L y = r, the rows before them solved: r less the
+  // coupling to block t - 1 and the solved rows, then the G x G triangle.
+  template <int G, int W>
+  void forward_tile(int t, int i0, double* rows, Eigen::Index stride) const {
+    const Block& factor = factors_[t];
+    using Run = Eigen::Matrix<double, W, 1>;
+    using ConstRow = Eigen::Map<const Run>;
+    Run sum[G];
+    for (int i = 0; i < G; ++i) sum[i] = ConstRow(rows + (i0 + i) * stride);
+    if (t > 0) {
+      const Block& coupling = couplings_[t - 1];
+      const double* previous = rows - B * stride;
+      for (int k = 0; k < B; ++k) {
+        for (int i = 0; i < G; ++i) {
+          const double c = coupling(i0 + i, k);
+          sum[i].noalias() -= c * ConstRow(previous + k * stride);
+        }
+      }
+    }
+    for (int k = 0; k < i0; ++k) {
+      for (int i = 0; i < G; ++i) {
+        const double c = factor(i0 + i, k);
+        sum[i].noalias() -= c * ConstRow(rows + k * stride);
+      }
+    }
+    for (int i = 0; i < G; ++i) {
+      for (int k = 0; k < i; ++k) {
+        const double c = factor(i0 + i, i0 + k);
+        sum[i].noalias() -= c * sum[k];
+      }
+      const double inverse = inverse_pivots_[t][i0 + i];
+      sum[i] *= inverse;
+      Eigen::Map<Run>(rows + (i0 + i) * stride) = sum[i];
+    }
+  }
+
+  // Rows i0 .. i0 + G - 1 of block t of L^T x = y, the rows after them solved.
+  template <int G, int W>
+  void back_tile(int t, int i0, double* rows, Eigen::Index stride) const {
+    const Block& factor = factors_[t];
+    using Run = Eigen::Matrix<double, W, 1>;
+    using ConstRow = Eigen::Map<const Run>;
+    Run sum[G];
+    for (int i = 0; i < G; ++i) sum[i] = ConstRow(rows + (i0 + i) * stride);
+    if (t + 1 < blocks()) {
+      const Block& coupling = couplings_[t];
+      const double* next = rows + B * stride;
+      for (int k = 0; k < B; ++k) {
+        for (int i = 0; i < G; ++i) {
+          const double c = coupling(k, i0 + i);
+          sum[i].noalias() -= c * ConstRow(next + k * stride);
+        }
+      }
+    }
+    for (int k = i0 + G; k < B; ++k) {
+      for (int i = 0; i < G; ++i) {
+        const double c = factor(k, i0 + i);
+        sum[i].noalias() -= c * ConstRow(rows + k * stride);
+      }
+    }
+    for (int i = G - 1; i >= 0; --i) {
+      for (int k = i + 1; k < G; ++k) {
+        const double c = factor(i0 + k, i0 + i);
+        sum[i].noalias() -= c * sum[k];
+      }
+      const double inverse = inverse_pivots_[t][i0 + i];
+      sum[i] *= inverse;
+      Eigen::Map<Run>(rows + (i0 + i) * stride) = sum[i];
+    }
+  }
 };
 
 }  // namespace sceto::detail
