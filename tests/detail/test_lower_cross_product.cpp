@@ -14,8 +14,10 @@ using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::Ro
 
 TEST_CASE("lower cross product adds the lower triangle of a^T b and leaves the rest") {
   std::srand(11);
-  // Sizes that are and are not multiples of the 4 x 4 tile, down to a single row or column.
-  const std::pair<int, int> shapes[] = {{400, 64}, {37, 6}, {13, 9}, {5, 3}, {1, 1}, {1, 8}, {0, 4}};
+  // Sizes that are and are not multiples of the tile's four rows and eight columns, down to a
+  // single row or column.
+  const std::pair<int, int> shapes[] = {{400, 64}, {37, 6}, {13, 9}, {21, 12}, {30, 17}, {8, 22},
+                                        {5, 3}, {1, 1}, {1, 8}, {0, 4}, {3, 0}};
   for (const auto& [rows, size] : shapes) {
     CAPTURE(rows, size);
     const RowMajor a = RowMajor::Random(rows, size);
