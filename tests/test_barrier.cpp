@@ -153,6 +153,64 @@ TEST_CASE("obstacle Hessians match finite differences of the gradients") {
   CHECK(hessian.isZero(0.0));
 }
 
+namespace {
+
+// values() against value() at every column of points, with and without the derivatives.
+template <int V>
+void check_batch(const sceto::ObstacleBarrier<V>& barrier, const Eigen::Matrix<double, V, Eigen::Dynamic>& points) {
+  const Eigen::Index count = points.cols();
+  Eigen::RowVectorXd values(count), values_only(count);
+  Eigen::Matrix<double, V, Eigen::Dynamic> gradients(V, count);
+  Eigen::Matrix<double, V * V, Eigen::Dynamic> hessians(V * V, count);
+  barrier.values(points, values, gradients, hessians);
+  barrier.values(points, values_only, gradients.leftCols(0), hessians.leftCols(0));
+  Eigen::Matrix<double, V, Eigen::Dynamic> gradients_only(V, count);
+  Eigen::RowVectorXd values_with_gradients(count);
+  barrier.values(points, values_with_gradients, gradients_only, hessians.leftCols(0));
+  for (Eigen::Index c = 0; c < count; ++c) {
+    CAPTURE(c);
+    typename sceto::ObstacleBarrier<V>::Point gradient;
+    typename sceto::ObstacleBarrier<V>::Hessian hessian;
+    const double h = barrier.value(points.col(c), gradient, hessian);
+    CHECK(values[c] == Approx(h).epsilon(1e-14).margin(1e-14));
+    CHECK(values_only[c] == Approx(h).epsilon(1e-14).margin(1e-14));
+    CHECK(values_with_gradients[c] == Approx(h).epsilon(1e-14).margin(1e-14));
+    CHECK((gradients.col(c) - gradient).cwiseAbs().maxCoeff() <= 1e-13 * (1.0 + gradient.cwiseAbs().maxCoeff()));
+    CHECK((gradients_only.col(c) - gradient).cwiseAbs().maxCoeff() <= 1e-13 * (1.0 + gradient.cwiseAbs().maxCoeff()));
+    const Eigen::Matrix<double, V, V> batch_hessian = Eigen::Map<const Eigen::Matrix<double, V, V>>(hessians.col(c).data());
+    CHECK((batch_hessian - hessian).cwiseAbs().maxCoeff() <= 1e-13 * (1.0 + hessian.cwiseAbs().maxCoeff()));
+  }
+}
+
+}  // namespace
+
+// The batch form evaluates runs of eight points as arrays; the other exponents, points where
+// the runs cannot (a disk's centre, a superellipse's centre) and the points left over after
+// the last whole run are evaluated one by one. Either way it agrees with value().
+TEST_CASE("obstacle barriers evaluate many points at once as they evaluate each") {
+  std::mt19937 rng(59);
+  Eigen::Matrix<double, 2, Eigen::Dynamic> points(2, 29);
+  for (Eigen::Index c = 0; c < points.cols(); ++c) points.col(c) = sceto_test::random_vector(rng, 2, -1.0, 3.0);
+  points.col(3) = Eigen::Vector2d(1.0, 1.0);
+  points.col(20) = Eigen::Vector2d(1.0, 0.5);
+  for (double p : {2.0, 3.0, 4.0, 5.5}) {
+    CAPTURE(p);
+    check_batch<2>(sceto::SuperellipseBarrier<2>(Eigen::Vector2d(1.0, 0.5), Eigen::Vector2d(0.2, 0.35), 0.7, p, 0.1),
+                   points);
+  }
+  check_batch<2>(sceto::DiskBarrier<2>(Eigen::Vector2d(1.0, 1.0), 0.3, 0.1, "post"), points);
+  // Far beyond the direct formula's range, where the norm is scaled.
+  Eigen::Matrix<double, 2, Eigen::Dynamic> far = 1e70 * points.leftCols(8);
+  check_batch<2>(sceto::SuperellipseBarrier<2>(Eigen::Vector2d(1.0, 0.5), Eigen::Vector2d(0.2, 0.35), 0.7, 4.0, 0.1), far);
+  const Eigen::Matrix3d r3 = Eigen::AngleAxisd(0.4, Eigen::Vector3d(1.0, 2.0, -1.0).normalized()).toRotationMatrix();
+  Eigen::Matrix<double, 3, Eigen::Dynamic> points3(3, 17);
+  for (Eigen::Index c = 0; c < points3.cols(); ++c) points3.col(c) = sceto_test::random_vector(rng, 3, -1.0, 2.0);
+  check_batch<3>(sceto::SuperellipseBarrier<3>(Eigen::Vector3d(0.0, 0.0, 1.0), Eigen::Vector3d(0.2, 0.3, 0.4), r3, 4.0, 0.05),
+                 points3);
+  // No points at all.
+  check_batch<2>(sceto::DiskBarrier<2>(Eigen::Vector2d(1.0, 1.0), 0.3, 0.1, "post"), points.leftCols(0));
+}
+
 TEST_CASE("disk and separation barriers: values by hand and gradients") {
   const sceto::DiskBarrier<2> disk(Eigen::Vector2d(1.0, 1.0), 0.3, 0.1, "post");
   CHECK(disk.value(Eigen::Vector2d(1.4, 1.0)) == Approx(0.0).margin(1e-15));

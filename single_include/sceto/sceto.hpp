@@ -1447,6 +1447,7 @@ namespace sceto {
 //   const std::string& name() const;                  for messages and certificates
 // and the obstacle barriers (superellipse, disk, ObstacleBarrier) also
 //   double value(const Point& x, Point& grad, Hessian& hessian) const;  with d2h/dx2
+//   void values(points, values, gradients, hessians) const;  the same at many points
 // The obstacle barriers are normalised (h + 1 is a norm of the position scaled by the
 // buffered size), so one DCBF rate gamma means the same for every obstacle.
 
@@ -1472,6 +1473,60 @@ inline double root(double x, double p, bool integer_exponent) {
   if (integer_exponent && p == 2.0) return std::sqrt(x);
   if (integer_exponent && p == 4.0) return std::sqrt(std::sqrt(x));
   return std::pow(x, 1.0 / p);
+}
+
+// The batch form of value(): h at every column of points into values and, unless they have no
+// columns, dh/dx into the columns of gradients and d2h/dx2 (column-major V x V) into those of
+// hessians. A solver evaluates every obstacle at every sample of a plan at once, so the
+// shapes evaluate runs of batch_run columns as arrays, which vectorise; run(first, ...)
+// evaluates the run of columns from first and returns false where it cannot (a point at the
+// centre, say), and those columns and any left over are evaluated one by one.
+template <int V>
+using BatchPoints = Eigen::Ref<const Eigen::Matrix<double, V, Eigen::Dynamic>>;
+template <int V>
+using BatchGradients = Eigen::Ref<Eigen::Matrix<double, V, Eigen::Dynamic>>;
+template <int V>
+using BatchHessians = Eigen::Ref<Eigen::Matrix<double, V * V, Eigen::Dynamic>>;
+constexpr int batch_run = 8;
+using BatchRun = Eigen::Array<double, 1, batch_run>;
+
+template <int V, class Barrier, class Run>
+void evaluate_batch(const Barrier& barrier, const BatchPoints<V>& points, Eigen::Ref<Eigen::RowVectorXd> values,
+                    BatchGradients<V> gradients, BatchHessians<V> hessians, const Run& run) {
+  using Point = Eigen::Matrix<double, V, 1>;
+  using Hessian = Eigen::Matrix<double, V, V>;
+  const bool with_gradients = gradients.cols() > 0, with_hessians = hessians.cols() > 0;
+  const Eigen::Index count = points.cols();
+  const auto one = [&](Eigen::Index c) {
+    const Point x = points.col(c);
+    if (!with_gradients) {
+      values[c] = barrier.value(x);
+      return;
+    }
+    Point g;
+    if (with_hessians) {
+      Hessian h;
+      values[c] = barrier.value(x, g, h);
+      hessians.col(c) = Eigen::Map<const Eigen::Matrix<double, V * V, 1>>(h.data());
+    } else {
+      values[c] = barrier.value(x, g);
+    }
+    gradients.col(c) = g;
+  };
+  Eigen::Index first = 0;
+  for (; first + batch_run <= count; first += batch_run) {
+    if (run(first, points, values, gradients, hessians)) continue;
+    for (Eigen::Index c = first; c < first + batch_run; ++c) one(c);
+  }
+  for (; first < count; ++first) one(first);
+}
+
+// The coordinates i of a run of points from column first.
+template <int V>
+BatchRun batch_coordinate(const BatchPoints<V>& points, int i, Eigen::Index first) {
+  BatchRun run;
+  for (int c = 0; c < batch_run; ++c) run[c] = points(i, first + c);
+  return run;
 }
 
 }  // namespace detail
@@ -1573,6 +1628,70 @@ class SuperellipseBarrier {
     return n - 1.0;
   }
 
+  // value() at every column of points (see detail::evaluate_batch); the paper's exponents 2
+  // and 4 as arrays.
+  void values(const detail::BatchPoints<V>& points, Eigen::Ref<Eigen::RowVectorXd> values,
+              detail::BatchGradients<V> gradients, detail::BatchHessians<V> hessians) const {
+    const bool square = exponent_ == 2.0, fourth = exponent_ == 4.0;
+    detail::evaluate_batch<V>(*this, points, values, gradients, hessians, [&](Eigen::Index first, const auto& x, auto& h,
+                                                                              auto& grad, auto& hess) {
+      using detail::BatchRun;
+      if (!square && !fourth) return false;
+      BatchRun offset[V], z[V];
+      for (int i = 0; i < V; ++i) offset[i] = detail::batch_coordinate<V>(x, i, first) - center_[i];
+      BatchRun largest = BatchRun::Zero();
+      for (int i = 0; i < V; ++i) {
+        z[i] = local_map_(i, 0) * offset[0];
+        for (int j = 1; j < V; ++j) z[i] += local_map_(i, j) * offset[j];
+        largest = largest.max(z[i].abs());
+      }
+      // Where norm() would scale: far from the direct formula's safe range.
+      if (!((largest > 1e-60).all() && (largest < 1e60).all())) return false;
+      BatchRun sum = BatchRun::Zero();
+      for (int i = 0; i < V; ++i) {
+        const BatchRun z2 = z[i].square();
+        sum += square ? z2 : BatchRun(z2.square());
+      }
+      const BatchRun root = sum.sqrt();
+      const BatchRun n = square ? root : BatchRun(root.sqrt());
+      h.template segment<detail::batch_run>(first) = (n - 1.0).matrix();
+      if (grad.cols() == 0) return true;
+      BatchRun unit[V], dz[V];
+      for (int i = 0; i < V; ++i) {
+        unit[i] = z[i] / n;
+        dz[i] = square ? unit[i] : unit[i] * unit[i] * unit[i];
+      }
+      for (int a = 0; a < V; ++a) {
+        BatchRun g = scaled_rotation_(a, 0) * dz[0];
+        for (int i = 1; i < V; ++i) g += scaled_rotation_(a, i) * dz[i];
+        grad.row(a).template segment<detail::batch_run>(first) = g.matrix();
+      }
+      if (hess.cols() == 0) return true;
+      // d2||z||_p = (p - 1) / ||z||_p [diag(a^(p-2)) - d d^T], mapped back as in value().
+      const BatchRun scale = (exponent_ - 1.0) / n;
+      BatchRun local[V][V];
+      for (int i = 0; i < V; ++i) {
+        for (int j = 0; j < V; ++j) {
+          local[i][j] = -dz[i] * dz[j];
+          if (i == j) local[i][j] += square ? BatchRun::Ones() : BatchRun(unit[i].square());
+          local[i][j] *= scale;
+        }
+      }
+      for (int a = 0; a < V; ++a) {
+        for (int b = 0; b < V; ++b) {
+          BatchRun entry = BatchRun::Zero();
+          for (int i = 0; i < V; ++i) {
+            BatchRun row = local[i][0] * local_map_(0, b);
+            for (int j = 1; j < V; ++j) row += local[i][j] * local_map_(j, b);
+            entry += scaled_rotation_(a, i) * row;
+          }
+          hess.row(a + V * b).template segment<detail::batch_run>(first) = entry.matrix();
+        }
+      }
+      return true;
+    });
+  }
+
  private:
   static Rotation planar_rotation(double theta, const std::string& name) {
     detail::require_finite(theta, "SuperellipseBarrier '" + name + "'", "theta");
@@ -1658,6 +1777,40 @@ class DiskBarrier {
     return h;
   }
 
+  // value() at every column of points (see detail::evaluate_batch).
+  void values(const detail::BatchPoints<V>& points, Eigen::Ref<Eigen::RowVectorXd> values,
+              detail::BatchGradients<V> gradients, detail::BatchHessians<V> hessians) const {
+    detail::evaluate_batch<V>(*this, points, values, gradients, hessians, [&](Eigen::Index first, const auto& x, auto& h,
+                                                                              auto& grad, auto& hess) {
+      using detail::BatchRun;
+      BatchRun offset[V];
+      BatchRun squared = BatchRun::Zero();
+      for (int i = 0; i < V; ++i) {
+        offset[i] = detail::batch_coordinate<V>(x, i, first) - center_[i];
+        squared += offset[i].square();
+      }
+      const BatchRun distance = squared.sqrt();
+      if (grad.cols() > 0 && !(distance > 0.0).all()) return false;
+      h.template segment<detail::batch_run>(first) = (distance * inverse_size_ - 1.0).matrix();
+      if (grad.cols() == 0) return true;
+      const BatchRun scale = inverse_size_ / distance;
+      BatchRun direction[V];
+      for (int i = 0; i < V; ++i) {
+        const BatchRun g = offset[i] * scale;
+        grad.row(i).template segment<detail::batch_run>(first) = g.matrix();
+        direction[i] = g / inverse_size_;
+      }
+      if (hess.cols() == 0) return true;
+      for (int a = 0; a < V; ++a) {
+        for (int b = 0; b < V; ++b) {
+          const BatchRun entry = ((a == b ? 1.0 : 0.0) - direction[a] * direction[b]) * scale;
+          hess.row(a + V * b).template segment<detail::batch_run>(first) = entry.matrix();
+        }
+      }
+      return true;
+    });
+  }
+
  private:
   Point center_;
   double radius_;
@@ -1731,6 +1884,11 @@ class ObstacleBarrier {
   }
   double value(const Point& x, Point& gradient, Hessian& hessian) const {
     return std::visit([&](const auto& b) { return b.value(x, gradient, hessian); }, shape_);
+  }
+  // value() at every column of points (see detail::evaluate_batch).
+  void values(const detail::BatchPoints<V>& points, Eigen::Ref<Eigen::RowVectorXd> values,
+              detail::BatchGradients<V> gradients, detail::BatchHessians<V> hessians) const {
+    std::visit([&](const auto& b) { b.values(points, values, gradients, hessians); }, shape_);
   }
 
  private:
@@ -3918,13 +4076,13 @@ class TranscribedProblem {
     linearisation_current_ = false;
     gradient.setZero();
     const double f = objective(z, cache_, &gradient);
-    constraints(z, eq, in, true);
+    constraints(z, positions_, eq, in, true);
     return f;
   }
 
   double evaluate_values(const Eigen::VectorXd& z, Eigen::VectorXd& eq, Eigen::VectorXd& in) {
     const double f = objective(z, trial_cache_, nullptr);
-    constraints(z, eq, in, false);
+    constraints(z, trial_positions_, eq, in, false);
     return f;
   }
 
@@ -4192,7 +4350,9 @@ class TranscribedProblem {
     return f;
   }
 
-  void constraints(const Eigen::VectorXd& z, Eigen::VectorXd& eq, Eigen::VectorXd& in, bool derivatives) {
+  // At z, whose positions objective() has just gathered into positions.
+  void constraints(const Eigen::VectorXd& z, const typename Metric::Positions& positions, Eigen::VectorXd& eq,
+                   Eigen::VectorXd& in, bool derivatives) {
     const int T = horizon_;
     const auto& model = problem_.model();
     Eigen::Index row = 0;
@@ -4221,22 +4381,9 @@ class TranscribedProblem {
       const bool hessians = derivatives && barrier_rows_ > 0 && newton_curvature_;
       for (int k = 0; k < barriers_; ++k) {
         const int o = k % obstacles_, r = k / obstacles_;
-        for (int t = 0; t < T; ++t) {
-          const Position x = z.template segment<P>(position_index(t, r));
-          if (!derivatives) {
-            barrier_values_(k, t) = obstacles[o].value(x);
-            continue;
-          }
-          Position g;
-          if (hessians) {
-            Eigen::Matrix<double, P, P> hessian;
-            barrier_values_(k, t) = obstacles[o].value(x, g, hessian);
-            Eigen::Map<Eigen::Matrix<double, P, P>>(barrier_hessians_.col(k * T + t).data()) = hessian;
-          } else {
-            barrier_values_(k, t) = obstacles[o].value(x, g);
-          }
-          barrier_gradients_.col(k * T + t) = g;
-        }
+        obstacles[o].values(positions.middleCols(sample(0, r), T), barrier_values_.row(k),
+                            barrier_gradients_.middleCols(derivatives ? k * T : 0, derivatives ? T : 0),
+                            barrier_hessians_.middleCols(hessians ? k * T : 0, hessians ? T : 0));
       }
     }
     const auto sample_gradient = [&](int k, int t) -> Position {
@@ -4525,7 +4672,7 @@ class TranscribedProblem {
   typename Metric::Cache cache_, trial_cache_;
   typename Metric::CoefficientJacobian coefficient_jacobian_;
   typename Basis::Coefficients weights_sqrt_;
-  Eigen::MatrixXd barrier_values_;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> barrier_values_;  // (barrier, step)
   Eigen::Matrix<double, P, Eigen::Dynamic> barrier_gradients_;
   Eigen::Matrix<double, P * P, Eigen::Dynamic> barrier_hessians_;  // column-major P x P, at the last evaluate()
   // dg/dp_t and dg/dp_{t+1} of each segment constraint.

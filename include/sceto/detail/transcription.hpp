@@ -138,13 +138,13 @@ class TranscribedProblem {
     linearisation_current_ = false;
     gradient.setZero();
     const double f = objective(z, cache_, &gradient);
-    constraints(z, eq, in, true);
+    constraints(z, positions_, eq, in, true);
     return f;
   }
 
   double evaluate_values(const Eigen::VectorXd& z, Eigen::VectorXd& eq, Eigen::VectorXd& in) {
     const double f = objective(z, trial_cache_, nullptr);
-    constraints(z, eq, in, false);
+    constraints(z, trial_positions_, eq, in, false);
     return f;
   }
 
@@ -412,7 +412,9 @@ class TranscribedProblem {
     return f;
   }
 
-  void constraints(const Eigen::VectorXd& z, Eigen::VectorXd& eq, Eigen::VectorXd& in, bool derivatives) {
+  // At z, whose positions objective() has just gathered into positions.
+  void constraints(const Eigen::VectorXd& z, const typename Metric::Positions& positions, Eigen::VectorXd& eq,
+                   Eigen::VectorXd& in, bool derivatives) {
     const int T = horizon_;
     const auto& model = problem_.model();
     Eigen::Index row = 0;
@@ -441,22 +443,9 @@ class TranscribedProblem {
       const bool hessians = derivatives && barrier_rows_ > 0 && newton_curvature_;
       for (int k = 0; k < barriers_; ++k) {
         const int o = k % obstacles_, r = k / obstacles_;
-        for (int t = 0; t < T; ++t) {
-          const Position x = z.template segment<P>(position_index(t, r));
-          if (!derivatives) {
-            barrier_values_(k, t) = obstacles[o].value(x);
-            continue;
-          }
-          Position g;
-          if (hessians) {
-            Eigen::Matrix<double, P, P> hessian;
-            barrier_values_(k, t) = obstacles[o].value(x, g, hessian);
-            Eigen::Map<Eigen::Matrix<double, P, P>>(barrier_hessians_.col(k * T + t).data()) = hessian;
-          } else {
-            barrier_values_(k, t) = obstacles[o].value(x, g);
-          }
-          barrier_gradients_.col(k * T + t) = g;
-        }
+        obstacles[o].values(positions.middleCols(sample(0, r), T), barrier_values_.row(k),
+                            barrier_gradients_.middleCols(derivatives ? k * T : 0, derivatives ? T : 0),
+                            barrier_hessians_.middleCols(hessians ? k * T : 0, hessians ? T : 0));
       }
     }
     const auto sample_gradient = [&](int k, int t) -> Position {
@@ -745,7 +734,7 @@ class TranscribedProblem {
   typename Metric::Cache cache_, trial_cache_;
   typename Metric::CoefficientJacobian coefficient_jacobian_;
   typename Basis::Coefficients weights_sqrt_;
-  Eigen::MatrixXd barrier_values_;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> barrier_values_;  // (barrier, step)
   Eigen::Matrix<double, P, Eigen::Dynamic> barrier_gradients_;
   Eigen::Matrix<double, P * P, Eigen::Dynamic> barrier_hessians_;  // column-major P x P, at the last evaluate()
   // dg/dp_t and dg/dp_{t+1} of each segment constraint.
