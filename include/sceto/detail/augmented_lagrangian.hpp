@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <utility>
 
@@ -286,6 +287,9 @@ class AugmentedLagrangian {
     for (int outer = 0; outer < settings_.max_outer_iterations; ++outer) {
       report.outer_iterations = outer + 1;
       bool line_search_failed = false;
+      // L_A at z, once known: the line search's value at the point it accepted, which holds
+      // until the multipliers, penalties or barrier change at the end of the outer iteration.
+      double current = std::numeric_limits<double>::quiet_NaN();
       for (int inner = 0; inner < settings_.max_inner_iterations; ++inner) {
         if (!std::isfinite(f) || !lagrangian_gradient_.allFinite()) {
           return finish(report, f, SolverStatus::numerical_failure, Ending::non_finite);
@@ -326,17 +330,20 @@ class AugmentedLagrangian {
           line_search_failed = true;
           break;
         }
-        const double current = augmented_value(f, eq_, in_);
+        if (std::isnan(current)) current = augmented_value(f, eq_, in_);
         if (!std::isfinite(current)) {
           continue_after(report, f);
           return finish(report, f, SolverStatus::numerical_failure, Ending::non_finite);
         }
         double step = 1.0;
         bool accepted = false;
+        double trial_value = current;
         for (int halving = 0; halving < 40; ++halving, step *= 0.5) {
           trial_ = z + step * direction_;
           const double trial_f = nlp_.evaluate_values(trial_, eq_trial_, in_trial_);
-          if (std::isfinite(trial_f) && augmented_value(trial_f, eq_trial_, in_trial_) <= current + 1e-4 * step * slope) {
+          if (!std::isfinite(trial_f)) continue;
+          trial_value = augmented_value(trial_f, eq_trial_, in_trial_);
+          if (trial_value <= current + 1e-4 * step * slope) {
             accepted = true;
             break;
           }
@@ -347,6 +354,7 @@ class AugmentedLagrangian {
           break;
         }
         z = trial_;
+        current = trial_value;
         f = evaluate_augmented(z);
         if (!continue_after(report, f)) return finish(report, f, SolverStatus::stopped, Ending::stopped);
       }
