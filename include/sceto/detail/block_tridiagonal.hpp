@@ -139,81 +139,40 @@ class BlockTridiagonal {
   void substitute_columns(int t, double* rows, Eigen::Index stride) const {
     constexpr int rest = B % 4;
     if constexpr (forward) {
-      for (int i0 = 0; i0 + 4 <= B; i0 += 4) forward_tile<4, W>(t, i0, rows, stride);
-      if constexpr (rest > 0) forward_tile<rest, W>(t, B - rest, rows, stride);
+      for (int i0 = 0; i0 + 4 <= B; i0 += 4) substitute_tile<forward, 4, W>(t, i0, rows, stride);
+      if constexpr (rest > 0) substitute_tile<forward, rest, W>(t, B - rest, rows, stride);
     } else {
-      if constexpr (rest > 0) back_tile<rest, W>(t, B - rest, rows, stride);
-      for (int i0 = B - rest - 4; i0 >= 0; i0 -= 4) back_tile<4, W>(t, i0, rows, stride);
+      if constexpr (rest > 0) substitute_tile<forward, rest, W>(t, B - rest, rows, stride);
+      for (int i0 = B - rest - 4; i0 >= 0; i0 -= 4) substitute_tile<forward, 4, W>(t, i0, rows, stride);
     }
   }
 
-  // Rows i0 .. i0 + G - 1 of block t of L y = r, the rows before them solved: r less the
-  // coupling to block t - 1 and the solved rows, then the G x G triangle.
-  template <int G, int W>
-  void forward_tile(int t, int i0, double* rows, Eigen::Index stride) const {
-    const Block& factor = factors_[t];
+  // Rows i0 .. i0 + G - 1 of block t, the rows solved before them (those above in L y = r,
+  // those below in L^T x = y) done: the right-hand side less the coupling to the neighbouring
+  // block and the solved rows, then the G x G triangle. The back substitution reads the
+  // factor and the coupling transposed.
+  template <bool forward, int G, int W>
+  void substitute_tile(int t, int i0, double* rows, Eigen::Index stride) const {
     using Run = Eigen::Matrix<double, W, 1>;
     using ConstRow = Eigen::Map<const Run>;
-    Run sum[G];
-    for (int i = 0; i < G; ++i) sum[i] = ConstRow(rows + (i0 + i) * stride);
-    if (t > 0) {
-      const Block& coupling = couplings_[t - 1];
-      const double* previous = rows - B * stride;
-      for (int k = 0; k < B; ++k) {
-        for (int i = 0; i < G; ++i) {
-          const double c = coupling(i0 + i, k);
-          sum[i].noalias() -= c * ConstRow(previous + k * stride);
-        }
-      }
-    }
-    for (int k = 0; k < i0; ++k) {
-      for (int i = 0; i < G; ++i) {
-        const double c = factor(i0 + i, k);
-        sum[i].noalias() -= c * ConstRow(rows + k * stride);
-      }
-    }
-    for (int i = 0; i < G; ++i) {
-      for (int k = 0; k < i; ++k) {
-        const double c = factor(i0 + i, i0 + k);
-        sum[i].noalias() -= c * sum[k];
-      }
-      const double inverse = inverse_pivots_[t][i0 + i];
-      sum[i] *= inverse;
-      Eigen::Map<Run>(rows + (i0 + i) * stride) = sum[i];
-    }
-  }
-
-  // Rows i0 .. i0 + G - 1 of block t of L^T x = y, the rows after them solved.
-  template <int G, int W>
-  void back_tile(int t, int i0, double* rows, Eigen::Index stride) const {
+    const auto entry = [](const Block& matrix, int i, int k) { return forward ? matrix(i, k) : matrix(k, i); };
     const Block& factor = factors_[t];
-    using Run = Eigen::Matrix<double, W, 1>;
-    using ConstRow = Eigen::Map<const Run>;
     Run sum[G];
     for (int i = 0; i < G; ++i) sum[i] = ConstRow(rows + (i0 + i) * stride);
-    if (t + 1 < blocks()) {
-      const Block& coupling = couplings_[t];
-      const double* next = rows + B * stride;
+    if (forward ? t > 0 : t + 1 < blocks()) {
+      const Block& coupling = couplings_[forward ? t - 1 : t];
+      const double* neighbour = forward ? rows - B * stride : rows + B * stride;
       for (int k = 0; k < B; ++k) {
-        for (int i = 0; i < G; ++i) {
-          const double c = coupling(k, i0 + i);
-          sum[i].noalias() -= c * ConstRow(next + k * stride);
-        }
+        for (int i = 0; i < G; ++i) sum[i].noalias() -= entry(coupling, i0 + i, k) * ConstRow(neighbour + k * stride);
       }
     }
-    for (int k = i0 + G; k < B; ++k) {
-      for (int i = 0; i < G; ++i) {
-        const double c = factor(k, i0 + i);
-        sum[i].noalias() -= c * ConstRow(rows + k * stride);
-      }
+    for (int k = forward ? 0 : i0 + G; k < (forward ? i0 : B); ++k) {
+      for (int i = 0; i < G; ++i) sum[i].noalias() -= entry(factor, i0 + i, k) * ConstRow(rows + k * stride);
     }
-    for (int i = G - 1; i >= 0; --i) {
-      for (int k = i + 1; k < G; ++k) {
-        const double c = factor(i0 + k, i0 + i);
-        sum[i].noalias() -= c * sum[k];
-      }
-      const double inverse = inverse_pivots_[t][i0 + i];
-      sum[i] *= inverse;
+    for (int step = 0; step < G; ++step) {
+      const int i = forward ? step : G - 1 - step;
+      for (int k = forward ? 0 : i + 1; k < (forward ? i : G); ++k) sum[i].noalias() -= entry(factor, i0 + i, i0 + k) * sum[k];
+      sum[i] *= inverse_pivots_[t][i0 + i];
       Eigen::Map<Run>(rows + (i0 + i) * stride) = sum[i];
     }
   }
