@@ -61,6 +61,7 @@ endif()
 target_sources(test_solver PRIVATE $<TARGET_OBJECTS:sceto_allocation_counter>)
 
 sceto_add_test(test_block_tridiagonal detail/test_block_tridiagonal.cpp)
+sceto_add_test(test_condensed_block_tridiagonal detail/test_condensed_block_tridiagonal.cpp)
 sceto_add_test(test_lower_cross_product detail/test_lower_cross_product.cpp)
 sceto_add_test(test_trig detail/test_trig.cpp)
 sceto_add_test(test_symmetric_spectrum detail/test_symmetric_spectrum.cpp)

@@ -9,7 +9,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 
-#include <sceto/detail/block_tridiagonal.hpp>
+#include <sceto/detail/condensed_block_tridiagonal.hpp>
 #include <sceto/detail/lower_cross_product.hpp>
 #include <sceto/detail/symmetric_spectrum.hpp>
 #include <sceto/detail/segment_minimum.hpp>
@@ -31,7 +31,8 @@ namespace sceto::detail {
 // closed form (the norm of an affine function of the segment parameter). Every term couples at
 // most two consecutive blocks except the
 // ergodic metric, whose Gauss-Newton Hessian 2 w_E J^T Lambda J has rank K^V; a Newton step
-// factorises the block-tridiagonal part and adds the low-rank part by the Woodbury identity.
+// factorises the block-tridiagonal part, with each step's controls condensed into its states,
+// and adds the low-rank part by the Woodbury identity.
 template <class Model, class Basis>
 class TranscribedProblem {
  public:
@@ -100,7 +101,8 @@ class TranscribedProblem {
     B_.resize(T - 1);
     matrix_.resize(T);
     low_rank_.resize(samples * P, modes);
-    solved_low_rank_.resize(T * block, modes);
+    solved_low_rank_.resize(T * n, modes);
+    correction_.resize(T * block);
     solved_positions_.resize(samples * P, modes);
     direction_positions_.resize(samples * P);
     capacitance_.setZero(modes, modes);
@@ -213,19 +215,21 @@ class TranscribedProblem {
     if (!matrix_.factorize()) return false;
     if (problem_.weights().ergodic > 0.0) {
       // (B + U U^T)^-1 = B^-1 - X (I + U^T X)^-1 X^T with X = B^-1 U. U is non-zero only on the
-      // position rows, so U^T X reduces to those rows. U and X are row-major: Eigen's banded
-      // solves run faster on row-major slices, and the capacitance reads both by rows.
+      // position rows, so X needs the states' condensed matrix alone (its rows on the controls
+      // follow from those on the states when a solve needs them) and U^T X reduces to the
+      // position rows. U and X are row-major: the banded solves run in register tiles on
+      // row-major columns, and the capacitance reads both by rows.
       solved_low_rank_.setZero();
       for (int t = 0; t < horizon_; ++t) {
         for (int r = 0; r < robots; ++r) {
-          solved_low_rank_.template middleRows<P>(position_index(t, r)) = low_rank_.template middleRows<P>(sample(t, r) * P);
+          solved_low_rank_.template middleRows<P>(state_index(t, r)) = low_rank_.template middleRows<P>(sample(t, r) * P);
         }
       }
-      matrix_.solve_in_place(solved_low_rank_);
+      matrix_.solve_states_in_place(solved_low_rank_);
       for (int t = 0; t < horizon_; ++t) {
         for (int r = 0; r < robots; ++r) {
           solved_positions_.template middleRows<P>(sample(t, r) * P) =
-              solved_low_rank_.template middleRows<P>(position_index(t, r));
+              solved_low_rank_.template middleRows<P>(state_index(t, r));
         }
       }
       capacitance_.setIdentity();
@@ -261,7 +265,12 @@ class TranscribedProblem {
       gather_positions(direction, direction_positions_);
       projected_.noalias() = low_rank_.transpose() * direction_positions_;
       capacitance_factor_.solveInPlace(projected_);
-      direction.noalias() -= solved_low_rank_ * projected_;
+      // X projected_ on the states, then on the controls from the states.
+      for (int t = 0; t < horizon_; ++t) {
+        correction_.template segment<n>(t * block).noalias() = solved_low_rank_.template middleRows<n>(t * n) * projected_;
+      }
+      matrix_.controls_from_states(correction_);
+      direction -= correction_;
     }
   }
 
@@ -275,6 +284,8 @@ class TranscribedProblem {
   // Where robot r's position at step t sits in z, and its column in the metric's samples
   // (robot-major, so that the metric of all samples is that of the robots' averaged c_k).
   static Eigen::Index position_index(int t, int r) { return static_cast<Eigen::Index>(t) * block + r * robot_n; }
+  // The same among the states alone, as the condensed matrix orders them.
+  static Eigen::Index state_index(int t, int r) { return static_cast<Eigen::Index>(t) * n + r * robot_n; }
   int sample(int t, int r) const { return r * horizon_ + t; }
 
   void gather_positions(const Eigen::VectorXd& z, Eigen::VectorXd& out) const {
@@ -744,11 +755,12 @@ class TranscribedProblem {
   Eigen::Matrix<double, P, Eigen::Dynamic> separation_gradients_, pair_now_, pair_next_;
   std::vector<typename Model::StateJacobian> A_;
   std::vector<typename Model::ControlJacobian> B_;
-  BlockTridiagonal<block> matrix_;
-  // The ergodic factor U on the position rows only (N T P x K^V), B^-1 U on all rows and on
-  // the position rows alone.
+  CondensedBlockTridiagonal<n, m> matrix_;
+  // The ergodic factor U on the position rows only (N T P x K^V), B^-1 U on the states' rows
+  // (T n x K^V) and on the position rows alone.
   using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   RowMajorMatrix low_rank_, solved_low_rank_, solved_positions_;
+  Eigen::VectorXd correction_;  // X (I + U^T X)^-1 U^T d of a solve
   Eigen::MatrixXd capacitance_;
   Eigen::VectorXd direction_positions_;
   Eigen::LLT<Eigen::MatrixXd> capacitance_factor_;

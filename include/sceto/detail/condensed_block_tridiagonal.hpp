@@ -1,0 +1,142 @@
+#pragma once
+
+#include <stdexcept>
+#include <vector>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+#include <sceto/detail/block_tridiagonal.hpp>
+
+namespace sceto::detail {
+
+// A symmetric positive definite block-tridiagonal matrix over stages v_t = [x_t; u_t] of N
+// states and M controls whose coupling between consecutive stages reaches the next stage's
+// states only: in every sub-diagonal block S_t = A(t+1, t) the rows of u_{t+1} are zero. That
+// is the direct transcription's Newton matrix, where u_t enters its own cost and bounds and
+// the dynamics of step t alone. Eliminating each u_t (its block D_uu is positive definite when
+// A is) leaves a block-tridiagonal matrix K over the states alone, with N x N blocks, as a
+// Riccati recursion condenses an optimal control problem:
+//   K_tt      = D_xx,t - D_ux,t^T G_t - S_xu,t-1 H_t-1,   G_t = D_uu,t^-1 D_ux,t,
+//   K_t+1,t   = S_xx,t - S_xu,t G_t,                       H_t = D_uu,t^-1 S_xu,t^T,
+// with S_xx, S_xu the state and control columns of S_t's state rows. A right-hand side that is
+// zero on the controls (the ergodic term's Woodbury columns live on the positions) is then
+// solved by K alone, at N^2 where the joint stage costs (N + M)^2 per column and stage.
+template <int N, int M>
+class CondensedBlockTridiagonal {
+ public:
+  static constexpr int B = N + M;
+  using Block = Eigen::Matrix<double, B, B>;
+
+  void resize(int blocks) {
+    diagonal.resize(blocks);
+    sub_diagonal.resize(blocks > 0 ? blocks - 1 : 0);
+    controls_.resize(blocks);
+    from_states_.resize(blocks);
+    to_next_states_.resize(blocks > 0 ? blocks - 1 : 0);
+    states_.resize(blocks);
+    condensed_.resize(static_cast<Eigen::Index>(blocks) * N);
+  }
+
+  int blocks() const { return static_cast<int>(diagonal.size()); }
+
+  void set_zero() {
+    for (auto& d : diagonal) d.setZero();
+    for (auto& s : sub_diagonal) s.setZero();
+  }
+
+  // Factorises the controls' blocks and the condensed matrix; false when one of them is not
+  // positive definite, that is when A is not (the caller then regularises and tries again).
+  // Throws std::logic_error on a sub-diagonal block that couples the next stage's controls.
+  bool factorize() {
+    const int n = blocks();
+    for (int t = 0; t + 1 < n; ++t) {
+      if ((sub_diagonal[t].template bottomRows<M>().array() != 0.0).any()) {
+        throw std::logic_error("CondensedBlockTridiagonal: a sub-diagonal block couples the next stage's controls");
+      }
+    }
+    for (int t = 0; t < n; ++t) states_.diagonal[t] = diagonal[t].template topLeftCorner<N, N>();
+    for (int t = 0; t + 1 < n; ++t) states_.sub_diagonal[t] = sub_diagonal[t].template topLeftCorner<N, N>();
+    for (int t = 0; t < n; ++t) {
+      controls_[t].compute(diagonal[t].template bottomRightCorner<M, M>());
+      if (controls_[t].info() != Eigen::Success) return false;
+      const auto control_state = diagonal[t].template bottomLeftCorner<M, N>();
+      from_states_[t] = controls_[t].solve(control_state);
+      states_.diagonal[t].noalias() -= control_state.transpose() * from_states_[t];
+      if (t + 1 < n) {
+        const auto next_state_control = sub_diagonal[t].template topRightCorner<N, M>();
+        to_next_states_[t] = controls_[t].solve(next_state_control.transpose());
+        states_.sub_diagonal[t].noalias() -= next_state_control * from_states_[t];
+        states_.diagonal[t + 1].noalias() -= next_state_control * to_next_states_[t];
+      }
+    }
+    return states_.factorize();
+  }
+
+  // out = A x, with the stored blocks (factorize() keeps them).
+  void multiply(const Eigen::VectorXd& x, Eigen::VectorXd& out) const {
+    const int n = blocks();
+    for (int t = 0; t < n; ++t) {
+      auto row = out.template segment<B>(t * B);
+      row.noalias() = diagonal[t] * x.template segment<B>(t * B);
+      if (t > 0) row.noalias() += sub_diagonal[t - 1] * x.template segment<B>((t - 1) * B);
+      if (t + 1 < n) row.noalias() += sub_diagonal[t].transpose() * x.template segment<B>((t + 1) * B);
+    }
+  }
+
+  // Solves A v = r in place for one right-hand side of blocks() * (N + M) rows: condense the
+  // controls' part into the states', solve K, then recover each u_t from its row,
+  //   u_t = D_uu,t^-1 r_u,t - G_t x_t - H_t x_t+1.
+  void solve_in_place(Eigen::VectorXd& rhs) {
+    const int n = blocks();
+    for (int t = 0; t < n; ++t) {
+      auto state = condensed_.template segment<N>(t * N);
+      state = rhs.template segment<N>(t * B);
+      state.noalias() -= from_states_[t].transpose() * rhs.template segment<M>(t * B + N);
+      if (t > 0) state.noalias() -= to_next_states_[t - 1].transpose() * rhs.template segment<M>((t - 1) * B + N);
+    }
+    states_.solve_in_place(condensed_);
+    for (int t = 0; t < n; ++t) {
+      rhs.template segment<N>(t * B) = condensed_.template segment<N>(t * N);
+      Eigen::Matrix<double, M, 1> control = rhs.template segment<M>(t * B + N);
+      controls_[t].solveInPlace(control);
+      rhs.template segment<M>(t * B + N) = control;
+    }
+    recover_controls(rhs, false);
+  }
+
+  // Solves K X = R in place for R of blocks() * N rows, the states' rows of A's right-hand
+  // side, any number of columns: X is then the states' rows of A^-1 [R; 0], zero on the
+  // controls.
+  template <class Derived>
+  void solve_states_in_place(Eigen::MatrixBase<Derived>& rhs) const {
+    states_.solve_in_place(rhs);
+  }
+
+  // Given in v's state rows the states of A^-1 r for an r that is zero on the controls, writes
+  // the controls of that solution into v's control rows.
+  void controls_from_states(Eigen::VectorXd& v) const { recover_controls(v, true); }
+
+  std::vector<Block> diagonal;
+  std::vector<Block> sub_diagonal;
+
+ private:
+  std::vector<Eigen::LLT<Eigen::Matrix<double, M, M>>> controls_;
+  std::vector<Eigen::Matrix<double, M, N>> from_states_;     // G_t
+  std::vector<Eigen::Matrix<double, M, N>> to_next_states_;  // H_t
+  BlockTridiagonal<N> states_;                               // K, factorised
+  Eigen::VectorXd condensed_;
+
+  // v's control rows, holding D_uu^-1 r_u (or nothing, when replace), less G_t x_t + H_t x_t+1.
+  void recover_controls(Eigen::VectorXd& v, bool replace) const {
+    const int n = blocks();
+    for (int t = 0; t < n; ++t) {
+      auto control = v.template segment<M>(t * B + N);
+      if (replace) control.setZero();
+      control.noalias() -= from_states_[t] * v.template segment<N>(t * B);
+      if (t + 1 < n) control.noalias() -= to_next_states_[t] * v.template segment<N>((t + 1) * B);
+    }
+  }
+};
+
+}  // namespace sceto::detail

@@ -1,0 +1,73 @@
+#include <catch2/catch.hpp>
+
+#include <stdexcept>
+
+#include <Eigen/Cholesky>
+
+#include <sceto/detail/condensed_block_tridiagonal.hpp>
+
+// Stages of N states and M controls, coupled to the next stage's states only; the condensed
+// solves must agree with a dense factorisation of the whole matrix.
+TEMPLATE_TEST_CASE_SIG("condensed block-tridiagonal solves like a dense factorisation", "", ((int N, int M), N, M),
+                       (2, 2), (4, 2), (3, 5), (8, 8)) {
+  constexpr int B = N + M;
+  using Block = Eigen::Matrix<double, B, B>;
+  const int blocks = 7;
+  sceto::detail::CondensedBlockTridiagonal<N, M> banded;
+  banded.resize(blocks);
+  Eigen::MatrixXd dense = Eigen::MatrixXd::Zero(B * blocks, B * blocks);
+  std::srand(11);
+  for (int t = 0; t < blocks; ++t) {
+    const Block r = Block::Random();
+    banded.diagonal[t] = r * r.transpose() + 4.0 * B * Block::Identity();
+    dense.block<B, B>(B * t, B * t) = banded.diagonal[t];
+    if (t + 1 < blocks) {
+      banded.sub_diagonal[t].setZero();
+      banded.sub_diagonal[t].template topRows<N>().setRandom();
+      dense.block<B, B>(B * (t + 1), B * t) = banded.sub_diagonal[t];
+      dense.block<B, B>(B * t, B * (t + 1)) = banded.sub_diagonal[t].transpose();
+    }
+  }
+  REQUIRE(banded.factorize());
+  const Eigen::LLT<Eigen::MatrixXd> reference(dense);
+
+  Eigen::VectorXd vector = Eigen::VectorXd::Random(B * blocks);
+  const Eigen::VectorXd expected_vector = reference.solve(vector);
+  banded.solve_in_place(vector);
+  CHECK((vector - expected_vector).cwiseAbs().maxCoeff() < 1e-12);
+
+  // Right-hand sides zero on the controls: the states' rows by K alone (row-major, as the
+  // solver's low-rank factor is stored), the controls recovered from them.
+  Eigen::MatrixXd full = Eigen::MatrixXd::Zero(B * blocks, 13);
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> states(N * blocks, 13);
+  states.setRandom();
+  for (int t = 0; t < blocks; ++t) full.middleRows<N>(B * t) = states.middleRows<N>(N * t);
+  const Eigen::MatrixXd expected = reference.solve(full);
+  banded.solve_states_in_place(states);
+  for (int t = 0; t < blocks; ++t) {
+    CHECK((states.middleRows<N>(N * t) - expected.middleRows<N>(B * t)).cwiseAbs().maxCoeff() < 1e-12);
+  }
+  Eigen::VectorXd column = Eigen::VectorXd::Constant(B * blocks, 99.0);  // controls overwritten
+  for (int t = 0; t < blocks; ++t) column.segment<N>(B * t) = states.col(4).segment<N>(N * t);
+  banded.controls_from_states(column);
+  CHECK((column - expected.col(4)).cwiseAbs().maxCoeff() < 1e-12);
+
+  // The product uses the stored blocks, which factorising keeps.
+  const Eigen::VectorXd x = Eigen::VectorXd::Random(B * blocks);
+  Eigen::VectorXd product(B * blocks);
+  banded.multiply(x, product);
+  CHECK((product - dense * x).cwiseAbs().maxCoeff() < 1e-12);
+
+  // Not positive definite: through a control block, and through the condensed states alone
+  // (a positive definite D_uu whose Schur complement is not).
+  banded.diagonal[3].template bottomRightCorner<M, M>() = -Eigen::Matrix<double, M, M>::Identity();
+  CHECK_FALSE(banded.factorize());
+  banded.diagonal[3] = Block::Identity();
+  banded.diagonal[3].template bottomLeftCorner<M, N>().setConstant(2.0);
+  banded.diagonal[3].template topRightCorner<N, M>().setConstant(2.0);
+  CHECK_FALSE(banded.factorize());
+
+  // A coupling to the next stage's controls breaks the structure the condensing relies on.
+  banded.sub_diagonal[2](B - 1, 0) = 1.0;
+  CHECK_THROWS_AS(banded.factorize(), std::logic_error);
+}
