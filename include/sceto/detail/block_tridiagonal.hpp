@@ -7,6 +7,20 @@
 
 namespace sceto::detail {
 
+// out = A x for the symmetric block-tridiagonal A of these diagonal and sub-diagonal blocks.
+template <int B>
+void block_tridiagonal_product(const std::vector<Eigen::Matrix<double, B, B>>& diagonal,
+                               const std::vector<Eigen::Matrix<double, B, B>>& sub_diagonal, const Eigen::VectorXd& x,
+                               Eigen::VectorXd& out) {
+  const int n = static_cast<int>(diagonal.size());
+  for (int t = 0; t < n; ++t) {
+    auto row = out.template segment<B>(t * B);
+    row.noalias() = diagonal[t] * x.template segment<B>(t * B);
+    if (t > 0) row.noalias() += sub_diagonal[t - 1] * x.template segment<B>((t - 1) * B);
+    if (t + 1 < n) row.noalias() += sub_diagonal[t].transpose() * x.template segment<B>((t + 1) * B);
+  }
+}
+
 // Cholesky factorisation of a symmetric positive definite block-tridiagonal matrix with
 // blocks of compile-time size B: diagonal blocks D_t and sub-diagonal blocks S_t = A(t+1, t).
 // This is the time-banded part of the transcribed problem's Hessian: every cost term and
@@ -53,13 +67,7 @@ class BlockTridiagonal {
 
   // out = A x, with the stored blocks (factorize() keeps them).
   void multiply(const Eigen::VectorXd& x, Eigen::VectorXd& out) const {
-    const int n = blocks();
-    for (int t = 0; t < n; ++t) {
-      auto row = out.template segment<B>(t * B);
-      row.noalias() = diagonal[t] * x.template segment<B>(t * B);
-      if (t > 0) row.noalias() += sub_diagonal[t - 1] * x.template segment<B>((t - 1) * B);
-      if (t + 1 < n) row.noalias() += sub_diagonal[t].transpose() * x.template segment<B>((t + 1) * B);
-    }
+    block_tridiagonal_product(diagonal, sub_diagonal, x, out);
   }
 
   // Solves A X = R in place for R with blocks() * B rows and any number of columns.

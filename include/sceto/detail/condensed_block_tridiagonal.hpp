@@ -75,13 +75,7 @@ class CondensedBlockTridiagonal {
 
   // out = A x, with the stored blocks (factorize() keeps them).
   void multiply(const Eigen::VectorXd& x, Eigen::VectorXd& out) const {
-    const int n = blocks();
-    for (int t = 0; t < n; ++t) {
-      auto row = out.template segment<B>(t * B);
-      row.noalias() = diagonal[t] * x.template segment<B>(t * B);
-      if (t > 0) row.noalias() += sub_diagonal[t - 1] * x.template segment<B>((t - 1) * B);
-      if (t + 1 < n) row.noalias() += sub_diagonal[t].transpose() * x.template segment<B>((t + 1) * B);
-    }
+    block_tridiagonal_product(diagonal, sub_diagonal, x, out);
   }
 
   // Solves A v = r in place for one right-hand side of blocks() * (N + M) rows: condense the
