@@ -3699,9 +3699,9 @@ class AugmentedLagrangian {
 
 // begin file include/sceto/detail/block_tridiagonal.hpp
 
+#include <cmath>
 #include <vector>
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
 
 namespace sceto::detail {
@@ -3718,6 +3718,29 @@ void block_tridiagonal_product(const std::vector<Eigen::Matrix<double, B, B>>& d
     if (t > 0) row.noalias() += sub_diagonal[t - 1] * x.template segment<B>((t - 1) * B);
     if (t + 1 < n) row.noalias() += sub_diagonal[t].transpose() * x.template segment<B>((t + 1) * B);
   }
+}
+
+// The lower Cholesky factor of a symmetric B x B matrix a (its upper triangle is not read) and
+// the inverses of the factor's diagonal; false when a is not numerically positive definite.
+// Written out for the time steps' small fixed-size blocks, where Eigen's LLT and triangular
+// solves dispatch to kernels built for large matrices.
+template <int B, class Derived>
+bool fixed_size_cholesky(const Eigen::MatrixBase<Derived>& a, Eigen::Matrix<double, B, B>& factor,
+                         Eigen::Matrix<double, B, 1>& inverse_diagonal) {
+  factor.setZero();
+  for (int j = 0; j < B; ++j) {
+    double pivot = a(j, j);
+    for (int k = 0; k < j; ++k) pivot -= factor(j, k) * factor(j, k);
+    if (!(pivot > 0.0) || !std::isfinite(pivot)) return false;
+    factor(j, j) = std::sqrt(pivot);
+    inverse_diagonal[j] = 1.0 / factor(j, j);
+    for (int i = j + 1; i < B; ++i) {
+      double sum = a(i, j);
+      for (int k = 0; k < j; ++k) sum -= factor(i, k) * factor(j, k);
+      factor(i, j) = sum * inverse_diagonal[j];
+    }
+  }
+  return true;
 }
 
 // Cholesky factorisation of a symmetric positive definite block-tridiagonal matrix with
@@ -3751,14 +3774,18 @@ class BlockTridiagonal {
   bool factorize() {
     Block pivot = diagonal[0];
     for (int t = 0; t < blocks(); ++t) {
-      Eigen::LLT<Block> llt(pivot);
-      if (llt.info() != Eigen::Success) return false;
-      factors_[t] = llt.matrixL();
-      inverse_pivots_[t] = factors_[t].diagonal().cwiseInverse();
+      if (!fixed_size_cholesky(pivot, factors_[t], inverse_pivots_[t])) return false;
       if (t + 1 < blocks()) {
-        // M_t = S_t L_t^-T, then the next pivot D_{t+1} - M_t M_t^T.
-        couplings_[t] = factors_[t].template triangularView<Eigen::Lower>().solve(sub_diagonal[t].transpose()).transpose();
-        pivot = diagonal[t + 1] - couplings_[t] * couplings_[t].transpose();
+        // M_t = S_t L_t^-T, column by column of M_t L_t^T = S_t, then the next pivot
+        // D_{t+1} - M_t M_t^T.
+        Block& coupling = couplings_[t];
+        for (int j = 0; j < B; ++j) {
+          Vector column = sub_diagonal[t].col(j);
+          for (int k = 0; k < j; ++k) column -= factors_[t](j, k) * coupling.col(k);
+          coupling.col(j) = column * inverse_pivots_[t][j];
+        }
+        pivot = diagonal[t + 1];
+        pivot.noalias() -= coupling.lazyProduct(coupling.transpose());
       }
     }
     return true;
@@ -3772,56 +3799,19 @@ class BlockTridiagonal {
   // Solves A X = R in place for R with blocks() * B rows and any number of columns.
   template <class Derived>
   void solve_in_place(Eigen::MatrixBase<Derived>& rhs) const {
-    const int n = blocks();
-    if constexpr (Derived::ColsAtCompileTime == 1) {
-      // A single column (every conjugate-gradient iteration) runs on fixed-size copies with
-      // the substitutions written out: Eigen's triangular solve of a 4-vector costs several
-      // times the arithmetic.
-      Vector x;
-      for (int t = 0; t < n; ++t) {
-        x = rhs.template segment<B>(t * B);
-        if (t > 0) x.noalias() -= couplings_[t - 1] * rhs.template segment<B>((t - 1) * B);
-        for (int i = 0; i < B; ++i) {
-          double sum = x[i];
-          for (int k = 0; k < i; ++k) sum -= factors_[t](i, k) * x[k];
-          x[i] = sum * inverse_pivots_[t][i];
-        }
-        rhs.template segment<B>(t * B) = x;
-      }
-      for (int t = n - 1; t >= 0; --t) {
-        x = rhs.template segment<B>(t * B);
-        if (t + 1 < n) x.noalias() -= couplings_[t].transpose() * rhs.template segment<B>((t + 1) * B);
-        for (int i = B - 1; i >= 0; --i) {
-          double sum = x[i];
-          for (int k = i + 1; k < B; ++k) sum -= factors_[t](k, i) * x[k];
-          x[i] = sum * inverse_pivots_[t][i];
-        }
-        rhs.template segment<B>(t * B) = x;
-      }
-      return;
-    }
-    if constexpr (Derived::IsRowMajor && (Derived::Flags & Eigen::DirectAccessBit)) {
-      // Row-major columns (the solver's low-rank factor) in register tiles of four rows by
-      // eight columns: each coefficient of the factors is read once per tile and applied to a
-      // run of columns, where Eigen's general products and triangular solves spent more on
-      // packing and blocking than on the arithmetic at these sizes.
-      if (rhs.size() == 0) return;
-      double* data = rhs.derived().data();
-      const Eigen::Index stride = rhs.outerStride(), columns = rhs.cols();
-      for (int t = 0; t < n; ++t) substitute_block<true>(t, data + static_cast<Eigen::Index>(t) * B * stride, stride, columns);
-      for (int t = n - 1; t >= 0; --t) substitute_block<false>(t, data + static_cast<Eigen::Index>(t) * B * stride, stride, columns);
-      return;
-    }
-    for (int t = 0; t < n; ++t) {
-      auto block = rhs.template middleRows<B>(t * B);
-      if (t > 0) block.noalias() -= couplings_[t - 1] * rhs.template middleRows<B>((t - 1) * B);
-      factors_[t].template triangularView<Eigen::Lower>().solveInPlace(block);
-    }
-    for (int t = n - 1; t >= 0; --t) {
-      auto block = rhs.template middleRows<B>(t * B);
-      if (t + 1 < n) block.noalias() -= couplings_[t].transpose() * rhs.template middleRows<B>((t + 1) * B);
-      factors_[t].transpose().template triangularView<Eigen::Upper>().solveInPlace(block);
-    }
+    substitute_in_place<true>(rhs);
+    substitute_in_place<false>(rhs);
+  }
+
+  // The two halves of solve_in_place() with A = L L^T: Y = L^-1 R, and X = L^-T Y. A symmetric
+  // low-rank update U U^T of A needs only L^-1 U (its capacitance is I + (L^-1 U)^T L^-1 U).
+  template <class Derived>
+  void forward_substitute_in_place(Eigen::MatrixBase<Derived>& rhs) const {
+    substitute_in_place<true>(rhs);
+  }
+  template <class Derived>
+  void back_substitute_in_place(Eigen::MatrixBase<Derived>& rhs) const {
+    substitute_in_place<false>(rhs);
   }
 
   std::vector<Block> diagonal;
@@ -3831,6 +3821,67 @@ class BlockTridiagonal {
   std::vector<Block> factors_;
   std::vector<Vector> inverse_pivots_;  // 1 / diag(L_t)
   std::vector<Block> couplings_;
+
+  // The forward (L Y = R) or the back (L^T X = Y) substitution over every block.
+  template <bool forward, class Derived>
+  void substitute_in_place(Eigen::MatrixBase<Derived>& rhs) const {
+    const int n = blocks();
+    if constexpr (Derived::ColsAtCompileTime == 1) {
+      // A single column (every conjugate-gradient iteration) runs on fixed-size copies with
+      // the substitutions written out: Eigen's triangular solve of a 4-vector costs several
+      // times the arithmetic.
+      Vector x;
+      if constexpr (forward) {
+        for (int t = 0; t < n; ++t) {
+          x = rhs.template segment<B>(t * B);
+          if (t > 0) x.noalias() -= couplings_[t - 1].lazyProduct(rhs.template segment<B>((t - 1) * B));
+          for (int i = 0; i < B; ++i) {
+            double sum = x[i];
+            for (int k = 0; k < i; ++k) sum -= factors_[t](i, k) * x[k];
+            x[i] = sum * inverse_pivots_[t][i];
+          }
+          rhs.template segment<B>(t * B) = x;
+        }
+      } else {
+        for (int t = n - 1; t >= 0; --t) {
+          x = rhs.template segment<B>(t * B);
+          if (t + 1 < n) x.noalias() -= couplings_[t].transpose().lazyProduct(rhs.template segment<B>((t + 1) * B));
+          for (int i = B - 1; i >= 0; --i) {
+            double sum = x[i];
+            for (int k = i + 1; k < B; ++k) sum -= factors_[t](k, i) * x[k];
+            x[i] = sum * inverse_pivots_[t][i];
+          }
+          rhs.template segment<B>(t * B) = x;
+        }
+      }
+    } else if constexpr (Derived::IsRowMajor && (Derived::Flags & Eigen::DirectAccessBit)) {
+      // Row-major columns (the solver's low-rank factor) in register tiles of four rows by
+      // eight columns: each coefficient of the factors is read once per tile and applied to a
+      // run of columns, where Eigen's general products and triangular solves spent more on
+      // packing and blocking than on the arithmetic at these sizes.
+      if (rhs.size() == 0) return;
+      double* data = rhs.derived().data();
+      const Eigen::Index stride = rhs.outerStride(), columns = rhs.cols();
+      if constexpr (forward) {
+        for (int t = 0; t < n; ++t) substitute_block<true>(t, data + static_cast<Eigen::Index>(t) * B * stride, stride, columns);
+      } else {
+        for (int t = n - 1; t >= 0; --t) substitute_block<false>(t, data + static_cast<Eigen::Index>(t) * B * stride, stride, columns);
+      }
+    } else if constexpr (forward) {
+      for (int t = 0; t < n; ++t) {
+        auto block = rhs.template middleRows<B>(t * B);
+        if (t > 0) block.noalias() -= couplings_[t - 1] * rhs.template middleRows<B>((t - 1) * B);
+        factors_[t].template triangularView<Eigen::Lower>().solveInPlace(block);
+      }
+    } else {
+      for (int t = n - 1; t >= 0; --t) {
+        auto block = rhs.template middleRows<B>(t * B);
+        if (t + 1 < n) block.noalias() -= couplings_[t].transpose() * rhs.template middleRows<B>((t + 1) * B);
+        factors_[t].transpose().template triangularView<Eigen::Upper>().solveInPlace(block);
+      }
+    }
+  }
+
 
   // Block t of the forward (L y = r) or back (L^T x = y) substitution on every column of a
   // row-major right-hand side whose block starts at rows and whose rows lie stride apart.
@@ -3962,6 +4013,14 @@ class CondensedBlockTridiagonal {
   // controls' part into the states', solve K, then recover each u_t from its row,
   //   u_t = D_uu,t^-1 r_u,t - G_t x_t - H_t x_t+1.
   void solve_in_place(Eigen::VectorXd& rhs) {
+    solve_in_place(rhs, [](Eigen::VectorXd&) {});
+  }
+
+  // The same for A + U U^T with U zero on the controls, K = L L^T and between(w) replacing w,
+  // the states' forward substitution L^-1 r, by (I + V V^T)^-1 w for V = L^-1 U: the states'
+  // block of the update is L (I + V V^T) L^T, and the controls condense as they do for A.
+  template <class Between>
+  void solve_in_place(Eigen::VectorXd& rhs, const Between& between) {
     const int n = blocks();
     for (int t = 0; t < n; ++t) {
       auto state = condensed_.template segment<N>(t * N);
@@ -3969,7 +4028,9 @@ class CondensedBlockTridiagonal {
       state.noalias() -= from_states_[t].transpose() * rhs.template segment<M>(t * B + N);
       if (t > 0) state.noalias() -= to_next_states_[t - 1].transpose() * rhs.template segment<M>((t - 1) * B + N);
     }
-    states_.solve_in_place(condensed_);
+    states_.forward_substitute_in_place(condensed_);
+    between(condensed_);
+    states_.back_substitute_in_place(condensed_);
     for (int t = 0; t < n; ++t) {
       rhs.template segment<N>(t * B) = condensed_.template segment<N>(t * N);
       Eigen::Matrix<double, M, 1> control = rhs.template segment<M>(t * B + N);
@@ -3977,6 +4038,13 @@ class CondensedBlockTridiagonal {
       rhs.template segment<M>(t * B + N) = control;
     }
     recover_controls(rhs, false);
+  }
+
+  // V = L^-1 R in place, K = L L^T, for R of blocks() * N rows (the states'), any number of
+  // columns.
+  template <class Derived>
+  void forward_substitute_states_in_place(Eigen::MatrixBase<Derived>& rhs) const {
+    states_.forward_substitute_in_place(rhs);
   }
 
   // Solves K X = R in place for R of blocks() * N rows, the states' rows of A's right-hand
@@ -4151,8 +4219,11 @@ class TranscribedProblem {
     matrix_.resize(T);
     low_rank_.resize(samples * P, modes);
     solved_low_rank_.resize(T * n, modes);
-    correction_.resize(T * block);
-    solved_positions_.resize(samples * P, modes);
+    if constexpr (!positions_are_states) {
+      correction_.resize(T * block);
+      state_correction_.resize(T * n);
+      solved_positions_.resize(samples * P, modes);
+    }
     direction_positions_.resize(samples * P);
     capacitance_.setZero(modes, modes);
     projected_.resize(modes);
@@ -4251,7 +4322,7 @@ class TranscribedProblem {
       direction_positions_.noalias() = low_rank_ * projected_;
       for (int t = 0; t < horizon_; ++t) {
         for (int r = 0; r < robots; ++r) {
-          out.template segment<P>(position_index(t, r)) += direction_positions_.template segment<P>(sample(t, r) * P);
+          out.template segment<P>(position_index(t, r)) += direction_positions_.template segment<P>(position_row(t, r));
         }
       }
     }
@@ -4263,26 +4334,37 @@ class TranscribedProblem {
     assemble(y_in, w_eq, w_in, delta);
     if (!matrix_.factorize()) return false;
     if (problem_.weights().ergodic > 0.0) {
-      // (B + U U^T)^-1 = B^-1 - X (I + U^T X)^-1 X^T with X = B^-1 U. U is non-zero only on the
-      // position rows, so X needs the states' condensed matrix alone (its rows on the controls
-      // follow from those on the states when a solve needs them) and U^T X reduces to the
-      // position rows. U and X are row-major: the banded solves run in register tiles on
-      // row-major columns, and the capacitance reads both by rows.
-      solved_low_rank_.setZero();
-      for (int t = 0; t < horizon_; ++t) {
-        for (int r = 0; r < robots; ++r) {
-          solved_low_rank_.template middleRows<P>(state_index(t, r)) = low_rank_.template middleRows<P>(sample(t, r) * P);
+      // U is non-zero only on the position rows, so the Woodbury identity needs the states'
+      // condensed matrix K = L L^T alone. Where the positions are the whole state (single
+      // integrators and their teams), U lives on K's rows as it is, and the update is
+      // symmetric: K + U U^T = L (I + V V^T) L^T with V = L^-1 U, so the 64 columns take the
+      // forward substitution only and a solve corrects between its two halves. Otherwise
+      // (B + U U^T)^-1 = B^-1 - X (I + U^T X)^-1 X^T with X = B^-1 U, whose rows on the
+      // controls follow from those on the states when a solve needs them, and U^T X reduces to
+      // the position rows, fewer than V's. U, V and X are row-major: the banded solves run in
+      // register tiles on row-major columns, and the capacitance reads both by rows.
+      if constexpr (positions_are_states) {
+        solved_low_rank_ = low_rank_;
+        matrix_.forward_substitute_states_in_place(solved_low_rank_);
+        capacitance_.setIdentity();
+        add_lower_cross_product(solved_low_rank_, solved_low_rank_, capacitance_);
+      } else {
+        solved_low_rank_.setZero();
+        for (int t = 0; t < horizon_; ++t) {
+          for (int r = 0; r < robots; ++r) {
+            solved_low_rank_.template middleRows<P>(state_index(t, r)) = low_rank_.template middleRows<P>(position_row(t, r));
+          }
         }
-      }
-      matrix_.solve_states_in_place(solved_low_rank_);
-      for (int t = 0; t < horizon_; ++t) {
-        for (int r = 0; r < robots; ++r) {
-          solved_positions_.template middleRows<P>(sample(t, r) * P) =
-              solved_low_rank_.template middleRows<P>(state_index(t, r));
+        matrix_.solve_states_in_place(solved_low_rank_);
+        for (int t = 0; t < horizon_; ++t) {
+          for (int r = 0; r < robots; ++r) {
+            solved_positions_.template middleRows<P>(position_row(t, r)) =
+                solved_low_rank_.template middleRows<P>(state_index(t, r));
+          }
         }
+        capacitance_.setIdentity();
+        add_lower_cross_product(low_rank_, solved_positions_, capacitance_);
       }
-      capacitance_.setIdentity();
-      add_lower_cross_product(low_rank_, solved_positions_, capacitance_);
       capacitance_factor_.compute(capacitance_);
       if (capacitance_factor_.info() != Eigen::Success) return false;
     }
@@ -4309,15 +4391,25 @@ class TranscribedProblem {
   // direction = M^-1 rhs with the matrix M of the last successful newton_direction().
   void solve_newton(const Eigen::VectorXd& rhs, Eigen::VectorXd& direction) {
     direction = rhs;
-    matrix_.solve_in_place(direction);
-    if (problem_.weights().ergodic > 0.0) {
+    if (!(problem_.weights().ergodic > 0.0)) {
+      matrix_.solve_in_place(direction);
+      return;
+    }
+    if constexpr (positions_are_states) {
+      // (I + V V^T)^-1 w = w - V (I + V^T V)^-1 V^T w between the substitutions.
+      matrix_.solve_in_place(direction, [this](Eigen::VectorXd& w) {
+        projected_.noalias() = solved_low_rank_.transpose() * w;
+        capacitance_factor_.solveInPlace(projected_);
+        w.noalias() -= solved_low_rank_ * projected_;
+      });
+    } else {
+      matrix_.solve_in_place(direction);
       gather_positions(direction, direction_positions_);
       projected_.noalias() = low_rank_.transpose() * direction_positions_;
       capacitance_factor_.solveInPlace(projected_);
       // X projected_ on the states, then on the controls from the states.
-      for (int t = 0; t < horizon_; ++t) {
-        correction_.template segment<n>(t * block).noalias() = solved_low_rank_.template middleRows<n>(t * n) * projected_;
-      }
+      state_correction_.noalias() = solved_low_rank_ * projected_;
+      for (int t = 0; t < horizon_; ++t) correction_.template segment<n>(t * block) = state_correction_.template segment<n>(t * n);
       matrix_.controls_from_states(correction_);
       direction -= correction_;
     }
@@ -4336,10 +4428,14 @@ class TranscribedProblem {
   // The same among the states alone, as the condensed matrix orders them.
   static Eigen::Index state_index(int t, int r) { return static_cast<Eigen::Index>(t) * n + r * robot_n; }
   int sample(int t, int r) const { return r * horizon_ + t; }
+  // Robot r's position at step t among the ergodic factor's rows, time-major: the states'
+  // order when the positions are the whole state.
+  static Eigen::Index position_row(int t, int r) { return (static_cast<Eigen::Index>(t) * robots + r) * P; }
+  static constexpr bool positions_are_states = n == P * robots;
 
   void gather_positions(const Eigen::VectorXd& z, Eigen::VectorXd& out) const {
     for (int t = 0; t < horizon_; ++t) {
-      for (int r = 0; r < robots; ++r) out.template segment<P>(sample(t, r) * P) = z.template segment<P>(position_index(t, r));
+      for (int r = 0; r < robots; ++r) out.template segment<P>(position_row(t, r)) = z.template segment<P>(position_index(t, r));
     }
   }
 
@@ -4677,7 +4773,7 @@ class TranscribedProblem {
       const auto w = w_eq.template segment<n>(row).asDiagonal();
       Eigen::Matrix<double, n, block> jacobian;
       jacobian << -A_[t], -B_[t];
-      matrix_.diagonal[t].noalias() += jacobian.transpose() * w * jacobian;
+      matrix_.diagonal[t].noalias() += (jacobian.transpose() * w).lazyProduct(jacobian);
       matrix_.diagonal[t + 1].template topLeftCorner<n, n>() += Eigen::Matrix<double, n, n>(w);
       matrix_.sub_diagonal[t].template topRows<n>().noalias() += w * jacobian;
     }
@@ -4720,7 +4816,7 @@ class TranscribedProblem {
         problem_.metric().coefficient_jacobian(cache_, coefficient_jacobian_);
         for (int column = 0; column < robots * T; ++column) {
           for (int a = 0; a < P; ++a) {
-            low_rank_.row(column * P + a) =
+            low_rank_.row(position_row(column % T, column / T) + a) =
                 coefficient_jacobian_.col(P * column + a).cwiseProduct(weights_sqrt_).transpose();
           }
         }
@@ -4808,8 +4904,10 @@ class TranscribedProblem {
   // The ergodic factor U on the position rows only (N T P x K^V), B^-1 U on the states' rows
   // (T n x K^V) and on the position rows alone.
   using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  // U; V = L^-1 U or X = B^-1 U on the states; X on the positions (the latter two and the
+  // correction only where the positions are not the whole state).
   RowMajorMatrix low_rank_, solved_low_rank_, solved_positions_;
-  Eigen::VectorXd correction_;  // X (I + U^T X)^-1 U^T d of a solve
+  Eigen::VectorXd correction_, state_correction_;  // X (I + U^T X)^-1 U^T d of a solve
   Eigen::MatrixXd capacitance_;
   Eigen::VectorXd direction_positions_;
   Eigen::LLT<Eigen::MatrixXd> capacitance_factor_;

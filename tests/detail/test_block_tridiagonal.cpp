@@ -1,5 +1,7 @@
 #include <catch2/catch.hpp>
 
+#include <limits>
+
 #include <Eigen/Cholesky>
 
 #include <sceto/detail/block_tridiagonal.hpp>
@@ -38,13 +40,40 @@ TEMPLATE_TEST_CASE_SIG("block-tridiagonal Cholesky solves like a dense factorisa
   banded.solve_in_place(vector);
   CHECK((vector - expected_vector).cwiseAbs().maxCoeff() < 1e-12);
 
+  // The halves of a solve, A = L L^T: the forward substitution gives L^-1 R with L the dense
+  // Cholesky factor (unique for a positive definite A, and block bidiagonal here), the back
+  // substitution of that gives A^-1 R; by vectors, row-major and column-major columns.
+  const Eigen::LLT<Eigen::MatrixXd> dense_factor(dense);
+  Eigen::MatrixXd halves = Eigen::MatrixXd::Random(B * blocks, 13);
+  const Eigen::MatrixXd expected_forward = dense_factor.matrixL().solve(halves);
+  const Eigen::MatrixXd expected_solution = dense_factor.solve(halves);
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> halves_rows = halves;
+  Eigen::VectorXd halves_vector = halves.col(5);
+  banded.forward_substitute_in_place(halves);
+  banded.forward_substitute_in_place(halves_rows);
+  banded.forward_substitute_in_place(halves_vector);
+  CHECK((halves - expected_forward).cwiseAbs().maxCoeff() < 1e-12);
+  CHECK((halves_rows - expected_forward).cwiseAbs().maxCoeff() < 1e-12);
+  CHECK((halves_vector - expected_forward.col(5)).cwiseAbs().maxCoeff() < 1e-12);
+  banded.back_substitute_in_place(halves);
+  banded.back_substitute_in_place(halves_rows);
+  banded.back_substitute_in_place(halves_vector);
+  CHECK((halves - expected_solution).cwiseAbs().maxCoeff() < 1e-12);
+  CHECK((halves_rows - expected_solution).cwiseAbs().maxCoeff() < 1e-12);
+  CHECK((halves_vector - expected_solution.col(5)).cwiseAbs().maxCoeff() < 1e-12);
+
   // The product uses the stored blocks, which factorising keeps.
   const Eigen::VectorXd x = Eigen::VectorXd::Random(B * blocks);
   Eigen::VectorXd product(B * blocks);
   banded.multiply(x, product);
   CHECK((product - dense * x).cwiseAbs().maxCoeff() < 1e-12);
 
-  // An indefinite matrix is reported, not factorised.
+  // An indefinite matrix is reported, not factorised, and so is one with a NaN.
+  const Block kept = banded.diagonal[3];
   banded.diagonal[3] = -Block::Identity();
+  CHECK_FALSE(banded.factorize());
+  banded.diagonal[3] = kept;
+  REQUIRE(banded.factorize());
+  banded.diagonal[4](B - 1, B - 1) = std::numeric_limits<double>::quiet_NaN();
   CHECK_FALSE(banded.factorize());
 }

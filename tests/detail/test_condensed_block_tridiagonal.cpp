@@ -52,6 +52,28 @@ TEMPLATE_TEST_CASE_SIG("condensed block-tridiagonal solves like a dense factoris
   banded.controls_from_states(column);
   CHECK((column - expected.col(4)).cwiseAbs().maxCoeff() < 1e-12);
 
+  // A + U U^T for U zero on the controls: the correction (I + V V^T)^-1 between the halves of
+  // the states' solve, V = L^-1 U from their forward substitution.
+  const int rank = 5;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> low_rank(N * blocks, rank);
+  low_rank.setRandom();
+  Eigen::MatrixXd updated = dense;
+  {
+    Eigen::MatrixXd embedded = Eigen::MatrixXd::Zero(B * blocks, rank);
+    for (int t = 0; t < blocks; ++t) embedded.middleRows<N>(B * t) = low_rank.middleRows<N>(N * t);
+    updated += embedded * embedded.transpose();
+  }
+  banded.forward_substitute_states_in_place(low_rank);
+  const Eigen::MatrixXd capacitance = Eigen::MatrixXd::Identity(rank, rank) + low_rank.transpose() * low_rank;
+  const Eigen::LLT<Eigen::MatrixXd> capacitance_factor(capacitance);
+  Eigen::VectorXd corrected = Eigen::VectorXd::Random(B * blocks);
+  const Eigen::VectorXd expected_corrected = updated.llt().solve(corrected);
+  banded.solve_in_place(corrected, [&](Eigen::VectorXd& w) {
+    const Eigen::VectorXd projected = capacitance_factor.solve(low_rank.transpose() * w);
+    w -= low_rank * projected;
+  });
+  CHECK((corrected - expected_corrected).cwiseAbs().maxCoeff() < 1e-12);
+
   // The product uses the stored blocks, which factorising keeps.
   const Eigen::VectorXd x = Eigen::VectorXd::Random(B * blocks);
   Eigen::VectorXd product(B * blocks);

@@ -18,23 +18,34 @@ using LabProblem = sceto::Problem<Model, Basis>;
 using TeamModel = sceto::Team<sceto::DoubleIntegrator<2>, 3>;
 using TeamProblem = sceto::Problem<TeamModel, Basis>;
 
+template <class Robot>
+typename Robot::State at(double x, double y) {
+  typename Robot::State state = Robot::State::Zero();
+  state.template head<2>() << x, y;
+  return state;
+}
+
 // Three robots in the lab with a separation larger than their random positions keep, so that
 // the pair rows are active and inactive in a mix.
-TeamProblem small_team(sceto::SafetyConstraint safety, sceto::WorkspaceBound bound) {
-  TeamProblem problem(TeamModel(Model(0.1)), sceto::Workspace<2>({0.0, -1.0}, {3.5, 3.5}),
-                      sceto::TargetMeasure<Basis>::uniform(), 10);
-  TeamModel::State start, goal;
-  start << 0.1, 0.0, 0.0, 0.0, 3.3, -0.8, 0.0, 0.0, 0.5, -0.8, 0.0, 0.0;
-  goal << 2.0, 3.2, 0.0, 0.0, 0.2, 3.3, 0.0, 0.0, 3.0, 3.3, 0.0, 0.0;
-  problem.set_start(start).set_goal(goal).set_control_bound(6.0).set_separation(0.8);
+template <class Robot = Model>
+sceto::Problem<sceto::Team<Robot, 3>, Basis> small_team(sceto::SafetyConstraint safety, sceto::WorkspaceBound bound) {
+  using Team = sceto::Team<Robot, 3>;
+  sceto::Problem<Team, Basis> problem(Team(Robot(0.1)), sceto::Workspace<2>({0.0, -1.0}, {3.5, 3.5}),
+                                      sceto::TargetMeasure<Basis>::uniform(), 10);
+  problem.set_start(Team::stack({at<Robot>(0.1, 0.0), at<Robot>(3.3, -0.8), at<Robot>(0.5, -0.8)}))
+      .set_goal(Team::stack({at<Robot>(2.0, 3.2), at<Robot>(0.2, 3.3), at<Robot>(3.0, 3.3)}))
+      .set_control_bound(6.0)
+      .set_separation(0.8);
   problem.set_safety(safety, 0.3).set_workspace_bound(bound);
   for (const auto& obstacle : sceto_test::cluttered_lab_obstacles()) problem.add_obstacle(obstacle);
   return problem;
 }
 
-LabProblem small_lab(sceto::SafetyConstraint safety, sceto::WorkspaceBound bound) {
-  LabProblem problem(Model(0.1), sceto::Workspace<2>({0.0, -1.0}, {3.5, 3.5}), sceto::TargetMeasure<Basis>::uniform(), 12);
-  problem.set_start(Model::State(0.1, 0.0, 0.0, 0.0)).set_goal(Model::State(2.0, 3.2, 0.0, 0.0)).set_control_bound(6.0);
+template <class Robot = Model>
+sceto::Problem<Robot, Basis> small_lab(sceto::SafetyConstraint safety, sceto::WorkspaceBound bound) {
+  sceto::Problem<Robot, Basis> problem(Robot(0.1), sceto::Workspace<2>({0.0, -1.0}, {3.5, 3.5}),
+                                       sceto::TargetMeasure<Basis>::uniform(), 12);
+  problem.set_start(at<Robot>(0.1, 0.0)).set_goal(at<Robot>(2.0, 3.2)).set_control_bound(6.0);
   problem.set_safety(safety, 0.3).set_workspace_bound(bound);
   for (const auto& obstacle : sceto_test::cluttered_lab_obstacles()) problem.add_obstacle(obstacle);
   return problem;
@@ -161,15 +172,19 @@ void check_products(const ProblemType& problem) {
     CHECK(sceto_test::relative_error(gram, expected) <= 1e-12);
 }
 
+// Single integrators, whose positions are their whole state, take the symmetric form of the
+// ergodic term's Woodbury step; double integrators the general one.
 TEST_CASE("the inequality Jacobian product and the Newton matrix product agree with their counterparts") {
   for (auto safety : {sceto::SafetyConstraint::dcbf, sceto::SafetyConstraint::distance}) {
     check_products(small_lab(safety, sceto::WorkspaceBound::constraint));
+    check_products(small_lab<sceto::SingleIntegrator<2>>(safety, sceto::WorkspaceBound::constraint));
   }
 }
 
 TEST_CASE("a team's Newton matrix holds the pairwise rows' G^T W G") {
   for (auto safety : {sceto::SafetyConstraint::dcbf, sceto::SafetyConstraint::distance}) {
     check_products(small_team(safety, sceto::WorkspaceBound::constraint));
+    check_products(small_team<sceto::SingleIntegrator<2>>(safety, sceto::WorkspaceBound::constraint));
   }
 }
 

@@ -1,8 +1,8 @@
 #pragma once
 
+#include <cmath>
 #include <vector>
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
 
 namespace sceto::detail {
@@ -19,6 +19,29 @@ void block_tridiagonal_product(const std::vector<Eigen::Matrix<double, B, B>>& d
     if (t > 0) row.noalias() += sub_diagonal[t - 1] * x.template segment<B>((t - 1) * B);
     if (t + 1 < n) row.noalias() += sub_diagonal[t].transpose() * x.template segment<B>((t + 1) * B);
   }
+}
+
+// The lower Cholesky factor of a symmetric B x B matrix a (its upper triangle is not read) and
+// the inverses of the factor's diagonal; false when a is not numerically positive definite.
+// Written out for the time steps' small fixed-size blocks, where Eigen's LLT and triangular
+// solves dispatch to kernels built for large matrices.
+template <int B, class Derived>
+bool fixed_size_cholesky(const Eigen::MatrixBase<Derived>& a, Eigen::Matrix<double, B, B>& factor,
+                         Eigen::Matrix<double, B, 1>& inverse_diagonal) {
+  factor.setZero();
+  for (int j = 0; j < B; ++j) {
+    double pivot = a(j, j);
+    for (int k = 0; k < j; ++k) pivot -= factor(j, k) * factor(j, k);
+    if (!(pivot > 0.0) || !std::isfinite(pivot)) return false;
+    factor(j, j) = std::sqrt(pivot);
+    inverse_diagonal[j] = 1.0 / factor(j, j);
+    for (int i = j + 1; i < B; ++i) {
+      double sum = a(i, j);
+      for (int k = 0; k < j; ++k) sum -= factor(i, k) * factor(j, k);
+      factor(i, j) = sum * inverse_diagonal[j];
+    }
+  }
+  return true;
 }
 
 // Cholesky factorisation of a symmetric positive definite block-tridiagonal matrix with
@@ -52,14 +75,18 @@ class BlockTridiagonal {
   bool factorize() {
     Block pivot = diagonal[0];
     for (int t = 0; t < blocks(); ++t) {
-      Eigen::LLT<Block> llt(pivot);
-      if (llt.info() != Eigen::Success) return false;
-      factors_[t] = llt.matrixL();
-      inverse_pivots_[t] = factors_[t].diagonal().cwiseInverse();
+      if (!fixed_size_cholesky(pivot, factors_[t], inverse_pivots_[t])) return false;
       if (t + 1 < blocks()) {
-        // M_t = S_t L_t^-T, then the next pivot D_{t+1} - M_t M_t^T.
-        couplings_[t] = factors_[t].template triangularView<Eigen::Lower>().solve(sub_diagonal[t].transpose()).transpose();
-        pivot = diagonal[t + 1] - couplings_[t] * couplings_[t].transpose();
+        // M_t = S_t L_t^-T, column by column of M_t L_t^T = S_t, then the next pivot
+        // D_{t+1} - M_t M_t^T.
+        Block& coupling = couplings_[t];
+        for (int j = 0; j < B; ++j) {
+          Vector column = sub_diagonal[t].col(j);
+          for (int k = 0; k < j; ++k) column -= factors_[t](j, k) * coupling.col(k);
+          coupling.col(j) = column * inverse_pivots_[t][j];
+        }
+        pivot = diagonal[t + 1];
+        pivot.noalias() -= coupling.lazyProduct(coupling.transpose());
       }
     }
     return true;
@@ -73,56 +100,19 @@ class BlockTridiagonal {
   // Solves A X = R in place for R with blocks() * B rows and any number of columns.
   template <class Derived>
   void solve_in_place(Eigen::MatrixBase<Derived>& rhs) const {
-    const int n = blocks();
-    if constexpr (Derived::ColsAtCompileTime == 1) {
-      // A single column (every conjugate-gradient iteration) runs on fixed-size copies with
-      // the substitutions written out: Eigen's triangular solve of a 4-vector costs several
-      // times the arithmetic.
-      Vector x;
-      for (int t = 0; t < n; ++t) {
-        x = rhs.template segment<B>(t * B);
-        if (t > 0) x.noalias() -= couplings_[t - 1] * rhs.template segment<B>((t - 1) * B);
-        for (int i = 0; i < B; ++i) {
-          double sum = x[i];
-          for (int k = 0; k < i; ++k) sum -= factors_[t](i, k) * x[k];
-          x[i] = sum * inverse_pivots_[t][i];
-        }
-        rhs.template segment<B>(t * B) = x;
-      }
-      for (int t = n - 1; t >= 0; --t) {
-        x = rhs.template segment<B>(t * B);
-        if (t + 1 < n) x.noalias() -= couplings_[t].transpose() * rhs.template segment<B>((t + 1) * B);
-        for (int i = B - 1; i >= 0; --i) {
-          double sum = x[i];
-          for (int k = i + 1; k < B; ++k) sum -= factors_[t](k, i) * x[k];
-          x[i] = sum * inverse_pivots_[t][i];
-        }
-        rhs.template segment<B>(t * B) = x;
-      }
-      return;
-    }
-    if constexpr (Derived::IsRowMajor && (Derived::Flags & Eigen::DirectAccessBit)) {
-      // Row-major columns (the solver's low-rank factor) in register tiles of four rows by
-      // eight columns: each coefficient of the factors is read once per tile and applied to a
-      // run of columns, where Eigen's general products and triangular solves spent more on
-      // packing and blocking than on the arithmetic at these sizes.
-      if (rhs.size() == 0) return;
-      double* data = rhs.derived().data();
-      const Eigen::Index stride = rhs.outerStride(), columns = rhs.cols();
-      for (int t = 0; t < n; ++t) substitute_block<true>(t, data + static_cast<Eigen::Index>(t) * B * stride, stride, columns);
-      for (int t = n - 1; t >= 0; --t) substitute_block<false>(t, data + static_cast<Eigen::Index>(t) * B * stride, stride, columns);
-      return;
-    }
-    for (int t = 0; t < n; ++t) {
-      auto block = rhs.template middleRows<B>(t * B);
-      if (t > 0) block.noalias() -= couplings_[t - 1] * rhs.template middleRows<B>((t - 1) * B);
-      factors_[t].template triangularView<Eigen::Lower>().solveInPlace(block);
-    }
-    for (int t = n - 1; t >= 0; --t) {
-      auto block = rhs.template middleRows<B>(t * B);
-      if (t + 1 < n) block.noalias() -= couplings_[t].transpose() * rhs.template middleRows<B>((t + 1) * B);
-      factors_[t].transpose().template triangularView<Eigen::Upper>().solveInPlace(block);
-    }
+    substitute_in_place<true>(rhs);
+    substitute_in_place<false>(rhs);
+  }
+
+  // The two halves of solve_in_place() with A = L L^T: Y = L^-1 R, and X = L^-T Y. A symmetric
+  // low-rank update U U^T of A needs only L^-1 U (its capacitance is I + (L^-1 U)^T L^-1 U).
+  template <class Derived>
+  void forward_substitute_in_place(Eigen::MatrixBase<Derived>& rhs) const {
+    substitute_in_place<true>(rhs);
+  }
+  template <class Derived>
+  void back_substitute_in_place(Eigen::MatrixBase<Derived>& rhs) const {
+    substitute_in_place<false>(rhs);
   }
 
   std::vector<Block> diagonal;
@@ -132,6 +122,67 @@ class BlockTridiagonal {
   std::vector<Block> factors_;
   std::vector<Vector> inverse_pivots_;  // 1 / diag(L_t)
   std::vector<Block> couplings_;
+
+  // The forward (L Y = R) or the back (L^T X = Y) substitution over every block.
+  template <bool forward, class Derived>
+  void substitute_in_place(Eigen::MatrixBase<Derived>& rhs) const {
+    const int n = blocks();
+    if constexpr (Derived::ColsAtCompileTime == 1) {
+      // A single column (every conjugate-gradient iteration) runs on fixed-size copies with
+      // the substitutions written out: Eigen's triangular solve of a 4-vector costs several
+      // times the arithmetic.
+      Vector x;
+      if constexpr (forward) {
+        for (int t = 0; t < n; ++t) {
+          x = rhs.template segment<B>(t * B);
+          if (t > 0) x.noalias() -= couplings_[t - 1].lazyProduct(rhs.template segment<B>((t - 1) * B));
+          for (int i = 0; i < B; ++i) {
+            double sum = x[i];
+            for (int k = 0; k < i; ++k) sum -= factors_[t](i, k) * x[k];
+            x[i] = sum * inverse_pivots_[t][i];
+          }
+          rhs.template segment<B>(t * B) = x;
+        }
+      } else {
+        for (int t = n - 1; t >= 0; --t) {
+          x = rhs.template segment<B>(t * B);
+          if (t + 1 < n) x.noalias() -= couplings_[t].transpose().lazyProduct(rhs.template segment<B>((t + 1) * B));
+          for (int i = B - 1; i >= 0; --i) {
+            double sum = x[i];
+            for (int k = i + 1; k < B; ++k) sum -= factors_[t](k, i) * x[k];
+            x[i] = sum * inverse_pivots_[t][i];
+          }
+          rhs.template segment<B>(t * B) = x;
+        }
+      }
+    } else if constexpr (Derived::IsRowMajor && (Derived::Flags & Eigen::DirectAccessBit)) {
+      // Row-major columns (the solver's low-rank factor) in register tiles of four rows by
+      // eight columns: each coefficient of the factors is read once per tile and applied to a
+      // run of columns, where Eigen's general products and triangular solves spent more on
+      // packing and blocking than on the arithmetic at these sizes.
+      if (rhs.size() == 0) return;
+      double* data = rhs.derived().data();
+      const Eigen::Index stride = rhs.outerStride(), columns = rhs.cols();
+      if constexpr (forward) {
+        for (int t = 0; t < n; ++t) substitute_block<true>(t, data + static_cast<Eigen::Index>(t) * B * stride, stride, columns);
+      } else {
+        for (int t = n - 1; t >= 0; --t) substitute_block<false>(t, data + static_cast<Eigen::Index>(t) * B * stride, stride, columns);
+      }
+    } else if constexpr (forward) {
+      for (int t = 0; t < n; ++t) {
+        auto block = rhs.template middleRows<B>(t * B);
+        if (t > 0) block.noalias() -= couplings_[t - 1] * rhs.template middleRows<B>((t - 1) * B);
+        factors_[t].template triangularView<Eigen::Lower>().solveInPlace(block);
+      }
+    } else {
+      for (int t = n - 1; t >= 0; --t) {
+        auto block = rhs.template middleRows<B>(t * B);
+        if (t + 1 < n) block.noalias() -= couplings_[t].transpose() * rhs.template middleRows<B>((t + 1) * B);
+        factors_[t].transpose().template triangularView<Eigen::Upper>().solveInPlace(block);
+      }
+    }
+  }
+
 
   // Block t of the forward (L y = r) or back (L^T x = y) substitution on every column of a
   // row-major right-hand side whose block starts at rows and whose rows lie stride apart.

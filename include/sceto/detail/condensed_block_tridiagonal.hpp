@@ -82,6 +82,14 @@ class CondensedBlockTridiagonal {
   // controls' part into the states', solve K, then recover each u_t from its row,
   //   u_t = D_uu,t^-1 r_u,t - G_t x_t - H_t x_t+1.
   void solve_in_place(Eigen::VectorXd& rhs) {
+    solve_in_place(rhs, [](Eigen::VectorXd&) {});
+  }
+
+  // The same for A + U U^T with U zero on the controls, K = L L^T and between(w) replacing w,
+  // the states' forward substitution L^-1 r, by (I + V V^T)^-1 w for V = L^-1 U: the states'
+  // block of the update is L (I + V V^T) L^T, and the controls condense as they do for A.
+  template <class Between>
+  void solve_in_place(Eigen::VectorXd& rhs, const Between& between) {
     const int n = blocks();
     for (int t = 0; t < n; ++t) {
       auto state = condensed_.template segment<N>(t * N);
@@ -89,7 +97,9 @@ class CondensedBlockTridiagonal {
       state.noalias() -= from_states_[t].transpose() * rhs.template segment<M>(t * B + N);
       if (t > 0) state.noalias() -= to_next_states_[t - 1].transpose() * rhs.template segment<M>((t - 1) * B + N);
     }
-    states_.solve_in_place(condensed_);
+    states_.forward_substitute_in_place(condensed_);
+    between(condensed_);
+    states_.back_substitute_in_place(condensed_);
     for (int t = 0; t < n; ++t) {
       rhs.template segment<N>(t * B) = condensed_.template segment<N>(t * N);
       Eigen::Matrix<double, M, 1> control = rhs.template segment<M>(t * B + N);
@@ -97,6 +107,13 @@ class CondensedBlockTridiagonal {
       rhs.template segment<M>(t * B + N) = control;
     }
     recover_controls(rhs, false);
+  }
+
+  // V = L^-1 R in place, K = L L^T, for R of blocks() * N rows (the states'), any number of
+  // columns.
+  template <class Derived>
+  void forward_substitute_states_in_place(Eigen::MatrixBase<Derived>& rhs) const {
+    states_.forward_substitute_in_place(rhs);
   }
 
   // Solves K X = R in place for R of blocks() * N rows, the states' rows of A's right-hand

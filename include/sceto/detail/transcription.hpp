@@ -102,8 +102,11 @@ class TranscribedProblem {
     matrix_.resize(T);
     low_rank_.resize(samples * P, modes);
     solved_low_rank_.resize(T * n, modes);
-    correction_.resize(T * block);
-    solved_positions_.resize(samples * P, modes);
+    if constexpr (!positions_are_states) {
+      correction_.resize(T * block);
+      state_correction_.resize(T * n);
+      solved_positions_.resize(samples * P, modes);
+    }
     direction_positions_.resize(samples * P);
     capacitance_.setZero(modes, modes);
     projected_.resize(modes);
@@ -202,7 +205,7 @@ class TranscribedProblem {
       direction_positions_.noalias() = low_rank_ * projected_;
       for (int t = 0; t < horizon_; ++t) {
         for (int r = 0; r < robots; ++r) {
-          out.template segment<P>(position_index(t, r)) += direction_positions_.template segment<P>(sample(t, r) * P);
+          out.template segment<P>(position_index(t, r)) += direction_positions_.template segment<P>(position_row(t, r));
         }
       }
     }
@@ -214,26 +217,37 @@ class TranscribedProblem {
     assemble(y_in, w_eq, w_in, delta);
     if (!matrix_.factorize()) return false;
     if (problem_.weights().ergodic > 0.0) {
-      // (B + U U^T)^-1 = B^-1 - X (I + U^T X)^-1 X^T with X = B^-1 U. U is non-zero only on the
-      // position rows, so X needs the states' condensed matrix alone (its rows on the controls
-      // follow from those on the states when a solve needs them) and U^T X reduces to the
-      // position rows. U and X are row-major: the banded solves run in register tiles on
-      // row-major columns, and the capacitance reads both by rows.
-      solved_low_rank_.setZero();
-      for (int t = 0; t < horizon_; ++t) {
-        for (int r = 0; r < robots; ++r) {
-          solved_low_rank_.template middleRows<P>(state_index(t, r)) = low_rank_.template middleRows<P>(sample(t, r) * P);
+      // U is non-zero only on the position rows, so the Woodbury identity needs the states'
+      // condensed matrix K = L L^T alone. Where the positions are the whole state (single
+      // integrators and their teams), U lives on K's rows as it is, and the update is
+      // symmetric: K + U U^T = L (I + V V^T) L^T with V = L^-1 U, so the 64 columns take the
+      // forward substitution only and a solve corrects between its two halves. Otherwise
+      // (B + U U^T)^-1 = B^-1 - X (I + U^T X)^-1 X^T with X = B^-1 U, whose rows on the
+      // controls follow from those on the states when a solve needs them, and U^T X reduces to
+      // the position rows, fewer than V's. U, V and X are row-major: the banded solves run in
+      // register tiles on row-major columns, and the capacitance reads both by rows.
+      if constexpr (positions_are_states) {
+        solved_low_rank_ = low_rank_;
+        matrix_.forward_substitute_states_in_place(solved_low_rank_);
+        capacitance_.setIdentity();
+        add_lower_cross_product(solved_low_rank_, solved_low_rank_, capacitance_);
+      } else {
+        solved_low_rank_.setZero();
+        for (int t = 0; t < horizon_; ++t) {
+          for (int r = 0; r < robots; ++r) {
+            solved_low_rank_.template middleRows<P>(state_index(t, r)) = low_rank_.template middleRows<P>(position_row(t, r));
+          }
         }
-      }
-      matrix_.solve_states_in_place(solved_low_rank_);
-      for (int t = 0; t < horizon_; ++t) {
-        for (int r = 0; r < robots; ++r) {
-          solved_positions_.template middleRows<P>(sample(t, r) * P) =
-              solved_low_rank_.template middleRows<P>(state_index(t, r));
+        matrix_.solve_states_in_place(solved_low_rank_);
+        for (int t = 0; t < horizon_; ++t) {
+          for (int r = 0; r < robots; ++r) {
+            solved_positions_.template middleRows<P>(position_row(t, r)) =
+                solved_low_rank_.template middleRows<P>(state_index(t, r));
+          }
         }
+        capacitance_.setIdentity();
+        add_lower_cross_product(low_rank_, solved_positions_, capacitance_);
       }
-      capacitance_.setIdentity();
-      add_lower_cross_product(low_rank_, solved_positions_, capacitance_);
       capacitance_factor_.compute(capacitance_);
       if (capacitance_factor_.info() != Eigen::Success) return false;
     }
@@ -260,15 +274,25 @@ class TranscribedProblem {
   // direction = M^-1 rhs with the matrix M of the last successful newton_direction().
   void solve_newton(const Eigen::VectorXd& rhs, Eigen::VectorXd& direction) {
     direction = rhs;
-    matrix_.solve_in_place(direction);
-    if (problem_.weights().ergodic > 0.0) {
+    if (!(problem_.weights().ergodic > 0.0)) {
+      matrix_.solve_in_place(direction);
+      return;
+    }
+    if constexpr (positions_are_states) {
+      // (I + V V^T)^-1 w = w - V (I + V^T V)^-1 V^T w between the substitutions.
+      matrix_.solve_in_place(direction, [this](Eigen::VectorXd& w) {
+        projected_.noalias() = solved_low_rank_.transpose() * w;
+        capacitance_factor_.solveInPlace(projected_);
+        w.noalias() -= solved_low_rank_ * projected_;
+      });
+    } else {
+      matrix_.solve_in_place(direction);
       gather_positions(direction, direction_positions_);
       projected_.noalias() = low_rank_.transpose() * direction_positions_;
       capacitance_factor_.solveInPlace(projected_);
       // X projected_ on the states, then on the controls from the states.
-      for (int t = 0; t < horizon_; ++t) {
-        correction_.template segment<n>(t * block).noalias() = solved_low_rank_.template middleRows<n>(t * n) * projected_;
-      }
+      state_correction_.noalias() = solved_low_rank_ * projected_;
+      for (int t = 0; t < horizon_; ++t) correction_.template segment<n>(t * block) = state_correction_.template segment<n>(t * n);
       matrix_.controls_from_states(correction_);
       direction -= correction_;
     }
@@ -287,10 +311,14 @@ class TranscribedProblem {
   // The same among the states alone, as the condensed matrix orders them.
   static Eigen::Index state_index(int t, int r) { return static_cast<Eigen::Index>(t) * n + r * robot_n; }
   int sample(int t, int r) const { return r * horizon_ + t; }
+  // Robot r's position at step t among the ergodic factor's rows, time-major: the states'
+  // order when the positions are the whole state.
+  static Eigen::Index position_row(int t, int r) { return (static_cast<Eigen::Index>(t) * robots + r) * P; }
+  static constexpr bool positions_are_states = n == P * robots;
 
   void gather_positions(const Eigen::VectorXd& z, Eigen::VectorXd& out) const {
     for (int t = 0; t < horizon_; ++t) {
-      for (int r = 0; r < robots; ++r) out.template segment<P>(sample(t, r) * P) = z.template segment<P>(position_index(t, r));
+      for (int r = 0; r < robots; ++r) out.template segment<P>(position_row(t, r)) = z.template segment<P>(position_index(t, r));
     }
   }
 
@@ -628,7 +656,7 @@ class TranscribedProblem {
       const auto w = w_eq.template segment<n>(row).asDiagonal();
       Eigen::Matrix<double, n, block> jacobian;
       jacobian << -A_[t], -B_[t];
-      matrix_.diagonal[t].noalias() += jacobian.transpose() * w * jacobian;
+      matrix_.diagonal[t].noalias() += (jacobian.transpose() * w).lazyProduct(jacobian);
       matrix_.diagonal[t + 1].template topLeftCorner<n, n>() += Eigen::Matrix<double, n, n>(w);
       matrix_.sub_diagonal[t].template topRows<n>().noalias() += w * jacobian;
     }
@@ -671,7 +699,7 @@ class TranscribedProblem {
         problem_.metric().coefficient_jacobian(cache_, coefficient_jacobian_);
         for (int column = 0; column < robots * T; ++column) {
           for (int a = 0; a < P; ++a) {
-            low_rank_.row(column * P + a) =
+            low_rank_.row(position_row(column % T, column / T) + a) =
                 coefficient_jacobian_.col(P * column + a).cwiseProduct(weights_sqrt_).transpose();
           }
         }
@@ -759,8 +787,10 @@ class TranscribedProblem {
   // The ergodic factor U on the position rows only (N T P x K^V), B^-1 U on the states' rows
   // (T n x K^V) and on the position rows alone.
   using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  // U; V = L^-1 U or X = B^-1 U on the states; X on the positions (the latter two and the
+  // correction only where the positions are not the whole state).
   RowMajorMatrix low_rank_, solved_low_rank_, solved_positions_;
-  Eigen::VectorXd correction_;  // X (I + U^T X)^-1 U^T d of a solve
+  Eigen::VectorXd correction_, state_correction_;  // X (I + U^T X)^-1 U^T d of a solve
   Eigen::MatrixXd capacitance_;
   Eigen::VectorXd direction_positions_;
   Eigen::LLT<Eigen::MatrixXd> capacitance_factor_;
