@@ -15,9 +15,9 @@ void block_tridiagonal_product(const std::vector<Eigen::Matrix<double, B, B>>& d
   const int n = static_cast<int>(diagonal.size());
   for (int t = 0; t < n; ++t) {
     auto row = out.template segment<B>(t * B);
-    row.noalias() = diagonal[t] * x.template segment<B>(t * B);
-    if (t > 0) row.noalias() += sub_diagonal[t - 1] * x.template segment<B>((t - 1) * B);
-    if (t + 1 < n) row.noalias() += sub_diagonal[t].transpose() * x.template segment<B>((t + 1) * B);
+    row.noalias() = diagonal[t].lazyProduct(x.template segment<B>(t * B));
+    if (t > 0) row.noalias() += sub_diagonal[t - 1].lazyProduct(x.template segment<B>((t - 1) * B));
+    if (t + 1 < n) row.noalias() += sub_diagonal[t].transpose().lazyProduct(x.template segment<B>((t + 1) * B));
   }
 }
 

@@ -3,7 +3,6 @@
 #include <stdexcept>
 #include <vector>
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
 
 #include <sceto/detail/block_tridiagonal.hpp>
@@ -31,7 +30,8 @@ class CondensedBlockTridiagonal {
   void resize(int blocks) {
     diagonal.resize(blocks);
     sub_diagonal.resize(blocks > 0 ? blocks - 1 : 0);
-    controls_.resize(blocks);
+    control_factors_.resize(blocks);
+    control_inverse_pivots_.resize(blocks);
     from_states_.resize(blocks);
     to_next_states_.resize(blocks > 0 ? blocks - 1 : 0);
     states_.resize(blocks);
@@ -58,16 +58,22 @@ class CondensedBlockTridiagonal {
     for (int t = 0; t < n; ++t) states_.diagonal[t] = diagonal[t].template topLeftCorner<N, N>();
     for (int t = 0; t + 1 < n; ++t) states_.sub_diagonal[t] = sub_diagonal[t].template topLeftCorner<N, N>();
     for (int t = 0; t < n; ++t) {
-      controls_[t].compute(diagonal[t].template bottomRightCorner<M, M>());
-      if (controls_[t].info() != Eigen::Success) return false;
-      const auto control_state = diagonal[t].template bottomLeftCorner<M, N>();
-      from_states_[t] = controls_[t].solve(control_state);
-      states_.diagonal[t].noalias() -= control_state.transpose() * from_states_[t];
+      // With D_uu = L_u L_u^T, W_t = L_u^-1 D_ux and Z_t = L_u^-1 S_xu^T give G_t = L_u^-T W_t,
+      // H_t = L_u^-T Z_t and the condensed blocks' terms W^T W, Z^T W and Z^T Z.
+      if (!fixed_size_cholesky(diagonal[t].template bottomRightCorner<M, M>(), control_factors_[t],
+                               control_inverse_pivots_[t])) {
+        return false;
+      }
+      ControlStateBlock& w = from_states_[t];
+      w = diagonal[t].template bottomLeftCorner<M, N>();
+      forward_substitute_control(t, w);
+      states_.diagonal[t].noalias() -= w.transpose().lazyProduct(w);
       if (t + 1 < n) {
-        const auto next_state_control = sub_diagonal[t].template topRightCorner<N, M>();
-        to_next_states_[t] = controls_[t].solve(next_state_control.transpose());
-        states_.sub_diagonal[t].noalias() -= next_state_control * from_states_[t];
-        states_.diagonal[t + 1].noalias() -= next_state_control * to_next_states_[t];
+        ControlStateBlock& z = to_next_states_[t];
+        z = sub_diagonal[t].template topRightCorner<N, M>().transpose();
+        forward_substitute_control(t, z);
+        states_.sub_diagonal[t].noalias() -= z.transpose().lazyProduct(w);
+        states_.diagonal[t + 1].noalias() -= z.transpose().lazyProduct(z);
       }
     }
     return states_.factorize();
@@ -91,21 +97,21 @@ class CondensedBlockTridiagonal {
   template <class Between>
   void solve_in_place(Eigen::VectorXd& rhs, const Between& between) {
     const int n = blocks();
+    // The controls' rows become q_t = L_u^-1 r_u,t; the states' right-hand side is then
+    // r_x,t - G_t^T r_u,t - H_t-1^T r_u,t-1 = r_x,t - W_t^T q_t - Z_t-1^T q_t-1.
     for (int t = 0; t < n; ++t) {
+      Control control = rhs.template segment<M>(t * B + N);
+      forward_substitute_control(t, control);
+      rhs.template segment<M>(t * B + N) = control;
       auto state = condensed_.template segment<N>(t * N);
       state = rhs.template segment<N>(t * B);
-      state.noalias() -= from_states_[t].transpose() * rhs.template segment<M>(t * B + N);
-      if (t > 0) state.noalias() -= to_next_states_[t - 1].transpose() * rhs.template segment<M>((t - 1) * B + N);
+      state.noalias() -= from_states_[t].transpose().lazyProduct(control);
+      if (t > 0) state.noalias() -= to_next_states_[t - 1].transpose().lazyProduct(rhs.template segment<M>((t - 1) * B + N));
     }
     states_.forward_substitute_in_place(condensed_);
     between(condensed_);
     states_.back_substitute_in_place(condensed_);
-    for (int t = 0; t < n; ++t) {
-      rhs.template segment<N>(t * B) = condensed_.template segment<N>(t * N);
-      Eigen::Matrix<double, M, 1> control = rhs.template segment<M>(t * B + N);
-      controls_[t].solveInPlace(control);
-      rhs.template segment<M>(t * B + N) = control;
-    }
+    for (int t = 0; t < n; ++t) rhs.template segment<N>(t * B) = condensed_.template segment<N>(t * N);
     recover_controls(rhs, false);
   }
 
@@ -132,20 +138,46 @@ class CondensedBlockTridiagonal {
   std::vector<Block> sub_diagonal;
 
  private:
-  std::vector<Eigen::LLT<Eigen::Matrix<double, M, M>>> controls_;
-  std::vector<Eigen::Matrix<double, M, N>> from_states_;     // G_t
-  std::vector<Eigen::Matrix<double, M, N>> to_next_states_;  // H_t
-  BlockTridiagonal<N> states_;                               // K, factorised
+  using Control = Eigen::Matrix<double, M, 1>;
+  using ControlStateBlock = Eigen::Matrix<double, M, N>;
+  std::vector<Eigen::Matrix<double, M, M>> control_factors_;  // L_u,t
+  std::vector<Control> control_inverse_pivots_;             // 1 / diag(L_u,t)
+  std::vector<ControlStateBlock> from_states_;              // W_t
+  std::vector<ControlStateBlock> to_next_states_;           // Z_t
+  BlockTridiagonal<N> states_;                              // K, factorised
   Eigen::VectorXd condensed_;
 
-  // v's control rows, holding D_uu^-1 r_u (or nothing, when replace), less G_t x_t + H_t x_t+1.
+  // x = L_u,t^-1 x and x = L_u,t^-T x, column by column.
+  template <class Derived>
+  void forward_substitute_control(int t, Eigen::MatrixBase<Derived>& x) const {
+    const auto& factor = control_factors_[t];
+    for (Eigen::Index c = 0; c < x.cols(); ++c) {
+      for (int i = 0; i < M; ++i) {
+        double sum = x(i, c);
+        for (int k = 0; k < i; ++k) sum -= factor(i, k) * x(k, c);
+        x(i, c) = sum * control_inverse_pivots_[t][i];
+      }
+    }
+  }
+  void back_substitute_control(int t, Control& x) const {
+    const auto& factor = control_factors_[t];
+    for (int i = M - 1; i >= 0; --i) {
+      double sum = x[i];
+      for (int k = i + 1; k < M; ++k) sum -= factor(k, i) * x[k];
+      x[i] = sum * control_inverse_pivots_[t][i];
+    }
+  }
+
+  // v's control rows, holding q_t = L_u^-1 r_u (or nothing, when replace), become
+  // L_u^-T (q_t - W_t x_t - Z_t x_t+1) = D_uu^-1 r_u - G_t x_t - H_t x_t+1.
   void recover_controls(Eigen::VectorXd& v, bool replace) const {
     const int n = blocks();
     for (int t = 0; t < n; ++t) {
-      auto control = v.template segment<M>(t * B + N);
-      if (replace) control.setZero();
-      control.noalias() -= from_states_[t] * v.template segment<N>(t * B);
-      if (t + 1 < n) control.noalias() -= to_next_states_[t] * v.template segment<N>((t + 1) * B);
+      Control control = replace ? Control::Zero() : Control(v.template segment<M>(t * B + N));
+      control.noalias() -= from_states_[t].lazyProduct(v.template segment<N>(t * B));
+      if (t + 1 < n) control.noalias() -= to_next_states_[t].lazyProduct(v.template segment<N>((t + 1) * B));
+      back_substitute_control(t, control);
+      v.template segment<M>(t * B + N) = control;
     }
   }
 };
