@@ -4196,6 +4196,7 @@ class TranscribedProblem {
   using Metric = ErgodicMetric<Basis>;
   using Block = Eigen::Matrix<double, block, block>;
   using Position = Eigen::Matrix<double, P, 1>;
+  using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
   // With newton_curvature, evaluate() also keeps the obstacle Hessians that newton_direction()
   // weights by the multipliers; a method that never builds the Newton matrix (the first-order
@@ -4816,29 +4817,7 @@ class TranscribedProblem {
           Eigen::Matrix<double, n, n>(w_eq.template segment<n>(row).asDiagonal());
     }
 
-    // G^T W_in G, row by row: each pair of a row's terms adds an outer product to the block of
-    // their two time steps (the upper blocks are the lower ones' transposes and not stored).
-    const auto add_outer = [&](Eigen::Index at, Eigen::Index other, const Eigen::Matrix<double, P, P>& outer) {
-      const Eigen::Index t = at / block, s = other / block;
-      if (t == s) {
-        matrix_.diagonal[t].template block<P, P>(at % block, other % block) += outer;
-      } else if (t == s + 1) {
-        matrix_.sub_diagonal[s].template block<P, P>(at % block, other % block) += outer;
-      }
-    };
-    for_each_inequality_row(
-        [&](Eigen::Index j, Eigen::Index index, double coefficient) {
-          matrix_.diagonal[index / block](index % block, index % block) += w_in[j] * coefficient * coefficient;
-        },
-        [&](Eigen::Index j, const PositionRow& row) {
-          for (int a = 0; a < row.terms; ++a) {
-            const Position weighted = w_in[j] * row.coefficient[a];
-            for (int b = 0; b < row.terms; ++b) {
-              add_outer(row.index[a], row.index[b], weighted * row.coefficient[b].transpose());
-            }
-          }
-        },
-        &w_in);
+    add_inequality_gram(w_in);
 
     // The curvature and the ergodic factor depend on the point and the multipliers only, not on
     // the weights, so the active-set refinement's solves at one point reuse them.
@@ -4860,6 +4839,96 @@ class TranscribedProblem {
       const int t = column % T, r = column / T;
       matrix_.diagonal[t].template block<P, P>(r * robot_n, r * robot_n) +=
           Eigen::Map<const Eigen::Matrix<double, P, P>>(curvature_.col(column).data());
+    }
+  }
+
+  using Outer = Eigen::Matrix<double, P, P>;
+  // G^T diag(w) G into the banded matrix, visiting g's rows in for_each_inequality_row()'s
+  // order but by kind: each kind's terms sit at known positions of known blocks, so the outer
+  // products go straight to their blocks (only the lower sub-diagonal ones are stored).
+  void add_inequality_gram(const Eigen::VectorXd& w) {
+    const int T = horizon_;
+    Eigen::Index j = 0;
+    for (int t = 0; t + 1 < T; ++t) {
+      for (const auto& bound : bounds_) {
+        matrix_.diagonal[t](n + bound.index, n + bound.index) += w[j++] * bound.sign * bound.sign;
+      }
+    }
+    // The rows of one obstacle (or pair) and step t, the condition's and the segment's, are
+    // summed first, and their (t + 1, t + 1) term is carried to the next step, so that each block
+    // is written once per obstacle.
+    const double keep = problem_.safety() == SafetyConstraint::dcbf ? 1.0 - problem_.dcbf().gamma() : 0.0;
+    const Eigen::Index barrier_first = j, segment_first = barrier_first + barrier_rows_;
+    for (int k = 0; k < barriers_ && barrier_rows_ + segment_rows_ > 0; ++k) {
+      const int at = k / std::max(obstacles_, 1) * robot_n;
+      Outer carried = Outer::Zero();
+      for (int t = 0; t + 1 < T; ++t) {
+        const Eigen::Index row = static_cast<Eigen::Index>(k) * (T - 1) + t;
+        Outer now = carried, next = Outer::Zero(), across = Outer::Zero();
+        // Written out for each kind of row: a loop over the two kinds keeps the sums in memory.
+        if (barrier_rows_ > 0 && w[barrier_first + row] != 0.0) {
+          const double weight = w[barrier_first + row];
+          const Position a = keep * barrier_gradients_.col(k * T + t), b = -barrier_gradients_.col(k * T + t + 1);
+          const Position weighted_b = weight * b;
+          now.noalias() += weight * a * a.transpose();
+          next.noalias() += weighted_b * b.transpose();
+          across.noalias() += weighted_b * a.transpose();
+        }
+        if (segment_rows_ > 0 && w[segment_first + row] != 0.0) {
+          const double weight = w[segment_first + row];
+          const Position a = segment_from_.col(row), b = segment_to_.col(row);
+          const Position weighted_b = weight * b;
+          now.noalias() += weight * a * a.transpose();
+          next.noalias() += weighted_b * b.transpose();
+          across.noalias() += weighted_b * a.transpose();
+        }
+        matrix_.diagonal[t].template block<P, P>(at, at) += now;
+        matrix_.sub_diagonal[t].template block<P, P>(at, at) += across;
+        carried = next;
+      }
+      matrix_.diagonal[T - 1].template block<P, P>(at, at) += carried;
+    }
+    j = segment_first + segment_rows_;
+    // A pair's row has the terms c at p_a and -c at p_b for c = pair_now_ at t and pair_next_ at
+    // t + 1: the same outer products, with the sign of the two robots' terms, in four blocks.
+    for (int q = 0; q < static_cast<int>(pairs_.size()) && separation_rows_ > 0; ++q) {
+      const int a = pairs_[static_cast<std::size_t>(q)].first, b = pairs_[static_cast<std::size_t>(q)].second;
+      const auto add_pair = [&](Block& block, const Outer& outer) {
+        block.template block<P, P>(a * robot_n, a * robot_n) += outer;
+        block.template block<P, P>(b * robot_n, b * robot_n) += outer;
+        block.template block<P, P>(a * robot_n, b * robot_n) -= outer;
+        block.template block<P, P>(b * robot_n, a * robot_n) -= outer;
+      };
+      Outer carried = Outer::Zero();
+      for (int t = 0; t + 1 < T; ++t) {
+        const Eigen::Index row = static_cast<Eigen::Index>(q) * (T - 1) + t;
+        Outer now = carried, next = Outer::Zero(), across = Outer::Zero();
+        for (int kind = 0; kind < (separation_segment_rows_ > 0 ? 2 : 1); ++kind) {
+          const Eigen::Index column = kind == 0 ? row : separation_rows_ + row;
+          const double weight = w[j + column];
+          if (weight == 0.0) continue;
+          const Position a = pair_now_.col(column), b = pair_next_.col(column);
+          const Position weighted_b = weight * b;
+          now.noalias() += weight * a * a.transpose();
+          next.noalias() += weighted_b * b.transpose();
+          across.noalias() += weighted_b * a.transpose();
+        }
+        add_pair(matrix_.diagonal[t], now);
+        add_pair(matrix_.sub_diagonal[t], across);
+        carried = next;
+      }
+      add_pair(matrix_.diagonal[T - 1], carried);
+    }
+    j += separation_rows_ + separation_segment_rows_;
+    if (workspace_rows_ > 0) {
+      const Position& scale = problem_.workspace().inverse_extent();
+      for (int t = 0; t < T; ++t) {
+        for (int r = 0; r < robots; ++r) {
+          for (int c = 0; c < P; ++c, j += 2) {
+            matrix_.diagonal[t](r * robot_n + c, r * robot_n + c) += (w[j] + w[j + 1]) * scale[c] * scale[c];
+          }
+        }
+      }
     }
   }
 
@@ -4935,7 +5004,6 @@ class TranscribedProblem {
   CondensedBlockTridiagonal<n, m> matrix_;
   // The ergodic factor U on the position rows only (N T P x K^V), B^-1 U on the states' rows
   // (T n x K^V) and on the position rows alone.
-  using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   // U; V = L^-1 U or X = B^-1 U on the states; X on the positions (the latter two and the
   // correction only where the positions are not the whole state).
   RowMajorMatrix low_rank_, solved_low_rank_, solved_positions_;
