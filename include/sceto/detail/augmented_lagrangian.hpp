@@ -155,14 +155,14 @@ class AugmentedLagrangian {
   // Into slack, per row, the slack minimising psi_j for shifted = mu_j + rho_j g_j: the positive
   // root of rho s^2 + shifted s - beta = 0, in the form that does not cancel. Written over whole
   // arrays so that the square roots (and the callers' logarithms) run vectorised: they are
-  // evaluated for every row at every line-search trial. select() discards the other form, which
-  // may divide by zero.
+  // evaluated for every row at every line-search trial. The two forms' numerators and
+  // denominators are selected apart, so that each row takes one division, never by zero.
   void barrier_slacks(const Eigen::VectorXd& in, Eigen::VectorXd& slack) const {
     const auto rho = rho_in_.array();
     const auto shifted = mu_.array() + rho * in.array();
     slack.array() = (shifted.square() + 4.0 * barrier_ * rho).sqrt();
-    slack.array() =
-        (shifted > 0.0).select(2.0 * barrier_ / (shifted + slack.array()), (slack.array() - shifted) / (2.0 * rho));
+    const auto positive = shifted > 0.0;
+    slack.array() = positive.select(2.0 * barrier_, slack.array() - shifted) / positive.select(shifted + slack.array(), 2.0 * rho);
   }
 
   double augmented_value(double f, const Eigen::VectorXd& eq, const Eigen::VectorXd& in) {

@@ -167,13 +167,7 @@ class TranscribedProblem {
     row += n;
     if (problem_.goal()) out.template segment<n>((T - 1) * block) += y_eq.template segment<n>(row);
 
-    // Most inequality multipliers are zero (inactive rows), and those rows are skipped unbuilt.
-    for_each_inequality_row(
-        [&](Eigen::Index j, Eigen::Index index, double coefficient) { out[index] += coefficient * y_in[j]; },
-        [&](Eigen::Index j, const PositionRow& row) {
-          for (int i = 0; i < row.terms; ++i) out.template segment<P>(row.index[i]) += y_in[j] * row.coefficient[i];
-        },
-        &y_in);
+    add_inequality_jacobian_transpose(y_in, out);
   }
 
   // out += G d: the inequality Jacobian at the last evaluate() applied to a step d.
@@ -694,6 +688,67 @@ class TranscribedProblem {
   }
 
   using Outer = Eigen::Matrix<double, P, P>;
+  // out += G^T y, by kind of row as add_inequality_gram() goes: a row's term at p_{t+1} is
+  // carried to the next step, so that each position is written once per obstacle or pair. Rows
+  // with a zero multiplier (inactive ones, without the slack barrier) add nothing.
+  void add_inequality_jacobian_transpose(const Eigen::VectorXd& y, Eigen::VectorXd& out) const {
+    const int T = horizon_;
+    Eigen::Index j = 0;
+    for (int t = 0; t + 1 < T; ++t) {
+      for (const auto& bound : bounds_) out[t * block + n + bound.index] += bound.sign * y[j++];
+    }
+    const double keep = problem_.safety() == SafetyConstraint::dcbf ? 1.0 - problem_.dcbf().gamma() : 0.0;
+    const Eigen::Index barrier_first = j, segment_first = barrier_first + barrier_rows_;
+    for (int k = 0; k < barriers_ && barrier_rows_ + segment_rows_ > 0; ++k) {
+      const int r = k / std::max(obstacles_, 1);
+      Position carried = Position::Zero();
+      for (int t = 0; t + 1 < T; ++t) {
+        const Eigen::Index row = static_cast<Eigen::Index>(k) * (T - 1) + t;
+        Position now = carried, next = Position::Zero();
+        if (barrier_rows_ > 0 && y[barrier_first + row] != 0.0) {
+          const double multiplier = y[barrier_first + row];
+          now += multiplier * keep * barrier_gradients_.col(k * T + t);
+          next -= multiplier * barrier_gradients_.col(k * T + t + 1);
+        }
+        if (segment_rows_ > 0 && y[segment_first + row] != 0.0) {
+          now += y[segment_first + row] * segment_from_.col(row);
+          next += y[segment_first + row] * segment_to_.col(row);
+        }
+        out.template segment<P>(position_index(t, r)) += now;
+        carried = next;
+      }
+      out.template segment<P>(position_index(T - 1, r)) += carried;
+    }
+    j = segment_first + segment_rows_;
+    for (int q = 0; q < static_cast<int>(pairs_.size()) && separation_rows_ > 0; ++q) {
+      const int a = pairs_[static_cast<std::size_t>(q)].first, b = pairs_[static_cast<std::size_t>(q)].second;
+      Position carried = Position::Zero();
+      for (int t = 0; t + 1 < T; ++t) {
+        const Eigen::Index row = static_cast<Eigen::Index>(q) * (T - 1) + t;
+        Position now = carried, next = Position::Zero();
+        for (int kind = 0; kind < (separation_segment_rows_ > 0 ? 2 : 1); ++kind) {
+          const Eigen::Index column = kind == 0 ? row : separation_rows_ + row;
+          now += y[j + column] * pair_now_.col(column);
+          next += y[j + column] * pair_next_.col(column);
+        }
+        out.template segment<P>(position_index(t, a)) += now;
+        out.template segment<P>(position_index(t, b)) -= now;
+        carried = next;
+      }
+      out.template segment<P>(position_index(T - 1, a)) += carried;
+      out.template segment<P>(position_index(T - 1, b)) -= carried;
+    }
+    j += separation_rows_ + separation_segment_rows_;
+    if (workspace_rows_ > 0) {
+      const Position& scale = problem_.workspace().inverse_extent();
+      for (int t = 0; t < T; ++t) {
+        for (int r = 0; r < robots; ++r) {
+          for (int c = 0; c < P; ++c, j += 2) out[position_index(t, r) + c] += (y[j] - y[j + 1]) * scale[c];
+        }
+      }
+    }
+  }
+
   // G^T diag(w) G into the banded matrix, visiting g's rows in for_each_inequality_row()'s
   // order but by kind: each kind's terms sit at known positions of known blocks, so the outer
   // products go straight to their blocks (only the lower sub-diagonal ones are stored).
