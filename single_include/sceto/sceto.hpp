@@ -3742,6 +3742,31 @@ bool fixed_size_cholesky(const Eigen::MatrixBase<Derived>& a, Eigen::Matrix<doub
   return true;
 }
 
+// x = L^-1 x and x = L^-T x, column by column, for the factor L and the inverses of its diagonal
+// that fixed_size_cholesky() leaves.
+template <int B, class Derived>
+void fixed_size_forward_substitute(const Eigen::Matrix<double, B, B>& factor,
+                                   const Eigen::Matrix<double, B, 1>& inverse_diagonal, Eigen::MatrixBase<Derived>& x) {
+  for (Eigen::Index c = 0; c < x.cols(); ++c) {
+    for (int i = 0; i < B; ++i) {
+      double sum = x(i, c);
+      for (int k = 0; k < i; ++k) sum -= factor(i, k) * x(k, c);
+      x(i, c) = sum * inverse_diagonal[i];
+    }
+  }
+}
+template <int B, class Derived>
+void fixed_size_back_substitute(const Eigen::Matrix<double, B, B>& factor,
+                                const Eigen::Matrix<double, B, 1>& inverse_diagonal, Eigen::MatrixBase<Derived>& x) {
+  for (Eigen::Index c = 0; c < x.cols(); ++c) {
+    for (int i = B - 1; i >= 0; --i) {
+      double sum = x(i, c);
+      for (int k = i + 1; k < B; ++k) sum -= factor(k, i) * x(k, c);
+      x(i, c) = sum * inverse_diagonal[i];
+    }
+  }
+}
+
 // Cholesky factorisation of a symmetric positive definite block-tridiagonal matrix with
 // blocks of compile-time size B: diagonal blocks D_t and sub-diagonal blocks S_t = A(t+1, t).
 // This is the time-banded part of the transcribed problem's Hessian: every cost term and
@@ -3834,22 +3859,14 @@ class BlockTridiagonal {
         for (int t = 0; t < n; ++t) {
           x = rhs.template segment<B>(t * B);
           if (t > 0) x.noalias() -= couplings_[t - 1].lazyProduct(rhs.template segment<B>((t - 1) * B));
-          for (int i = 0; i < B; ++i) {
-            double sum = x[i];
-            for (int k = 0; k < i; ++k) sum -= factors_[t](i, k) * x[k];
-            x[i] = sum * inverse_pivots_[t][i];
-          }
+          fixed_size_forward_substitute(factors_[t], inverse_pivots_[t], x);
           rhs.template segment<B>(t * B) = x;
         }
       } else {
         for (int t = n - 1; t >= 0; --t) {
           x = rhs.template segment<B>(t * B);
           if (t + 1 < n) x.noalias() -= couplings_[t].transpose().lazyProduct(rhs.template segment<B>((t + 1) * B));
-          for (int i = B - 1; i >= 0; --i) {
-            double sum = x[i];
-            for (int k = i + 1; k < B; ++k) sum -= factors_[t](k, i) * x[k];
-            x[i] = sum * inverse_pivots_[t][i];
-          }
+          fixed_size_back_substitute(factors_[t], inverse_pivots_[t], x);
           rhs.template segment<B>(t * B) = x;
         }
       }
@@ -3880,7 +3897,6 @@ class BlockTridiagonal {
       }
     }
   }
-
 
   // Block t of the forward (L y = r) or back (L^T x = y) substitution on every column of a
   // row-major right-hand side whose block starts at rows and whose rows lie stride apart.
@@ -3997,12 +4013,12 @@ class CondensedBlockTridiagonal {
       }
       ControlStateBlock& w = from_states_[t];
       w = diagonal[t].template bottomLeftCorner<M, N>();
-      forward_substitute_control(t, w);
+      fixed_size_forward_substitute(control_factors_[t], control_inverse_pivots_[t], w);
       states_.diagonal[t].noalias() -= w.transpose().lazyProduct(w);
       if (t + 1 < n) {
         ControlStateBlock& z = to_next_states_[t];
         z = sub_diagonal[t].template topRightCorner<N, M>().transpose();
-        forward_substitute_control(t, z);
+        fixed_size_forward_substitute(control_factors_[t], control_inverse_pivots_[t], z);
         states_.sub_diagonal[t].noalias() -= z.transpose().lazyProduct(w);
         states_.diagonal[t + 1].noalias() -= z.transpose().lazyProduct(z);
       }
@@ -4032,7 +4048,7 @@ class CondensedBlockTridiagonal {
     // r_x,t - G_t^T r_u,t - H_t-1^T r_u,t-1 = r_x,t - W_t^T q_t - Z_t-1^T q_t-1.
     for (int t = 0; t < n; ++t) {
       Control control = rhs.template segment<M>(t * B + N);
-      forward_substitute_control(t, control);
+      fixed_size_forward_substitute(control_factors_[t], control_inverse_pivots_[t], control);
       rhs.template segment<M>(t * B + N) = control;
       auto state = condensed_.template segment<N>(t * N);
       state = rhs.template segment<N>(t * B);
@@ -4078,27 +4094,6 @@ class CondensedBlockTridiagonal {
   BlockTridiagonal<N> states_;                              // K, factorised
   Eigen::VectorXd condensed_;
 
-  // x = L_u,t^-1 x and x = L_u,t^-T x, column by column.
-  template <class Derived>
-  void forward_substitute_control(int t, Eigen::MatrixBase<Derived>& x) const {
-    const auto& factor = control_factors_[t];
-    for (Eigen::Index c = 0; c < x.cols(); ++c) {
-      for (int i = 0; i < M; ++i) {
-        double sum = x(i, c);
-        for (int k = 0; k < i; ++k) sum -= factor(i, k) * x(k, c);
-        x(i, c) = sum * control_inverse_pivots_[t][i];
-      }
-    }
-  }
-  void back_substitute_control(int t, Control& x) const {
-    const auto& factor = control_factors_[t];
-    for (int i = M - 1; i >= 0; --i) {
-      double sum = x[i];
-      for (int k = i + 1; k < M; ++k) sum -= factor(k, i) * x[k];
-      x[i] = sum * control_inverse_pivots_[t][i];
-    }
-  }
-
   // v's control rows, holding q_t = L_u^-1 r_u (or nothing, when replace), become
   // L_u^-T (q_t - W_t x_t - Z_t x_t+1) = D_uu^-1 r_u - G_t x_t - H_t x_t+1.
   void recover_controls(Eigen::VectorXd& v, bool replace) const {
@@ -4107,7 +4102,7 @@ class CondensedBlockTridiagonal {
       Control control = replace ? Control::Zero() : Control(v.template segment<M>(t * B + N));
       control.noalias() -= from_states_[t].lazyProduct(v.template segment<N>(t * B));
       if (t + 1 < n) control.noalias() -= to_next_states_[t].lazyProduct(v.template segment<N>((t + 1) * B));
-      back_substitute_control(t, control);
+      fixed_size_back_substitute(control_factors_[t], control_inverse_pivots_[t], control);
       v.template segment<M>(t * B + N) = control;
     }
   }

@@ -77,3 +77,33 @@ TEMPLATE_TEST_CASE_SIG("block-tridiagonal Cholesky solves like a dense factorisa
   banded.diagonal[4](B - 1, B - 1) = std::numeric_limits<double>::quiet_NaN();
   CHECK_FALSE(banded.factorize());
 }
+
+// The fixed-size factorisation of one block and its substitutions on several columns, which the
+// condensed matrix applies to its control blocks' couplings, against Eigen's LLT.
+TEMPLATE_TEST_CASE_SIG("fixed-size Cholesky and substitutions match Eigen's LLT", "", ((int B), B), 1, 2, 3, 5) {
+  using Block = Eigen::Matrix<double, B, B>;
+  std::srand(11);
+  const Block r = Block::Random();
+  Block a = r * r.transpose() + B * Block::Identity();
+  const Block dense = a;
+  a.template triangularView<Eigen::StrictlyUpper>().setConstant(std::numeric_limits<double>::quiet_NaN());
+  Block factor = Block::Zero();
+  Eigen::Matrix<double, B, 1> inverse_diagonal = Eigen::Matrix<double, B, 1>::Zero();
+  REQUIRE(sceto::detail::fixed_size_cholesky(a, factor, inverse_diagonal));
+  const Eigen::LLT<Block> reference(dense);
+  const Block expected_factor = reference.matrixL();
+  CHECK((factor - expected_factor).cwiseAbs().maxCoeff() < 1e-12);
+  CHECK((inverse_diagonal.cwiseProduct(factor.diagonal()).array() - 1.0).abs().maxCoeff() < 1e-14);
+
+  const Eigen::Matrix<double, B, 3> columns = Eigen::Matrix<double, B, 3>::Random();
+  Eigen::Matrix<double, B, 3> x = columns;
+  sceto::detail::fixed_size_forward_substitute(factor, inverse_diagonal, x);
+  const Eigen::Matrix<double, B, 3> forward = reference.matrixL().solve(columns);
+  CHECK((x - forward).cwiseAbs().maxCoeff() < 1e-12);
+  sceto::detail::fixed_size_back_substitute(factor, inverse_diagonal, x);
+  const Eigen::Matrix<double, B, 3> solved = reference.solve(columns);
+  CHECK((x - solved).cwiseAbs().maxCoeff() < 1e-12);
+
+  a(B - 1, B - 1) = -1.0;
+  CHECK_FALSE(sceto::detail::fixed_size_cholesky(a, factor, inverse_diagonal));
+}

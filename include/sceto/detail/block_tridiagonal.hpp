@@ -44,6 +44,31 @@ bool fixed_size_cholesky(const Eigen::MatrixBase<Derived>& a, Eigen::Matrix<doub
   return true;
 }
 
+// x = L^-1 x and x = L^-T x, column by column, for the factor L and the inverses of its diagonal
+// that fixed_size_cholesky() leaves.
+template <int B, class Derived>
+void fixed_size_forward_substitute(const Eigen::Matrix<double, B, B>& factor,
+                                   const Eigen::Matrix<double, B, 1>& inverse_diagonal, Eigen::MatrixBase<Derived>& x) {
+  for (Eigen::Index c = 0; c < x.cols(); ++c) {
+    for (int i = 0; i < B; ++i) {
+      double sum = x(i, c);
+      for (int k = 0; k < i; ++k) sum -= factor(i, k) * x(k, c);
+      x(i, c) = sum * inverse_diagonal[i];
+    }
+  }
+}
+template <int B, class Derived>
+void fixed_size_back_substitute(const Eigen::Matrix<double, B, B>& factor,
+                                const Eigen::Matrix<double, B, 1>& inverse_diagonal, Eigen::MatrixBase<Derived>& x) {
+  for (Eigen::Index c = 0; c < x.cols(); ++c) {
+    for (int i = B - 1; i >= 0; --i) {
+      double sum = x(i, c);
+      for (int k = i + 1; k < B; ++k) sum -= factor(k, i) * x(k, c);
+      x(i, c) = sum * inverse_diagonal[i];
+    }
+  }
+}
+
 // Cholesky factorisation of a symmetric positive definite block-tridiagonal matrix with
 // blocks of compile-time size B: diagonal blocks D_t and sub-diagonal blocks S_t = A(t+1, t).
 // This is the time-banded part of the transcribed problem's Hessian: every cost term and
@@ -136,22 +161,14 @@ class BlockTridiagonal {
         for (int t = 0; t < n; ++t) {
           x = rhs.template segment<B>(t * B);
           if (t > 0) x.noalias() -= couplings_[t - 1].lazyProduct(rhs.template segment<B>((t - 1) * B));
-          for (int i = 0; i < B; ++i) {
-            double sum = x[i];
-            for (int k = 0; k < i; ++k) sum -= factors_[t](i, k) * x[k];
-            x[i] = sum * inverse_pivots_[t][i];
-          }
+          fixed_size_forward_substitute(factors_[t], inverse_pivots_[t], x);
           rhs.template segment<B>(t * B) = x;
         }
       } else {
         for (int t = n - 1; t >= 0; --t) {
           x = rhs.template segment<B>(t * B);
           if (t + 1 < n) x.noalias() -= couplings_[t].transpose().lazyProduct(rhs.template segment<B>((t + 1) * B));
-          for (int i = B - 1; i >= 0; --i) {
-            double sum = x[i];
-            for (int k = i + 1; k < B; ++k) sum -= factors_[t](k, i) * x[k];
-            x[i] = sum * inverse_pivots_[t][i];
-          }
+          fixed_size_back_substitute(factors_[t], inverse_pivots_[t], x);
           rhs.template segment<B>(t * B) = x;
         }
       }
@@ -182,7 +199,6 @@ class BlockTridiagonal {
       }
     }
   }
-
 
   // Block t of the forward (L y = r) or back (L^T x = y) substitution on every column of a
   // row-major right-hand side whose block starts at rows and whose rows lie stride apart.

@@ -66,12 +66,12 @@ class CondensedBlockTridiagonal {
       }
       ControlStateBlock& w = from_states_[t];
       w = diagonal[t].template bottomLeftCorner<M, N>();
-      forward_substitute_control(t, w);
+      fixed_size_forward_substitute(control_factors_[t], control_inverse_pivots_[t], w);
       states_.diagonal[t].noalias() -= w.transpose().lazyProduct(w);
       if (t + 1 < n) {
         ControlStateBlock& z = to_next_states_[t];
         z = sub_diagonal[t].template topRightCorner<N, M>().transpose();
-        forward_substitute_control(t, z);
+        fixed_size_forward_substitute(control_factors_[t], control_inverse_pivots_[t], z);
         states_.sub_diagonal[t].noalias() -= z.transpose().lazyProduct(w);
         states_.diagonal[t + 1].noalias() -= z.transpose().lazyProduct(z);
       }
@@ -101,7 +101,7 @@ class CondensedBlockTridiagonal {
     // r_x,t - G_t^T r_u,t - H_t-1^T r_u,t-1 = r_x,t - W_t^T q_t - Z_t-1^T q_t-1.
     for (int t = 0; t < n; ++t) {
       Control control = rhs.template segment<M>(t * B + N);
-      forward_substitute_control(t, control);
+      fixed_size_forward_substitute(control_factors_[t], control_inverse_pivots_[t], control);
       rhs.template segment<M>(t * B + N) = control;
       auto state = condensed_.template segment<N>(t * N);
       state = rhs.template segment<N>(t * B);
@@ -147,27 +147,6 @@ class CondensedBlockTridiagonal {
   BlockTridiagonal<N> states_;                              // K, factorised
   Eigen::VectorXd condensed_;
 
-  // x = L_u,t^-1 x and x = L_u,t^-T x, column by column.
-  template <class Derived>
-  void forward_substitute_control(int t, Eigen::MatrixBase<Derived>& x) const {
-    const auto& factor = control_factors_[t];
-    for (Eigen::Index c = 0; c < x.cols(); ++c) {
-      for (int i = 0; i < M; ++i) {
-        double sum = x(i, c);
-        for (int k = 0; k < i; ++k) sum -= factor(i, k) * x(k, c);
-        x(i, c) = sum * control_inverse_pivots_[t][i];
-      }
-    }
-  }
-  void back_substitute_control(int t, Control& x) const {
-    const auto& factor = control_factors_[t];
-    for (int i = M - 1; i >= 0; --i) {
-      double sum = x[i];
-      for (int k = i + 1; k < M; ++k) sum -= factor(k, i) * x[k];
-      x[i] = sum * control_inverse_pivots_[t][i];
-    }
-  }
-
   // v's control rows, holding q_t = L_u^-1 r_u (or nothing, when replace), become
   // L_u^-T (q_t - W_t x_t - Z_t x_t+1) = D_uu^-1 r_u - G_t x_t - H_t x_t+1.
   void recover_controls(Eigen::VectorXd& v, bool replace) const {
@@ -176,7 +155,7 @@ class CondensedBlockTridiagonal {
       Control control = replace ? Control::Zero() : Control(v.template segment<M>(t * B + N));
       control.noalias() -= from_states_[t].lazyProduct(v.template segment<N>(t * B));
       if (t + 1 < n) control.noalias() -= to_next_states_[t].lazyProduct(v.template segment<N>((t + 1) * B));
-      back_substitute_control(t, control);
+      fixed_size_back_substitute(control_factors_[t], control_inverse_pivots_[t], control);
       v.template segment<M>(t * B + N) = control;
     }
   }
