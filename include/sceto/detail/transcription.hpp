@@ -77,8 +77,11 @@ class TranscribedProblem {
     separation_rows_ = pairs * (T - 1);
     separation_segment_rows_ = problem.segment_safety() ? pairs * (T - 1) : 0;
     workspace_rows_ = problem.workspace_bound() == WorkspaceBound::constraint ? 2 * P * T * robots : 0;
-    inequalities_ = static_cast<int>(bounds_.size()) * (T - 1) + barrier_rows_ + segment_rows_ + separation_rows_ +
-                    separation_segment_rows_ + workspace_rows_;
+    barrier_first_ = static_cast<Eigen::Index>(bounds_.size()) * (T - 1);
+    segment_first_ = barrier_first_ + barrier_rows_;
+    separation_first_ = segment_first_ + segment_rows_;
+    workspace_first_ = separation_first_ + separation_rows_ + separation_segment_rows_;
+    inequalities_ = static_cast<int>(workspace_first_) + workspace_rows_;
 
     const int samples = robots * T;
     positions_.resize(P, samples);
@@ -98,6 +101,7 @@ class TranscribedProblem {
     separation_gradients_.resize(P, pairs * T);
     pair_now_.resize(P, separation_rows_ + separation_segment_rows_);
     pair_next_.resize(P, separation_rows_ + separation_segment_rows_);
+    weighted_rows_.resize(inequalities_);
     A_.resize(T - 1);
     B_.resize(T - 1);
     matrix_.resize(T);
@@ -172,23 +176,15 @@ class TranscribedProblem {
 
   // out += G d: the inequality Jacobian at the last evaluate() applied to a step d.
   void add_inequality_jacobian_product(const Eigen::VectorXd& d, Eigen::VectorXd& out) const {
-    for_each_inequality_row(
-        [&](Eigen::Index j, Eigen::Index index, double coefficient) { out[j] += coefficient * d[index]; },
-        [&](Eigen::Index j, const PositionRow& row) { out[j] += row.dot(d); });
+    add_inequality_rows(d, out, nullptr);
   }
 
-  // out += G^T diag(w) G d, visiting only the rows with a non-zero weight.
-  void add_weighted_inequality_gram(const Eigen::VectorXd& w, const Eigen::VectorXd& d, Eigen::VectorXd& out) const {
-    for_each_inequality_row(
-        [&](Eigen::Index j, Eigen::Index index, double coefficient) {
-          if (w[j] != 0.0) out[index] += w[j] * coefficient * coefficient * d[index];
-        },
-        [&](Eigen::Index j, const PositionRow& row) {
-          if (w[j] == 0.0) return;
-          const double weighted = w[j] * row.dot(d);
-          for (int i = 0; i < row.terms; ++i) out.template segment<P>(row.index[i]) += weighted * row.coefficient[i];
-        },
-        &w);
+  // out += G^T diag(w) G d, forming only the rows of G d with a non-zero weight.
+  void add_weighted_inequality_gram(const Eigen::VectorXd& w, const Eigen::VectorXd& d, Eigen::VectorXd& out) {
+    weighted_rows_.setZero();
+    add_inequality_rows(d, weighted_rows_, &w);
+    weighted_rows_.array() *= w.array();
+    add_inequality_jacobian_transpose(weighted_rows_, out);
   }
 
   // out = M d with the Gauss-Newton matrix M of the last newton_direction().
@@ -221,10 +217,10 @@ class TranscribedProblem {
       // controls follow from those on the states when a solve needs them, and U^T X reduces to
       // the position rows, fewer than V's. U, V and X are row-major: the banded solves run in
       // register tiles on row-major columns, and the capacitance reads both by rows.
+      capacitance_.setIdentity();
       if constexpr (positions_are_states) {
         solved_low_rank_ = low_rank_;
         matrix_.forward_substitute_states_in_place(solved_low_rank_);
-        capacitance_.setIdentity();
         add_lower_cross_product(solved_low_rank_, solved_low_rank_, capacitance_);
       } else {
         solved_low_rank_.setZero();
@@ -240,7 +236,6 @@ class TranscribedProblem {
                 solved_low_rank_.template middleRows<P>(state_index(t, r));
           }
         }
-        capacitance_.setIdentity();
         add_lower_cross_product(low_rank_, solved_positions_, capacitance_);
       }
       capacitance_factor_.compute(capacitance_);
@@ -317,90 +312,21 @@ class TranscribedProblem {
     }
   }
 
-  struct PairRow {
-    int first;
-    int second;
-    int step;
-  };
-  // The robots and step of a separation row (DCBF or distance rows first, then segment rows).
-  PairRow pair_row(int row) const {
-    const int per_kind = static_cast<int>(pairs_.size()) * (horizon_ - 1);
-    const int within = row < separation_rows_ ? row : row - per_kind;
-    const auto& pair = pairs_[static_cast<std::size_t>(within / (horizon_ - 1))];
-    return {pair.first, pair.second, within % (horizon_ - 1)};
+  // The layout of g's rows, which constraints() writes and every product with G reads: the
+  // controls' bounds step by step; each obstacle's DCBF (or distance) rows, obstacle-major
+  // (column k (T - 1) + t of segment_from_ and segment_to_), then their segment rows; each
+  // pair's rows, pair-major, then their segment rows (the columns of pair_now_ and pair_next_);
+  // the workspace rows, the upper then the lower bound of each coordinate of each sample.
+  Eigen::Index bound_row(int t, std::size_t i) const { return static_cast<Eigen::Index>(t * bounds_.size() + i); }
+  Eigen::Index obstacle_column(int k, int t) const { return static_cast<Eigen::Index>(k) * (horizon_ - 1) + t; }
+  Eigen::Index barrier_row(int k, int t) const { return barrier_first_ + obstacle_column(k, t); }
+  Eigen::Index segment_row(int k, int t) const { return segment_first_ + obstacle_column(k, t); }
+  Eigen::Index pair_column(int q, int t, bool segment) const {
+    return (segment ? separation_rows_ : 0) + static_cast<Eigen::Index>(q) * (horizon_ - 1) + t;
   }
-
-  // One row of G that acts on positions: the sum over its terms of coefficient . z[index, +P).
-  struct PositionRow {
-    int terms = 0;
-    Eigen::Index index[4];
-    Position coefficient[4];
-    void add(Eigen::Index at, const Position& c) {
-      index[terms] = at;
-      coefficient[terms++] = c;
-    }
-    double dot(const Eigen::VectorXd& d) const {
-      double sum = 0.0;
-      for (int i = 0; i < terms; ++i) sum += coefficient[i].dot(d.template segment<P>(index[i]));
-      return sum;
-    }
-  };
-
-  // Visits the rows of the inequality Jacobian at the last evaluate(), in the order of g:
-  // scalar(j, index, coefficient) for a row with one entry, position(j, row) for the others.
-  // With skip given, position rows j where (*skip)[j] is zero are passed over unbuilt.
-  template <class ScalarRow, class PositionRowVisit>
-  void for_each_inequality_row(ScalarRow&& scalar, PositionRowVisit&& position,
-                               const Eigen::VectorXd* skip = nullptr) const {
-    const int T = horizon_;
-    const auto skipped = [&](Eigen::Index j) { return skip && (*skip)[j] == 0.0; };
-    Eigen::Index j = 0;
-    for (int t = 0; t + 1 < T; ++t) {
-      for (const auto& bound : bounds_) scalar(j++, t * block + n + bound.index, bound.sign);
-    }
-    const double keep = 1.0 - problem_.dcbf().gamma();
-    const bool dcbf = problem_.safety() == SafetyConstraint::dcbf;
-    for (int k = 0; k < barriers_ && barrier_rows_ > 0; ++k) {
-      const int r = k / std::max(obstacles_, 1);
-      for (int t = 0; t + 1 < T; ++t, ++j) {
-        if (skipped(j)) continue;
-        PositionRow row;
-        if (dcbf) row.add(position_index(t, r), keep * barrier_gradients_.col(k * T + t));
-        row.add(position_index(t + 1, r), -barrier_gradients_.col(k * T + t + 1));
-        position(j, row);
-      }
-    }
-    for (int k = 0; k < barriers_ && segment_rows_ > 0; ++k) {
-      const int r = k / std::max(obstacles_, 1);
-      for (int t = 0; t + 1 < T; ++t, ++j) {
-        if (skipped(j)) continue;
-        PositionRow row;
-        row.add(position_index(t, r), segment_from_.col(k * (T - 1) + t));
-        row.add(position_index(t + 1, r), segment_to_.col(k * (T - 1) + t));
-        position(j, row);
-      }
-    }
-    for (int pair_index = 0; pair_index < separation_rows_ + separation_segment_rows_; ++pair_index, ++j) {
-      if (skipped(j)) continue;
-      const auto [a, b, t] = pair_row(pair_index);
-      PositionRow row;
-      row.add(position_index(t, a), pair_now_.col(pair_index));
-      row.add(position_index(t, b), -pair_now_.col(pair_index));
-      row.add(position_index(t + 1, a), pair_next_.col(pair_index));
-      row.add(position_index(t + 1, b), -pair_next_.col(pair_index));
-      position(j, row);
-    }
-    if (workspace_rows_ > 0) {
-      const Position& scale = problem_.workspace().inverse_extent();
-      for (int t = 0; t < T; ++t) {
-        for (int r = 0; r < robots; ++r) {
-          for (int c = 0; c < P; ++c) {
-            scalar(j++, position_index(t, r) + c, scale[c]);
-            scalar(j++, position_index(t, r) + c, -scale[c]);
-          }
-        }
-      }
-    }
+  Eigen::Index separation_row(Eigen::Index column) const { return separation_first_ + column; }
+  Eigen::Index workspace_row(int t, int r, int c) const {
+    return workspace_first_ + 2 * ((static_cast<Eigen::Index>(t) * robots + r) * P + c);
   }
 
   double objective(const Eigen::VectorXd& z, typename Metric::Cache& cache, Eigen::VectorXd* gradient) {
@@ -463,9 +389,11 @@ class TranscribedProblem {
     row += n;
     if (problem_.goal()) eq.template segment<n>(row) = z.template segment<n>((T - 1) * block) - *problem_.goal();
 
-    Eigen::Index j = 0;
     for (int t = 0; t + 1 < T; ++t) {
-      for (const auto& bound : bounds_) in[j++] = bound.sign * (z[t * block + n + bound.index] - bound.value);
+      for (std::size_t i = 0; i < bounds_.size(); ++i) {
+        const Bound& bound = bounds_[i];
+        in[bound_row(t, i)] = bound.sign * (z[t * block + n + bound.index] - bound.value);
+      }
     }
     // With derivatives, the gradients at the samples serve the Jacobian and the segment minima,
     // and the Hessians the next Newton matrix (position_curvature() weights them by the
@@ -492,8 +420,9 @@ class TranscribedProblem {
       for (int k = 0; k < barriers_; ++k) {
         const double keep = 1.0 - problem_.dcbf().gamma();
         for (int t = 0; t + 1 < T; ++t) {
-          in[j++] = problem_.safety() == SafetyConstraint::dcbf ? keep * barrier_values_(k, t) - barrier_values_(k, t + 1)
-                                                                : -barrier_values_(k, t + 1);
+          in[barrier_row(k, t)] = problem_.safety() == SafetyConstraint::dcbf
+                                      ? keep * barrier_values_(k, t) - barrier_values_(k, t + 1)
+                                      : -barrier_values_(k, t + 1);
         }
       }
     }
@@ -511,9 +440,9 @@ class TranscribedProblem {
           const double length = step.norm();
           const bool start_lower = barrier_values_(k, t) <= barrier_values_(k, t + 1);
           const double bound = (start_lower ? barrier_values_(k, t) : barrier_values_(k, t + 1)) - 0.5 * lipschitz * length;
-          const Eigen::Index column = k * (T - 1) + t;
+          const Eigen::Index column = obstacle_column(k, t);
           if (bound > 1.0) {
-            in[j++] = -bound;
+            in[segment_row(k, t)] = -bound;
             if (derivatives) {
               const Position stretch = length > 0.0 ? Position(0.5 * lipschitz * step / length) : Position::Zero();
               segment_from_.col(column) = -stretch;
@@ -535,7 +464,7 @@ class TranscribedProblem {
                 slope = g.dot(step);
                 return h;
               });
-          in[j++] = -lowest.value;
+          in[segment_row(k, t)] = -lowest.value;
           if (derivatives) {
             // g = -h(q*) at the minimiser q* = p_t + s* (p_{t+1} - p_t) (envelope theorem).
             obstacles[o].value(Position(from + lowest.parameter * step), lowest_gradient);
@@ -545,15 +474,15 @@ class TranscribedProblem {
         }
       }
     }
-    if (separation_rows_ > 0) separation_constraints(z, in, j, derivatives);
+    if (separation_rows_ > 0) separation_constraints(z, in, derivatives);
     if (workspace_rows_ > 0) {
       const auto& ws = problem_.workspace();
       for (int t = 0; t < T; ++t) {
         for (int r = 0; r < robots; ++r) {
           for (int a = 0; a < P; ++a) {
             const double w = (z[position_index(t, r) + a] - ws.lower()[a]) * ws.inverse_extent()[a];
-            in[j++] = w - 1.0;
-            in[j++] = -w;
+            in[workspace_row(t, r, a)] = w - 1.0;
+            in[workspace_row(t, r, a) + 1] = -w;
           }
         }
       }
@@ -564,7 +493,7 @@ class TranscribedProblem {
   // distance form, then, with segment safety, -min_s h_ij along the simultaneous segments. Each
   // row's gradient in p_i at t and t + 1 is kept (pair_now_, pair_next_); in p_j it is the
   // negative.
-  void separation_constraints(const Eigen::VectorXd& z, Eigen::VectorXd& in, Eigen::Index& j, bool derivatives) {
+  void separation_constraints(const Eigen::VectorXd& z, Eigen::VectorXd& in, bool derivatives) {
     const int T = horizon_;
     const auto& separation = *problem_.separation();
     const double inverse_distance = 1.0 / separation.minimum_distance();
@@ -585,11 +514,12 @@ class TranscribedProblem {
     }
     for (int q = 0; q < pairs; ++q) {
       for (int t = 0; t + 1 < T; ++t) {
-        const int row = q * (T - 1) + t;
-        in[j++] = dcbf ? keep * separation_values_(q, t) - separation_values_(q, t + 1) : -separation_values_(q, t + 1);
+        const Eigen::Index column = pair_column(q, t, false);
+        in[separation_row(column)] =
+            dcbf ? keep * separation_values_(q, t) - separation_values_(q, t + 1) : -separation_values_(q, t + 1);
         if (derivatives) {
-          pair_now_.col(row) = dcbf ? Position(keep * separation_gradients_.col(q * T + t)) : Position::Zero();
-          pair_next_.col(row) = -separation_gradients_.col(q * T + t + 1);
+          pair_now_.col(column) = dcbf ? Position(keep * separation_gradients_.col(q * T + t)) : Position::Zero();
+          pair_next_.col(column) = -separation_gradients_.col(q * T + t + 1);
         }
       }
     }
@@ -605,12 +535,12 @@ class TranscribedProblem {
         const double s = length_squared > 0.0 ? std::clamp(-from.dot(change) / length_squared, 0.0, 1.0) : 0.0;
         const Position closest = from + s * change;
         const double distance = closest.norm();
-        in[j++] = 1.0 - distance * inverse_distance;
+        const Eigen::Index column = pair_column(q, t, true);
+        in[separation_row(column)] = 1.0 - distance * inverse_distance;
         if (derivatives) {
-          const int row = separation_rows_ + q * (T - 1) + t;
           const Position g = distance > 0.0 ? Position(closest * (inverse_distance / distance)) : Position::Zero();
-          pair_now_.col(row) = -(1.0 - s) * g;
-          pair_next_.col(row) = -s * g;
+          pair_now_.col(column) = -(1.0 - s) * g;
+          pair_next_.col(column) = -s * g;
         }
       }
     }
@@ -687,49 +617,103 @@ class TranscribedProblem {
     }
   }
 
+  // out += G d by kind of row, with filter given only in the rows where (*filter)[row] is
+  // non-zero.
+  void add_inequality_rows(const Eigen::VectorXd& d, Eigen::VectorXd& out, const Eigen::VectorXd* filter) const {
+    const int T = horizon_;
+    const auto taken = [&](Eigen::Index row) { return filter == nullptr || (*filter)[row] != 0.0; };
+    for (int t = 0; t + 1 < T; ++t) {
+      for (std::size_t i = 0; i < bounds_.size(); ++i) {
+        const Eigen::Index row = bound_row(t, i);
+        if (taken(row)) out[row] += bounds_[i].sign * d[t * block + n + bounds_[i].index];
+      }
+    }
+    const double keep = problem_.safety() == SafetyConstraint::dcbf ? 1.0 - problem_.dcbf().gamma() : 0.0;
+    for (int k = 0; k < barriers_ && barrier_rows_ + segment_rows_ > 0; ++k) {
+      const int r = k / std::max(obstacles_, 1);
+      for (int t = 0; t + 1 < T; ++t) {
+        const auto now = d.template segment<P>(position_index(t, r)), next = d.template segment<P>(position_index(t + 1, r));
+        if (barrier_rows_ > 0 && taken(barrier_row(k, t))) {
+          out[barrier_row(k, t)] +=
+              keep * barrier_gradients_.col(k * T + t).dot(now) - barrier_gradients_.col(k * T + t + 1).dot(next);
+        }
+        if (segment_rows_ > 0 && taken(segment_row(k, t))) {
+          const Eigen::Index column = obstacle_column(k, t);
+          out[segment_row(k, t)] += segment_from_.col(column).dot(now) + segment_to_.col(column).dot(next);
+        }
+      }
+    }
+    for (int q = 0; q < static_cast<int>(pairs_.size()) && separation_rows_ > 0; ++q) {
+      const int a = pairs_[static_cast<std::size_t>(q)].first, b = pairs_[static_cast<std::size_t>(q)].second;
+      for (int t = 0; t + 1 < T; ++t) {
+        const Position now = d.template segment<P>(position_index(t, a)) - d.template segment<P>(position_index(t, b));
+        const Position next =
+            d.template segment<P>(position_index(t + 1, a)) - d.template segment<P>(position_index(t + 1, b));
+        for (int kind = 0; kind < (separation_segment_rows_ > 0 ? 2 : 1); ++kind) {
+          const Eigen::Index column = pair_column(q, t, kind == 1);
+          if (taken(separation_row(column))) {
+            out[separation_row(column)] += pair_now_.col(column).dot(now) + pair_next_.col(column).dot(next);
+          }
+        }
+      }
+    }
+    if (workspace_rows_ > 0) {
+      const Position& scale = problem_.workspace().inverse_extent();
+      for (int t = 0; t < T; ++t) {
+        for (int r = 0; r < robots; ++r) {
+          for (int c = 0; c < P; ++c) {
+            const Eigen::Index row = workspace_row(t, r, c);
+            const double change = scale[c] * d[position_index(t, r) + c];
+            if (taken(row)) out[row] += change;
+            if (taken(row + 1)) out[row + 1] -= change;
+          }
+        }
+      }
+    }
+  }
+
   using Outer = Eigen::Matrix<double, P, P>;
   // out += G^T y, by kind of row as add_inequality_gram() goes: a row's term at p_{t+1} is
   // carried to the next step, so that each position is written once per obstacle or pair. Rows
   // with a zero multiplier (inactive ones, without the slack barrier) add nothing.
   void add_inequality_jacobian_transpose(const Eigen::VectorXd& y, Eigen::VectorXd& out) const {
     const int T = horizon_;
-    Eigen::Index j = 0;
     for (int t = 0; t + 1 < T; ++t) {
-      for (const auto& bound : bounds_) out[t * block + n + bound.index] += bound.sign * y[j++];
+      for (std::size_t i = 0; i < bounds_.size(); ++i) {
+        out[t * block + n + bounds_[i].index] += bounds_[i].sign * y[bound_row(t, i)];
+      }
     }
     const double keep = problem_.safety() == SafetyConstraint::dcbf ? 1.0 - problem_.dcbf().gamma() : 0.0;
-    const Eigen::Index barrier_first = j, segment_first = barrier_first + barrier_rows_;
     for (int k = 0; k < barriers_ && barrier_rows_ + segment_rows_ > 0; ++k) {
       const int r = k / std::max(obstacles_, 1);
       Position carried = Position::Zero();
       for (int t = 0; t + 1 < T; ++t) {
-        const Eigen::Index row = static_cast<Eigen::Index>(k) * (T - 1) + t;
         Position now = carried, next = Position::Zero();
-        if (barrier_rows_ > 0 && y[barrier_first + row] != 0.0) {
-          const double multiplier = y[barrier_first + row];
+        if (barrier_rows_ > 0 && y[barrier_row(k, t)] != 0.0) {
+          const double multiplier = y[barrier_row(k, t)];
           now += multiplier * keep * barrier_gradients_.col(k * T + t);
           next -= multiplier * barrier_gradients_.col(k * T + t + 1);
         }
-        if (segment_rows_ > 0 && y[segment_first + row] != 0.0) {
-          now += y[segment_first + row] * segment_from_.col(row);
-          next += y[segment_first + row] * segment_to_.col(row);
+        if (segment_rows_ > 0 && y[segment_row(k, t)] != 0.0) {
+          const double multiplier = y[segment_row(k, t)];
+          const Eigen::Index column = obstacle_column(k, t);
+          now += multiplier * segment_from_.col(column);
+          next += multiplier * segment_to_.col(column);
         }
         out.template segment<P>(position_index(t, r)) += now;
         carried = next;
       }
       out.template segment<P>(position_index(T - 1, r)) += carried;
     }
-    j = segment_first + segment_rows_;
     for (int q = 0; q < static_cast<int>(pairs_.size()) && separation_rows_ > 0; ++q) {
       const int a = pairs_[static_cast<std::size_t>(q)].first, b = pairs_[static_cast<std::size_t>(q)].second;
       Position carried = Position::Zero();
       for (int t = 0; t + 1 < T; ++t) {
-        const Eigen::Index row = static_cast<Eigen::Index>(q) * (T - 1) + t;
         Position now = carried, next = Position::Zero();
         for (int kind = 0; kind < (separation_segment_rows_ > 0 ? 2 : 1); ++kind) {
-          const Eigen::Index column = kind == 0 ? row : separation_rows_ + row;
-          now += y[j + column] * pair_now_.col(column);
-          next += y[j + column] * pair_next_.col(column);
+          const Eigen::Index column = pair_column(q, t, kind == 1);
+          now += y[separation_row(column)] * pair_now_.col(column);
+          next += y[separation_row(column)] * pair_next_.col(column);
         }
         out.template segment<P>(position_index(t, a)) += now;
         out.template segment<P>(position_index(t, b)) -= now;
@@ -738,51 +722,52 @@ class TranscribedProblem {
       out.template segment<P>(position_index(T - 1, a)) += carried;
       out.template segment<P>(position_index(T - 1, b)) -= carried;
     }
-    j += separation_rows_ + separation_segment_rows_;
     if (workspace_rows_ > 0) {
       const Position& scale = problem_.workspace().inverse_extent();
       for (int t = 0; t < T; ++t) {
         for (int r = 0; r < robots; ++r) {
-          for (int c = 0; c < P; ++c, j += 2) out[position_index(t, r) + c] += (y[j] - y[j + 1]) * scale[c];
+          for (int c = 0; c < P; ++c) {
+            const Eigen::Index row = workspace_row(t, r, c);
+            out[position_index(t, r) + c] += (y[row] - y[row + 1]) * scale[c];
+          }
         }
       }
     }
   }
 
-  // G^T diag(w) G into the banded matrix, visiting g's rows in for_each_inequality_row()'s
-  // order but by kind: each kind's terms sit at known positions of known blocks, so the outer
-  // products go straight to their blocks (only the lower sub-diagonal ones are stored).
+  // G^T diag(w) G into the banded matrix, by kind of row: each kind's terms sit at known
+  // positions of known blocks, so the outer products go straight to their blocks (only the
+  // lower sub-diagonal ones are stored).
   void add_inequality_gram(const Eigen::VectorXd& w) {
     const int T = horizon_;
-    Eigen::Index j = 0;
     for (int t = 0; t + 1 < T; ++t) {
-      for (const auto& bound : bounds_) {
-        matrix_.diagonal[t](n + bound.index, n + bound.index) += w[j++] * bound.sign * bound.sign;
+      for (std::size_t i = 0; i < bounds_.size(); ++i) {
+        const Bound& bound = bounds_[i];
+        matrix_.diagonal[t](n + bound.index, n + bound.index) += w[bound_row(t, i)] * bound.sign * bound.sign;
       }
     }
     // The rows of one obstacle (or pair) and step t, the condition's and the segment's, are
     // summed first, and their (t + 1, t + 1) term is carried to the next step, so that each block
     // is written once per obstacle.
     const double keep = problem_.safety() == SafetyConstraint::dcbf ? 1.0 - problem_.dcbf().gamma() : 0.0;
-    const Eigen::Index barrier_first = j, segment_first = barrier_first + barrier_rows_;
     for (int k = 0; k < barriers_ && barrier_rows_ + segment_rows_ > 0; ++k) {
       const int at = k / std::max(obstacles_, 1) * robot_n;
       Outer carried = Outer::Zero();
       for (int t = 0; t + 1 < T; ++t) {
-        const Eigen::Index row = static_cast<Eigen::Index>(k) * (T - 1) + t;
         Outer now = carried, next = Outer::Zero(), across = Outer::Zero();
         // Written out for each kind of row: a loop over the two kinds keeps the sums in memory.
-        if (barrier_rows_ > 0 && w[barrier_first + row] != 0.0) {
-          const double weight = w[barrier_first + row];
+        if (barrier_rows_ > 0 && w[barrier_row(k, t)] != 0.0) {
+          const double weight = w[barrier_row(k, t)];
           const Position a = keep * barrier_gradients_.col(k * T + t), b = -barrier_gradients_.col(k * T + t + 1);
           const Position weighted_b = weight * b;
           now.noalias() += weight * a * a.transpose();
           next.noalias() += weighted_b * b.transpose();
           across.noalias() += weighted_b * a.transpose();
         }
-        if (segment_rows_ > 0 && w[segment_first + row] != 0.0) {
-          const double weight = w[segment_first + row];
-          const Position a = segment_from_.col(row), b = segment_to_.col(row);
+        if (segment_rows_ > 0 && w[segment_row(k, t)] != 0.0) {
+          const double weight = w[segment_row(k, t)];
+          const Eigen::Index column = obstacle_column(k, t);
+          const Position a = segment_from_.col(column), b = segment_to_.col(column);
           const Position weighted_b = weight * b;
           now.noalias() += weight * a * a.transpose();
           next.noalias() += weighted_b * b.transpose();
@@ -794,7 +779,6 @@ class TranscribedProblem {
       }
       matrix_.diagonal[T - 1].template block<P, P>(at, at) += carried;
     }
-    j = segment_first + segment_rows_;
     // A pair's row has the terms c at p_a and -c at p_b for c = pair_now_ at t and pair_next_ at
     // t + 1: the same outer products, with the sign of the two robots' terms, in four blocks.
     for (int q = 0; q < static_cast<int>(pairs_.size()) && separation_rows_ > 0; ++q) {
@@ -807,17 +791,16 @@ class TranscribedProblem {
       };
       Outer carried = Outer::Zero();
       for (int t = 0; t + 1 < T; ++t) {
-        const Eigen::Index row = static_cast<Eigen::Index>(q) * (T - 1) + t;
         Outer now = carried, next = Outer::Zero(), across = Outer::Zero();
         for (int kind = 0; kind < (separation_segment_rows_ > 0 ? 2 : 1); ++kind) {
-          const Eigen::Index column = kind == 0 ? row : separation_rows_ + row;
-          const double weight = w[j + column];
+          const Eigen::Index column = pair_column(q, t, kind == 1);
+          const double weight = w[separation_row(column)];
           if (weight == 0.0) continue;
-          const Position a = pair_now_.col(column), b = pair_next_.col(column);
-          const Position weighted_b = weight * b;
-          now.noalias() += weight * a * a.transpose();
-          next.noalias() += weighted_b * b.transpose();
-          across.noalias() += weighted_b * a.transpose();
+          const Position now_term = pair_now_.col(column), next_term = pair_next_.col(column);
+          const Position weighted_next = weight * next_term;
+          now.noalias() += weight * now_term * now_term.transpose();
+          next.noalias() += weighted_next * next_term.transpose();
+          across.noalias() += weighted_next * now_term.transpose();
         }
         add_pair(matrix_.diagonal[t], now);
         add_pair(matrix_.sub_diagonal[t], across);
@@ -825,13 +808,13 @@ class TranscribedProblem {
       }
       add_pair(matrix_.diagonal[T - 1], carried);
     }
-    j += separation_rows_ + separation_segment_rows_;
     if (workspace_rows_ > 0) {
       const Position& scale = problem_.workspace().inverse_extent();
       for (int t = 0; t < T; ++t) {
         for (int r = 0; r < robots; ++r) {
-          for (int c = 0; c < P; ++c, j += 2) {
-            matrix_.diagonal[t](r * robot_n + c, r * robot_n + c) += (w[j] + w[j + 1]) * scale[c] * scale[c];
+          for (int c = 0; c < P; ++c) {
+            const Eigen::Index row = workspace_row(t, r, c);
+            matrix_.diagonal[t](r * robot_n + c, r * robot_n + c) += (w[row] + w[row + 1]) * scale[c] * scale[c];
           }
         }
       }
@@ -852,17 +835,15 @@ class TranscribedProblem {
       problem_.metric().add_sample_hessians(cache_, y, curvature_);
     }
     if (barrier_rows_ > 0) {
-      const Eigen::Index first = static_cast<Eigen::Index>(bounds_.size()) * (T - 1);
       const double keep = 1.0 - problem_.dcbf().gamma();
       const bool dcbf = problem_.safety() == SafetyConstraint::dcbf;
       for (int k = 0; k < barriers_; ++k) {
         const int r = k / obstacles_;
         for (int t = 0; t < T; ++t) {
           // The coefficient of h(x_t) in sum_j y_j g_j.
-          const Eigen::Index row = first + static_cast<Eigen::Index>(k) * (T - 1);
           double weight = 0.0;
-          if (dcbf && t + 1 < T) weight += keep * y_in[row + t];
-          if (t > 0) weight -= y_in[row + t - 1];
+          if (dcbf && t + 1 < T) weight += keep * y_in[barrier_row(k, t)];
+          if (t > 0) weight -= y_in[barrier_row(k, t - 1)];
           if (weight == 0.0) continue;
           curvature_.col(sample(t, r)) += weight * barrier_hessians_.col(k * T + t);
         }
@@ -890,6 +871,10 @@ class TranscribedProblem {
   int separation_rows_ = 0;
   int separation_segment_rows_ = 0;
   int workspace_rows_ = 0;
+  Eigen::Index barrier_first_ = 0;
+  Eigen::Index segment_first_ = 0;
+  Eigen::Index separation_first_ = 0;
+  Eigen::Index workspace_first_ = 0;
 
   typename Metric::Positions positions_, trial_positions_, position_gradient_;
   Eigen::Matrix<double, P * P, Eigen::Dynamic> curvature_;
@@ -908,12 +893,11 @@ class TranscribedProblem {
   std::vector<typename Model::StateJacobian> A_;
   std::vector<typename Model::ControlJacobian> B_;
   CondensedBlockTridiagonal<n, m> matrix_;
-  // The ergodic factor U on the position rows only (N T P x K^V), B^-1 U on the states' rows
-  // (T n x K^V) and on the position rows alone.
-  // U; V = L^-1 U or X = B^-1 U on the states; X on the positions (the latter two and the
-  // correction only where the positions are not the whole state).
+  // U on the position rows (N T P x K^V); V = L^-1 U or X = B^-1 U on the states; X on the
+  // positions (the latter and the corrections only where the positions are not the whole state).
   RowMajorMatrix low_rank_, solved_low_rank_, solved_positions_;
   Eigen::VectorXd correction_, state_correction_;  // X (I + U^T X)^-1 U^T d of a solve
+  Eigen::VectorXd weighted_rows_;                  // diag(w) G d of the weighted Gram product
   Eigen::MatrixXd capacitance_;
   Eigen::VectorXd direction_positions_;
   Eigen::LLT<Eigen::MatrixXd> capacitance_factor_;
