@@ -1,4 +1,7 @@
 #include <cmath>
+#include <map>
+#include <memory>
+#include <utility>
 #include <vector>
 
 #include <catch2/catch.hpp>
@@ -162,12 +165,15 @@ TEST_CASE("the progress of a dense solve counts steps across a restart, and a ca
   CHECK(seen.back().max_violation == result.report.max_violation);
   CHECK(seen.back().ergodic_metric == 0.0);
 
-  // Steps the line search rejects are reported too: line-search trials (evaluated without a
-  // gradient) that look 1e-6 worse than they are reject every step that gains less.
+  // Steps the line search rejects are reported too, at the point they leave unchanged. Each
+  // point first evaluated after another looks 1e-6 worse than that one, every time it is
+  // evaluated, so the line search rejects every step that gains less.
   sceto::DenseProblem biased = contradictory;
-  biased.objective = [objective = contradictory.objective](const Eigen::VectorXd& x, Eigen::VectorXd* gradient,
-                                                           Eigen::MatrixXd* hessian) {
-    return objective(x, gradient, hessian) + (gradient ? 0.0 : 1e-6);
+  auto first_seen = std::make_shared<std::map<std::pair<double, double>, int>>();
+  biased.objective = [objective = contradictory.objective, first_seen](const Eigen::VectorXd& x, Eigen::VectorXd* gradient,
+                                                                       Eigen::MatrixXd* hessian) {
+    const auto order = first_seen->emplace(std::make_pair(x[0], x[1]), static_cast<int>(first_seen->size())).first->second;
+    return objective(x, gradient, hessian) + 1e-6 * order;
   };
   seen.clear();
   const auto rejected = sceto::solve(biased, Eigen::Vector2d::Zero(), sceto::SolverSettings{}, record);

@@ -54,13 +54,6 @@ class DenseNlp {
     return f;
   }
 
-  double evaluate_values(const Eigen::VectorXd& z, Eigen::VectorXd& eq, Eigen::VectorXd& in) {
-    const double f = problem_.objective(z, nullptr, nullptr);
-    if (problem_.equalities) problem_.equality(z, eq, nullptr);
-    if (problem_.inequalities) problem_.inequality(z, in, nullptr);
-    return f;
-  }
-
   void add_jacobian_transpose(const Eigen::VectorXd& y_eq, const Eigen::VectorXd& y_in, Eigen::VectorXd& out) const {
     if (problem_.equalities) out.noalias() += eq_jacobian_.transpose() * y_eq;
     if (problem_.inequalities) out.noalias() += in_jacobian_.transpose() * y_in;

@@ -3070,7 +3070,6 @@ namespace sceto::detail {
 // The problem type Nlp provides
 //   Eigen::Index size(), equalities(), inequalities() const;
 //   double evaluate(z, gradient, eq, in);        f, grad f, c and g; keeps the Jacobians at z
-//   double evaluate_values(z, eq, in);           f, c and g only
 //   void add_jacobian_transpose(y_eq, y_in, out); out += C^T y_eq + G^T y_in at the last evaluate
 //   void add_inequality_jacobian_product(d, out);  out += G d at the last evaluate
 //   void add_weighted_inequality_gram(w, d, out);  out += G^T diag(w) G d at the last evaluate
@@ -3095,7 +3094,7 @@ class AugmentedLagrangian {
                                 !nlp.has_nonlinear_inequalities())) {
     validate(settings);
     const Eigen::Index n = nlp.size(), me = nlp.equalities(), mi = nlp.inequalities();
-    for (auto* v : {&gradient_, &guess_, &lagrangian_gradient_, &direction_, &candidate_, &step_, &model_product_, &change_,
+    for (auto* v : {&gradient_, &trial_gradient_, &guess_, &lagrangian_gradient_, &direction_, &candidate_, &step_, &model_product_, &change_,
                     &matrix_change_, &rhs_, &trial_, &rms_, &cg_residual_, &cg_preconditioned_, &cg_direction_,
                     &cg_product_, &cg_factorised_product_}) {
       v->resize(n);
@@ -3376,12 +3375,15 @@ class AugmentedLagrangian {
           continue_after(report, f);
           return finish(report, f, SolverStatus::numerical_failure, Ending::non_finite);
         }
+        // Each trial is evaluated with its derivatives: most first trials are accepted, and the
+        // accepted one is then the next point without a second evaluation. A rejected trial
+        // leaves the Nlp linearised at itself, so a line search that fails evaluates z again.
         double step = 1.0;
         bool accepted = false;
-        double trial_value = current;
+        double trial_value = current, trial_f = f;
         for (int halving = 0; halving < 40; ++halving, step *= 0.5) {
           trial_ = z + step * direction_;
-          const double trial_f = nlp_.evaluate_values(trial_, eq_trial_, in_trial_);
+          trial_f = nlp_.evaluate(trial_, trial_gradient_, eq_trial_, in_trial_);
           if (!std::isfinite(trial_f)) continue;
           trial_value = augmented_value(trial_f, eq_trial_, in_trial_);
           if (trial_value <= current + 1e-4 * step * slope) {
@@ -3390,13 +3392,18 @@ class AugmentedLagrangian {
           }
         }
         if (!accepted) {
+          f = evaluate_augmented(z);
           if (!continue_after(report, f)) return finish(report, f, SolverStatus::stopped, Ending::stopped);
           line_search_failed = true;
           break;
         }
         z = trial_;
         current = trial_value;
-        f = evaluate_augmented(z);
+        f = trial_f;
+        gradient_.swap(trial_gradient_);
+        eq_.swap(eq_trial_);
+        in_.swap(in_trial_);
+        augment();
         if (!continue_after(report, f)) return finish(report, f, SolverStatus::stopped, Ending::stopped);
       }
 
@@ -3666,7 +3673,7 @@ class AugmentedLagrangian {
   double ending_value_ = 0.0;
   double barrier_ = 0.0;  // beta of the slack barrier; zero in the first-order method
   static constexpr double minimum_barrier = 1e-30;
-  Eigen::VectorXd gradient_, guess_, lagrangian_gradient_, direction_, rhs_, trial_, rms_;
+  Eigen::VectorXd gradient_, trial_gradient_, guess_, lagrangian_gradient_, direction_, rhs_, trial_, rms_;
   Eigen::VectorXd candidate_, step_, model_product_, change_, matrix_change_, zero_eq_;
   Eigen::VectorXd eq_, eq_trial_, lambda_, rho_eq_, y_eq_, previous_eq_;
   Eigen::VectorXd in_, in_trial_, mu_, rho_in_, y_in_, w_in_, previous_in_;
@@ -4229,12 +4236,10 @@ class TranscribedProblem {
 
     const int samples = robots * T;
     positions_.resize(P, samples);
-    trial_positions_.resize(P, samples);
     position_gradient_.resize(P, samples);
     curvature_.resize(P * P, samples);
     dropped_.resize(P * P, samples);
     cache_ = typename Metric::Cache(samples);
-    trial_cache_ = typename Metric::Cache(samples);
     coefficient_jacobian_.resize(modes, P * samples);
     barrier_values_.resize(barriers_, T);
     barrier_gradients_.resize(P, barriers_ * T);
@@ -4291,14 +4296,8 @@ class TranscribedProblem {
   double evaluate(const Eigen::VectorXd& z, Eigen::VectorXd& gradient, Eigen::VectorXd& eq, Eigen::VectorXd& in) {
     linearisation_current_ = false;
     gradient.setZero();
-    const double f = objective(z, cache_, &gradient);
-    constraints(z, positions_, eq, in, true);
-    return f;
-  }
-
-  double evaluate_values(const Eigen::VectorXd& z, Eigen::VectorXd& eq, Eigen::VectorXd& in) {
-    const double f = objective(z, trial_cache_, nullptr);
-    constraints(z, trial_positions_, eq, in, false);
+    const double f = objective(z, gradient);
+    constraints(z, eq, in);
     return f;
   }
 
@@ -4473,23 +4472,20 @@ class TranscribedProblem {
     return workspace_first_ + 2 * ((static_cast<Eigen::Index>(t) * robots + r) * P + c);
   }
 
-  double objective(const Eigen::VectorXd& z, typename Metric::Cache& cache, Eigen::VectorXd* gradient) {
+  // f at z and its gradient added to gradient; z's positions go to positions_.
+  double objective(const Eigen::VectorXd& z, Eigen::VectorXd& gradient) {
     const int T = horizon_;
     const auto& weights = problem_.weights();
-    // A trial point keeps its positions apart: the Newton matrix reads those of the last evaluate().
-    auto& positions = gradient ? positions_ : trial_positions_;
     for (int t = 0; t < T; ++t) {
-      for (int r = 0; r < robots; ++r) positions.col(sample(t, r)) = z.template segment<P>(position_index(t, r));
+      for (int r = 0; r < robots; ++r) positions_.col(sample(t, r)) = z.template segment<P>(position_index(t, r));
     }
     double f = 0.0;
     if (weights.ergodic > 0.0) {
-      f += weights.ergodic * problem_.metric().evaluate(positions, cache);
-      if (gradient) {
-        problem_.metric().gradient(cache, position_gradient_);
-        for (int t = 0; t < T; ++t) {
-          for (int r = 0; r < robots; ++r) {
-            gradient->template segment<P>(position_index(t, r)) += weights.ergodic * position_gradient_.col(sample(t, r));
-          }
+      f += weights.ergodic * problem_.metric().evaluate(positions_, cache_);
+      problem_.metric().gradient(cache_, position_gradient_);
+      for (int t = 0; t < T; ++t) {
+        for (int r = 0; r < robots; ++r) {
+          gradient.template segment<P>(position_index(t, r)) += weights.ergodic * position_gradient_.col(sample(t, r));
         }
       }
     }
@@ -4497,7 +4493,7 @@ class TranscribedProblem {
     for (int t = 0; t + 1 < T; ++t) {
       const auto u = z.template segment<m>(t * block + n);
       f += control_scale * u.dot(weights.control * u);
-      if (gradient) gradient->template segment<m>(t * block + n) += 2.0 * control_scale * (weights.control * u);
+      gradient.template segment<m>(t * block + n) += 2.0 * control_scale * (weights.control * u);
     }
     if (problem_.workspace_bound() == WorkspaceBound::penalty && weights.workspace_penalty > 0.0) {
       const auto& ws = problem_.workspace();
@@ -4508,7 +4504,7 @@ class TranscribedProblem {
             const double w = (z[index] - ws.lower()[a]) * ws.inverse_extent()[a];
             const double outside = std::max(0.0, w - 1.0) - std::max(0.0, -w);
             f += weights.workspace_penalty * outside * outside;
-            if (gradient) (*gradient)[index] += 2.0 * weights.workspace_penalty * outside * ws.inverse_extent()[a];
+            gradient[index] += 2.0 * weights.workspace_penalty * outside * ws.inverse_extent()[a];
           }
         }
       }
@@ -4516,17 +4512,16 @@ class TranscribedProblem {
     return f;
   }
 
-  // At z, whose positions objective() has just gathered into positions.
-  void constraints(const Eigen::VectorXd& z, const typename Metric::Positions& positions, Eigen::VectorXd& eq,
-                   Eigen::VectorXd& in, bool derivatives) {
+  // c and g at z, whose positions objective() has just gathered into positions_, with the
+  // derivatives the Jacobian products and the next Newton matrix read.
+  void constraints(const Eigen::VectorXd& z, Eigen::VectorXd& eq, Eigen::VectorXd& in) {
     const int T = horizon_;
     const auto& model = problem_.model();
     Eigen::Index row = 0;
     for (int t = 0; t + 1 < T; ++t, row += n) {
       const typename Model::State x = z.template segment<n>(t * block);
       const typename Model::Control u = z.template segment<m>(t * block + n);
-      const typename Model::State next =
-          derivatives ? model.step(x, u, A_[t], B_[t]) : model.step(x, u);
+      const typename Model::State next = model.step(x, u, A_[t], B_[t]);
       eq.template segment<n>(row) = z.template segment<n>((t + 1) * block) - next;
     }
     eq.template segment<n>(row) = z.template segment<n>(0) - *problem_.start();
@@ -4539,27 +4534,18 @@ class TranscribedProblem {
         in[bound_row(t, i)] = bound.sign * (z[t * block + n + bound.index] - bound.value);
       }
     }
-    // With derivatives, the gradients at the samples serve the Jacobian and the segment minima,
-    // and the Hessians the next Newton matrix (position_curvature() weights them by the
-    // multipliers). A trial point of the line search takes the values alone, and gradients only
-    // at the ends of the segments that need an exact minimum; the Jacobian stays that of the
-    // last evaluate().
+    // The gradients at the samples serve the Jacobian and the segment minima, and the Hessians
+    // the next Newton matrix (position_curvature() weights them by the multipliers).
     const auto& obstacles = problem_.obstacles();
     if (barrier_rows_ > 0 || segment_rows_ > 0) {
-      const bool hessians = derivatives && barrier_rows_ > 0 && newton_curvature_;
+      const bool hessians = barrier_rows_ > 0 && newton_curvature_;
       for (int k = 0; k < barriers_; ++k) {
         const int o = k % obstacles_, r = k / obstacles_;
-        obstacles[o].values(positions.middleCols(sample(0, r), T), barrier_values_.row(k),
-                            barrier_gradients_.middleCols(derivatives ? k * T : 0, derivatives ? T : 0),
+        obstacles[o].values(positions_.middleCols(sample(0, r), T), barrier_values_.row(k),
+                            barrier_gradients_.middleCols(k * T, T),
                             barrier_hessians_.middleCols(hessians ? k * T : 0, hessians ? T : 0));
       }
     }
-    const auto sample_gradient = [&](int k, int t) -> Position {
-      if (derivatives) return barrier_gradients_.col(k * T + t);
-      Position g;
-      obstacles[k % obstacles_].value(Position(z.template segment<P>(position_index(t, k / obstacles_))), g);
-      return g;
-    };
     if (barrier_rows_ > 0) {
       for (int k = 0; k < barriers_; ++k) {
         const double keep = 1.0 - problem_.dcbf().gamma();
@@ -4587,38 +4573,34 @@ class TranscribedProblem {
           const Eigen::Index column = obstacle_column(k, t);
           if (bound > 1.0) {
             in[segment_row(k, t)] = -bound;
-            if (derivatives) {
-              const Position stretch = length > 0.0 ? Position(0.5 * lipschitz * step / length) : Position::Zero();
-              segment_from_.col(column) = -stretch;
-              segment_to_.col(column) = stretch;
-              if (start_lower) {
-                segment_from_.col(column) -= barrier_gradients_.col(k * T + t);
-              } else {
-                segment_to_.col(column) -= barrier_gradients_.col(k * T + t + 1);
-              }
+            const Position stretch = length > 0.0 ? Position(0.5 * lipschitz * step / length) : Position::Zero();
+            segment_from_.col(column) = -stretch;
+            segment_to_.col(column) = stretch;
+            if (start_lower) {
+              segment_from_.col(column) -= barrier_gradients_.col(k * T + t);
+            } else {
+              segment_to_.col(column) -= barrier_gradients_.col(k * T + t + 1);
             }
             continue;
           }
           Position lowest_gradient;
           const SegmentMinimum lowest = convex_minimum_from_slopes(
-              barrier_values_(k, t), sample_gradient(k, t).dot(step), barrier_values_(k, t + 1),
-              sample_gradient(k, t + 1).dot(step), [&](double s, double& slope) {
+              barrier_values_(k, t), barrier_gradients_.col(k * T + t).dot(step), barrier_values_(k, t + 1),
+              barrier_gradients_.col(k * T + t + 1).dot(step), [&](double s, double& slope) {
                 Position g;
                 const double h = obstacles[o].value(Position(from + s * step), g);
                 slope = g.dot(step);
                 return h;
               });
           in[segment_row(k, t)] = -lowest.value;
-          if (derivatives) {
-            // g = -h(q*) at the minimiser q* = p_t + s* (p_{t+1} - p_t) (envelope theorem).
-            obstacles[o].value(Position(from + lowest.parameter * step), lowest_gradient);
-            segment_from_.col(column) = -(1.0 - lowest.parameter) * lowest_gradient;
-            segment_to_.col(column) = -lowest.parameter * lowest_gradient;
-          }
+          // g = -h(q*) at the minimiser q* = p_t + s* (p_{t+1} - p_t) (envelope theorem).
+          obstacles[o].value(Position(from + lowest.parameter * step), lowest_gradient);
+          segment_from_.col(column) = -(1.0 - lowest.parameter) * lowest_gradient;
+          segment_to_.col(column) = -lowest.parameter * lowest_gradient;
         }
       }
     }
-    if (separation_rows_ > 0) separation_constraints(z, in, derivatives);
+    if (separation_rows_ > 0) separation_constraints(z, in);
     if (workspace_rows_ > 0) {
       const auto& ws = problem_.workspace();
       for (int t = 0; t < T; ++t) {
@@ -4637,7 +4619,7 @@ class TranscribedProblem {
   // distance form, then, with segment safety, -min_s h_ij along the simultaneous segments. Each
   // row's gradient in p_i at t and t + 1 is kept (pair_now_, pair_next_); in p_j it is the
   // negative.
-  void separation_constraints(const Eigen::VectorXd& z, Eigen::VectorXd& in, bool derivatives) {
+  void separation_constraints(const Eigen::VectorXd& z, Eigen::VectorXd& in) {
     const int T = horizon_;
     const auto& separation = *problem_.separation();
     const double inverse_distance = 1.0 / separation.minimum_distance();
@@ -4650,10 +4632,8 @@ class TranscribedProblem {
         const Position offset = z.template segment<P>(position_index(t, a)) - z.template segment<P>(position_index(t, b));
         const double distance = offset.norm();
         separation_values_(q, t) = distance * inverse_distance - 1.0;
-        if (derivatives) {
-          separation_gradients_.col(q * T + t) =
-              distance > 0.0 ? Position(offset * (inverse_distance / distance)) : Position::Zero();
-        }
+        separation_gradients_.col(q * T + t) =
+            distance > 0.0 ? Position(offset * (inverse_distance / distance)) : Position::Zero();
       }
     }
     for (int q = 0; q < pairs; ++q) {
@@ -4661,10 +4641,8 @@ class TranscribedProblem {
         const Eigen::Index column = pair_column(q, t, false);
         in[separation_row(column)] =
             dcbf ? keep * separation_values_(q, t) - separation_values_(q, t + 1) : -separation_values_(q, t + 1);
-        if (derivatives) {
-          pair_now_.col(column) = dcbf ? Position(keep * separation_gradients_.col(q * T + t)) : Position::Zero();
-          pair_next_.col(column) = -separation_gradients_.col(q * T + t + 1);
-        }
+        pair_now_.col(column) = dcbf ? Position(keep * separation_gradients_.col(q * T + t)) : Position::Zero();
+        pair_next_.col(column) = -separation_gradients_.col(q * T + t + 1);
       }
     }
     for (int q = 0; q < pairs && separation_segment_rows_ > 0; ++q) {
@@ -4681,11 +4659,9 @@ class TranscribedProblem {
         const double distance = closest.norm();
         const Eigen::Index column = pair_column(q, t, true);
         in[separation_row(column)] = 1.0 - distance * inverse_distance;
-        if (derivatives) {
-          const Position g = distance > 0.0 ? Position(closest * (inverse_distance / distance)) : Position::Zero();
-          pair_now_.col(column) = -(1.0 - s) * g;
-          pair_next_.col(column) = -s * g;
-        }
+        const Position g = distance > 0.0 ? Position(closest * (inverse_distance / distance)) : Position::Zero();
+        pair_now_.col(column) = -(1.0 - s) * g;
+        pair_next_.col(column) = -s * g;
       }
     }
   }
@@ -5020,10 +4996,10 @@ class TranscribedProblem {
   Eigen::Index separation_first_ = 0;
   Eigen::Index workspace_first_ = 0;
 
-  typename Metric::Positions positions_, trial_positions_, position_gradient_;
+  typename Metric::Positions positions_, position_gradient_;
   Eigen::Matrix<double, P * P, Eigen::Dynamic> curvature_;
   Eigen::Matrix<double, P * P, Eigen::Dynamic> dropped_;  // column-major P x P, per sample
-  typename Metric::Cache cache_, trial_cache_;
+  typename Metric::Cache cache_;
   typename Metric::CoefficientJacobian coefficient_jacobian_;
   typename Basis::Coefficients weights_sqrt_;
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> barrier_values_;  // (barrier, step)
@@ -5208,13 +5184,6 @@ class DenseNlp {
     const double f = problem_.objective(z, &gradient, &hessian_);
     if (problem_.equalities) problem_.equality(z, eq, &eq_jacobian_);
     if (problem_.inequalities) problem_.inequality(z, in, &in_jacobian_);
-    return f;
-  }
-
-  double evaluate_values(const Eigen::VectorXd& z, Eigen::VectorXd& eq, Eigen::VectorXd& in) {
-    const double f = problem_.objective(z, nullptr, nullptr);
-    if (problem_.equalities) problem_.equality(z, eq, nullptr);
-    if (problem_.inequalities) problem_.inequality(z, in, nullptr);
     return f;
   }
 

@@ -62,8 +62,8 @@ void check_derivatives(const ProblemType& problem) {
       nlp.evaluate(z, gradient, eq, in);
       const Eigen::VectorXd numeric = sceto_test::numeric_gradient(
           [&](const Eigen::VectorXd& p) {
-            Eigen::VectorXd e(nlp.equalities()), i(nlp.inequalities());
-            return nlp.evaluate_values(p, e, i);
+            Eigen::VectorXd g(nlp.size()), e(nlp.equalities()), i(nlp.inequalities());
+            return nlp.evaluate(p, g, e, i);
           },
           z);
       CHECK(sceto_test::relative_error(gradient, numeric) <= 1e-6);
@@ -75,8 +75,8 @@ void check_derivatives(const ProblemType& problem) {
       nlp.add_jacobian_transpose(y_eq, y_in, product);
       const Eigen::VectorXd numeric_product = sceto_test::numeric_gradient(
           [&](const Eigen::VectorXd& p) {
-            Eigen::VectorXd e(nlp.equalities()), i(nlp.inequalities());
-            nlp.evaluate_values(p, e, i);
+            Eigen::VectorXd g(nlp.size()), e(nlp.equalities()), i(nlp.inequalities());
+            nlp.evaluate(p, g, e, i);
             return y_eq.dot(e) + y_in.dot(i);
           },
           z);
@@ -124,12 +124,13 @@ void check_products(const ProblemType& problem) {
     nlp.add_jacobian_transpose(Eigen::VectorXd::Zero(nlp.equalities()), y_in, transposed);
     CHECK(y_in.dot(jacobian_d) == Approx(transposed.dot(d)).epsilon(1e-12));
     // ... and against a central difference of g along d.
-    Eigen::VectorXd e(nlp.equalities()), plus(nlp.inequalities()), minus(nlp.inequalities());
+    Eigen::VectorXd g(nlp.size()), e(nlp.equalities()), plus(nlp.inequalities()), minus(nlp.inequalities());
     const double h = 1e-6;
-    nlp.evaluate_values(z + h * d, e, plus);
-    nlp.evaluate_values(z - h * d, e, minus);
+    nlp.evaluate(z + h * d, g, e, plus);
+    nlp.evaluate(z - h * d, g, e, minus);
     const Eigen::VectorXd numeric = (plus - minus) / (2.0 * h);
     CHECK(sceto_test::relative_error(jacobian_d, numeric) <= 1e-5);
+    nlp.evaluate(z, gradient, eq, in);
 
     // The product with the Newton matrix undoes the Newton solve.
     const Eigen::VectorXd w_eq = Eigen::VectorXd::Constant(nlp.equalities(), 10.0);
@@ -208,7 +209,10 @@ TEST_CASE("a transcription without the Newton curvature evaluates the same and r
   CHECK_THROWS_AS(first_order.newton_direction(multipliers, w_eq, w_in, 1e-6, gradient, direction), std::logic_error);
 }
 
-TEST_CASE("a line-search trial leaves the Newton matrix of the last evaluation unchanged") {
+// The solver evaluates each line-search trial with its derivatives and, when the line search
+// fails, evaluates the point it stays at again: nothing of an evaluation may depend on the ones
+// before it.
+TEST_CASE("evaluating a point again after a trial elsewhere restores its Newton matrix") {
   // The workspace penalty's curvature depends on where the samples are: outside the workspace
   // at z, inside it at the trial point.
   const LabProblem problem = small_lab(sceto::SafetyConstraint::dcbf, sceto::WorkspaceBound::penalty);
@@ -220,8 +224,13 @@ TEST_CASE("a line-search trial leaves the Newton matrix of the last evaluation u
   Eigen::VectorXd gradient(tried.size()), eq(tried.equalities()), in(tried.inequalities());
   tried.evaluate(z, gradient, eq, in);
   fresh.evaluate(z, gradient, eq, in);
-  Eigen::VectorXd trial_eq(tried.equalities()), trial_in(tried.inequalities());
-  tried.evaluate_values(trial, trial_eq, trial_in);
+  Eigen::VectorXd trial_gradient(tried.size()), trial_eq(tried.equalities()), trial_in(tried.inequalities());
+  tried.evaluate(trial, trial_gradient, trial_eq, trial_in);
+  Eigen::VectorXd again(tried.size()), again_eq(tried.equalities()), again_in(tried.inequalities());
+  tried.evaluate(z, again, again_eq, again_in);
+  CHECK(again == gradient);
+  CHECK(again_eq == eq);
+  CHECK(again_in == in);
   const Eigen::VectorXd multipliers = Eigen::VectorXd::Constant(tried.inequalities(), 0.5);
   const Eigen::VectorXd w_eq = Eigen::VectorXd::Constant(tried.equalities(), 10.0);
   const Eigen::VectorXd w_in = Eigen::VectorXd::Constant(tried.inequalities(), 1.0);

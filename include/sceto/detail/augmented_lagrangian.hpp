@@ -29,7 +29,6 @@ namespace sceto::detail {
 // The problem type Nlp provides
 //   Eigen::Index size(), equalities(), inequalities() const;
 //   double evaluate(z, gradient, eq, in);        f, grad f, c and g; keeps the Jacobians at z
-//   double evaluate_values(z, eq, in);           f, c and g only
 //   void add_jacobian_transpose(y_eq, y_in, out); out += C^T y_eq + G^T y_in at the last evaluate
 //   void add_inequality_jacobian_product(d, out);  out += G d at the last evaluate
 //   void add_weighted_inequality_gram(w, d, out);  out += G^T diag(w) G d at the last evaluate
@@ -54,7 +53,7 @@ class AugmentedLagrangian {
                                 !nlp.has_nonlinear_inequalities())) {
     validate(settings);
     const Eigen::Index n = nlp.size(), me = nlp.equalities(), mi = nlp.inequalities();
-    for (auto* v : {&gradient_, &guess_, &lagrangian_gradient_, &direction_, &candidate_, &step_, &model_product_, &change_,
+    for (auto* v : {&gradient_, &trial_gradient_, &guess_, &lagrangian_gradient_, &direction_, &candidate_, &step_, &model_product_, &change_,
                     &matrix_change_, &rhs_, &trial_, &rms_, &cg_residual_, &cg_preconditioned_, &cg_direction_,
                     &cg_product_, &cg_factorised_product_}) {
       v->resize(n);
@@ -335,12 +334,15 @@ class AugmentedLagrangian {
           continue_after(report, f);
           return finish(report, f, SolverStatus::numerical_failure, Ending::non_finite);
         }
+        // Each trial is evaluated with its derivatives: most first trials are accepted, and the
+        // accepted one is then the next point without a second evaluation. A rejected trial
+        // leaves the Nlp linearised at itself, so a line search that fails evaluates z again.
         double step = 1.0;
         bool accepted = false;
-        double trial_value = current;
+        double trial_value = current, trial_f = f;
         for (int halving = 0; halving < 40; ++halving, step *= 0.5) {
           trial_ = z + step * direction_;
-          const double trial_f = nlp_.evaluate_values(trial_, eq_trial_, in_trial_);
+          trial_f = nlp_.evaluate(trial_, trial_gradient_, eq_trial_, in_trial_);
           if (!std::isfinite(trial_f)) continue;
           trial_value = augmented_value(trial_f, eq_trial_, in_trial_);
           if (trial_value <= current + 1e-4 * step * slope) {
@@ -349,13 +351,18 @@ class AugmentedLagrangian {
           }
         }
         if (!accepted) {
+          f = evaluate_augmented(z);
           if (!continue_after(report, f)) return finish(report, f, SolverStatus::stopped, Ending::stopped);
           line_search_failed = true;
           break;
         }
         z = trial_;
         current = trial_value;
-        f = evaluate_augmented(z);
+        f = trial_f;
+        gradient_.swap(trial_gradient_);
+        eq_.swap(eq_trial_);
+        in_.swap(in_trial_);
+        augment();
         if (!continue_after(report, f)) return finish(report, f, SolverStatus::stopped, Ending::stopped);
       }
 
@@ -625,7 +632,7 @@ class AugmentedLagrangian {
   double ending_value_ = 0.0;
   double barrier_ = 0.0;  // beta of the slack barrier; zero in the first-order method
   static constexpr double minimum_barrier = 1e-30;
-  Eigen::VectorXd gradient_, guess_, lagrangian_gradient_, direction_, rhs_, trial_, rms_;
+  Eigen::VectorXd gradient_, trial_gradient_, guess_, lagrangian_gradient_, direction_, rhs_, trial_, rms_;
   Eigen::VectorXd candidate_, step_, model_product_, change_, matrix_change_, zero_eq_;
   Eigen::VectorXd eq_, eq_trial_, lambda_, rho_eq_, y_eq_, previous_eq_;
   Eigen::VectorXd in_, in_trial_, mu_, rho_in_, y_in_, w_in_, previous_in_;
