@@ -190,9 +190,14 @@ class AugmentedLagrangian {
 
   // The same from the last evaluation, after the multipliers or penalties changed.
   void augment() {
+    if (barrier_ > 0.0) barrier_slacks(in_, slack_);
+    augment_from_slacks();
+  }
+
+  // augment() with slack_ holding the slacks of in_ already (with the barrier).
+  void augment_from_slacks() {
     y_eq_ = lambda_ + rho_eq_.cwiseProduct(eq_);
     if (barrier_ > 0.0) {
-      barrier_slacks(in_, slack_);
       const auto slack = slack_.array();
       y_in_.array() = barrier_ / slack;
       barrier_weight_.array() = barrier_ * rho_in_.array() / (rho_in_.array() * slack.square() + barrier_);
@@ -362,7 +367,8 @@ class AugmentedLagrangian {
         gradient_.swap(trial_gradient_);
         eq_.swap(eq_trial_);
         in_.swap(in_trial_);
-        augment();
+        // The accepted trial's value took its slacks, at the same multipliers and penalties.
+        augment_from_slacks();
         if (!continue_after(report, f)) return finish(report, f, SolverStatus::stopped, Ending::stopped);
       }
 
