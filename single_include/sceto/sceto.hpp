@@ -4477,6 +4477,17 @@ class TranscribedProblem {
   Eigen::Index workspace_row(int t, int r, int c) const {
     return workspace_first_ + 2 * ((static_cast<Eigen::Index>(t) * robots + r) * P + c);
   }
+  // visit(t, r, c, row) for coordinate c of robot r's position at step t, with the workspace
+  // constraint: row is its upper bound's row, row + 1 its lower bound's.
+  template <class Visit>
+  void for_each_workspace_row(Visit&& visit) const {
+    if (workspace_rows_ == 0) return;
+    for (int t = 0; t < horizon_; ++t) {
+      for (int r = 0; r < robots; ++r) {
+        for (int c = 0; c < P; ++c) visit(t, r, c, workspace_row(t, r, c));
+      }
+    }
+  }
 
   // f at z and its gradient added to gradient; z's positions go to positions_.
   double objective(const Eigen::VectorXd& z, Eigen::VectorXd& gradient) {
@@ -4607,18 +4618,12 @@ class TranscribedProblem {
       }
     }
     if (separation_rows_ > 0) separation_constraints(z, in);
-    if (workspace_rows_ > 0) {
-      const auto& ws = problem_.workspace();
-      for (int t = 0; t < T; ++t) {
-        for (int r = 0; r < robots; ++r) {
-          for (int a = 0; a < P; ++a) {
-            const double w = (z[position_index(t, r) + a] - ws.lower()[a]) * ws.inverse_extent()[a];
-            in[workspace_row(t, r, a)] = w - 1.0;
-            in[workspace_row(t, r, a) + 1] = -w;
-          }
-        }
-      }
-    }
+    const auto& ws = problem_.workspace();
+    for_each_workspace_row([&](int t, int r, int c, Eigen::Index row) {
+      const double w = (z[position_index(t, r) + c] - ws.lower()[c]) * ws.inverse_extent()[c];
+      in[row] = w - 1.0;
+      in[row + 1] = -w;
+    });
   }
 
   // The separation rows of every pair (i, j): h_ij = ||p_i - p_j|| / d - 1 in the DCBF or
@@ -4783,19 +4788,12 @@ class TranscribedProblem {
         }
       }
     }
-    if (workspace_rows_ > 0) {
-      const Position& scale = problem_.workspace().inverse_extent();
-      for (int t = 0; t < T; ++t) {
-        for (int r = 0; r < robots; ++r) {
-          for (int c = 0; c < P; ++c) {
-            const Eigen::Index row = workspace_row(t, r, c);
-            const double change = scale[c] * d[position_index(t, r) + c];
-            if (taken(row)) out[row] += change;
-            if (taken(row + 1)) out[row + 1] -= change;
-          }
-        }
-      }
-    }
+    const Position& scale = problem_.workspace().inverse_extent();
+    for_each_workspace_row([&](int t, int r, int c, Eigen::Index row) {
+      const double change = scale[c] * d[position_index(t, r) + c];
+      if (taken(row)) out[row] += change;
+      if (taken(row + 1)) out[row + 1] -= change;
+    });
   }
 
   using Outer = Eigen::Matrix<double, P, P>;
@@ -4848,17 +4846,10 @@ class TranscribedProblem {
       out.template segment<P>(position_index(T - 1, a)) += carried;
       out.template segment<P>(position_index(T - 1, b)) -= carried;
     }
-    if (workspace_rows_ > 0) {
-      const Position& scale = problem_.workspace().inverse_extent();
-      for (int t = 0; t < T; ++t) {
-        for (int r = 0; r < robots; ++r) {
-          for (int c = 0; c < P; ++c) {
-            const Eigen::Index row = workspace_row(t, r, c);
-            out[position_index(t, r) + c] += (y[row] - y[row + 1]) * scale[c];
-          }
-        }
-      }
-    }
+    const Position& scale = problem_.workspace().inverse_extent();
+    for_each_workspace_row([&](int t, int r, int c, Eigen::Index row) {
+      out[position_index(t, r) + c] += (y[row] - y[row + 1]) * scale[c];
+    });
   }
 
   // G^T diag(w) G into the banded matrix, by kind of row: each kind's terms sit at known
@@ -4934,17 +4925,10 @@ class TranscribedProblem {
       }
       add_pair(matrix_.diagonal[T - 1], carried);
     }
-    if (workspace_rows_ > 0) {
-      const Position& scale = problem_.workspace().inverse_extent();
-      for (int t = 0; t < T; ++t) {
-        for (int r = 0; r < robots; ++r) {
-          for (int c = 0; c < P; ++c) {
-            const Eigen::Index row = workspace_row(t, r, c);
-            matrix_.diagonal[t](r * robot_n + c, r * robot_n + c) += (w[row] + w[row + 1]) * scale[c] * scale[c];
-          }
-        }
-      }
-    }
+    const Position& scale = problem_.workspace().inverse_extent();
+    for_each_workspace_row([&](int t, int r, int c, Eigen::Index row) {
+      matrix_.diagonal[t](r * robot_n + c, r * robot_n + c) += (w[row] + w[row + 1]) * scale[c] * scale[c];
+    });
   }
 
   // The curvature Gauss-Newton leaves out, per sample, into curvature_: the ergodic metric's
