@@ -21,8 +21,9 @@ enum class InnerMethod {
 
 // What a second-order step does with the negative curvature of each sample's block of the
 // Newton matrix (the ergodic metric's own second derivatives and the multiplier-weighted
-// obstacle Hessians), which the factorised matrix drops by projecting each block onto the
-// positive semidefinite cone.
+// obstacle Hessians), which the factorised matrix drops by projecting onto the positive
+// semidefinite cone: the ergodic part always, each whole block where the matrix is not
+// positive definite with the obstacle Hessians as they are.
 enum class SampleCurvature {
   // kept for problems without nonlinear inequality constraints (obstacle barriers, robot
   // separations), dropped otherwise: see SolverSettings::sample_curvature

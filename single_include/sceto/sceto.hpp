@@ -337,8 +337,9 @@ double smallest_eigenvalue(const Eigen::Matrix<double, P, P>& symmetric) {
 }
 
 // The nearest positive semidefinite matrix to a symmetric one (in the Frobenius norm): its
-// eigen-decomposition with the negative eigenvalues set to zero. The Gauss-Newton Hessian keeps
-// only this part of each barrier's position curvature, so that it stays positive definite.
+// eigen-decomposition with the negative eigenvalues set to zero. The Newton matrix keeps only
+// this part of the ergodic metric's curvature at each sample, and of each sample's whole block
+// where it is not positive definite with the barrier Hessians as they are.
 template <int P>
 Eigen::Matrix<double, P, P> psd_projection(const Eigen::Matrix<double, P, P>& symmetric) {
   if constexpr (P == 2) {
@@ -2772,8 +2773,9 @@ enum class InnerMethod {
 
 // What a second-order step does with the negative curvature of each sample's block of the
 // Newton matrix (the ergodic metric's own second derivatives and the multiplier-weighted
-// obstacle Hessians), which the factorised matrix drops by projecting each block onto the
-// positive semidefinite cone.
+// obstacle Hessians), which the factorised matrix drops by projecting onto the positive
+// semidefinite cone: the ergodic part always, each whole block where the matrix is not
+// positive definite with the obstacle Hessians as they are.
 enum class SampleCurvature {
   // kept for problems without nonlinear inequality constraints (obstacle barriers, robot
   // separations), dropped otherwise: see SolverSettings::sample_curvature
@@ -4245,6 +4247,7 @@ class TranscribedProblem {
     position_gradient_.resize(P, samples);
     curvature_.resize(P * P, samples);
     dropped_.resize(P * P, samples);
+    projection_.setZero(P * P, samples);
     cache_ = typename Metric::Cache(samples);
     coefficient_jacobian_.resize(modes, P * samples);
     barrier_values_.resize(barriers_, T);
@@ -4355,7 +4358,19 @@ class TranscribedProblem {
                         double delta, const Eigen::VectorXd& rhs, Eigen::VectorXd& direction) {
     if (!newton_curvature_) throw std::logic_error("TranscribedProblem: built without the Newton matrix's curvature");
     assemble(y_in, w_eq, w_in, delta);
-    if (!matrix_.factorize()) return false;
+    // The barrier Hessians go in as they are where the matrix stays positive definite with
+    // them, and each sample's block is projected where it does not (position_curvature).
+    blocks_projected_ = false;
+    if (!matrix_.factorize()) {
+      if (!projection_changes_) return false;
+      for (int column = 0; column < robots * horizon_; ++column) {
+        const int t = column % horizon_, r = column / horizon_;
+        matrix_.diagonal[t].template block<P, P>(r * robot_n, r * robot_n) +=
+            Eigen::Map<const Eigen::Matrix<double, P, P>>(projection_.col(column).data());
+      }
+      blocks_projected_ = true;
+      if (!matrix_.factorize()) return false;
+    }
     if (problem_.weights().ergodic > 0.0) {
       // U is non-zero only on the position rows, so the Woodbury identity needs the states'
       // condensed matrix K = L L^T alone. Where the positions are the whole state (single
@@ -4394,15 +4409,16 @@ class TranscribedProblem {
     return true;
   }
 
-  // out -= N d, N the positive semidefinite part each sample's block of curvature lost to its
-  // projection in the last newton_direction(). That matrix with zero penalty weights, less N,
-  // is the Hessian of f + y_in . g but for the curvature of the segment and separation rows,
-  // which is never in it, and the identity block of the unused last control.
+  // out -= N d, N the positive semidefinite curvature each sample's block lost to projections
+  // in the last newton_direction(). That matrix with zero penalty weights, less N, is the
+  // Hessian of f + y_in . g but for the curvature of the segment and separation rows, which is
+  // never in it, and the identity block of the unused last control.
   void subtract_dropped_curvature(const Eigen::VectorXd& d, Eigen::VectorXd& out) const {
     for (int column = 0; column < robots * horizon_; ++column) {
       const Eigen::Index index = position_index(column % horizon_, column / horizon_);
-      out.template segment<P>(index).noalias() -=
-          Eigen::Map<const Eigen::Matrix<double, P, P>>(dropped_.col(column).data()) * d.template segment<P>(index);
+      Eigen::Matrix<double, P, P> lost = Eigen::Map<const Eigen::Matrix<double, P, P>>(dropped_.col(column).data());
+      if (blocks_projected_) lost += Eigen::Map<const Eigen::Matrix<double, P, P>>(projection_.col(column).data());
+      out.template segment<P>(index).noalias() -= lost * d.template segment<P>(index);
     }
   }
 
@@ -4932,17 +4948,27 @@ class TranscribedProblem {
   }
 
   // The curvature Gauss-Newton leaves out, per sample, into curvature_: the ergodic metric's
-  // own second derivatives (block diagonal, metric.add_sample_hessians) and the
-  // multiplier-weighted barrier Hessians. Each
-  // P x P block is projected onto the positive semidefinite cone, so the matrix stays positive
-  // definite.
+  // own second derivatives (block diagonal, metric.add_sample_hessians), projected onto the
+  // positive semidefinite cone (with their negative curvature the banded part did not
+  // factorise at any step of the lab plan: the ergodic factor that offsets it is outside), and
+  // the multiplier-weighted barrier Hessians as they are. Those are negative along a chain of
+  // active DCBF rows, where a sample's coefficient (1 - gamma) y_t - y_{t-1} is, and the rest
+  // of the banded part often covers them; for a matrix that it does not, projection_ holds what
+  // projecting each whole block adds.
   void position_curvature(const Eigen::VectorXd& y_in) {
     const int T = horizon_;
     curvature_.setZero();
+    dropped_.setZero();
     if (problem_.weights().ergodic > 0.0) {
       const typename Basis::Coefficients y =
           2.0 * problem_.weights().ergodic * problem_.metric().basis().weights().cwiseProduct(cache_.residual());
       problem_.metric().add_sample_hessians(cache_, y, curvature_);
+      for (int column = 0; column < robots * T; ++column) {
+        Eigen::Map<Eigen::Matrix<double, P, P>> block(curvature_.col(column).data());
+        const Eigen::Matrix<double, P, P> whole = block;
+        block = psd_projection<P>(whole);
+        Eigen::Map<Eigen::Matrix<double, P, P>>(dropped_.col(column).data()) = block - whole;
+      }
     }
     if (barrier_rows_ > 0) {
       const double keep = 1.0 - problem_.dcbf().gamma();
@@ -4959,11 +4985,12 @@ class TranscribedProblem {
         }
       }
     }
-    for (int column = 0; column < robots * T; ++column) {
-      Eigen::Map<Eigen::Matrix<double, P, P>> block(curvature_.col(column).data());
-      const Eigen::Matrix<double, P, P> whole = block;
-      block = psd_projection<P>(whole);
-      Eigen::Map<Eigen::Matrix<double, P, P>>(dropped_.col(column).data()) = block - whole;
+    projection_changes_ = false;
+    for (int column = 0; column < robots * T && barrier_rows_ > 0; ++column) {
+      const Eigen::Map<const Eigen::Matrix<double, P, P>> block(curvature_.col(column).data());
+      Eigen::Map<Eigen::Matrix<double, P, P>> change(projection_.col(column).data());
+      change = psd_projection<P>(block) - block;
+      projection_changes_ = projection_changes_ || !change.isZero(0.0);
     }
   }
 
@@ -4989,6 +5016,11 @@ class TranscribedProblem {
   typename Metric::Positions positions_, position_gradient_;
   Eigen::Matrix<double, P * P, Eigen::Dynamic> curvature_;
   Eigen::Matrix<double, P * P, Eigen::Dynamic> dropped_;  // column-major P x P, per sample
+  // What projecting each sample's whole block adds (position_curvature), whether that is
+  // non-zero anywhere, and whether the last newton_direction() added it.
+  Eigen::Matrix<double, P * P, Eigen::Dynamic> projection_;
+  bool projection_changes_ = false;
+  bool blocks_projected_ = false;
   typename Metric::Cache cache_;
   typename Metric::CoefficientJacobian coefficient_jacobian_;
   typename Basis::Coefficients weights_sqrt_;

@@ -150,11 +150,13 @@ void check_products(const ProblemType& problem) {
     CHECK((product - other_rhs).cwiseAbs().maxCoeff() <= 1e-8 * (1.0 + other_rhs.cwiseAbs().maxCoeff()));
 
     // The inequality part of the Newton matrix is G^T W G: assembled with and without the
-    // weights W, the two matrices differ by exactly that.
+    // weights W, the two matrices differ by exactly that. Without multipliers there is no
+    // barrier curvature, whose treatment would depend on whether each matrix factorises.
+    const Eigen::VectorXd no_multipliers = Eigen::VectorXd::Zero(nlp.inequalities());
     Eigen::VectorXd without_weights(nlp.size());
-    REQUIRE(nlp.newton_direction(multipliers, w_eq, Eigen::VectorXd::Zero(nlp.inequalities()), 1e-6, rhs, direction));
+    REQUIRE(nlp.newton_direction(no_multipliers, w_eq, Eigen::VectorXd::Zero(nlp.inequalities()), 1e-6, rhs, direction));
     nlp.apply_newton_matrix(d, without_weights);
-    REQUIRE(nlp.newton_direction(multipliers, w_eq, w_in, 1e-6, rhs, direction));
+    REQUIRE(nlp.newton_direction(no_multipliers, w_eq, w_in, 1e-6, rhs, direction));
     nlp.apply_newton_matrix(d, product);
     const Eigen::VectorXd weighted = w_in.cwiseProduct(jacobian_d);
     Eigen::VectorXd expected = Eigen::VectorXd::Zero(nlp.size());
@@ -240,7 +242,7 @@ TEST_CASE("evaluating a point again after a trial elsewhere restores its Newton 
   CHECK(after_trial == expected);
 }
 
-TEST_CASE("the Newton matrix without penalty weights, less the curvature its projection drops, is the Lagrangian's Hessian") {
+TEST_CASE("the Newton matrix without penalty weights, less the curvature its projections drop, is the Lagrangian's Hessian") {
   for (auto safety : {sceto::SafetyConstraint::dcbf, sceto::SafetyConstraint::distance}) {
     for (auto bound : {sceto::WorkspaceBound::penalty, sceto::WorkspaceBound::constraint}) {
       // The segment rows' curvature is not in the matrix: they are left out here.
@@ -267,26 +269,60 @@ TEST_CASE("the Newton matrix without penalty weights, less the curvature its pro
       const Eigen::VectorXd numeric = (lagrangian_gradient(z + h * d) - lagrangian_gradient(z - h * d)) / (2.0 * h);
 
       nlp.evaluate(z, gradient, eq, in);
-      const double delta = 1e-6;
-      Eigen::VectorXd direction(nlp.size()), product(nlp.size());
-      REQUIRE(nlp.newton_direction(y_in, no_eq, Eigen::VectorXd::Zero(nlp.inequalities()), delta, gradient, direction));
-      nlp.apply_newton_matrix(d, product);
-      Eigen::VectorXd dropped = Eigen::VectorXd::Zero(nlp.size());
-      nlp.subtract_dropped_curvature(d, dropped);
-      // Something was dropped here, so the check below is not that of the projected matrix.
-      CHECK(dropped.cwiseAbs().maxCoeff() > 1e-3 * product.cwiseAbs().maxCoeff());
-      const Eigen::VectorXd hessian_product = product - delta * d + dropped;
-      INFO("safety " << static_cast<int>(safety) << ", workspace " << static_cast<int>(bound));
-      CHECK(sceto_test::relative_error(hessian_product, numeric) <= 1e-6);
-      // The dropped part is positive semidefinite.
-      for (int k = 0; k < 20; ++k) {
-        const Eigen::VectorXd v = sceto_test::random_vector(rng, nlp.size(), -1.0, 1.0);
-        Eigen::VectorXd minus_nv = Eigen::VectorXd::Zero(nlp.size());
-        nlp.subtract_dropped_curvature(v, minus_nv);
-        CHECK(-v.dot(minus_nv) >= -1e-12 * v.squaredNorm());
+      // A small shift leaves the banded part indefinite with the barrier Hessians whole (every
+      // block is then projected), a large one does not.
+      for (const double delta : {1e-6, 1e4}) {
+        Eigen::VectorXd direction(nlp.size()), product(nlp.size());
+        REQUIRE(nlp.newton_direction(y_in, no_eq, Eigen::VectorXd::Zero(nlp.inequalities()), delta, gradient, direction));
+        nlp.apply_newton_matrix(d, product);
+        Eigen::VectorXd dropped = Eigen::VectorXd::Zero(nlp.size());
+        nlp.subtract_dropped_curvature(d, dropped);
+        // Something was dropped, so the check below is not that of the projected matrix.
+        CHECK(dropped.cwiseAbs().maxCoeff() > 1e-3 * (product - delta * d).cwiseAbs().maxCoeff());
+        const Eigen::VectorXd hessian_product = product - delta * d + dropped;
+        INFO("safety " << static_cast<int>(safety) << ", workspace " << static_cast<int>(bound) << ", shift " << delta);
+        CHECK(sceto_test::relative_error(hessian_product, numeric) <= 1e-6);
+        // The dropped part is positive semidefinite.
+        for (int k = 0; k < 20; ++k) {
+          const Eigen::VectorXd v = sceto_test::random_vector(rng, nlp.size(), -1.0, 1.0);
+          Eigen::VectorXd minus_nv = Eigen::VectorXd::Zero(nlp.size());
+          nlp.subtract_dropped_curvature(v, minus_nv);
+          CHECK(-v.dot(minus_nv) >= -1e-12 * v.squaredNorm());
+        }
       }
     }
   }
+}
+
+TEST_CASE("the Newton matrix keeps the barrier Hessians whole where it is positive definite with them") {
+  LabProblem problem = small_lab(sceto::SafetyConstraint::dcbf, sceto::WorkspaceBound::penalty);
+  problem.set_segment_safety(false);
+  sceto::detail::TranscribedProblem<Model, Basis> nlp(problem);
+  std::mt19937 rng(17);
+  const Eigen::VectorXd z = sceto_test::random_vector(rng, nlp.size(), -1.2, 3.8);
+  Eigen::VectorXd d = sceto_test::random_vector(rng, nlp.size(), -1.0, 1.0);
+  d.tail<Model::control_dim>().setZero();
+  const Eigen::VectorXd y_in = sceto_test::random_vector(rng, nlp.inequalities(), 0.0, 1.0);
+  const Eigen::VectorXd no_eq = Eigen::VectorXd::Zero(nlp.equalities());
+  const Eigen::VectorXd no_weights = Eigen::VectorXd::Zero(nlp.inequalities());
+  Eigen::VectorXd gradient(nlp.size()), eq(nlp.equalities()), in(nlp.inequalities()), direction(nlp.size());
+  nlp.evaluate(z, gradient, eq, in);
+  // d^T N d, N the curvature the last matrix lost to projections.
+  const auto lost = [&] {
+    Eigen::VectorXd minus_nd = Eigen::VectorXd::Zero(nlp.size());
+    nlp.subtract_dropped_curvature(d, minus_nd);
+    return -d.dot(minus_nd);
+  };
+  // Without multipliers only the ergodic metric's negative curvature is projected away.
+  REQUIRE(nlp.newton_direction(Eigen::VectorXd::Zero(nlp.inequalities()), no_eq, no_weights, 1e-6, gradient, direction));
+  const double ergodic_only = lost();
+  CHECK(ergodic_only > 0.0);
+  // With them and a small shift the banded part is indefinite, so every block is projected and
+  // more is lost; a large shift keeps it positive definite with the barrier Hessians whole.
+  REQUIRE(nlp.newton_direction(y_in, no_eq, no_weights, 1e-6, gradient, direction));
+  CHECK(lost() > 1.01 * ergodic_only);
+  REQUIRE(nlp.newton_direction(y_in, no_eq, no_weights, 1e4, gradient, direction));
+  CHECK(lost() == Approx(ergodic_only).epsilon(1e-12));
 }
 
 TEST_CASE("a problem knows whether any inequality has curvature") {

@@ -34,8 +34,9 @@ double smallest_eigenvalue(const Eigen::Matrix<double, P, P>& symmetric) {
 }
 
 // The nearest positive semidefinite matrix to a symmetric one (in the Frobenius norm): its
-// eigen-decomposition with the negative eigenvalues set to zero. The Gauss-Newton Hessian keeps
-// only this part of each barrier's position curvature, so that it stays positive definite.
+// eigen-decomposition with the negative eigenvalues set to zero. The Newton matrix keeps only
+// this part of the ergodic metric's curvature at each sample, and of each sample's whole block
+// where it is not positive definite with the barrier Hessians as they are.
 template <int P>
 Eigen::Matrix<double, P, P> psd_projection(const Eigen::Matrix<double, P, P>& symmetric) {
   if constexpr (P == 2) {
