@@ -149,7 +149,8 @@ struct SolverSettings {
   // core), kept took 1117 steps in 0.50 s against 6109 in 2.06 s dropped (the default pair 27
   // against 155), and with the workspace as a constraint 1119 steps in 0.53 s against 5302 in
   // 1.82 s; 5 to 50 iterations and tolerances of 1e-3 to 0.1 took 1101 to 1194 steps. Along
-  // obstacles and between robots it does not pay: on 51 lab plans with the obstacles, 15055
+  // obstacles and between robots it did not pay (measured while every whole block was
+  // projected): on 51 lab plans with the obstacles, 15055
   // steps in 12.9 s against 16045 in 11.4 s; on 10 team problems, 1933 steps in 12.7 s against
   // 1978 in 9.4 s, and one of them (8 antipodal robots) 221 against 32 steps. Hence automatic
   // keeps it only for problems without nonlinear inequality constraints.
