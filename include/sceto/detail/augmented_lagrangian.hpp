@@ -33,9 +33,9 @@ namespace sceto::detail {
 //   void add_inequality_jacobian_product(d, out);  out += G d at the last evaluate
 //   void add_weighted_inequality_gram(w, d, out);  out += G^T diag(w) G d at the last evaluate
 //   bool newton_direction(y_in, w_eq, w_in, delta, rhs, d);
-//       solves (H + C^T W_eq C + G^T W_in G + delta I) d = rhs with its positive semidefinite
-//       approximation H of the Lagrangian's Hessian at inequality multipliers y_in; false when
-//       the matrix could not be factorised.
+//       solves (H + C^T W_eq C + G^T W_in G + delta I) d = rhs with its approximation H of the
+//       Lagrangian's Hessian at inequality multipliers y_in, chosen so that the whole matrix is
+//       positive definite; false when the matrix could not be factorised.
 //   void solve_newton(rhs, d);                     d = that matrix, as last factorised, inverse times rhs
 //   void apply_newton_matrix(d, out);              out = that matrix, as last factorised, times d
 //   void subtract_dropped_curvature(d, out);       out -= N d, N the positive semidefinite
