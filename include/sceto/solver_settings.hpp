@@ -149,11 +149,12 @@ struct SolverSettings {
   // core), kept took 1117 steps in 0.50 s against 6109 in 2.06 s dropped (the default pair 27
   // against 155), and with the workspace as a constraint 1119 steps in 0.53 s against 5302 in
   // 1.82 s; 5 to 50 iterations and tolerances of 1e-3 to 0.1 took 1101 to 1194 steps. Along
-  // obstacles and between robots it did not pay (measured while every whole block was
-  // projected): on 51 lab plans with the obstacles, 15055
-  // steps in 12.9 s against 16045 in 11.4 s; on 10 team problems, 1933 steps in 12.7 s against
-  // 1978 in 9.4 s, and one of them (8 antipodal robots) 221 against 32 steps. Hence automatic
-  // keeps it only for problems without nonlinear inequality constraints.
+  // obstacles and between robots it does not pay: with the obstacle Hessians kept whole where
+  // the matrix factorises, the default lab plan took 138 against 123 steps, the four drones 229
+  // against 200 and 20 seeded lab plans 5486 against 5193; earlier, while every whole block was
+  // projected, 51 lab plans took 15055 steps in 12.9 s against 16045 in 11.4 s, and 10 team
+  // problems 1933 steps in 12.7 s against 1978 in 9.4 s (8 antipodal robots: 221 against 32).
+  // Hence automatic keeps it only for problems without nonlinear inequality constraints.
   SampleCurvature sample_curvature = SampleCurvature::automatic;
   int curvature_iterations = 10;
   double curvature_tolerance = 1e-2;
