@@ -66,8 +66,8 @@ struct SolverSettings {
   double stationarity_tolerance = 1e-5;
 
   // Outer (multiplier) iterations of the second-order method, and inner Gauss-Newton steps per
-  // outer iteration. The default plan in the cluttered lab takes 5 outer iterations of 34, 35,
-  // 55, 25 and 10 steps.
+  // outer iteration. The default plan in the cluttered lab takes 5 outer iterations of 46, 24,
+  // 36, 11 and 6 steps (in the benchmarks' build; builds that round differently may differ).
   int max_outer_iterations = 60;
   int max_inner_iterations = 2000;
 
@@ -109,15 +109,16 @@ struct SolverSettings {
   // multiplied by slack_barrier_decrease each outer iteration; 0 keeps the plain PHR terms, with
   // the active-set refinement below. The plain terms switch rows on and off, and a path pulled
   // out of obstacles slides along them in many short steps; smoothed, every row is weighted by
-  // how close it is to active. On 21 plans in the cluttered lab, 1e-4 took half the
-  // Gauss-Newton steps of the plain terms (5354 against 11040) and found plans of lower
-  // ergodic metric (mean 0.0107 against 0.0199); 3e-5 and 3e-4 took more steps, and so did
-  // decreases of 0.2 and 0.03. A team of N robots starts from initial_slack_barrier / N: the
+  // how close it is to active. On 21 plans in the cluttered lab (the default pair and 20
+  // seeded pairs; the benchmarks' build), 1e-4 took under half the Gauss-Newton steps of the
+  // plain terms (5316 against 11938) and found plans of lower ergodic metric (mean 0.0101
+  // against 0.0200); 3e-5 and 3e-4 took 6644 and 6099 steps, decreases of 0.2 and 0.03 5726
+  // and 6278. A team of N robots starts from initial_slack_barrier / N: the
   // team's ergodic metric averages the robots' coefficients, so each robot's samples weigh 1/N
-  // of a lone robot's. On 10 team problems (the four drones at three gammas, two separations
-  // and shifted corners; 2, 4 and 8 antipodal robots) that took 1919 steps in all, against 2748
-  // from 1e-4 and 2047 from 3e-5 for every team; the four drones, 261 against 872 (262 and 875
-  // in the benchmarks' -march=x86-64-v3 build).
+  // of a lone robot's. On 10 team problems (the four drones at gamma 0.1, 0.2 and 0.3, at
+  // separations 0.15 and 0.2, and with their corners moved 0.1 m inward and outward along x;
+  // 2, 4 and 8 antipodal robots) that took 2121 steps in all, against 3246 from 1e-4 and 2212
+  // from 3e-5 for every team (the four drones: 202, 311 and 182; the benchmarks' build).
   double initial_slack_barrier = 1e-4;
   double slack_barrier_decrease = 0.1;
 
@@ -150,10 +151,11 @@ struct SolverSettings {
   // against 155), and with the workspace as a constraint 1119 steps in 0.53 s against 5302 in
   // 1.82 s; 5 to 50 iterations and tolerances of 1e-3 to 0.1 took 1101 to 1194 steps. Along
   // obstacles and between robots it does not pay: with the obstacle Hessians kept whole where
-  // the matrix factorises, the default lab plan took 138 against 123 steps, the four drones 229
-  // against 200 and 20 seeded lab plans 5486 against 5193; earlier, while every whole block was
-  // projected, 51 lab plans took 15055 steps in 12.9 s against 16045 in 11.4 s, and 10 team
-  // problems 1933 steps in 12.7 s against 1978 in 9.4 s (8 antipodal robots: 221 against 32).
+  // the matrix factorises, the default lab plan took 138 against 123 steps, the four drones 250
+  // against 202 and 20 seeded lab plans 5486 against 5193 (the benchmarks' build); earlier,
+  // while every whole block was projected, 51 lab plans took 15055 steps in 12.9 s against
+  // 16045 in 11.4 s, and 10 team problems 1933 steps in 12.7 s against 1978 in 9.4 s (8
+  // antipodal robots: 221 against 32).
   // Hence automatic keeps it only for problems without nonlinear inequality constraints.
   SampleCurvature sample_curvature = SampleCurvature::automatic;
   int curvature_iterations = 10;
