@@ -147,16 +147,16 @@ struct SolverSettings {
   // direction of non-positive curvature, where the whole matrix is indefinite. Away from
   // obstacles this is what the Gauss-Newton steps miss when they creep: on 31 plans in the
   // cluttered lab's workspace without its obstacles (the default pair and 30 seeded pairs, one
-  // core), kept took 1117 steps in 0.50 s against 6109 in 2.06 s dropped (the default pair 27
-  // against 155), and with the workspace as a constraint 1119 steps in 0.53 s against 5302 in
-  // 1.82 s; 5 to 50 iterations and tolerances of 1e-3 to 0.1 took 1101 to 1194 steps. Along
-  // obstacles and between robots it does not pay: with the obstacle Hessians kept whole where
-  // the matrix factorises, the default lab plan took 138 against 123 steps, the four drones 250
-  // against 202 and 20 seeded lab plans 5486 against 5193 (the benchmarks' build); earlier,
-  // while every whole block was projected, 51 lab plans took 15055 steps in 12.9 s against
-  // 16045 in 11.4 s, and 10 team problems 1933 steps in 12.7 s against 1978 in 9.4 s (8
-  // antipodal robots: 221 against 32).
-  // Hence automatic keeps it only for problems without nonlinear inequality constraints.
+  // core, the benchmarks' build), kept took 1118 steps in 0.34 to 0.37 s against 6189 in 1.17
+  // to 1.19 s dropped (the default pair 27 against 155), and with the workspace as a constraint
+  // 1086 steps in 0.33 s against 5028 in 1.00 to 1.03 s; 5 to 50 iterations and tolerances of
+  // 1e-3 to 0.1 took 1145 to 1233 steps. Along obstacles and between robots it does not pay:
+  // with the obstacle Hessians kept whole where the matrix factorises, the default lab plan
+  // took 138 against 123 steps, the four drones 250 against 202 and 20 seeded lab plans 5486
+  // against 5193 (the benchmarks' build); earlier, while every whole block was projected, 51
+  // lab plans took 15055 steps in 12.9 s against 16045 in 11.4 s, and 10 team problems 1933
+  // steps in 12.7 s against 1978 in 9.4 s (8 antipodal robots: 221 against 32). Hence
+  // automatic keeps it only for problems without nonlinear inequality constraints.
   SampleCurvature sample_curvature = SampleCurvature::automatic;
   int curvature_iterations = 10;
   double curvature_tolerance = 1e-2;
