@@ -113,9 +113,9 @@ struct SolverSettings {
   // seeded pairs; the benchmarks' build), 1e-4 took under half the Gauss-Newton steps of the
   // plain terms (5316 against 11938) and found plans of lower ergodic metric (mean 0.0101
   // against 0.0200); 3e-5 and 3e-4 took 6644 and 6099 steps, decreases of 0.2 and 0.03 5726
-  // and 6278. A team of N robots starts from initial_slack_barrier / N: the
-  // team's ergodic metric averages the robots' coefficients, so each robot's samples weigh 1/N
-  // of a lone robot's. On 10 team problems (the four drones at gamma 0.1, 0.2 and 0.3, at
+  // and 6278. A team of N robots starts from initial_slack_barrier / N: the team's ergodic
+  // metric averages the robots' coefficients, so each robot's samples weigh 1/N of a lone
+  // robot's. On 10 team problems (the four drones at gamma 0.1, 0.2 and 0.3, at
   // separations 0.15 and 0.2, and with their corners moved 0.1 m inward and outward along x;
   // 2, 4 and 8 antipodal robots) that took 2121 steps in all, against 3246 from 1e-4 and 2212
   // from 3e-5 for every team (the four drones: 202, 311 and 182; the benchmarks' build).
