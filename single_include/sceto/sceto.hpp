@@ -363,7 +363,9 @@ Eigen::Matrix<double, P, P> psd_projection(const Eigen::Matrix<double, P, P>& sy
 // end file include/sceto/detail/symmetric_spectrum.hpp
 // begin file include/sceto/detail/validation.hpp
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -372,12 +374,20 @@ Eigen::Matrix<double, P, P> psd_projection(const Eigen::Matrix<double, P, P>& sy
 
 namespace sceto::detail {
 
-// Formats a value the way messages show it: full precision, so that the user can
-// find the offending number in their input.
+// Formats a value the way messages show it: the fewest significant digits that read back as
+// the same double, so that a user who wrote -0.1 finds -0.1 in the message, not
+// -0.10000000000000001, and two different values never print alike.
+// Values from 1 to 1e17 keep all their integer digits (10, not 1e+01).
 inline std::string format_number(double value) {
   std::ostringstream out;
-  out.precision(17);
-  out << value;
+  const int integer_digits =
+      std::isfinite(value) && std::abs(value) >= 1.0 ? static_cast<int>(std::floor(std::log10(std::abs(value)))) + 1 : 0;
+  for (int digits = 1; digits <= 17; ++digits) {
+    out.str("");
+    out.precision(integer_digits <= 17 ? std::max(digits, integer_digits) : digits);
+    out << value;
+    if (!std::isfinite(value) || std::strtod(out.str().c_str(), nullptr) == value) break;
+  }
   return out.str();
 }
 
