@@ -139,6 +139,29 @@ TEST_CASE("contradictory constraints end in a non-converged status") {
   }
 }
 
+TEST_CASE("a solve pressed against a jump of its objective ends in a few steps") {
+  // f = 1e-4 (x - 3)^2, plus 0.01 from x = 1 on: a jump the derivatives do not show. From x = 0
+  // the gradient, about -4e-4, stays above the final tolerances while every step across x = 1
+  // raises f, so each accepted step only halves the distance to the jump.
+  sceto::DenseProblem problem;
+  problem.variables = 1;
+  int evaluations = 0;
+  problem.objective = [&evaluations](const Eigen::VectorXd& x, Eigen::VectorXd* gradient, Eigen::MatrixXd* hessian) {
+    ++evaluations;
+    if (gradient) *gradient = Eigen::VectorXd::Constant(1, 2e-4 * (x[0] - 3.0));
+    if (hessian) *hessian = Eigen::MatrixXd::Constant(1, 1, 2e-4);
+    return 1e-4 * (x[0] - 3.0) * (x[0] - 3.0) + (x[0] >= 1.0 ? 0.01 : 0.0);
+  };
+  const auto result = sceto::solve(problem, Eigen::VectorXd::Zero(1));
+  CHECK(result.report.status == sceto::SolverStatus::stalled);
+  CHECK(result.x[0] < 1.0);
+  CHECK(result.x[0] > 0.9);
+  // Each attempt (the first and its restart) ends its creep after a few short steps; left to
+  // creep, the line search would take some 40 steps of up to 40 trials each per attempt.
+  CHECK(result.report.inner_iterations <= 24);
+  CHECK(evaluations <= 400);
+}
+
 TEST_CASE("the progress of a dense solve counts steps across a restart, and a callback can stop it") {
   const auto contradictory = contradictory_problem();
   std::vector<sceto::SolverProgress> seen;

@@ -3343,14 +3343,17 @@ class AugmentedLagrangian {
     previous_in_ = in_.cwiseMax(0.0);
     double previous_worst = violation(eq_, in_);
     int flat_outer_iterations = 0;
+    int pressed_outer_iterations = 0;  // in a row, each ended by two pressed steps (below)
     report.outer_iterations = 1;
     if (!continue_after(report, f)) return finish(report, f, SolverStatus::stopped, Ending::stopped);
     for (int outer = 0; outer < settings_.max_outer_iterations; ++outer) {
       report.outer_iterations = outer + 1;
       bool line_search_failed = false;
+      bool pressed_ending = false;
       // L_A at z, once known: the line search's value at the point it accepted, which holds
       // until the multipliers, penalties or barrier change at the end of the outer iteration.
       double current = std::numeric_limits<double>::quiet_NaN();
+      double last_step = 1.0, last_slope = 0.0;
       for (int inner = 0; inner < settings_.max_inner_iterations; ++inner) {
         if (!std::isfinite(f) || !lagrangian_gradient_.allFinite()) {
           return finish(report, f, SolverStatus::numerical_failure, Ending::non_finite);
@@ -3418,6 +3421,16 @@ class AugmentedLagrangian {
           line_search_failed = true;
           break;
         }
+        // Two short steps in a row along the same slope: the iterate presses against a point
+        // where L_A jumps, which the model cannot see (a segment row where it changes from the
+        // Lipschitz bound to the exact minimum), each step halving the distance to it without
+        // passing. Left alone, the line search creeps on like that, each step dearer by one
+        // more halving, until a step gets nowhere; ending the inner iteration here hands over
+        // to the update of the multipliers and the barrier.
+        const bool pressed = step <= pressed_step && last_step <= pressed_step &&
+                             std::abs(slope - last_slope) <= 0.05 * std::abs(last_slope);
+        last_step = step;
+        last_slope = slope;
         z = trial_;
         current = trial_value;
         f = trial_f;
@@ -3427,7 +3440,17 @@ class AugmentedLagrangian {
         // The accepted trial's value took its slacks, at the same multipliers and penalties.
         augment_from_slacks();
         if (!continue_after(report, f)) return finish(report, f, SolverStatus::stopped, Ending::stopped);
+        if (pressed) {
+          pressed_ending = true;
+          break;
+        }
       }
+      // The update shrinks a jump of the barrier rows (beta falls), and a later inner iteration
+      // may pass it; pressed in three outer iterations in a row, it counts as a line search that
+      // failed (a stall once the tolerances are final). Counted so at once, a lab plan of 100
+      // seeded ones stalled that converges with three.
+      pressed_outer_iterations = pressed_ending ? pressed_outer_iterations + 1 : 0;
+      if (pressed_outer_iterations >= 3) line_search_failed = true;
 
       // First-order multiplier update, safeguarded; then the convergence test at the new
       // multipliers, where grad L(z, lambda, mu) equals the last grad L_A.
@@ -3695,6 +3718,7 @@ class AugmentedLagrangian {
   double ending_value_ = 0.0;
   double barrier_ = 0.0;  // beta of the slack barrier; zero in the first-order method
   static constexpr double minimum_barrier = 1e-30;
+  static constexpr double pressed_step = 1.0 / 16.0;  // a step this short, twice, may be pressed
   Eigen::VectorXd gradient_, trial_gradient_, guess_, lagrangian_gradient_, direction_, rhs_, trial_, rms_;
   Eigen::VectorXd candidate_, step_, model_product_, change_, matrix_change_, zero_eq_;
   Eigen::VectorXd eq_, eq_trial_, lambda_, rho_eq_, y_eq_, previous_eq_;
