@@ -157,7 +157,7 @@ TEST_CASE("a solve pressed against a jump of its objective ends in a few steps")
   CHECK(result.x[0] < 1.0);
   CHECK(result.x[0] > 0.9);
   // Each attempt (the first and its restart) ends its creep after a few short steps; left to
-  // creep, the line search would take some 40 steps of up to 40 trials each per attempt.
+  // creep on until a line search finds no decrease, the two took 46 steps and 1048 evaluations.
   CHECK(result.report.inner_iterations <= 24);
   CHECK(evaluations <= 400);
 }
