@@ -390,8 +390,8 @@ class AugmentedLagrangian {
       }
       // The update shrinks a jump of the barrier rows (beta falls), and a later inner iteration
       // may pass it; pressed in three outer iterations in a row, it counts as a line search that
-      // failed (a stall once the tolerances are final). Counting the first such ending so
-      // stalled one of 100 seeded lab plans, which converges this way.
+      // failed (a stall once the tolerances are final). Counting two in a row so stalled one
+      // of 100 seeded lab plans, which converges this way.
       pressed_outer_iterations = pressed_ending ? pressed_outer_iterations + 1 : 0;
       if (pressed_outer_iterations >= 3) line_search_failed = true;
 
