@@ -51,6 +51,20 @@ void time_solves(benchmark::State& state, const sceto::Problem<Model, Basis>& pr
   report(state, problem, result);
 }
 
+// Times solves of one Solver that has planned once before, untimed, as a planner that keeps its
+// solver across replans does: its buffers are then allocated and their pages touched, which a
+// fresh solve's setup pays for (see benchmarks/README.md).
+template <class Model>
+void time_kept_solver(benchmark::State& state, const sceto::Problem<Model, Basis>& problem) {
+  sceto::Solver<Model, Basis> solver(problem);
+  sceto::PlanResult<Model> result = solver.solve();
+  for (auto _ : state) {
+    result = solver.solve();
+    benchmark::DoNotOptimize(result.plan.states.data());
+  }
+  report(state, problem, result);
+}
+
 void solve_lab(benchmark::State& state, sceto::SafetyConstraint safety, sceto::InnerMethod inner) {
   sceto::SolverSettings settings;
   settings.inner = inner;
@@ -108,9 +122,13 @@ void solve_lab_to_first_order_end(benchmark::State& state, sceto::InnerMethod in
   state.counters["end_ergodic_metric"] = end.ergodic_metric;
 }
 
+void solve_lab_kept_solver(benchmark::State& state) {
+  time_kept_solver(state, cluttered_lab(sceto::SafetyConstraint::dcbf));
+}
+
 // The paper's four drones: two pairs start at opposite corners of the cluttered lab and each
 // drone ends at the opposite corner, 0.1 m between centres.
-void solve_four_drones(benchmark::State& state) {
+sceto::Problem<sceto::Team<Model, 4>, Basis> four_drones() {
   using Team = sceto::Team<Model, 4>;
   sceto::Problem<Team, Basis> problem(Team(Model(0.1)), sceto::Workspace<2>({0.0, -1.0}, {3.5, 3.5}),
                                       sceto::TargetMeasure<Basis>::uniform(), 200);
@@ -120,8 +138,12 @@ void solve_four_drones(benchmark::State& state) {
       .set_safety(sceto::SafetyConstraint::dcbf, 0.2)
       .set_separation(0.1);
   for (const auto& obstacle : sceto_test::cluttered_lab_obstacles()) problem.add_obstacle(obstacle);
-  time_solves(state, problem);
+  return problem;
 }
+
+void solve_four_drones(benchmark::State& state) { time_solves(state, four_drones()); }
+
+void solve_four_drones_kept_solver(benchmark::State& state) { time_kept_solver(state, four_drones()); }
 
 // N robots evenly on a circle of radius 1.5 m about the centre of a 4 m x 4 m room without
 // obstacles, each flying to the point opposite its start, 0.1 m between centres; T = 200. The
@@ -158,6 +180,9 @@ int main(int argc, char** argv) {
   const auto register_to_end = [](const char* name, sceto::InnerMethod inner) {
     benchmark::RegisterBenchmark(name, solve_lab_to_first_order_end, inner)->Unit(benchmark::kMillisecond)->Iterations(1);
   };
+  benchmark::RegisterBenchmark("solve/cluttered_lab/sc-eto/second-order/kept-solver", solve_lab_kept_solver)
+      ->Unit(benchmark::kMillisecond)
+      ->Iterations(1);
   register_to_end("solve/cluttered_lab/sc-eto/second-order/to-first-order-end", sceto::InnerMethod::second_order);
   register_to_end("solve/cluttered_lab/sc-eto/first-order/to-first-order-end", sceto::InnerMethod::first_order);
   const auto register_open = [](const char* name, sceto::SampleCurvature curvature) {
@@ -169,6 +194,7 @@ int main(int argc, char** argv) {
     benchmark::RegisterBenchmark(name, solve)->Unit(benchmark::kMillisecond)->Iterations(1);
   };
   register_team("solve/four_drones/sc-eto", solve_four_drones);
+  register_team("solve/four_drones/sc-eto/kept-solver", solve_four_drones_kept_solver);
   register_team("solve/antipodal/robots/1", solve_antipodal<1>);
   register_team("solve/antipodal/robots/2", solve_antipodal<2>);
   register_team("solve/antipodal/robots/4", solve_antipodal<4>);
