@@ -135,7 +135,8 @@ TEST_CASE("contradictory constraints end in a non-converged status") {
     CHECK(result.report.max_violation > 0.5);
     CHECK_FALSE(result.report.reason.empty());
     // The second-order method begins again after its stall, and stalls again.
-    CHECK(result.report.restarts == (inner == sceto::InnerMethod::second_order ? settings.stall_restarts : 0));
+    const int restarts = static_cast<int>(settings.stall_restarts.size());
+    CHECK(result.report.restarts == (inner == sceto::InnerMethod::second_order ? restarts : 0));
   }
 }
 
@@ -156,8 +157,10 @@ TEST_CASE("a solve pressed against a jump of its objective ends in a few steps")
   CHECK(result.report.status == sceto::SolverStatus::stalled);
   CHECK(result.x[0] < 1.0);
   CHECK(result.x[0] > 0.9);
-  // Each attempt (the first and its restart) ends its creep after a few short steps; left to
-  // creep on until a line search finds no decrease, the two took 46 steps and 1048 evaluations.
+  // The solve ends its creep after a few short steps. Without constraints no restart would
+  // change anything, and none follows. Left to creep on until a line search found no decrease,
+  // it and a restart took 46 steps and 1048 evaluations.
+  CHECK(result.report.restarts == 0);
   CHECK(result.report.inner_iterations <= 24);
   CHECK(evaluations <= 400);
 }
@@ -169,7 +172,9 @@ TEST_CASE("the progress of a dense solve counts steps across a restart, and a ca
     seen.push_back(progress);
     return true;
   };
-  const auto result = sceto::solve(contradictory, Eigen::Vector2d::Zero(), sceto::SolverSettings{}, record);
+  sceto::SolverSettings one_restart;
+  one_restart.stall_restarts.resize(1);
+  const auto result = sceto::solve(contradictory, Eigen::Vector2d::Zero(), one_restart, record);
   REQUIRE(result.report.restarts == 1);
   // A report at each attempt's start, then one per step; the steps count on over the restart.
   REQUIRE(seen.size() == static_cast<std::size_t>(result.report.inner_iterations + 2));

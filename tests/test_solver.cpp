@@ -165,7 +165,7 @@ TEST_CASE("a lab plan that stalls along its first penalty path converges after a
   const LabProblem problem = cluttered_lab({1.5669810286670316, 0.25122389167833814},
                                            {1.2627636651171239, 1.7444310112121058}, sceto::SafetyConstraint::dcbf);
   sceto::SolverSettings once;
-  once.stall_restarts = 0;
+  once.stall_restarts.clear();
   const auto stalled = sceto::solve(problem, once);
   CHECK(stalled.report.status == sceto::SolverStatus::stalled);
   CHECK(stalled.report.restarts == 0);
@@ -181,6 +181,24 @@ TEST_CASE("a lab plan that stalls along its first penalty path converges after a
   CHECK(restarted.report.restarts == 1);
   CHECK(restarted.report.inner_iterations > stalled.report.inner_iterations);
   CHECK(restarted.report.outer_iterations > stalled.report.outer_iterations);
+  CHECK(sceto::certify(problem, restarted.plan).certified);
+}
+
+TEST_CASE("a lab plan that stalls after its first restart converges with a larger barrier", "[lab]") {
+  // One of the tests' seeded pairs (the 587th drawn): from a penalty of 10 and then 100 the solve
+  // stalls; the restart with the initial penalty and a barrier 10 times larger converges.
+  const LabProblem problem = cluttered_lab({1.5030529200005416, 1.6371405587535033},
+                                           {1.5772476216102704, 2.9080595506004334}, sceto::SafetyConstraint::dcbf);
+  sceto::SolverSettings first_only;
+  first_only.stall_restarts.resize(1);
+  const auto stalled = sceto::solve(problem, first_only);
+  CHECK(stalled.report.status == sceto::SolverStatus::stalled);
+  CHECK(stalled.report.restarts == 1);
+  CHECK_FALSE(sceto::certify(problem, stalled.plan).certified);
+  const auto restarted = sceto::solve(problem);
+  INFO(restarted.report.reason);
+  CHECK(restarted.report.status == sceto::SolverStatus::converged);
+  CHECK(restarted.report.restarts == 2);
   CHECK(sceto::certify(problem, restarted.plan).certified);
 }
 

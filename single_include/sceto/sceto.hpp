@@ -2765,6 +2765,7 @@ Certificate certify(const Problem<Model, Basis>& problem, const Plan<Model>& pla
 
 #include <functional>
 #include <string>
+#include <vector>
 
 
 namespace sceto {
@@ -2816,6 +2817,13 @@ inline const char* to_string(SolverStatus status) {
   return "unknown";
 }
 
+// One solve begun again after a stall: its initial penalty and slack barrier, as multiples of
+// SolverSettings::initial_penalty and initial_slack_barrier.
+struct StallRestart {
+  double penalty_factor = 1.0;
+  double barrier_factor = 1.0;
+};
+
 // Every default is documented where it is set.
 struct SolverSettings {
   InnerMethod inner = InnerMethod::second_order;
@@ -2842,24 +2850,24 @@ struct SolverSettings {
   double feasibility_decrease = 0.25;
 
   // After a stall, the second-order method solves again from the same guess, with zero
-  // multipliers, the initial penalty multiplied by restart_penalty_factor and the slack barrier
-  // by restart_barrier_factor, up to this many times. A stall is often a point that minimises
-  // the violation only locally, reached along one penalty and barrier path: of 50 seeded
-  // start-goal pairs drawn in the cluttered lab by the Monte-Carlo study's rule, 1 stalled with
-  // the default barrier, and 2 with the workspace as a constraint; all converged from a penalty
-  // of 100 and a barrier of 3e-4 (without the barrier, a penalty of 100 alone had rescued the 4
-  // stalls among the study's own 50 pairs with the workspace constraint). There is no restart when neither can grow (factors of 1, the
-  // penalty at the maximum and the barrier 0); the report and the plan are those of the last
-  // attempt.
-  int stall_restarts = 1;
+  // multipliers and the penalty and barrier of the next restart in this list (one that would
+  // repeat an earlier attempt, with the same penalty and barrier where they act, is passed
+  // over). A stall is often a point that minimises the violation only locally, reached along
+  // one penalty and barrier path. A plan that nears an obstacle sooner than the DCBF's decay
+  // allows from its start, say, holds its start row violated while the penalty grows; a larger
+  // barrier keeps the first outer iterations from committing to such a path. Of 800 seeded
+  // start-goal pairs in the cluttered lab (the Monte-Carlo study's rule), 20 stalled after the
+  // first restart (a penalty of 100 and a barrier of 3e-4) and all 20 converged and certified
+  // after the second or third (the barrier 10 or 100 times larger, the penalty as it starts);
+  // one pair of the study's own 50 converges only after the first. The report and the plan are
+  // those of the last attempt.
+  std::vector<StallRestart> stall_restarts = {{10.0, 3.0}, {1.0, 10.0}, {1.0, 100.0}};
   // A second-order solve has stalled, too, when its max violation, above the tolerance, fell by
   // less than a tenth in each of this many consecutive outer iterations although the penalty
   // grew in each: in the lab, the stalls above kept their violation to three digits from the
   // first penalty to 1e8, and at the maximum penalty spent their 2000 inner steps per outer
   // iteration to no avail. Converging lab solves shrink their violation every outer iteration.
   int stall_outer_iterations = 3;
-  double restart_penalty_factor = 10.0;
-  double restart_barrier_factor = 3.0;
 
   // Inner tolerance on |grad L_A|: loose first, tightened by this factor each outer iteration
   // down to stationarity_tolerance.
@@ -3002,18 +3010,12 @@ inline void validate(const SolverSettings& settings) {
     detail::throw_invalid(what, "penalty_growth must exceed 1, got " + detail::format_number(settings.penalty_growth));
   }
   require_fraction(settings.feasibility_decrease, "feasibility_decrease");
-  require_at_least(settings.stall_restarts, 0, "stall_restarts");
+  for (std::size_t i = 0; i < settings.stall_restarts.size(); ++i) {
+    const std::string entry = "stall_restarts[" + std::to_string(i) + "]";
+    detail::require_positive(settings.stall_restarts[i].penalty_factor, what, entry + ".penalty_factor");
+    detail::require_positive(settings.stall_restarts[i].barrier_factor, what, entry + ".barrier_factor");
+  }
   require_at_least(settings.stall_outer_iterations, 1, "stall_outer_iterations");
-  detail::require_finite(settings.restart_penalty_factor, what, "restart_penalty_factor");
-  if (!(settings.restart_penalty_factor >= 1.0)) {
-    detail::throw_invalid(what, "restart_penalty_factor must be at least 1, got " +
-                                    detail::format_number(settings.restart_penalty_factor));
-  }
-  detail::require_finite(settings.restart_barrier_factor, what, "restart_barrier_factor");
-  if (!(settings.restart_barrier_factor >= 1.0)) {
-    detail::throw_invalid(what, "restart_barrier_factor must be at least 1, got " +
-                                    detail::format_number(settings.restart_barrier_factor));
-  }
   detail::require_positive(settings.initial_inner_tolerance, what, "initial_inner_tolerance");
   require_fraction(settings.inner_tolerance_decrease, "inner_tolerance_decrease");
   detail::require_finite(settings.initial_slack_barrier, what, "initial_slack_barrier");
@@ -3128,8 +3130,8 @@ class AugmentedLagrangian {
   void set_progress_callback(ProgressCallback callback) { progress_ = std::move(callback); }
 
   // Solves from z (overwritten with the result), with zero initial multipliers; a stalled
-  // second-order solve begins again from z with a larger initial penalty and slack barrier
-  // (stall_restarts).
+  // second-order solve begins again from z with the next initial penalty and slack barrier of
+  // SolverSettings::stall_restarts.
   SolverReport solve(Eigen::VectorXd& z) {
     started_ = std::chrono::steady_clock::now();
     lambda_.setZero();
@@ -3141,25 +3143,24 @@ class AugmentedLagrangian {
       report = first_order(z);
     } else {
       guess_ = z;
-      double penalty = settings_.initial_penalty;
-      double barrier = settings_.initial_slack_barrier;
       int inner = 0, outer = 0;
+      std::size_t scales = 0;  // of the attempt under way: 0 for the settings', i for stall_restarts[i - 1]
       for (int attempt = 0;; ++attempt) {
         attempt_ = attempt;
         earlier_inner_ = inner;
+        const auto [penalty, barrier] = attempt_scales(scales);
         report = second_order(z, penalty, barrier);
         inner += report.inner_iterations;
         outer += report.outer_iterations;
         report.restarts = attempt;
-        const double next_penalty = std::min(penalty * settings_.restart_penalty_factor, settings_.max_penalty);
-        const double next_barrier = barrier * settings_.restart_barrier_factor;
-        const bool changes = next_penalty > penalty || (next_barrier > barrier && nlp_.inequalities() > 0);
-        if (report.status != SolverStatus::stalled || attempt >= settings_.stall_restarts || !changes) break;
+        if (report.status != SolverStatus::stalled) break;
+        do {
+          ++scales;
+        } while (scales <= settings_.stall_restarts.size() && repeats_earlier(scales));
+        if (scales > settings_.stall_restarts.size()) break;
         z = guess_;
         lambda_.setZero();
         mu_.setZero();
-        penalty = next_penalty;
-        barrier = next_barrier;
       }
       report.inner_iterations = inner;
       report.outer_iterations = outer;
@@ -3177,6 +3178,28 @@ class AugmentedLagrangian {
  private:
   double elapsed_ms() const {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started_).count();
+  }
+
+  // The initial penalty and slack barrier of the scales' index: the settings' own for 0, those
+  // of stall_restarts[i - 1] for i.
+  std::pair<double, double> attempt_scales(std::size_t i) const {
+    if (i == 0) return {settings_.initial_penalty, settings_.initial_slack_barrier};
+    const StallRestart& restart = settings_.stall_restarts[i - 1];
+    return {std::min(settings_.initial_penalty * restart.penalty_factor, settings_.max_penalty),
+            settings_.initial_slack_barrier * restart.barrier_factor};
+  }
+
+  // Whether the scales of index i repeat those of an earlier index where they act: the penalty
+  // on any constraint, the barrier on inequalities.
+  bool repeats_earlier(std::size_t i) const {
+    const bool penalised = nlp_.equalities() + nlp_.inequalities() > 0;
+    const bool barriered = nlp_.inequalities() > 0;
+    const auto [penalty, barrier] = attempt_scales(i);
+    for (std::size_t j = 0; j < i; ++j) {
+      const auto [earlier_penalty, earlier_barrier] = attempt_scales(j);
+      if ((!penalised || penalty == earlier_penalty) && (!barriered || barrier == earlier_barrier)) return true;
+    }
+    return false;
   }
 
   // Tells the progress callback, if any, where the solve stands at the last evaluation; false

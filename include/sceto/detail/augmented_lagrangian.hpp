@@ -71,8 +71,8 @@ class AugmentedLagrangian {
   void set_progress_callback(ProgressCallback callback) { progress_ = std::move(callback); }
 
   // Solves from z (overwritten with the result), with zero initial multipliers; a stalled
-  // second-order solve begins again from z with a larger initial penalty and slack barrier
-  // (stall_restarts).
+  // second-order solve begins again from z with the next initial penalty and slack barrier of
+  // SolverSettings::stall_restarts.
   SolverReport solve(Eigen::VectorXd& z) {
     started_ = std::chrono::steady_clock::now();
     lambda_.setZero();
@@ -84,25 +84,24 @@ class AugmentedLagrangian {
       report = first_order(z);
     } else {
       guess_ = z;
-      double penalty = settings_.initial_penalty;
-      double barrier = settings_.initial_slack_barrier;
       int inner = 0, outer = 0;
+      std::size_t scales = 0;  // of the attempt under way: 0 for the settings', i for stall_restarts[i - 1]
       for (int attempt = 0;; ++attempt) {
         attempt_ = attempt;
         earlier_inner_ = inner;
+        const auto [penalty, barrier] = attempt_scales(scales);
         report = second_order(z, penalty, barrier);
         inner += report.inner_iterations;
         outer += report.outer_iterations;
         report.restarts = attempt;
-        const double next_penalty = std::min(penalty * settings_.restart_penalty_factor, settings_.max_penalty);
-        const double next_barrier = barrier * settings_.restart_barrier_factor;
-        const bool changes = next_penalty > penalty || (next_barrier > barrier && nlp_.inequalities() > 0);
-        if (report.status != SolverStatus::stalled || attempt >= settings_.stall_restarts || !changes) break;
+        if (report.status != SolverStatus::stalled) break;
+        do {
+          ++scales;
+        } while (scales <= settings_.stall_restarts.size() && repeats_earlier(scales));
+        if (scales > settings_.stall_restarts.size()) break;
         z = guess_;
         lambda_.setZero();
         mu_.setZero();
-        penalty = next_penalty;
-        barrier = next_barrier;
       }
       report.inner_iterations = inner;
       report.outer_iterations = outer;
@@ -120,6 +119,28 @@ class AugmentedLagrangian {
  private:
   double elapsed_ms() const {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started_).count();
+  }
+
+  // The initial penalty and slack barrier of the scales' index: the settings' own for 0, those
+  // of stall_restarts[i - 1] for i.
+  std::pair<double, double> attempt_scales(std::size_t i) const {
+    if (i == 0) return {settings_.initial_penalty, settings_.initial_slack_barrier};
+    const StallRestart& restart = settings_.stall_restarts[i - 1];
+    return {std::min(settings_.initial_penalty * restart.penalty_factor, settings_.max_penalty),
+            settings_.initial_slack_barrier * restart.barrier_factor};
+  }
+
+  // Whether the scales of index i repeat those of an earlier index where they act: the penalty
+  // on any constraint, the barrier on inequalities.
+  bool repeats_earlier(std::size_t i) const {
+    const bool penalised = nlp_.equalities() + nlp_.inequalities() > 0;
+    const bool barriered = nlp_.inequalities() > 0;
+    const auto [penalty, barrier] = attempt_scales(i);
+    for (std::size_t j = 0; j < i; ++j) {
+      const auto [earlier_penalty, earlier_barrier] = attempt_scales(j);
+      if ((!penalised || penalty == earlier_penalty) && (!barriered || barrier == earlier_barrier)) return true;
+    }
+    return false;
   }
 
   // Tells the progress callback, if any, where the solve stands at the last evaluation; false
