@@ -78,8 +78,9 @@ TEMPLATE_TEST_CASE_SIG("block-tridiagonal Cholesky solves like a dense factorisa
   CHECK_FALSE(banded.factorize());
 }
 
-// The fixed-size factorisation of one block and its substitutions on several columns, which the
-// condensed matrix applies to its control blocks' couplings, against Eigen's LLT.
+// The fixed-size factorisation of one block and its substitutions on several columns (and on
+// rows, as the condensed matrix applies them to its control blocks' couplings), against
+// Eigen's LLT.
 TEMPLATE_TEST_CASE_SIG("fixed-size Cholesky and substitutions match Eigen's LLT", "", ((int B), B), 1, 2, 3, 5) {
   using Block = Eigen::Matrix<double, B, B>;
   std::srand(11);
@@ -100,6 +101,9 @@ TEMPLATE_TEST_CASE_SIG("fixed-size Cholesky and substitutions match Eigen's LLT"
   sceto::detail::fixed_size_forward_substitute(factor, inverse_diagonal, x);
   const Eigen::Matrix<double, B, 3> forward = reference.matrixL().solve(columns);
   CHECK((x - forward).cwiseAbs().maxCoeff() < 1e-12);
+  Eigen::Matrix<double, 3, B> rows = columns.transpose();
+  sceto::detail::fixed_size_right_substitute_transposed(factor, inverse_diagonal, rows);
+  CHECK((rows - forward.transpose()).cwiseAbs().maxCoeff() < 1e-12);
   sceto::detail::fixed_size_back_substitute(factor, inverse_diagonal, x);
   const Eigen::Matrix<double, B, 3> solved = reference.solve(columns);
   CHECK((x - solved).cwiseAbs().maxCoeff() < 1e-12);

@@ -57,6 +57,17 @@ void fixed_size_forward_substitute(const Eigen::Matrix<double, B, B>& factor,
     }
   }
 }
+// x = x L^-T for x with B columns: L^-1 x^T, transposed. Each column of the result takes whole
+// columns of x, contiguous and vectorised, where the column-by-column form runs scalar.
+template <int B, class Derived>
+void fixed_size_right_substitute_transposed(const Eigen::Matrix<double, B, B>& factor,
+                                            const Eigen::Matrix<double, B, 1>& inverse_diagonal,
+                                            Eigen::MatrixBase<Derived>& x) {
+  for (int i = 0; i < B; ++i) {
+    for (int k = 0; k < i; ++k) x.col(i) -= factor(i, k) * x.col(k);
+    x.col(i) *= inverse_diagonal[i];
+  }
+}
 template <int B, class Derived>
 void fixed_size_back_substitute(const Eigen::Matrix<double, B, B>& factor,
                                 const Eigen::Matrix<double, B, 1>& inverse_diagonal, Eigen::MatrixBase<Derived>& x) {

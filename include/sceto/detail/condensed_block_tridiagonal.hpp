@@ -59,21 +59,22 @@ class CondensedBlockTridiagonal {
     for (int t = 0; t + 1 < n; ++t) states_.sub_diagonal[t] = sub_diagonal[t].template topLeftCorner<N, N>();
     for (int t = 0; t < n; ++t) {
       // With D_uu = L_u L_u^T, W_t = L_u^-1 D_ux and Z_t = L_u^-1 S_xu^T give G_t = L_u^-T W_t,
-      // H_t = L_u^-T Z_t and the condensed blocks' terms W^T W, Z^T W and Z^T Z.
+      // H_t = L_u^-T Z_t and the condensed blocks' terms W^T W, Z^T W and Z^T Z. W and Z are
+      // kept transposed, so that their substitution runs over whole (contiguous) columns.
       if (!fixed_size_cholesky(diagonal[t].template bottomRightCorner<M, M>(), control_factors_[t],
                                control_inverse_pivots_[t])) {
         return false;
       }
-      ControlStateBlock& w = from_states_[t];
-      w = diagonal[t].template bottomLeftCorner<M, N>();
-      fixed_size_forward_substitute(control_factors_[t], control_inverse_pivots_[t], w);
-      states_.diagonal[t].noalias() -= w.transpose().lazyProduct(w);
+      StateControlBlock& w = from_states_[t];
+      w = diagonal[t].template bottomLeftCorner<M, N>().transpose();
+      fixed_size_right_substitute_transposed(control_factors_[t], control_inverse_pivots_[t], w);
+      states_.diagonal[t].noalias() -= w.lazyProduct(w.transpose());
       if (t + 1 < n) {
-        ControlStateBlock& z = to_next_states_[t];
-        z = sub_diagonal[t].template topRightCorner<N, M>().transpose();
-        fixed_size_forward_substitute(control_factors_[t], control_inverse_pivots_[t], z);
-        states_.sub_diagonal[t].noalias() -= z.transpose().lazyProduct(w);
-        states_.diagonal[t + 1].noalias() -= z.transpose().lazyProduct(z);
+        StateControlBlock& z = to_next_states_[t];
+        z = sub_diagonal[t].template topRightCorner<N, M>();
+        fixed_size_right_substitute_transposed(control_factors_[t], control_inverse_pivots_[t], z);
+        states_.sub_diagonal[t].noalias() -= z.lazyProduct(w.transpose());
+        states_.diagonal[t + 1].noalias() -= z.lazyProduct(z.transpose());
       }
     }
     return states_.factorize();
@@ -105,8 +106,8 @@ class CondensedBlockTridiagonal {
       rhs.template segment<M>(t * B + N) = control;
       auto state = condensed_.template segment<N>(t * N);
       state = rhs.template segment<N>(t * B);
-      state.noalias() -= from_states_[t].transpose().lazyProduct(control);
-      if (t > 0) state.noalias() -= to_next_states_[t - 1].transpose().lazyProduct(rhs.template segment<M>((t - 1) * B + N));
+      state.noalias() -= from_states_[t].lazyProduct(control);
+      if (t > 0) state.noalias() -= to_next_states_[t - 1].lazyProduct(rhs.template segment<M>((t - 1) * B + N));
     }
     states_.forward_substitute_in_place(condensed_);
     between(condensed_);
@@ -139,11 +140,11 @@ class CondensedBlockTridiagonal {
 
  private:
   using Control = Eigen::Matrix<double, M, 1>;
-  using ControlStateBlock = Eigen::Matrix<double, M, N>;
+  using StateControlBlock = Eigen::Matrix<double, N, M>;  // a coupling transposed, W_t^T or Z_t^T
   std::vector<Eigen::Matrix<double, M, M>> control_factors_;  // L_u,t
   std::vector<Control> control_inverse_pivots_;             // 1 / diag(L_u,t)
-  std::vector<ControlStateBlock> from_states_;              // W_t
-  std::vector<ControlStateBlock> to_next_states_;           // Z_t
+  std::vector<StateControlBlock> from_states_;              // W_t^T
+  std::vector<StateControlBlock> to_next_states_;           // Z_t^T
   BlockTridiagonal<N> states_;                              // K, factorised
   Eigen::VectorXd condensed_;
 
@@ -153,8 +154,8 @@ class CondensedBlockTridiagonal {
     const int n = blocks();
     for (int t = 0; t < n; ++t) {
       Control control = replace ? Control::Zero() : Control(v.template segment<M>(t * B + N));
-      control.noalias() -= from_states_[t].lazyProduct(v.template segment<N>(t * B));
-      if (t + 1 < n) control.noalias() -= to_next_states_[t].lazyProduct(v.template segment<N>((t + 1) * B));
+      control.noalias() -= from_states_[t].transpose().lazyProduct(v.template segment<N>(t * B));
+      if (t + 1 < n) control.noalias() -= to_next_states_[t].transpose().lazyProduct(v.template segment<N>((t + 1) * B));
       fixed_size_back_substitute(control_factors_[t], control_inverse_pivots_[t], control);
       v.template segment<M>(t * B + N) = control;
     }
