@@ -4066,6 +4066,7 @@ class CondensedBlockTridiagonal {
     sub_diagonal.resize(blocks > 0 ? blocks - 1 : 0);
     control_factors_.resize(blocks);
     control_inverse_pivots_.resize(blocks);
+    diagonal_controls_.resize(blocks);
     from_states_.resize(blocks);
     to_next_states_.resize(blocks > 0 ? blocks - 1 : 0);
     states_.resize(blocks);
@@ -4095,18 +4096,15 @@ class CondensedBlockTridiagonal {
       // With D_uu = L_u L_u^T, W_t = L_u^-1 D_ux and Z_t = L_u^-1 S_xu^T give G_t = L_u^-T W_t,
       // H_t = L_u^-T Z_t and the condensed blocks' terms W^T W, Z^T W and Z^T Z. W and Z are
       // kept transposed, so that their substitution runs over whole (contiguous) columns.
-      if (!fixed_size_cholesky(diagonal[t].template bottomRightCorner<M, M>(), control_factors_[t],
-                               control_inverse_pivots_[t])) {
-        return false;
-      }
+      if (!factorize_controls(t)) return false;
       StateControlBlock& w = from_states_[t];
       w = diagonal[t].template bottomLeftCorner<M, N>().transpose();
-      fixed_size_right_substitute_transposed(control_factors_[t], control_inverse_pivots_[t], w);
+      right_substitute_controls(t, w);
       states_.diagonal[t].noalias() -= w.lazyProduct(w.transpose());
       if (t + 1 < n) {
         StateControlBlock& z = to_next_states_[t];
         z = sub_diagonal[t].template topRightCorner<N, M>();
-        fixed_size_right_substitute_transposed(control_factors_[t], control_inverse_pivots_[t], z);
+        right_substitute_controls(t, z);
         states_.sub_diagonal[t].noalias() -= z.lazyProduct(w.transpose());
         states_.diagonal[t + 1].noalias() -= z.lazyProduct(z.transpose());
       }
@@ -4136,7 +4134,11 @@ class CondensedBlockTridiagonal {
     // r_x,t - G_t^T r_u,t - H_t-1^T r_u,t-1 = r_x,t - W_t^T q_t - Z_t-1^T q_t-1.
     for (int t = 0; t < n; ++t) {
       Control control = rhs.template segment<M>(t * B + N);
-      fixed_size_forward_substitute(control_factors_[t], control_inverse_pivots_[t], control);
+      if (diagonal_controls_[t]) {
+        control.array() *= control_inverse_pivots_[t].array();
+      } else {
+        fixed_size_forward_substitute(control_factors_[t], control_inverse_pivots_[t], control);
+      }
       rhs.template segment<M>(t * B + N) = control;
       auto state = condensed_.template segment<N>(t * N);
       state = rhs.template segment<N>(t * B);
@@ -4177,10 +4179,38 @@ class CondensedBlockTridiagonal {
   using StateControlBlock = Eigen::Matrix<double, N, M>;  // a coupling transposed, W_t^T or Z_t^T
   std::vector<Eigen::Matrix<double, M, M>> control_factors_;  // L_u,t
   std::vector<Control> control_inverse_pivots_;             // 1 / diag(L_u,t)
+  std::vector<char> diagonal_controls_;                     // whether D_uu,t is diagonal
   std::vector<StateControlBlock> from_states_;              // W_t^T
   std::vector<StateControlBlock> to_next_states_;           // Z_t^T
   BlockTridiagonal<N> states_;                              // K, factorised
   Eigen::VectorXd condensed_;
+
+  // L_u,t; where D_uu,t is diagonal (a single integrator's, with a diagonal control weight and
+  // box bounds) the factor is its square roots, and the substitutions are products with their
+  // inverses: the same numbers the general loops give, without their products by zeros.
+  bool factorize_controls(int t) {
+    const auto controls = diagonal[t].template bottomRightCorner<M, M>();
+    bool diagonal_block = true;
+    for (int j = 0; j < M && diagonal_block; ++j) {
+      for (int i = j + 1; i < M && diagonal_block; ++i) diagonal_block = controls(i, j) == 0.0;
+    }
+    diagonal_controls_[t] = diagonal_block;
+    if (!diagonal_block) return fixed_size_cholesky(controls, control_factors_[t], control_inverse_pivots_[t]);
+    const Control pivots = controls.diagonal();
+    if (!((pivots.array() > 0.0).all() && pivots.allFinite())) return false;
+    control_factors_[t] = pivots.cwiseSqrt().asDiagonal();
+    control_inverse_pivots_[t] = control_factors_[t].diagonal().cwiseInverse();
+    return true;
+  }
+
+  // x = x L_u,t^-T for x with M columns.
+  void right_substitute_controls(int t, StateControlBlock& x) const {
+    if (diagonal_controls_[t]) {
+      x.array().rowwise() *= control_inverse_pivots_[t].transpose().array();
+    } else {
+      fixed_size_right_substitute_transposed(control_factors_[t], control_inverse_pivots_[t], x);
+    }
+  }
 
   // v's control rows, holding q_t = L_u^-1 r_u (or nothing, when replace), become
   // L_u^-T (q_t - W_t x_t - Z_t x_t+1) = D_uu^-1 r_u - G_t x_t - H_t x_t+1.
@@ -4190,7 +4220,11 @@ class CondensedBlockTridiagonal {
       Control control = replace ? Control::Zero() : Control(v.template segment<M>(t * B + N));
       control.noalias() -= from_states_[t].transpose().lazyProduct(v.template segment<N>(t * B));
       if (t + 1 < n) control.noalias() -= to_next_states_[t].transpose().lazyProduct(v.template segment<N>((t + 1) * B));
-      fixed_size_back_substitute(control_factors_[t], control_inverse_pivots_[t], control);
+      if (diagonal_controls_[t]) {
+        control.array() *= control_inverse_pivots_[t].array();
+      } else {
+        fixed_size_back_substitute(control_factors_[t], control_inverse_pivots_[t], control);
+      }
       v.template segment<M>(t * B + N) = control;
     }
   }

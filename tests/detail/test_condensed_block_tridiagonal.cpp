@@ -7,7 +7,8 @@
 #include <sceto/detail/condensed_block_tridiagonal.hpp>
 
 // Stages of N states and M controls, coupled to the next stage's states only; the condensed
-// solves must agree with a dense factorisation of the whole matrix.
+// solves must agree with a dense factorisation of the whole matrix. Every other stage has a
+// diagonal control block (as a single integrator's), which takes its own path.
 TEMPLATE_TEST_CASE_SIG("condensed block-tridiagonal solves like a dense factorisation", "", ((int N, int M), N, M),
                        (2, 2), (4, 2), (3, 5), (8, 8)) {
   constexpr int B = N + M;
@@ -20,6 +21,11 @@ TEMPLATE_TEST_CASE_SIG("condensed block-tridiagonal solves like a dense factoris
   for (int t = 0; t < blocks; ++t) {
     const Block r = Block::Random();
     banded.diagonal[t] = r * r.transpose() + 4.0 * B * Block::Identity();
+    if (t % 2 == 1) {
+      auto controls = banded.diagonal[t].template bottomRightCorner<M, M>();
+      const Eigen::Matrix<double, M, 1> pivots = controls.diagonal().array() + B * B;
+      controls = pivots.asDiagonal();
+    }
     dense.block<B, B>(B * t, B * t) = banded.diagonal[t];
     if (t + 1 < blocks) {
       banded.sub_diagonal[t].setZero();
@@ -80,10 +86,15 @@ TEMPLATE_TEST_CASE_SIG("condensed block-tridiagonal solves like a dense factoris
   banded.multiply(x, product);
   CHECK((product - dense * x).cwiseAbs().maxCoeff() < 1e-12);
 
-  // Not positive definite: through a control block, and through the condensed states alone
-  // (a positive definite D_uu whose Schur complement is not).
+  // Not positive definite: through a diagonal control block, through a full one, and through
+  // the condensed states alone (a positive definite D_uu whose Schur complement is not).
   banded.diagonal[3].template bottomRightCorner<M, M>() = -Eigen::Matrix<double, M, M>::Identity();
   CHECK_FALSE(banded.factorize());
+  const Block kept = banded.diagonal[2];
+  banded.diagonal[2].template bottomRightCorner<M, M>().setIdentity();
+  banded.diagonal[2](B - 1, B - 2) = banded.diagonal[2](B - 2, B - 1) = 2.0;
+  CHECK_FALSE(banded.factorize());
+  banded.diagonal[2] = kept;
   banded.diagonal[3] = Block::Identity();
   banded.diagonal[3].template bottomLeftCorner<M, N>().setConstant(2.0);
   banded.diagonal[3].template topRightCorner<N, M>().setConstant(2.0);
