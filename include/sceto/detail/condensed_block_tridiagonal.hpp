@@ -52,7 +52,9 @@ class CondensedBlockTridiagonal {
   bool factorize() {
     const int n = blocks();
     for (int t = 0; t + 1 < n; ++t) {
-      if ((sub_diagonal[t].template bottomRows<M>().array() != 0.0).any()) {
+      // A sum of magnitudes (vectorised, where a coefficient-wise test ran scalar) is zero only
+      // when every coefficient is; a NaN counts as a coupling.
+      if (sub_diagonal[t].template bottomRows<M>().cwiseAbs().sum() != 0.0) {
         throw std::logic_error("CondensedBlockTridiagonal: a sub-diagonal block couples the next stage's controls");
       }
     }
