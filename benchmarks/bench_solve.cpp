@@ -1,8 +1,9 @@
 // Whole solves of the SC-ETO paper's cluttered lab: start (0.1, 0), goal (2, 3.2), gamma = 0.2,
 // T = 200, dt = 0.1 s, |u| <= 6 m/s, 8 x 8 modes, uniform target (Lerch, Dong, Abraham, ICRA 2023);
 // its four-drone flight (examples/data/four_drones.json); and how a team's solve grows with its
-// size: N robots on a circle in an open workspace, each flying to the opposite point; and the
-// lab's plan without obstacles, with and without the curvature the Gauss-Newton step drops.
+// size: N robots on a circle in an open workspace, each flying to the opposite point; the lab's
+// plan without obstacles, with and without the curvature the Gauss-Newton step drops; and the lab
+// and the four drones replanned by a Solver kept from an earlier, untimed solve.
 #include <algorithm>
 #include <cmath>
 #include <type_traits>
