@@ -4242,44 +4242,60 @@ namespace sceto::detail {
 
 // c += a^T b on the lower triangle of c (entries (i, j) with i >= j; the rest of c is left
 // alone), for row-major a and b of equal size. This is the capacitance of the solver's
-// Woodbury step, a K x K product over thousands of rows: tiles of four rows by eight columns
-// of c accumulate in registers (eight independent vector sums, enough to keep both FMA units
-// busy), each reading a run of four from a row of a and of eight from the same row of b.
-// Eigen's blocked product would allocate its packing buffers at these sizes, and its
-// coefficient-wise lazy product reads each row once per coefficient.
-template <class Left, class Right, class Result>
-void add_lower_cross_product(const Eigen::MatrixBase<Left>& a, const Eigen::MatrixBase<Right>& b,
-                             Eigen::MatrixBase<Result>& c) {
+// Woodbury step, a K x K product over thousands of rows: tiles of Rows x Columns entries of c
+// accumulate in registers, each reading a run of Rows from a row of a and of Columns from the
+// same row of b. Eigen's blocked product would allocate its packing buffers at these sizes,
+// and its coefficient-wise lazy product reads each row once per coefficient.
+template <int Rows, int Columns, class Left, class Right, class Result>
+void add_lower_cross_product_tiled(const Eigen::MatrixBase<Left>& a, const Eigen::MatrixBase<Right>& b,
+                                   Eigen::MatrixBase<Result>& c) {
   static_assert(Left::IsRowMajor && Right::IsRowMajor, "the factors are read row by row");
-  using Run = Eigen::Matrix<double, 8, 1>;
+  // Rows past the last whole tile of a column block then lie below its columns.
+  static_assert(Columns % Rows == 0, "a tile's columns are a multiple of its rows");
+  using Run = Eigen::Matrix<double, Columns, 1>;
   const Eigen::Index rows = a.rows();
   const Eigen::Index size = a.cols();
   const Eigen::Index stride_a = a.derived().outerStride(), stride_b = b.derived().outerStride();
   Eigen::Index j0 = 0;
-  for (; j0 + 8 <= size; j0 += 8) {
+  for (; j0 + Columns <= size; j0 += Columns) {
     Eigen::Index i0 = j0;
-    for (; i0 + 4 <= size; i0 += 4) {
-      Run sum[4] = {Run::Zero(), Run::Zero(), Run::Zero(), Run::Zero()};
+    for (; i0 + Rows <= size; i0 += Rows) {
+      Run sum[Rows];
+      for (int i = 0; i < Rows; ++i) sum[i].setZero();
       const double* left = a.derived().data() + i0;
       const double* right = b.derived().data() + j0;
       for (Eigen::Index r = 0; r < rows; ++r, left += stride_a, right += stride_b) {
         const Eigen::Map<const Run> run(right);
-        for (int i = 0; i < 4; ++i) sum[i].noalias() += left[i] * run;
+        for (int i = 0; i < Rows; ++i) sum[i].noalias() += left[i] * run;
       }
       // The tiles that meet the diagonal also hold entries above it, which are dropped.
-      for (int i = 0; i < 4; ++i) {
-        for (int j = 0; j < 8 && j0 + j <= i0 + i; ++j) c(i0 + i, j0 + j) += sum[i][j];
+      for (int i = 0; i < Rows; ++i) {
+        for (int j = 0; j < Columns && j0 + j <= i0 + i; ++j) c(i0 + i, j0 + j) += sum[i][j];
       }
     }
     // Rows of c past the last whole tile.
     for (Eigen::Index i = i0; i < size; ++i) {
-      for (Eigen::Index j = j0; j < j0 + 8; ++j) c(i, j) += a.col(i).dot(b.col(j));
+      for (Eigen::Index j = j0; j < j0 + Columns; ++j) c(i, j) += a.col(i).dot(b.col(j));
     }
   }
-  // Columns of c past the last whole tile, when the size is not a multiple of eight.
+  // Columns of c past the last whole tile, when the size is not a multiple of the tile's.
   for (Eigen::Index j = j0; j < size; ++j) {
     for (Eigen::Index i = j; i < size; ++i) c(i, j) += a.col(i).dot(b.col(j));
   }
+}
+
+// The tile fills about half of the vector registers with independent sums: eight or more keep
+// both FMA units busy, fewer leave them waiting on the FMA's latency. AVX-512 has 32 registers
+// of eight doubles, so a tile of 8 x 16 holds sixteen; otherwise 4 x 8 holds eight AVX2 sums of
+// four doubles (sixteen SSE2 sums of two).
+template <class Left, class Right, class Result>
+void add_lower_cross_product(const Eigen::MatrixBase<Left>& a, const Eigen::MatrixBase<Right>& b,
+                             Eigen::MatrixBase<Result>& c) {
+#if defined(EIGEN_VECTORIZE_AVX512)
+  add_lower_cross_product_tiled<8, 16>(a, b, c);
+#else
+  add_lower_cross_product_tiled<4, 8>(a, b, c);
+#endif
 }
 
 }  // namespace sceto::detail
