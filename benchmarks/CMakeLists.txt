@@ -1,8 +1,12 @@
 find_package(benchmark REQUIRED)
+include(CheckCXXCompilerFlag)
 
-# x86-64-v3 (AVX2, FMA) is what current x86 machines offer; the metric's loops are written to
-# vectorise, and a benchmark of baseline SSE2 code would understate what users get.
-option(SCETO_BENCHMARK_X86_64_V3 "Compile the benchmarks with -march=x86-64-v3" ON)
+# The benchmarks measure what the library does on the machine that builds them, so they use its
+# whole instruction set: the metric's loops are written to vectorise, and the solver's
+# capacitance tiles are sized for the vector registers there (AVX-512's 32 registers take twice
+# the AVX2 tile). A benchmark of baseline SSE2 code would understate what users get.
+option(SCETO_BENCHMARK_NATIVE "Compile the benchmarks with -march=native" ON)
+check_cxx_compiler_flag(-march=native SCETO_HAS_MARCH_NATIVE)
 
 # Whole solves under the sanitizers time nothing useful, and bench_solve instantiates the solver
 # for teams of up to eight robots, the costliest compile of all: the sanitized build leaves it
@@ -14,8 +18,13 @@ endif()
 foreach(name IN LISTS sceto_benchmarks)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE sceto::sceto benchmark::benchmark sceto_project_options)
-  if(SCETO_BENCHMARK_X86_64_V3 AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
-    target_compile_options(${name} PRIVATE -march=x86-64-v3)
+  if(SCETO_BENCHMARK_NATIVE AND SCETO_HAS_MARCH_NATIVE)
+    target_compile_options(${name} PRIVATE -march=native)
+    # GCC 12 warns of uninitialised variables inside its own AVX-512 intrinsics, wherever Eigen
+    # uses them (GCC bug 105593, fixed in later releases).
+    if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+      target_compile_options(${name} PRIVATE -Wno-uninitialized -Wno-maybe-uninitialized)
+    endif()
   endif()
 endforeach()
 if(TARGET bench_solve)
