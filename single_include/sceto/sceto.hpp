@@ -4853,7 +4853,12 @@ class TranscribedProblem {
       const auto w = w_eq.template segment<n>(row).asDiagonal();
       Eigen::Matrix<double, n, block> jacobian;
       jacobian << -A_[t], -B_[t];
-      matrix_.diagonal[t].noalias() += (jacobian.transpose() * w).lazyProduct(jacobian);
+      // J^T W J as rank-one updates over whole columns of the block, which vectorise, where
+      // the coefficient-wise product took a reduction for every entry.
+      for (int k = 0; k < n; ++k) {
+        const Eigen::Matrix<double, block, 1> jacobian_row = jacobian.row(k).transpose();
+        matrix_.diagonal[t].noalias() += (w_eq[row + k] * jacobian_row) * jacobian_row.transpose();
+      }
       matrix_.diagonal[t + 1].template topLeftCorner<n, n>() += Eigen::Matrix<double, n, n>(w);
       matrix_.sub_diagonal[t].template topRows<n>().noalias() += w * jacobian;
     }
