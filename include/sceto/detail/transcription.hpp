@@ -95,6 +95,7 @@ class TranscribedProblem {
     barrier_gradients_.resize(P, barriers_ * T);
     barrier_hessians_.resize(P * P, barrier_rows_ > 0 && newton_curvature_ ? barriers_ * T : 0);
     segment_from_.resize(P, barriers_ * (T - 1));
+    segment_lengths_.resize(segment_rows_ > 0 ? robots * (T - 1) : 0);
     segment_to_.resize(P, barriers_ * (T - 1));
     separation_values_.resize(pairs, T);
     separation_gradients_.resize(P, pairs * T);
@@ -431,6 +432,13 @@ class TranscribedProblem {
       }
     }
     if (segment_rows_ > 0) {
+      // Every obstacle of a robot meets the same steps, whose lengths are taken once.
+      for (int r = 0; r < robots; ++r) {
+        for (int t = 0; t + 1 < T; ++t) {
+          segment_lengths_[r * (T - 1) + t] =
+              (z.template segment<P>(position_index(t + 1, r)) - z.template segment<P>(position_index(t, r))).norm();
+        }
+      }
       for (int k = 0; k < barriers_; ++k) {
         const int o = k % obstacles_, r = k / obstacles_;
         for (int t = 0; t + 1 < T; ++t) {
@@ -441,7 +449,7 @@ class TranscribedProblem {
           // by a wide margin, and the bound, with its own gradient, stands in for the exact
           // minimum, which would cost a line search per segment.
           const double lipschitz = obstacles[o].lipschitz_constant();
-          const double length = step.norm();
+          const double length = segment_lengths_[r * (T - 1) + t];
           const bool start_lower = barrier_values_(k, t) <= barrier_values_(k, t + 1);
           const double bound = (start_lower ? barrier_values_(k, t) : barrier_values_(k, t + 1)) - 0.5 * lipschitz * length;
           const Eigen::Index column = obstacle_column(k, t);
@@ -875,6 +883,7 @@ class TranscribedProblem {
   Eigen::Matrix<double, P * P, Eigen::Dynamic> barrier_hessians_;  // column-major P x P, at the last evaluate()
   // dg/dp_t and dg/dp_{t+1} of each segment constraint.
   Eigen::Matrix<double, P, Eigen::Dynamic> segment_from_, segment_to_;
+  Eigen::VectorXd segment_lengths_;  // |p_{t+1} - p_t| per robot and step
   // h_ij per pair and sample, dh_ij/dp_i, and each separation row's gradient in p_i at t and t + 1.
   Eigen::MatrixXd separation_values_;
   Eigen::Matrix<double, P, Eigen::Dynamic> separation_gradients_, pair_now_, pair_next_;
