@@ -3,8 +3,8 @@ include(CheckCXXCompilerFlag)
 
 # The benchmarks measure what the library does on the machine that builds them, so they use its
 # whole instruction set: the metric's loops are written to vectorise, and the solver's
-# capacitance tiles are sized for the vector registers there (AVX-512's 32 registers take twice
-# the AVX2 tile). A benchmark of baseline SSE2 code would understate what users get.
+# capacitance tiles are sized for the vector registers there (8 x 16 entries with AVX-512's 32
+# registers, 4 x 8 otherwise). A benchmark of baseline SSE2 code would understate what users get.
 option(SCETO_BENCHMARK_NATIVE "Compile the benchmarks with -march=native" ON)
 check_cxx_compiler_flag(-march=native SCETO_HAS_MARCH_NATIVE)
 

@@ -4379,8 +4379,8 @@ class TranscribedProblem {
     barrier_gradients_.resize(P, barriers_ * T);
     barrier_hessians_.resize(P * P, barrier_rows_ > 0 && newton_curvature_ ? barriers_ * T : 0);
     segment_from_.resize(P, barriers_ * (T - 1));
-    segment_lengths_.resize(segment_rows_ > 0 ? robots * (T - 1) : 0);
     segment_to_.resize(P, barriers_ * (T - 1));
+    segment_lengths_.resize(segment_rows_ > 0 ? robots * (T - 1) : 0);
     separation_values_.resize(pairs, T);
     separation_gradients_.resize(P, pairs * T);
     pair_now_.resize(P, separation_rows_ + separation_segment_rows_);
