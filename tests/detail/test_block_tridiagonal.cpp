@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 
 #include <limits>
+#include <stdexcept>
 
 #include <Eigen/Cholesky>
 
@@ -49,6 +50,15 @@ TEMPLATE_TEST_CASE_SIG("block-tridiagonal Cholesky solves like a dense factorisa
   const Eigen::MatrixXd expected_solution = dense_factor.solve(halves);
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> halves_rows = halves;
   Eigen::VectorXd halves_vector = halves.col(5);
+  // Out of place, from a source left as it was, into a matrix that held other values.
+  const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> source = halves_rows;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> forward =
+      Eigen::MatrixXd::Constant(B * blocks, 13, 99.0);
+  banded.forward_substitute(source, forward);
+  CHECK((forward - expected_forward).cwiseAbs().maxCoeff() < 1e-12);
+  CHECK(source == halves_rows);
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> narrow(B * blocks, 12);
+  CHECK_THROWS_AS(banded.forward_substitute(source, narrow), std::invalid_argument);
   banded.forward_substitute_in_place(halves);
   banded.forward_substitute_in_place(halves_rows);
   banded.forward_substitute_in_place(halves_vector);

@@ -69,14 +69,15 @@ TEMPLATE_TEST_CASE_SIG("condensed block-tridiagonal solves like a dense factoris
     for (int t = 0; t < blocks; ++t) embedded.middleRows<N>(B * t) = low_rank.middleRows<N>(N * t);
     updated += embedded * embedded.transpose();
   }
-  banded.forward_substitute_states_in_place(low_rank);
-  const Eigen::MatrixXd capacitance = Eigen::MatrixXd::Identity(rank, rank) + low_rank.transpose() * low_rank;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> solved(N * blocks, rank);
+  banded.forward_substitute_states(low_rank, solved);
+  const Eigen::MatrixXd capacitance = Eigen::MatrixXd::Identity(rank, rank) + solved.transpose() * solved;
   const Eigen::LLT<Eigen::MatrixXd> capacitance_factor(capacitance);
   Eigen::VectorXd corrected = Eigen::VectorXd::Random(B * blocks);
   const Eigen::VectorXd expected_corrected = updated.llt().solve(corrected);
   banded.solve_in_place(corrected, [&](Eigen::VectorXd& w) {
-    const Eigen::VectorXd projected = capacitance_factor.solve(low_rank.transpose() * w);
-    w -= low_rank * projected;
+    const Eigen::VectorXd projected = capacitance_factor.solve(solved.transpose() * w);
+    w -= solved * projected;
   });
   CHECK((corrected - expected_corrected).cwiseAbs().maxCoeff() < 1e-12);
 

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cmath>
+#include <stdexcept>
 #include <vector>
 
 #include <Eigen/Core>
@@ -146,6 +147,24 @@ class BlockTridiagonal {
   void forward_substitute_in_place(Eigen::MatrixBase<Derived>& rhs) const {
     substitute_in_place<true>(rhs);
   }
+  // out = L^-1 rhs for row-major rhs and out of the same shape: the substitution reads each
+  // block of rhs once, where a copy into out and a substitution in place would pass over it twice.
+  template <class Source, class Derived>
+  void forward_substitute(const Eigen::MatrixBase<Source>& rhs, Eigen::MatrixBase<Derived>& out) const {
+    static_assert(Source::IsRowMajor && Derived::IsRowMajor && (Source::Flags & Derived::Flags & Eigen::DirectAccessBit),
+                  "forward_substitute() takes row-major matrices with direct access");
+    if (out.rows() != rhs.rows() || out.cols() != rhs.cols()) {
+      throw std::invalid_argument("BlockTridiagonal::forward_substitute: out must have the right-hand side's shape");
+    }
+    if (rhs.size() == 0) return;
+    const double* source = rhs.derived().data();
+    double* data = out.derived().data();
+    const Eigen::Index source_stride = rhs.outerStride(), stride = out.outerStride(), columns = rhs.cols();
+    for (int t = 0; t < blocks(); ++t) {
+      substitute_block<true>(t, source + static_cast<Eigen::Index>(t) * B * source_stride, source_stride,
+                             data + static_cast<Eigen::Index>(t) * B * stride, stride, columns);
+    }
+  }
   template <class Derived>
   void back_substitute_in_place(Eigen::MatrixBase<Derived>& rhs) const {
     substitute_in_place<false>(rhs);
@@ -191,10 +210,10 @@ class BlockTridiagonal {
       if (rhs.size() == 0) return;
       double* data = rhs.derived().data();
       const Eigen::Index stride = rhs.outerStride(), columns = rhs.cols();
-      if constexpr (forward) {
-        for (int t = 0; t < n; ++t) substitute_block<true>(t, data + static_cast<Eigen::Index>(t) * B * stride, stride, columns);
-      } else {
-        for (int t = n - 1; t >= 0; --t) substitute_block<false>(t, data + static_cast<Eigen::Index>(t) * B * stride, stride, columns);
+      for (int step = 0; step < n; ++step) {
+        const int t = forward ? step : n - 1 - step;
+        double* rows = data + static_cast<Eigen::Index>(t) * B * stride;
+        substitute_block<forward>(t, rows, stride, rows, stride, columns);
       }
     } else if constexpr (forward) {
       for (int t = 0; t < n; ++t) {
@@ -212,24 +231,29 @@ class BlockTridiagonal {
   }
 
   // Block t of the forward (L y = r) or back (L^T x = y) substitution on every column of a
-  // row-major right-hand side whose block starts at rows and whose rows lie stride apart.
+  // row-major right-hand side: its block t starts at source, the solution's at rows (the same
+  // place for a substitution in place), and the rows of each lie their stride apart.
   template <bool forward>
-  void substitute_block(int t, double* rows, Eigen::Index stride, Eigen::Index columns) const {
+  void substitute_block(int t, const double* source, Eigen::Index source_stride, double* rows, Eigen::Index stride,
+                        Eigen::Index columns) const {
     Eigen::Index c0 = 0;
-    for (; c0 + 8 <= columns; c0 += 8) substitute_columns<forward, 8>(t, rows + c0, stride);
-    for (; c0 + 4 <= columns; c0 += 4) substitute_columns<forward, 4>(t, rows + c0, stride);
-    for (; c0 < columns; ++c0) substitute_columns<forward, 1>(t, rows + c0, stride);
+    for (; c0 + 8 <= columns; c0 += 8) substitute_columns<forward, 8>(t, source + c0, source_stride, rows + c0, stride);
+    for (; c0 + 4 <= columns; c0 += 4) substitute_columns<forward, 4>(t, source + c0, source_stride, rows + c0, stride);
+    for (; c0 < columns; ++c0) substitute_columns<forward, 1>(t, source + c0, source_stride, rows + c0, stride);
   }
 
   template <bool forward, int W>
-  void substitute_columns(int t, double* rows, Eigen::Index stride) const {
+  void substitute_columns(int t, const double* source, Eigen::Index source_stride, double* rows,
+                          Eigen::Index stride) const {
     constexpr int rest = B % 4;
     if constexpr (forward) {
-      for (int i0 = 0; i0 + 4 <= B; i0 += 4) substitute_tile<forward, 4, W>(t, i0, rows, stride);
-      if constexpr (rest > 0) substitute_tile<forward, rest, W>(t, B - rest, rows, stride);
+      for (int i0 = 0; i0 + 4 <= B; i0 += 4) substitute_tile<forward, 4, W>(t, i0, source, source_stride, rows, stride);
+      if constexpr (rest > 0) substitute_tile<forward, rest, W>(t, B - rest, source, source_stride, rows, stride);
     } else {
-      if constexpr (rest > 0) substitute_tile<forward, rest, W>(t, B - rest, rows, stride);
-      for (int i0 = B - rest - 4; i0 >= 0; i0 -= 4) substitute_tile<forward, 4, W>(t, i0, rows, stride);
+      if constexpr (rest > 0) substitute_tile<forward, rest, W>(t, B - rest, source, source_stride, rows, stride);
+      for (int i0 = B - rest - 4; i0 >= 0; i0 -= 4) {
+        substitute_tile<forward, 4, W>(t, i0, source, source_stride, rows, stride);
+      }
     }
   }
 
@@ -238,13 +262,14 @@ class BlockTridiagonal {
   // block and the solved rows, then the G x G triangle. The back substitution reads the
   // factor and the coupling transposed.
   template <bool forward, int G, int W>
-  void substitute_tile(int t, int i0, double* rows, Eigen::Index stride) const {
+  void substitute_tile(int t, int i0, const double* source, Eigen::Index source_stride, double* rows,
+                       Eigen::Index stride) const {
     using Run = Eigen::Matrix<double, W, 1>;
     using ConstRow = Eigen::Map<const Run>;
     const auto entry = [](const Block& matrix, int i, int k) { return forward ? matrix(i, k) : matrix(k, i); };
     const Block& factor = factors_[t];
     Run sum[G];
-    for (int i = 0; i < G; ++i) sum[i] = ConstRow(rows + (i0 + i) * stride);
+    for (int i = 0; i < G; ++i) sum[i] = ConstRow(source + (i0 + i) * source_stride);
     if (forward ? t > 0 : t + 1 < blocks()) {
       const Block& coupling = couplings_[forward ? t - 1 : t];
       const double* neighbour = forward ? rows - B * stride : rows + B * stride;

@@ -120,11 +120,11 @@ class CondensedBlockTridiagonal {
     recover_controls(rhs, false);
   }
 
-  // V = L^-1 R in place, K = L L^T, for R of blocks() * N rows (the states'), any number of
-  // columns.
-  template <class Derived>
-  void forward_substitute_states_in_place(Eigen::MatrixBase<Derived>& rhs) const {
-    states_.forward_substitute_in_place(rhs);
+  // V = L^-1 R, K = L L^T, for row-major R of blocks() * N rows (the states'), any number of
+  // columns, into V of R's shape.
+  template <class Source, class Derived>
+  void forward_substitute_states(const Eigen::MatrixBase<Source>& rhs, Eigen::MatrixBase<Derived>& out) const {
+    states_.forward_substitute(rhs, out);
   }
 
   // Solves K X = R in place for R of blocks() * N rows, the states' rows of A's right-hand

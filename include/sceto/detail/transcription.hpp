@@ -225,8 +225,7 @@ class TranscribedProblem {
       // register tiles on row-major columns, and the capacitance reads both by rows.
       capacitance_.setIdentity();
       if constexpr (positions_are_states) {
-        solved_low_rank_ = low_rank_;
-        matrix_.forward_substitute_states_in_place(solved_low_rank_);
+        matrix_.forward_substitute_states(low_rank_, solved_low_rank_);
         add_lower_cross_product(solved_low_rank_, solved_low_rank_, capacitance_);
       } else {
         solved_low_rank_.setZero();
