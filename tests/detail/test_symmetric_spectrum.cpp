@@ -62,6 +62,20 @@ TEST_CASE("2 x 2 projection keeps definite and zeroes negative definite matrices
   CHECK((sceto::detail::psd_projection<2>(a) - expected).cwiseAbs().maxCoeff() < 1e-14);
 }
 
+TEST_CASE("2 x 2 spectrum holds at scales where squares overflow or underflow") {
+  // diag(4, -1) rotated, scaled far beyond 1e154 (whose square overflows) and far below
+  // 1e-162 (whose square underflows), and at ordinary sizes between.
+  Eigen::Matrix2d rotation;
+  rotation << 0.6, -0.8, 0.8, 0.6;
+  const Eigen::Matrix2d unit = rotation * Eigen::Vector2d(4.0, -1.0).asDiagonal() * rotation.transpose();
+  for (const double scale : {1e-300, 1e-200, 1e-155, 1e-3, 1.0, 1e3, 1e155, 1e200, 1e300}) {
+    const Eigen::Matrix2d a = scale * unit;
+    CHECK(sceto::detail::smallest_eigenvalue<2>(a) / scale == Approx(-1.0).epsilon(1e-14));
+    const Eigen::Matrix2d expected = 4.0 * rotation.col(0) * rotation.col(0).transpose();
+    CHECK((sceto::detail::psd_projection<2>(a) / scale - expected).cwiseAbs().maxCoeff() < 1e-14);
+  }
+}
+
 TEST_CASE("3 x 3 projection clips the spectrum") {
   std::mt19937 rng(11);
   for (int trial = 0; trial < 200; ++trial) {

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 
 #include <Eigen/Core>
@@ -12,10 +13,15 @@ namespace sceto::detail {
 // spares each solver instantiation Eigen's iterative eigensolver (a large share of its compile
 // time). Other sizes use that eigensolver.
 
-// The eigenvalues of a symmetric 2 x 2 matrix are mean +- radius.
+// The eigenvalues of a symmetric 2 x 2 matrix are mean +- radius. The radius is a plain square
+// root of squares where those cannot overflow or underflow; std::hypot, which guards against
+// both, costs several times as much (a solver takes two spectra per sample and step).
 inline void symmetric_2x2_spectrum(const Eigen::Matrix2d& symmetric, double& mean, double& radius) {
   mean = 0.5 * (symmetric(0, 0) + symmetric(1, 1));
-  radius = std::hypot(0.5 * (symmetric(0, 0) - symmetric(1, 1)), symmetric(0, 1));
+  const double half_difference = 0.5 * (symmetric(0, 0) - symmetric(1, 1)), coupling = symmetric(0, 1);
+  const double largest = std::max(std::abs(half_difference), std::abs(coupling));
+  radius = largest > 1e-150 && largest < 1e150 ? std::sqrt(half_difference * half_difference + coupling * coupling)
+                                               : std::hypot(half_difference, coupling);
 }
 
 template <int P>
