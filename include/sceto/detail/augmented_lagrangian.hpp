@@ -175,14 +175,16 @@ class AugmentedLagrangian {
   // Into slack, per row, the slack minimising psi_j for shifted = mu_j + rho_j g_j: the positive
   // root of rho s^2 + shifted s - beta = 0, in the form that does not cancel. Written over whole
   // arrays so that the square roots (and the callers' logarithms) run vectorised: they are
-  // evaluated for every row at every line-search trial. The two forms' numerators and
-  // denominators are selected apart, so that each row takes one division, never by zero.
+  // evaluated for every row at every line-search trial. With r = sqrt(shifted^2 + 4 beta rho)
+  // and a = |shifted|, the root is 2 beta / (a + r) for shifted > 0 and (r + a) / (2 rho)
+  // otherwise; both are (2 beta rho - min(shifted, 0) (a + r)) / (rho (a + r)), a sum of
+  // non-negative terms over a positive denominator: one division per row and no selection
+  // (Eigen 3.4 does not vectorise select(), and GCC vectorises its loop only sometimes).
   void barrier_slacks(const Eigen::VectorXd& in, Eigen::VectorXd& slack) const {
     const auto rho = rho_in_.array();
     const auto shifted = mu_.array() + rho * in.array();
-    slack.array() = (shifted.square() + 4.0 * barrier_ * rho).sqrt();
-    const auto positive = shifted > 0.0;
-    slack.array() = positive.select(2.0 * barrier_, slack.array() - shifted) / positive.select(shifted + slack.array(), 2.0 * rho);
+    slack.array() = shifted.abs() + (shifted.square() + 4.0 * barrier_ * rho).sqrt();
+    slack.array() = (2.0 * barrier_ * rho - shifted.min(0.0) * slack.array()) / (rho * slack.array());
   }
 
   double augmented_value(double f, const Eigen::VectorXd& eq, const Eigen::VectorXd& in) {
