@@ -4414,6 +4414,7 @@ class TranscribedProblem {
     segment_from_.resize(P, barriers_ * (T - 1));
     segment_to_.resize(P, barriers_ * (T - 1));
     segment_lengths_.resize(segment_rows_ > 0 ? robots * (T - 1) : 0);
+    segment_directions_.resize(P, segment_rows_ > 0 ? robots * (T - 1) : 0);
     separation_values_.resize(pairs, T);
     separation_gradients_.resize(P, pairs * T);
     pair_now_.resize(P, separation_rows_ + separation_segment_rows_);
@@ -4748,15 +4749,19 @@ class TranscribedProblem {
       }
     }
     if (segment_rows_ > 0) {
-      // Every obstacle of a robot meets the same steps, whose lengths are taken once.
+      // Every obstacle of a robot meets the same steps, whose lengths and directions are taken
+      // once.
       for (int r = 0; r < robots; ++r) {
         for (int t = 0; t + 1 < T; ++t) {
-          segment_lengths_[r * (T - 1) + t] =
-              (z.template segment<P>(position_index(t + 1, r)) - z.template segment<P>(position_index(t, r))).norm();
+          const Position step = z.template segment<P>(position_index(t + 1, r)) - z.template segment<P>(position_index(t, r));
+          const double length = step.norm();
+          segment_lengths_[r * (T - 1) + t] = length;
+          segment_directions_.col(r * (T - 1) + t) = length > 0.0 ? Position(step / length) : Position::Zero();
         }
       }
       for (int k = 0; k < barriers_; ++k) {
         const int o = k % obstacles_, r = k / obstacles_;
+        const double half_lipschitz = 0.5 * obstacles[o].lipschitz_constant();
         for (int t = 0; t + 1 < T; ++t) {
           const Position from = z.template segment<P>(position_index(t, r));
           const Position step = z.template segment<P>(position_index(t + 1, r)) - from;
@@ -4764,14 +4769,13 @@ class TranscribedProblem {
           // L |step| / 2. Far from the obstacle (that bound above 1) the constraint is inactive
           // by a wide margin, and the bound, with its own gradient, stands in for the exact
           // minimum, which would cost a line search per segment.
-          const double lipschitz = obstacles[o].lipschitz_constant();
           const double length = segment_lengths_[r * (T - 1) + t];
           const bool start_lower = barrier_values_(k, t) <= barrier_values_(k, t + 1);
-          const double bound = (start_lower ? barrier_values_(k, t) : barrier_values_(k, t + 1)) - 0.5 * lipschitz * length;
+          const double bound = (start_lower ? barrier_values_(k, t) : barrier_values_(k, t + 1)) - half_lipschitz * length;
           const Eigen::Index column = obstacle_column(k, t);
           if (bound > 1.0) {
             in[segment_row(k, t)] = -bound;
-            const Position stretch = length > 0.0 ? Position(0.5 * lipschitz * step / length) : Position::Zero();
+            const Position stretch = half_lipschitz * segment_directions_.col(r * (T - 1) + t);
             segment_from_.col(column) = -stretch;
             segment_to_.col(column) = stretch;
             if (start_lower) {
@@ -5200,6 +5204,7 @@ class TranscribedProblem {
   // dg/dp_t and dg/dp_{t+1} of each segment constraint.
   Eigen::Matrix<double, P, Eigen::Dynamic> segment_from_, segment_to_;
   Eigen::VectorXd segment_lengths_;  // |p_{t+1} - p_t| per robot and step
+  Eigen::Matrix<double, P, Eigen::Dynamic> segment_directions_;  // (p_{t+1} - p_t) / |p_{t+1} - p_t|, or zero
   // h_ij per pair and sample, dh_ij/dp_i, and each separation row's gradient in p_i at t and t + 1.
   Eigen::MatrixXd separation_values_;
   Eigen::Matrix<double, P, Eigen::Dynamic> separation_gradients_, pair_now_, pair_next_;
