@@ -1,11 +1,13 @@
 #include <cmath>
 #include <limits>
 #include <random>
-
+#include <variant>
+#include <vector>
 
 #include <catch2/catch.hpp>
 
 #include <sceto/barrier.hpp>
+#include <sceto/detail/segment_minimum.hpp>
 #include <sceto/dynamics.hpp>
 
 #include <Eigen/Geometry>
@@ -209,6 +211,78 @@ TEST_CASE("obstacle barriers evaluate many points at once as they evaluate each"
                  points3);
   // No points at all.
   check_batch<2>(sceto::DiskBarrier<2>(Eigen::Vector2d(1.0, 1.0), 0.3, 0.1, "post"), points.leftCols(0));
+}
+
+// segment_minimiser() against a golden-section search on value(), which needs no derivative:
+// the minimiser's value is never above the search's, and where the minimum is inside the
+// segment and the barrier curves along it, both find the same point.
+template <class Barrier>
+void check_segment_minimiser(const Barrier& barrier, const typename Barrier::Point& from,
+                             const typename Barrier::Point& to) {
+  using Point = typename Barrier::Point;
+  const Point step = to - from;
+  const auto along = [&](double s) { return barrier.value(Point(from + s * step)); };
+  const double s = barrier.segment_minimiser(from, step);
+  REQUIRE(s >= 0.0);
+  REQUIRE(s <= 1.0);
+  const sceto::detail::SegmentMinimum golden = sceto::detail::convex_minimum_on_unit_interval(along);
+  CHECK(along(s) <= golden.value + 1e-13 * (1.0 + std::abs(golden.value)));
+  if (golden.parameter > 1e-6 && golden.parameter < 1.0 - 1e-6 && golden.value > -0.99) {
+    CHECK(s == Approx(golden.parameter).margin(1e-5));
+  }
+}
+
+TEST_CASE("obstacle barriers find the lowest point of a segment") {
+  std::mt19937 rng(71);
+  const Eigen::Vector2d center(1.0, 0.5);
+  std::vector<sceto::ObstacleBarrier<2>> obstacles;
+  for (double p : {2.0, 3.0, 4.0, 5.5}) {
+    obstacles.emplace_back(sceto::SuperellipseBarrier<2>(center, Eigen::Vector2d(0.2, 0.35), 0.7, p, 0.1));
+  }
+  obstacles.emplace_back(sceto::DiskBarrier<2>(center, 0.3, 0.1, "post"));
+  for (const auto& obstacle : obstacles) {
+    CAPTURE(obstacle.name());
+    if (const auto* superellipse = std::get_if<sceto::SuperellipseBarrier<2>>(&obstacle.shape())) {
+      CAPTURE(superellipse->exponent());
+    }
+    for (int trial = 0; trial < 200; ++trial) {
+      CAPTURE(trial);
+      check_segment_minimiser(obstacle, Eigen::Vector2d(sceto_test::random_vector(rng, 2, -1.0, 3.0)),
+                              Eigen::Vector2d(sceto_test::random_vector(rng, 2, -1.0, 3.0)));
+    }
+    // Short steps near the boundary, as a plan's are.
+    for (int trial = 0; trial < 50; ++trial) {
+      CAPTURE(trial);
+      const Eigen::Vector2d from = center + Eigen::Vector2d(sceto_test::random_vector(rng, 2, -0.6, 0.6));
+      check_segment_minimiser(obstacle, from, Eigen::Vector2d(from + sceto_test::random_vector(rng, 2, -0.1, 0.1)));
+    }
+    // Through the centre, where h = -1 and the barrier has no derivative.
+    const Eigen::Vector2d before = center - Eigen::Vector2d(0.3, 0.2);
+    const double s = obstacle.segment_minimiser(before, Eigen::Vector2d(0.75, 0.5));
+    CHECK(s == Approx(0.4).margin(1e-7));
+    CHECK(obstacle.value(Eigen::Vector2d(before + s * Eigen::Vector2d(0.75, 0.5))) <= -1.0 + 1e-6);
+    // A step of zero length, and a step that leads away from the obstacle.
+    CHECK(obstacle.segment_minimiser(before, Eigen::Vector2d::Zero()) == 0.0);
+    CHECK(obstacle.segment_minimiser(before, Eigen::Vector2d(-0.3, -0.2)) == 0.0);
+    CHECK(obstacle.segment_minimiser(before, Eigen::Vector2d(0.15, 0.1)) == 1.0);
+  }
+  // Far beyond the range where the powers of p = 4 are safe, and in 3-D.
+  const sceto::SuperellipseBarrier<2> box(center, Eigen::Vector2d(0.2, 0.35), 0.7, 4.0, 0.1);
+  for (int trial = 0; trial < 20; ++trial) {
+    CAPTURE(trial);
+    check_segment_minimiser(box, Eigen::Vector2d(1e70 * sceto_test::random_vector(rng, 2, -1.0, 1.0)),
+                            Eigen::Vector2d(1e70 * sceto_test::random_vector(rng, 2, -1.0, 1.0)));
+  }
+  const Eigen::Matrix3d r3 = Eigen::AngleAxisd(0.4, Eigen::Vector3d(1.0, 2.0, -1.0).normalized()).toRotationMatrix();
+  for (double p : {2.0, 4.0, 6.0}) {
+    CAPTURE(p);
+    const sceto::SuperellipseBarrier<3> solid(Eigen::Vector3d(0.0, 0.0, 1.0), Eigen::Vector3d(0.2, 0.3, 0.4), r3, p, 0.05);
+    for (int trial = 0; trial < 100; ++trial) {
+      CAPTURE(trial);
+      check_segment_minimiser(solid, Eigen::Vector3d(sceto_test::random_vector(rng, 3, -1.0, 2.0)),
+                              Eigen::Vector3d(sceto_test::random_vector(rng, 3, -1.0, 2.0)));
+    }
+  }
 }
 
 TEST_CASE("disk and separation barriers: values by hand and gradients") {

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <tuple>
@@ -10,6 +11,7 @@
 #include <Eigen/Core>
 #include <Eigen/LU>
 
+#include <sceto/detail/segment_minimum.hpp>
 #include <sceto/detail/validation.hpp>
 
 namespace sceto {
@@ -22,6 +24,8 @@ namespace sceto {
 // and the obstacle barriers (superellipse, disk, ObstacleBarrier) also
 //   double value(const Point& x, Point& grad, Hessian& hessian) const;  with d2h/dx2
 //   void values(points, values, gradients, hessians) const;  the same at many points
+//   double segment_minimiser(const Point& from, const Point& step) const;
+//                                     the s in [0, 1] where h(from + s step) is least
 // The obstacle barriers are normalised (h + 1 is a norm of the position scaled by the
 // buffered size), so one DCBF rate gamma means the same for every obstacle.
 
@@ -161,6 +165,66 @@ class SuperellipseBarrier {
   // A bound on |grad h|: grad h = R diag(1/(l+b)) grad ||z||_p, and for p >= 2 the 2-norm of
   // grad ||z||_p is at most its dual q-norm, which is 1.
   double lipschitz_constant() const { return inverse_size_.maxCoeff(); }
+
+  // h is convex along any line. In local coordinates the segment is a + s b, and for the
+  // paper's exponents its minimiser is that of a polynomial: for p = 2 the projection of the
+  // centre, for p = 4 the root in (0, 1) of q(s) = sum_i b_i (a_i + s b_i)^3, a quarter of
+  // the derivative of ||a + s b||_4^4, which is non-decreasing; safeguarded Newton finds it to
+  // rounding in a few steps, where a search on value() takes a norm per step. Other exponents
+  // search on value() (detail::convex_minimum_from_slopes).
+  double segment_minimiser(const Point& from, const Point& step) const {
+    Point a = local(from), b = local_map_ * step;
+    if (exponent_ == 2.0) {
+      const double length_squared = b.squaredNorm();
+      return length_squared > 0.0 ? std::clamp(-a.dot(b) / length_squared, 0.0, 1.0) : 0.0;
+    }
+    if (exponent_ == 4.0) {
+      // q is homogeneous of degree 4 in (a, b): scaled to O(1), its powers neither overflow nor
+      // underflow, and its root stays where it is.
+      const double scale = std::max(a.cwiseAbs().maxCoeff(), b.cwiseAbs().maxCoeff());
+      if (!(scale > 0.0) || !std::isfinite(scale)) return 0.0;
+      a /= scale;
+      b /= scale;
+      const auto slope = [&](double s, double& curvature) {
+        double q = 0.0;
+        curvature = 0.0;
+        for (int i = 0; i < V; ++i) {
+          const double z = a[i] + s * b[i], bz = b[i] * z;
+          q += bz * z * z;
+          curvature += bz * bz;
+        }
+        curvature *= 3.0;
+        return q;
+      };
+      double curvature = 0.0;
+      const double at_start = slope(0.0, curvature);
+      if (at_start >= 0.0) return 0.0;
+      const double at_end = slope(1.0, curvature);
+      if (at_end <= 0.0) return 1.0;
+      double lower = 0.0, upper = 1.0, s = at_start / (at_start - at_end);
+      // Newton converges quadratically at a simple root; at the triple root of a segment
+      // through the centre only linearly, and the bisections bound the count either way.
+      for (int iteration = 0; iteration < 200; ++iteration) {
+        const double q = slope(s, curvature);
+        if (q == 0.0) return s;
+        (q < 0.0 ? lower : upper) = s;
+        double next = curvature > 0.0 ? s - q / curvature : 0.5 * (lower + upper);
+        if (!(next > lower && next < upper)) next = 0.5 * (lower + upper);
+        if (std::abs(next - s) <= 1e-15 || upper - lower <= 1e-15) return next;
+        s = next;
+      }
+      return s;
+    }
+    Point gradient;
+    const double start_value = value(from, gradient), start_slope = gradient.dot(step);
+    const double end_value = value(Point(from + step), gradient), end_slope = gradient.dot(step);
+    return detail::convex_minimum_from_slopes(start_value, start_slope, end_value, end_slope, [&](double s, double& slope) {
+             Point g;
+             const double h = value(Point(from + s * step), g);
+             slope = g.dot(step);
+             return h;
+           }).parameter;
+  }
 
   double value(const Point& x) const {
     const Point z = local(x);
@@ -330,6 +394,12 @@ class DiskBarrier {
   // |grad h| = 1 / (r + b) away from the centre.
   double lipschitz_constant() const { return inverse_size_; }
 
+  // The projection of the centre onto the segment's line, clamped to the segment.
+  double segment_minimiser(const Point& from, const Point& step) const {
+    const double length_squared = step.squaredNorm();
+    return length_squared > 0.0 ? std::clamp(-(from - center_).dot(step) / length_squared, 0.0, 1.0) : 0.0;
+  }
+
   double value(const Point& x) const { return (x - center_).norm() * inverse_size_ - 1.0; }
 
   double value(const Point& x, Point& gradient) const {
@@ -452,6 +522,9 @@ class ObstacleBarrier {
   }
   double lipschitz_constant() const {
     return std::visit([](const auto& b) { return b.lipschitz_constant(); }, shape_);
+  }
+  double segment_minimiser(const Point& from, const Point& step) const {
+    return std::visit([&](const auto& b) { return b.segment_minimiser(from, step); }, shape_);
   }
   double value(const Point& x, Point& gradient) const {
     return std::visit([&](const auto& b) { return b.value(x, gradient); }, shape_);

@@ -1444,6 +1444,7 @@ constexpr int robot_state_offset(int robot) {
 // end file include/sceto/team.hpp
 // begin file include/sceto/barrier.hpp
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <tuple>
@@ -1454,6 +1455,92 @@ constexpr int robot_state_offset(int robot) {
 #include <Eigen/Core>
 #include <Eigen/LU>
 
+// begin file include/sceto/detail/segment_minimum.hpp
+
+#include <algorithm>
+#include <cmath>
+
+namespace sceto::detail {
+
+struct SegmentMinimum {
+  double value;
+  double parameter;  // where on [0, 1] the minimum lies
+};
+
+// Minimum over s in [0, 1] of a convex function, by golden-section search to `tolerance` in s.
+// The obstacle barriers are norms of affine maps minus one, hence convex along any segment.
+// It needs values only, which keeps it independent of any gradient code: the certificate uses it.
+template <class Function>
+SegmentMinimum convex_minimum_on_unit_interval(const Function& f, double tolerance = 1e-12) {
+  constexpr double inverse_golden = 0.6180339887498949;
+  double a = 0.0, b = 1.0;
+  double c = b - inverse_golden * (b - a), d = a + inverse_golden * (b - a);
+  double fc = f(c), fd = f(d);
+  while (b - a > tolerance) {
+    if (fc < fd) {
+      b = d;
+      d = c;
+      fd = fc;
+      c = b - inverse_golden * (b - a);
+      fc = f(c);
+    } else {
+      a = c;
+      c = d;
+      fc = fd;
+      d = a + inverse_golden * (b - a);
+      fd = f(d);
+    }
+  }
+  SegmentMinimum best{fc, c};
+  if (fd < best.value) best = {fd, d};
+  const double at_start = f(0.0), at_end = f(1.0);
+  if (at_start <= best.value) best = {at_start, 0.0};
+  if (at_end < best.value) best = {at_end, 1.0};
+  return best;
+}
+
+// The same minimum from slopes, given the values and slopes at both ends; slope_at(s, slope)
+// returns f(s) and sets f'(s). A convex function's minimum sits at an end whose slope points
+// outwards, else at the root of the non-decreasing slope, which the Illinois variant of
+// regula falsi brackets superlinearly (Dowell and Jarratt, BIT 11, 1971): a handful of
+// evaluations where golden section needs about fifty. The solver's segment rows use it for
+// superellipses of exponents other than 2 and 4, whose minimisers have no polynomial form
+// (SuperellipseBarrier::segment_minimiser). Convexity bounds the error of a point s
+// inside the bracket [a, b] by |f'(s)| (b - a), so the search stops once that falls below
+// value_tolerance.
+template <class SlopeAt>
+SegmentMinimum convex_minimum_from_slopes(double start_value, double start_slope, double end_value, double end_slope,
+                                          const SlopeAt& slope_at, double value_tolerance = 1e-13) {
+  if (start_slope >= 0.0) return {start_value, 0.0};
+  if (end_slope <= 0.0) return {end_value, 1.0};
+  double a = 0.0, b = 1.0, slope_a = start_slope, slope_b = end_slope;
+  SegmentMinimum best = start_value <= end_value ? SegmentMinimum{start_value, 0.0} : SegmentMinimum{end_value, 1.0};
+  int replaced_side = 0;  // which end the last step moved (-1 a, +1 b)
+  for (int iteration = 0; iteration < 200; ++iteration) {
+    double s = (a * slope_b - b * slope_a) / (slope_b - slope_a);
+    // A slope that jumps (through an obstacle's centre) can stall the secant; bisect then.
+    if (!(s > a && s < b) || iteration >= 40) s = 0.5 * (a + b);
+    double slope = 0.0;
+    const double value = slope_at(s, slope);
+    if (value < best.value) best = {value, s};
+    if (std::abs(slope) * (b - a) <= value_tolerance || !(b - a > 1e-15)) break;
+    if (slope < 0.0) {
+      a = s;
+      slope_a = slope;
+      if (replaced_side == -1) slope_b *= 0.5;
+      replaced_side = -1;
+    } else {
+      b = s;
+      slope_b = slope;
+      if (replaced_side == 1) slope_a *= 0.5;
+      replaced_side = 1;
+    }
+  }
+  return best;
+}
+
+}  // namespace sceto::detail
+// end file include/sceto/detail/segment_minimum.hpp
 
 namespace sceto {
 
@@ -1465,6 +1552,8 @@ namespace sceto {
 // and the obstacle barriers (superellipse, disk, ObstacleBarrier) also
 //   double value(const Point& x, Point& grad, Hessian& hessian) const;  with d2h/dx2
 //   void values(points, values, gradients, hessians) const;  the same at many points
+//   double segment_minimiser(const Point& from, const Point& step) const;
+//                                     the s in [0, 1] where h(from + s step) is least
 // The obstacle barriers are normalised (h + 1 is a norm of the position scaled by the
 // buffered size), so one DCBF rate gamma means the same for every obstacle.
 
@@ -1604,6 +1693,66 @@ class SuperellipseBarrier {
   // A bound on |grad h|: grad h = R diag(1/(l+b)) grad ||z||_p, and for p >= 2 the 2-norm of
   // grad ||z||_p is at most its dual q-norm, which is 1.
   double lipschitz_constant() const { return inverse_size_.maxCoeff(); }
+
+  // h is convex along any line. In local coordinates the segment is a + s b, and for the
+  // paper's exponents its minimiser is that of a polynomial: for p = 2 the projection of the
+  // centre, for p = 4 the root in (0, 1) of q(s) = sum_i b_i (a_i + s b_i)^3, a quarter of
+  // the derivative of ||a + s b||_4^4, which is non-decreasing; safeguarded Newton finds it to
+  // rounding in a few steps, where a search on value() takes a norm per step. Other exponents
+  // search on value() (detail::convex_minimum_from_slopes).
+  double segment_minimiser(const Point& from, const Point& step) const {
+    Point a = local(from), b = local_map_ * step;
+    if (exponent_ == 2.0) {
+      const double length_squared = b.squaredNorm();
+      return length_squared > 0.0 ? std::clamp(-a.dot(b) / length_squared, 0.0, 1.0) : 0.0;
+    }
+    if (exponent_ == 4.0) {
+      // q is homogeneous of degree 4 in (a, b): scaled to O(1), its powers neither overflow nor
+      // underflow, and its root stays where it is.
+      const double scale = std::max(a.cwiseAbs().maxCoeff(), b.cwiseAbs().maxCoeff());
+      if (!(scale > 0.0) || !std::isfinite(scale)) return 0.0;
+      a /= scale;
+      b /= scale;
+      const auto slope = [&](double s, double& curvature) {
+        double q = 0.0;
+        curvature = 0.0;
+        for (int i = 0; i < V; ++i) {
+          const double z = a[i] + s * b[i], bz = b[i] * z;
+          q += bz * z * z;
+          curvature += bz * bz;
+        }
+        curvature *= 3.0;
+        return q;
+      };
+      double curvature = 0.0;
+      const double at_start = slope(0.0, curvature);
+      if (at_start >= 0.0) return 0.0;
+      const double at_end = slope(1.0, curvature);
+      if (at_end <= 0.0) return 1.0;
+      double lower = 0.0, upper = 1.0, s = at_start / (at_start - at_end);
+      // Newton converges quadratically at a simple root; at the triple root of a segment
+      // through the centre only linearly, and the bisections bound the count either way.
+      for (int iteration = 0; iteration < 200; ++iteration) {
+        const double q = slope(s, curvature);
+        if (q == 0.0) return s;
+        (q < 0.0 ? lower : upper) = s;
+        double next = curvature > 0.0 ? s - q / curvature : 0.5 * (lower + upper);
+        if (!(next > lower && next < upper)) next = 0.5 * (lower + upper);
+        if (std::abs(next - s) <= 1e-15 || upper - lower <= 1e-15) return next;
+        s = next;
+      }
+      return s;
+    }
+    Point gradient;
+    const double start_value = value(from, gradient), start_slope = gradient.dot(step);
+    const double end_value = value(Point(from + step), gradient), end_slope = gradient.dot(step);
+    return detail::convex_minimum_from_slopes(start_value, start_slope, end_value, end_slope, [&](double s, double& slope) {
+             Point g;
+             const double h = value(Point(from + s * step), g);
+             slope = g.dot(step);
+             return h;
+           }).parameter;
+  }
 
   double value(const Point& x) const {
     const Point z = local(x);
@@ -1773,6 +1922,12 @@ class DiskBarrier {
   // |grad h| = 1 / (r + b) away from the centre.
   double lipschitz_constant() const { return inverse_size_; }
 
+  // The projection of the centre onto the segment's line, clamped to the segment.
+  double segment_minimiser(const Point& from, const Point& step) const {
+    const double length_squared = step.squaredNorm();
+    return length_squared > 0.0 ? std::clamp(-(from - center_).dot(step) / length_squared, 0.0, 1.0) : 0.0;
+  }
+
   double value(const Point& x) const { return (x - center_).norm() * inverse_size_ - 1.0; }
 
   double value(const Point& x, Point& gradient) const {
@@ -1895,6 +2050,9 @@ class ObstacleBarrier {
   }
   double lipschitz_constant() const {
     return std::visit([](const auto& b) { return b.lipschitz_constant(); }, shape_);
+  }
+  double segment_minimiser(const Point& from, const Point& step) const {
+    return std::visit([&](const auto& b) { return b.segment_minimiser(from, step); }, shape_);
   }
   double value(const Point& x, Point& gradient) const {
     return std::visit([&](const auto& b) { return b.value(x, gradient); }, shape_);
@@ -2452,91 +2610,6 @@ class Problem {
 
 #include <Eigen/Core>
 
-// begin file include/sceto/detail/segment_minimum.hpp
-
-#include <algorithm>
-#include <cmath>
-
-namespace sceto::detail {
-
-struct SegmentMinimum {
-  double value;
-  double parameter;  // where on [0, 1] the minimum lies
-};
-
-// Minimum over s in [0, 1] of a convex function, by golden-section search to `tolerance` in s.
-// The obstacle barriers are norms of affine maps minus one, hence convex along any segment.
-// It needs values only, which keeps it independent of any gradient code: the certificate uses it.
-template <class Function>
-SegmentMinimum convex_minimum_on_unit_interval(const Function& f, double tolerance = 1e-12) {
-  constexpr double inverse_golden = 0.6180339887498949;
-  double a = 0.0, b = 1.0;
-  double c = b - inverse_golden * (b - a), d = a + inverse_golden * (b - a);
-  double fc = f(c), fd = f(d);
-  while (b - a > tolerance) {
-    if (fc < fd) {
-      b = d;
-      d = c;
-      fd = fc;
-      c = b - inverse_golden * (b - a);
-      fc = f(c);
-    } else {
-      a = c;
-      c = d;
-      fc = fd;
-      d = a + inverse_golden * (b - a);
-      fd = f(d);
-    }
-  }
-  SegmentMinimum best{fc, c};
-  if (fd < best.value) best = {fd, d};
-  const double at_start = f(0.0), at_end = f(1.0);
-  if (at_start <= best.value) best = {at_start, 0.0};
-  if (at_end < best.value) best = {at_end, 1.0};
-  return best;
-}
-
-// The same minimum from slopes, given the values and slopes at both ends; slope_at(s, slope)
-// returns f(s) and sets f'(s). A convex function's minimum sits at an end whose slope points
-// outwards, else at the root of the non-decreasing slope, which the Illinois variant of
-// regula falsi brackets superlinearly (Dowell and Jarratt, BIT 11, 1971): a handful of
-// evaluations where golden section needs about fifty. The solver calls it for every segment
-// near an obstacle at every step, so its cost matters. Convexity bounds the error of a point s
-// inside the bracket [a, b] by |f'(s)| (b - a), so the search stops once that falls below
-// value_tolerance.
-template <class SlopeAt>
-SegmentMinimum convex_minimum_from_slopes(double start_value, double start_slope, double end_value, double end_slope,
-                                          const SlopeAt& slope_at, double value_tolerance = 1e-13) {
-  if (start_slope >= 0.0) return {start_value, 0.0};
-  if (end_slope <= 0.0) return {end_value, 1.0};
-  double a = 0.0, b = 1.0, slope_a = start_slope, slope_b = end_slope;
-  SegmentMinimum best = start_value <= end_value ? SegmentMinimum{start_value, 0.0} : SegmentMinimum{end_value, 1.0};
-  int replaced_side = 0;  // which end the last step moved (-1 a, +1 b)
-  for (int iteration = 0; iteration < 200; ++iteration) {
-    double s = (a * slope_b - b * slope_a) / (slope_b - slope_a);
-    // A slope that jumps (through an obstacle's centre) can stall the secant; bisect then.
-    if (!(s > a && s < b) || iteration >= 40) s = 0.5 * (a + b);
-    double slope = 0.0;
-    const double value = slope_at(s, slope);
-    if (value < best.value) best = {value, s};
-    if (std::abs(slope) * (b - a) <= value_tolerance || !(b - a > 1e-15)) break;
-    if (slope < 0.0) {
-      a = s;
-      slope_a = slope;
-      if (replaced_side == -1) slope_b *= 0.5;
-      replaced_side = -1;
-    } else {
-      b = s;
-      slope_b = slope;
-      if (replaced_side == 1) slope_a *= 0.5;
-      replaced_side = 1;
-    }
-  }
-  return best;
-}
-
-}  // namespace sceto::detail
-// end file include/sceto/detail/segment_minimum.hpp
 
 namespace sceto {
 
@@ -4785,20 +4858,26 @@ class TranscribedProblem {
             }
             continue;
           }
+          // g = -h(q*) at the minimiser q* = p_t + s* (p_{t+1} - p_t) (envelope theorem). A
+          // convex function is least at an end whose slope points outwards, where the samples'
+          // values and gradients serve.
+          if (barrier_gradients_.col(k * T + t).dot(step) >= 0.0) {
+            in[segment_row(k, t)] = -barrier_values_(k, t);
+            segment_from_.col(column) = -barrier_gradients_.col(k * T + t);
+            segment_to_.col(column).setZero();
+            continue;
+          }
+          if (barrier_gradients_.col(k * T + t + 1).dot(step) <= 0.0) {
+            in[segment_row(k, t)] = -barrier_values_(k, t + 1);
+            segment_from_.col(column).setZero();
+            segment_to_.col(column) = -barrier_gradients_.col(k * T + t + 1);
+            continue;
+          }
+          const double s = obstacles[o].segment_minimiser(from, step);
           Position lowest_gradient;
-          const SegmentMinimum lowest = convex_minimum_from_slopes(
-              barrier_values_(k, t), barrier_gradients_.col(k * T + t).dot(step), barrier_values_(k, t + 1),
-              barrier_gradients_.col(k * T + t + 1).dot(step), [&](double s, double& slope) {
-                Position g;
-                const double h = obstacles[o].value(Position(from + s * step), g);
-                slope = g.dot(step);
-                return h;
-              });
-          in[segment_row(k, t)] = -lowest.value;
-          // g = -h(q*) at the minimiser q* = p_t + s* (p_{t+1} - p_t) (envelope theorem).
-          obstacles[o].value(Position(from + lowest.parameter * step), lowest_gradient);
-          segment_from_.col(column) = -(1.0 - lowest.parameter) * lowest_gradient;
-          segment_to_.col(column) = -lowest.parameter * lowest_gradient;
+          in[segment_row(k, t)] = -obstacles[o].value(Position(from + s * step), lowest_gradient);
+          segment_from_.col(column) = -(1.0 - s) * lowest_gradient;
+          segment_to_.col(column) = -s * lowest_gradient;
         }
       }
     }

@@ -46,8 +46,9 @@ SegmentMinimum convex_minimum_on_unit_interval(const Function& f, double toleran
 // returns f(s) and sets f'(s). A convex function's minimum sits at an end whose slope points
 // outwards, else at the root of the non-decreasing slope, which the Illinois variant of
 // regula falsi brackets superlinearly (Dowell and Jarratt, BIT 11, 1971): a handful of
-// evaluations where golden section needs about fifty. The solver calls it for every segment
-// near an obstacle at every step, so its cost matters. Convexity bounds the error of a point s
+// evaluations where golden section needs about fifty. The solver's segment rows use it for
+// superellipses of exponents other than 2 and 4, whose minimisers have no polynomial form
+// (SuperellipseBarrier::segment_minimiser). Convexity bounds the error of a point s
 // inside the bracket [a, b] by |f'(s)| (b - a), so the search stops once that falls below
 // value_tolerance.
 template <class SlopeAt>

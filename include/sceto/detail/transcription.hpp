@@ -12,7 +12,6 @@
 #include <sceto/detail/condensed_block_tridiagonal.hpp>
 #include <sceto/detail/lower_cross_product.hpp>
 #include <sceto/detail/symmetric_spectrum.hpp>
-#include <sceto/detail/segment_minimum.hpp>
 #include <sceto/metric.hpp>
 #include <sceto/problem.hpp>
 #include <sceto/team.hpp>
@@ -468,20 +467,26 @@ class TranscribedProblem {
             }
             continue;
           }
+          // g = -h(q*) at the minimiser q* = p_t + s* (p_{t+1} - p_t) (envelope theorem). A
+          // convex function is least at an end whose slope points outwards, where the samples'
+          // values and gradients serve.
+          if (barrier_gradients_.col(k * T + t).dot(step) >= 0.0) {
+            in[segment_row(k, t)] = -barrier_values_(k, t);
+            segment_from_.col(column) = -barrier_gradients_.col(k * T + t);
+            segment_to_.col(column).setZero();
+            continue;
+          }
+          if (barrier_gradients_.col(k * T + t + 1).dot(step) <= 0.0) {
+            in[segment_row(k, t)] = -barrier_values_(k, t + 1);
+            segment_from_.col(column).setZero();
+            segment_to_.col(column) = -barrier_gradients_.col(k * T + t + 1);
+            continue;
+          }
+          const double s = obstacles[o].segment_minimiser(from, step);
           Position lowest_gradient;
-          const SegmentMinimum lowest = convex_minimum_from_slopes(
-              barrier_values_(k, t), barrier_gradients_.col(k * T + t).dot(step), barrier_values_(k, t + 1),
-              barrier_gradients_.col(k * T + t + 1).dot(step), [&](double s, double& slope) {
-                Position g;
-                const double h = obstacles[o].value(Position(from + s * step), g);
-                slope = g.dot(step);
-                return h;
-              });
-          in[segment_row(k, t)] = -lowest.value;
-          // g = -h(q*) at the minimiser q* = p_t + s* (p_{t+1} - p_t) (envelope theorem).
-          obstacles[o].value(Position(from + lowest.parameter * step), lowest_gradient);
-          segment_from_.col(column) = -(1.0 - lowest.parameter) * lowest_gradient;
-          segment_to_.col(column) = -lowest.parameter * lowest_gradient;
+          in[segment_row(k, t)] = -obstacles[o].value(Position(from + s * step), lowest_gradient);
+          segment_from_.col(column) = -(1.0 - s) * lowest_gradient;
+          segment_to_.col(column) = -s * lowest_gradient;
         }
       }
     }
