@@ -35,13 +35,14 @@ struct CertificateEntry {
 //     for every obstacle and step;
 //   - the minimum of h along each straight segment between consecutive positions. The
 //     obstacle barriers are norms of affine maps minus one, hence convex, so h restricted to a
-//     segment is convex and a golden-section search finds its minimum (to 1e-12 in the segment
-//     parameter): the segment check is exact up to that tolerance, not sampled;
+//     segment is convex and a search on its values (Brent's, detail/segment_minimum.hpp)
+//     finds its minimum, to rounding where the minimum is smooth and to about 1e-8 in the
+//     segment parameter at a kink: the segment check is exact up to that tolerance, not sampled;
 //   - the dynamics residual, the start and goal residuals, control-bound violations, and with a
 //     workspace constraint, how far positions leave the box;
 //   - for a team, all of the above per robot, and with a separation, h_ij per pair at the
 //     samples, its DCBF margins, and its minimum along the segments both robots fly at once
-//     (also convex, so golden-section search is exact to its tolerance).
+//     (also convex, so the same search is exact to its tolerance).
 // certified is true only when every check holds within its tolerance. Samples must clear the
 // obstacles whatever the safety mode, and so must the segments; the DCBF margins count only
 // for problems in DCBF mode.

@@ -1459,6 +1459,7 @@ constexpr int robot_state_offset(int robot) {
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace sceto::detail {
 
@@ -1467,33 +1468,84 @@ struct SegmentMinimum {
   double parameter;  // where on [0, 1] the minimum lies
 };
 
-// Minimum over s in [0, 1] of a convex function, by golden-section search to `tolerance` in s.
-// The obstacle barriers are norms of affine maps minus one, hence convex along any segment.
-// It needs values only, which keeps it independent of any gradient code: the certificate uses it.
+// Minimum over s in [0, 1] of a convex function from its values alone, by Brent's method
+// (Algorithms for Minimization without Derivatives, 1973, chapter 5): a parabola through the
+// three best points so far where its vertex falls inside the bracket and the steps shrink fast
+// enough, a golden-section step where not. Near a smooth minimum the parabolas converge
+// superlinearly, in about ten evaluations where golden section takes fifty; at a kink (a
+// segment through an obstacle's centre) the golden steps still shrink the bracket. Most
+// segments are least at an end, which golden steps would only creep up to: a convex function
+// that does not fall from an end within sqrt(machine epsilon) of it is non-decreasing beyond,
+// so that end is the minimum, with no search. The minimiser is found to within
+// sqrt(machine epsilon) (|s| + 1) + tolerance, as closely as values can place a smooth minimum,
+// whose value is then exact to rounding. The obstacle barriers are norms of affine maps minus
+// one, hence convex along any segment. It needs values only, which keeps it independent of
+// any gradient code: the certificate uses it.
 template <class Function>
 SegmentMinimum convex_minimum_on_unit_interval(const Function& f, double tolerance = 1e-12) {
-  constexpr double inverse_golden = 0.6180339887498949;
+  constexpr double golden_fraction = 0.3819660112501051;  // (3 - sqrt(5)) / 2
+  const double relative = std::sqrt(std::numeric_limits<double>::epsilon());
+  const double at_start = f(0.0), at_end = f(1.0);
+  if (f(relative) >= at_start) return {at_start, 0.0};
+  if (f(1.0 - relative) >= at_end) return {at_end, 1.0};
   double a = 0.0, b = 1.0;
-  double c = b - inverse_golden * (b - a), d = a + inverse_golden * (b - a);
-  double fc = f(c), fd = f(d);
-  while (b - a > tolerance) {
-    if (fc < fd) {
-      b = d;
-      d = c;
-      fd = fc;
-      c = b - inverse_golden * (b - a);
-      fc = f(c);
+  // x the best point so far, w the second best, v the previous w.
+  double x = a + golden_fraction * (b - a), w = x, v = x;
+  double fx = f(x), fw = fx, fv = fx;
+  double step = 0.0, previous = 0.0;  // the last step and the one before it
+  for (int iteration = 0; iteration < 200; ++iteration) {
+    const double middle = 0.5 * (a + b);
+    const double tol = relative * std::abs(x) + tolerance, tol2 = 2.0 * tol;
+    if (std::abs(x - middle) <= tol2 - 0.5 * (b - a)) break;
+    bool parabolic = false;
+    if (std::abs(previous) > tol) {
+      // The parabola's vertex is at x + p / q.
+      const double r = (x - w) * (fx - fv);
+      double q = (x - v) * (fx - fw);
+      double p = (x - v) * q - (x - w) * r;
+      q = 2.0 * (q - r);
+      if (q > 0.0) {
+        p = -p;
+      } else {
+        q = -q;
+      }
+      const double before_last = previous;
+      previous = step;
+      if (std::abs(p) < std::abs(0.5 * q * before_last) && p > q * (a - x) && p < q * (b - x)) {
+        step = p / q;
+        const double u = x + step;
+        if (u - a < tol2 || b - u < tol2) step = x < middle ? tol : -tol;
+        parabolic = true;
+      }
+    }
+    if (!parabolic) {
+      previous = (x < middle ? b : a) - x;
+      step = golden_fraction * previous;
+    }
+    const double u = x + (std::abs(step) >= tol ? step : (step > 0.0 ? tol : -tol));
+    const double fu = f(u);
+    if (fu <= fx) {
+      (u < x ? b : a) = x;
+      v = w;
+      fv = fw;
+      w = x;
+      fw = fx;
+      x = u;
+      fx = fu;
     } else {
-      a = c;
-      c = d;
-      fc = fd;
-      d = a + inverse_golden * (b - a);
-      fd = f(d);
+      (u < x ? a : b) = u;
+      if (fu <= fw || w == x) {
+        v = w;
+        fv = fw;
+        w = u;
+        fw = fu;
+      } else if (fu <= fv || v == x || v == w) {
+        v = u;
+        fv = fu;
+      }
     }
   }
-  SegmentMinimum best{fc, c};
-  if (fd < best.value) best = {fd, d};
-  const double at_start = f(0.0), at_end = f(1.0);
+  SegmentMinimum best{fx, x};
   if (at_start <= best.value) best = {at_start, 0.0};
   if (at_end < best.value) best = {at_end, 1.0};
   return best;
@@ -2635,13 +2687,14 @@ struct CertificateEntry {
 //     for every obstacle and step;
 //   - the minimum of h along each straight segment between consecutive positions. The
 //     obstacle barriers are norms of affine maps minus one, hence convex, so h restricted to a
-//     segment is convex and a golden-section search finds its minimum (to 1e-12 in the segment
-//     parameter): the segment check is exact up to that tolerance, not sampled;
+//     segment is convex and a search on its values (Brent's, detail/segment_minimum.hpp)
+//     finds its minimum, to rounding where the minimum is smooth and to about 1e-8 in the
+//     segment parameter at a kink: the segment check is exact up to that tolerance, not sampled;
 //   - the dynamics residual, the start and goal residuals, control-bound violations, and with a
 //     workspace constraint, how far positions leave the box;
 //   - for a team, all of the above per robot, and with a separation, h_ij per pair at the
 //     samples, its DCBF margins, and its minimum along the segments both robots fly at once
-//     (also convex, so golden-section search is exact to its tolerance).
+//     (also convex, so the same search is exact to its tolerance).
 // certified is true only when every check holds within its tolerance. Samples must clear the
 // obstacles whatever the safety mode, and so must the segments; the DCBF margins count only
 // for problems in DCBF mode.

@@ -24,13 +24,15 @@ double sampled_minimum(const Barrier& barrier, const Eigen::Vector2d& from, cons
 // Both searches along one segment; the slope form counts its evaluations.
 template <class Barrier>
 struct Searches {
-  sceto::detail::SegmentMinimum golden, slopes;
-  int slope_evaluations = 0;
+  sceto::detail::SegmentMinimum values, slopes;
+  int value_evaluations = 0, slope_evaluations = 0;
 
   Searches(const Barrier& barrier, const Eigen::Vector2d& from, const Eigen::Vector2d& to) {
     const Eigen::Vector2d step = to - from;
-    golden = sceto::detail::convex_minimum_on_unit_interval(
-        [&](double s) { return barrier.value(Eigen::Vector2d(from + s * step)); });
+    values = sceto::detail::convex_minimum_on_unit_interval([&](double s) {
+      ++value_evaluations;
+      return barrier.value(Eigen::Vector2d(from + s * step));
+    });
     Eigen::Vector2d g0, g1;
     const double h0 = barrier.value(from, g0), h1 = barrier.value(to, g1);
     slopes = sceto::detail::convex_minimum_from_slopes(h0, g0.dot(step), h1, g1.dot(step), [&](double s, double& slope) {
@@ -47,9 +49,9 @@ struct Searches {
 
 TEST_CASE("both segment searches find the minimum of a convex function on [0, 1]") {
   const auto quadratic = [](double s) { return (s - 0.3) * (s - 0.3) - 1.0; };
-  const auto golden = sceto::detail::convex_minimum_on_unit_interval(quadratic);
-  CHECK(golden.value == Approx(-1.0).margin(1e-15));
-  CHECK(golden.parameter == Approx(0.3).margin(1e-6));
+  const auto values = sceto::detail::convex_minimum_on_unit_interval(quadratic);
+  CHECK(values.value == Approx(-1.0).margin(1e-15));
+  CHECK(values.parameter == Approx(0.3).margin(1e-6));
   const auto slopes = sceto::detail::convex_minimum_from_slopes(
       quadratic(0.0), -0.6, quadratic(1.0), 1.4, [&](double s, double& slope) {
         slope = 2.0 * (s - 0.3);
@@ -84,11 +86,23 @@ TEST_CASE("a kinked slope, as through an obstacle's centre, still converges") {
   CHECK(kinked.parameter == Approx(0.4).margin(1e-12));
 }
 
+TEST_CASE("the search on values alone finds a kink, and a minimum at either end") {
+  const auto kinked = sceto::detail::convex_minimum_on_unit_interval([](double s) { return std::abs(s - 0.4); });
+  CHECK(kinked.value <= 1e-8);
+  CHECK(kinked.parameter == Approx(0.4).margin(1e-8));
+  const auto at_start = sceto::detail::convex_minimum_on_unit_interval([](double s) { return 2.0 + s * s + s; });
+  CHECK(at_start.value == 2.0);
+  CHECK(at_start.parameter == 0.0);
+  const auto at_end = sceto::detail::convex_minimum_on_unit_interval([](double s) { return std::exp(-3.0 * s); });
+  CHECK(at_end.value == std::exp(-3.0));
+  CHECK(at_end.parameter == 1.0);
+}
+
 TEST_CASE("on random segments past superellipses both searches match a fine sampling") {
   std::mt19937 random(7);
   std::uniform_real_distribution<double> coordinate(-1.5, 1.5), extent(0.05, 0.5), angle(-3.2, 3.2);
   std::uniform_real_distribution<double> exponent(2.0, 6.0);
-  int total_evaluations = 0, interior = 0;
+  int total_evaluations = 0, interior = 0, value_evaluations = 0;
   for (int trial = 0; trial < 200; ++trial) {
     const double p = trial % 3 == 0 ? 4.0 : (trial % 3 == 1 ? 2.0 : exponent(random));
     const sceto::SuperellipseBarrier<2> barrier({0.0, 0.0}, {extent(random), extent(random)}, angle(random), p, 0.1);
@@ -96,13 +110,17 @@ TEST_CASE("on random segments past superellipses both searches match a fine samp
     const Searches<sceto::SuperellipseBarrier<2>> searches(barrier, from, to);
     const double sampled = sampled_minimum(barrier, from, to, 20000);
     // Grid sampling overestimates the minimum by at most O(h'' / samples^2).
-    CHECK(searches.golden.value <= sampled + 1e-12);
-    CHECK(searches.golden.value == Approx(sampled).margin(2e-8));
-    CHECK(searches.slopes.value == Approx(searches.golden.value).margin(1e-10));
+    CHECK(searches.values.value <= sampled + 1e-12);
+    CHECK(searches.values.value == Approx(sampled).margin(2e-8));
+    CHECK(searches.slopes.value == Approx(searches.values.value).margin(1e-10));
     if (searches.slope_evaluations > 0) ++interior;
     total_evaluations += searches.slope_evaluations;
+    value_evaluations += searches.value_evaluations;
   }
   // The point of the slope search: far fewer evaluations than golden section's fifty or so.
   REQUIRE(interior > 50);
   CHECK(static_cast<double>(total_evaluations) / interior < 15.0);
+  // And of the parabolas: fewer evaluations than golden section alone, which takes 61 to 1e-12
+  // on every segment (13 here).
+  CHECK(value_evaluations / 200.0 < 20.0);
 }
