@@ -105,7 +105,6 @@ class TranscribedProblem {
     A_.resize(T - 1);
     B_.resize(T - 1);
     matrix_.resize(T);
-    low_rank_.resize(samples * P, modes);
     solved_low_rank_.resize(T * n, modes);
     if constexpr (!positions_are_states) {
       correction_.resize(T * block);
@@ -116,7 +115,7 @@ class TranscribedProblem {
     capacitance_.setZero(modes, modes);
     projected_.resize(modes);
     linearisation_multipliers_.resize(inequalities_);
-    weights_sqrt_ = (2.0 * problem.weights().ergodic * problem.metric().basis().weights()).cwiseSqrt();
+    mode_scale_ = (2.0 * problem.weights().ergodic * problem.metric().basis().weights()).cwiseSqrt();
   }
 
   Eigen::Index size() const { return static_cast<Eigen::Index>(horizon_) * block; }
@@ -186,8 +185,9 @@ class TranscribedProblem {
     matrix_.multiply(d, out);
     if (problem_.weights().ergodic > 0.0) {
       gather_positions(d, direction_positions_);
-      projected_.noalias() = low_rank_.transpose() * direction_positions_;
-      direction_positions_.noalias() = low_rank_ * projected_;
+      projected_.noalias() = ergodic_factor().transpose() * direction_positions_;
+      projected_.array() *= mode_scale_.array().square();
+      direction_positions_.noalias() = ergodic_factor() * projected_;
       for (int t = 0; t < horizon_; ++t) {
         for (int r = 0; r < robots; ++r) {
           out.template segment<P>(position_index(t, r)) += direction_positions_.template segment<P>(position_row(t, r));
@@ -205,33 +205,38 @@ class TranscribedProblem {
     blocks_projected_ = false;
     if (!matrix_.factorize()) {
       if (!projection_changes_) return false;
-      for (int column = 0; column < robots * horizon_; ++column) {
-        const int t = column % horizon_, r = column / horizon_;
-        matrix_.diagonal[t].template block<P, P>(r * robot_n, r * robot_n) +=
-            Eigen::Map<const Eigen::Matrix<double, P, P>>(projection_.col(column).data());
+      for (int t = 0; t < horizon_; ++t) {
+        for (int r = 0; r < robots; ++r) {
+          matrix_.diagonal[t].template block<P, P>(r * robot_n, r * robot_n) +=
+              Eigen::Map<const Eigen::Matrix<double, P, P>>(projection_.col(sample(t, r)).data());
+        }
       }
       blocks_projected_ = true;
       if (!matrix_.factorize()) return false;
     }
     if (problem_.weights().ergodic > 0.0) {
+      // The ergodic term is U S^2 U^T with U = J^T (ergodic_factor()) and S = diag(mode_scale_);
       // U is non-zero only on the position rows, so the Woodbury identity needs the states'
       // condensed matrix K = L L^T alone. Where the positions are the whole state (single
       // integrators and their teams), U lives on K's rows as it is, and the update is
-      // symmetric: K + U U^T = L (I + V V^T) L^T with V = L^-1 U, so the 64 columns take the
-      // forward substitution only and a solve corrects between its two halves. Otherwise
-      // (B + U U^T)^-1 = B^-1 - X (I + U^T X)^-1 X^T with X = B^-1 U, whose rows on the
-      // controls follow from those on the states when a solve needs them, and U^T X reduces to
-      // the position rows, fewer than V's. U, V and X are row-major: the banded solves run in
-      // register tiles on row-major columns, and the capacitance reads both by rows.
-      capacitance_.setIdentity();
+      // symmetric: K + U S^2 U^T = L (I + V V^T) L^T with V = L^-1 U S, so the 64 columns take
+      // the forward substitution only and a solve corrects between its two halves. Otherwise
+      // (B + U S^2 U^T)^-1 = B^-1 - X S (I + S U^T X S)^-1 S X^T with X = B^-1 U, whose rows on
+      // the controls follow from those on the states when a solve needs them, and U^T X
+      // reduces to the position rows, fewer than V's. S stays on the modes' side (the 64 x 64
+      // capacitance and 64-vectors), so U is the metric's Jacobian as it is, with no copy.
+      // U, V and X are row-major: the banded solves run in register tiles on row-major
+      // columns, and the capacitance reads both by rows.
+      capacitance_.setZero();
       if constexpr (positions_are_states) {
-        matrix_.forward_substitute_states(low_rank_, solved_low_rank_);
+        matrix_.forward_substitute_states(ergodic_factor(), solved_low_rank_);
         add_lower_cross_product(solved_low_rank_, solved_low_rank_, capacitance_);
       } else {
         solved_low_rank_.setZero();
         for (int t = 0; t < horizon_; ++t) {
           for (int r = 0; r < robots; ++r) {
-            solved_low_rank_.template middleRows<P>(state_index(t, r)) = low_rank_.template middleRows<P>(position_row(t, r));
+            solved_low_rank_.template middleRows<P>(state_index(t, r)) =
+                ergodic_factor().template middleRows<P>(position_row(t, r));
           }
         }
         matrix_.solve_states_in_place(solved_low_rank_);
@@ -241,7 +246,12 @@ class TranscribedProblem {
                 solved_low_rank_.template middleRows<P>(state_index(t, r));
           }
         }
-        add_lower_cross_product(low_rank_, solved_positions_, capacitance_);
+        add_lower_cross_product(ergodic_factor(), solved_positions_, capacitance_);
+      }
+      // I + S (.) S on the lower triangle, which alone the factorisation reads.
+      for (Eigen::Index j = 0; j < modes; ++j) {
+        capacitance_.col(j).tail(modes - j).array() *= mode_scale_[j] * mode_scale_.tail(modes - j).array();
+        capacitance_(j, j) += 1.0;
       }
       capacitance_factor_.compute(capacitance_);
       if (capacitance_factor_.info() != Eigen::Success) return false;
@@ -255,11 +265,13 @@ class TranscribedProblem {
   // Hessian of f + y_in . g but for the curvature of the segment and separation rows, which is
   // never in it, and the identity block of the unused last control.
   void subtract_dropped_curvature(const Eigen::VectorXd& d, Eigen::VectorXd& out) const {
-    for (int column = 0; column < robots * horizon_; ++column) {
-      const Eigen::Index index = position_index(column % horizon_, column / horizon_);
-      Eigen::Matrix<double, P, P> lost = Eigen::Map<const Eigen::Matrix<double, P, P>>(dropped_.col(column).data());
-      if (blocks_projected_) lost += Eigen::Map<const Eigen::Matrix<double, P, P>>(projection_.col(column).data());
-      out.template segment<P>(index).noalias() -= lost * d.template segment<P>(index);
+    for (int t = 0; t < horizon_; ++t) {
+      for (int r = 0; r < robots; ++r) {
+        const Eigen::Index index = position_index(t, r), column = sample(t, r);
+        Eigen::Matrix<double, P, P> lost = Eigen::Map<const Eigen::Matrix<double, P, P>>(dropped_.col(column).data());
+        if (blocks_projected_) lost += Eigen::Map<const Eigen::Matrix<double, P, P>>(projection_.col(column).data());
+        out.template segment<P>(index).noalias() -= lost * d.template segment<P>(index);
+      }
     }
   }
 
@@ -276,16 +288,21 @@ class TranscribedProblem {
     }
     if constexpr (positions_are_states) {
       // (I + V V^T)^-1 w = w - V (I + V^T V)^-1 V^T w between the substitutions.
+      // With V = L^-1 U S and solved_low_rank_ = L^-1 U.
       matrix_.solve_in_place(direction, [this](Eigen::VectorXd& w) {
         projected_.noalias() = solved_low_rank_.transpose() * w;
+        projected_.array() *= mode_scale_.array();
         capacitance_factor_.solveInPlace(projected_);
+        projected_.array() *= mode_scale_.array();
         w.noalias() -= solved_low_rank_ * projected_;
       });
     } else {
       matrix_.solve_in_place(direction);
       gather_positions(direction, direction_positions_);
-      projected_.noalias() = low_rank_.transpose() * direction_positions_;
+      projected_.noalias() = ergodic_factor().transpose() * direction_positions_;
+      projected_.array() *= mode_scale_.array();
       capacitance_factor_.solveInPlace(projected_);
+      projected_.array() *= mode_scale_.array();
       // X projected_ on the states, then on the controls from the states.
       state_correction_.noalias() = solved_low_rank_ * projected_;
       for (int t = 0; t < horizon_; ++t) correction_.template segment<n>(t * block) = state_correction_.template segment<n>(t * n);
@@ -301,16 +318,27 @@ class TranscribedProblem {
     double value;
   };
 
-  // Where robot r's position at step t sits in z, and its column in the metric's samples
-  // (robot-major, so that the metric of all samples is that of the robots' averaged c_k).
+  // Where robot r's position at step t sits in z, and its column in the metric's samples. The
+  // metric of all samples is that of the robots' averaged c_k in any order; time-major, the
+  // samples' rows of the ergodic factor J^T are in the states' order.
   static Eigen::Index position_index(int t, int r) { return static_cast<Eigen::Index>(t) * block + r * robot_n; }
   // The same among the states alone, as the condensed matrix orders them.
   static Eigen::Index state_index(int t, int r) { return static_cast<Eigen::Index>(t) * n + r * robot_n; }
-  int sample(int t, int r) const { return r * horizon_ + t; }
-  // Robot r's position at step t among the ergodic factor's rows, time-major: the states'
-  // order when the positions are the whole state.
-  static Eigen::Index position_row(int t, int r) { return (static_cast<Eigen::Index>(t) * robots + r) * P; }
+  static int sample(int t, int r) { return t * robots + r; }
+  // Robot r's position at step t among the ergodic factor's rows.
+  static Eigen::Index position_row(int t, int r) { return static_cast<Eigen::Index>(sample(t, r)) * P; }
   static constexpr bool positions_are_states = n == P * robots;
+
+  // U = J^T, the coefficient Jacobian at the last assemble() read as a row-major
+  // (robots T P) x K^V matrix: its column-major columns are U's rows.
+  Eigen::Map<const RowMajorMatrix> ergodic_factor() const {
+    return {coefficient_jacobian_.data(), coefficient_jacobian_.cols(), coefficient_jacobian_.rows()};
+  }
+
+  // Robot r's positions over the horizon, every robots-th column of positions_.
+  Eigen::Map<const typename Metric::Positions, 0, Eigen::OuterStride<>> robot_positions(int r) const {
+    return {positions_.data() + static_cast<Eigen::Index>(r) * P, P, horizon_, Eigen::OuterStride<>(P * robots)};
+  }
 
   void gather_positions(const Eigen::VectorXd& z, Eigen::VectorXd& out) const {
     for (int t = 0; t < horizon_; ++t) {
@@ -415,7 +443,7 @@ class TranscribedProblem {
       const bool hessians = barrier_rows_ > 0 && newton_curvature_;
       for (int k = 0; k < barriers_; ++k) {
         const int o = k % obstacles_, r = k / obstacles_;
-        obstacles[o].values(positions_.middleCols(sample(0, r), T), barrier_values_.row(k),
+        obstacles[o].values(robot_positions(r), barrier_values_.row(k),
                             barrier_gradients_.middleCols(k * T, T),
                             barrier_hessians_.middleCols(hessians ? k * T : 0, hessians ? T : 0));
       }
@@ -551,7 +579,8 @@ class TranscribedProblem {
   }
 
   // The Gauss-Newton matrix of the augmented Lagrangian at the last evaluate(): its banded part
-  // into matrix_, its ergodic factor U (with U U^T = 2 w_E J^T Lambda J) into low_rank_.
+  // into matrix_, and the metric's coefficient Jacobian J, whose transpose is the ergodic factor
+  // U (U S^2 U^T = 2 w_E J^T Lambda J).
   void assemble(const Eigen::VectorXd& y_in, const Eigen::VectorXd& w_eq, const Eigen::VectorXd& w_in, double delta) {
     const int T = horizon_;
     const auto& weights = problem_.weights();
@@ -609,20 +638,15 @@ class TranscribedProblem {
       position_curvature(y_in);
       if (weights.ergodic > 0.0) {
         problem_.metric().coefficient_jacobian(cache_, coefficient_jacobian_);
-        for (int column = 0; column < robots * T; ++column) {
-          for (int a = 0; a < P; ++a) {
-            low_rank_.row(position_row(column % T, column / T) + a) =
-                coefficient_jacobian_.col(P * column + a).cwiseProduct(weights_sqrt_).transpose();
-          }
-        }
       }
       linearisation_multipliers_ = y_in;
       linearisation_current_ = true;
     }
-    for (int column = 0; column < robots * T; ++column) {
-      const int t = column % T, r = column / T;
-      matrix_.diagonal[t].template block<P, P>(r * robot_n, r * robot_n) +=
-          Eigen::Map<const Eigen::Matrix<double, P, P>>(curvature_.col(column).data());
+    for (int t = 0; t < T; ++t) {
+      for (int r = 0; r < robots; ++r) {
+        matrix_.diagonal[t].template block<P, P>(r * robot_n, r * robot_n) +=
+            Eigen::Map<const Eigen::Matrix<double, P, P>>(curvature_.col(sample(t, r)).data());
+      }
     }
   }
 
@@ -885,7 +909,7 @@ class TranscribedProblem {
   bool blocks_projected_ = false;
   typename Metric::Cache cache_;
   typename Metric::CoefficientJacobian coefficient_jacobian_;
-  typename Basis::Coefficients weights_sqrt_;
+  typename Basis::Coefficients mode_scale_;  // sqrt(2 w_E Lambda_k)
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> barrier_values_;  // (barrier, step)
   Eigen::Matrix<double, P, Eigen::Dynamic> barrier_gradients_;
   Eigen::Matrix<double, P * P, Eigen::Dynamic> barrier_hessians_;  // column-major P x P, at the last evaluate()
@@ -899,16 +923,17 @@ class TranscribedProblem {
   std::vector<typename Model::StateJacobian> A_;
   std::vector<typename Model::ControlJacobian> B_;
   CondensedBlockTridiagonal<n, m> matrix_;
-  // U on the position rows (N T P x K^V); V = L^-1 U or X = B^-1 U on the states; X on the
-  // positions (the latter and the corrections only where the positions are not the whole state).
-  RowMajorMatrix low_rank_, solved_low_rank_, solved_positions_;
+  // L^-1 U or X = B^-1 U on the states; X on the positions (the latter and the corrections only
+  // where the positions are not the whole state).
+  RowMajorMatrix solved_low_rank_, solved_positions_;
   Eigen::VectorXd correction_, state_correction_;  // X (I + U^T X)^-1 U^T d of a solve
   Eigen::VectorXd weighted_rows_;                  // diag(w) G d of the weighted Gram product
   Eigen::MatrixXd capacitance_;
   Eigen::VectorXd direction_positions_;
   Eigen::LLT<Eigen::MatrixXd> capacitance_factor_;
   Eigen::VectorXd projected_;
-  // Whether curvature_ and low_rank_ belong to the last evaluate() and these multipliers.
+  // Whether curvature_ and coefficient_jacobian_ belong to the last evaluate() and these
+  // multipliers.
   bool linearisation_current_ = false;
   Eigen::VectorXd linearisation_multipliers_;
 };
