@@ -75,7 +75,7 @@ struct SolverSettings {
 
   // Outer (multiplier) iterations of the second-order method, and inner Gauss-Newton steps per
   // outer iteration. The default plan in the cluttered lab takes 5 outer iterations of 46, 24,
-  // 36, 11 and 6 steps (in the benchmarks' build; builds that round differently may differ).
+  // 35, 11 and 6 steps (in the benchmarks' build; builds that round differently may differ).
   int max_outer_iterations = 60;
   int max_inner_iterations = 2000;
 
