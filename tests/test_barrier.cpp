@@ -213,9 +213,10 @@ TEST_CASE("obstacle barriers evaluate many points at once as they evaluate each"
   check_batch<2>(sceto::DiskBarrier<2>(Eigen::Vector2d(1.0, 1.0), 0.3, 0.1, "post"), points.leftCols(0));
 }
 
-// segment_minimiser() against a golden-section search on value(), which needs no derivative:
-// the minimiser's value is never above the search's, and where the minimum is inside the
-// segment and the barrier curves along it, both find the same point.
+// segment_minimiser() against a search on value() alone (detail::convex_minimum_on_unit_interval,
+// which needs no derivative): the minimiser's value is never above that of the search's point
+// nor below the search's lower bound, and where the minimum is inside the segment and the
+// barrier curves along it, both find the same point.
 template <class Barrier>
 void check_segment_minimiser(const Barrier& barrier, const typename Barrier::Point& from,
                              const typename Barrier::Point& to) {
@@ -225,10 +226,13 @@ void check_segment_minimiser(const Barrier& barrier, const typename Barrier::Poi
   const double s = barrier.segment_minimiser(from, step);
   REQUIRE(s >= 0.0);
   REQUIRE(s <= 1.0);
-  const sceto::detail::SegmentMinimum golden = sceto::detail::convex_minimum_on_unit_interval(along);
-  CHECK(along(s) <= golden.value + 1e-13 * (1.0 + std::abs(golden.value)));
-  if (golden.parameter > 1e-6 && golden.parameter < 1.0 - 1e-6 && golden.value > -0.99) {
-    CHECK(s == Approx(golden.parameter).margin(1e-5));
+  const sceto::detail::SegmentMinimum search = sceto::detail::convex_minimum_on_unit_interval(along);
+  const double lowest = along(s), found = along(search.parameter);
+  CHECK(lowest <= found + 1e-13 * (1.0 + std::abs(found)));
+  // The search reports a lower bound.
+  CHECK(search.value <= lowest + 1e-13 * (1.0 + std::abs(lowest)));
+  if (search.parameter > 1e-6 && search.parameter < 1.0 - 1e-6 && found > -0.99) {
+    CHECK(s == Approx(search.parameter).margin(1e-5));
   }
 }
 
@@ -265,6 +269,12 @@ TEST_CASE("obstacle barriers find the lowest point of a segment") {
     CHECK(obstacle.segment_minimiser(before, Eigen::Vector2d::Zero()) == 0.0);
     CHECK(obstacle.segment_minimiser(before, Eigen::Vector2d(-0.3, -0.2)) == 0.0);
     CHECK(obstacle.segment_minimiser(before, Eigen::Vector2d(0.15, 0.1)) == 1.0);
+    // Far beyond the range of the coordinates' squares, and with a coordinate that is not a number.
+    CHECK(obstacle.segment_minimiser(Eigen::Vector2d(1e160, 1e160), Eigen::Vector2d(-2e160, -2e160)) ==
+          Approx(0.5).margin(1e-6));
+    const double not_a_number = obstacle.segment_minimiser(before, Eigen::Vector2d(std::nan(""), 0.1));
+    CHECK(not_a_number >= 0.0);
+    CHECK(not_a_number <= 1.0);
   }
   // Far beyond the range where the powers of p = 4 are safe, and in 3-D.
   const sceto::SuperellipseBarrier<2> box(center, Eigen::Vector2d(0.2, 0.35), 0.7, 4.0, 0.1);

@@ -99,6 +99,19 @@ void evaluate_batch(const Barrier& barrier, const BatchPoints<V>& points, Eigen:
   for (; first < count; ++first) one(first);
 }
 
+// The s in [0, 1] where |a + s b| is least: the projection of the origin onto the segment's
+// line, clamped, from a and b scaled so that their squares neither overflow nor underflow; 0
+// for a segment of zero length or with a non-finite coordinate.
+template <int V>
+double projection_parameter(Eigen::Matrix<double, V, 1> a, Eigen::Matrix<double, V, 1> b) {
+  const double scale = std::max(a.cwiseAbs().maxCoeff(), b.cwiseAbs().maxCoeff());
+  if (!(scale > 0.0) || !std::isfinite(scale) || !a.allFinite() || !b.allFinite()) return 0.0;
+  a /= scale;
+  b /= scale;
+  const double length_squared = b.squaredNorm();
+  return length_squared > 0.0 ? std::clamp(-a.dot(b) / length_squared, 0.0, 1.0) : 0.0;
+}
+
 // The coordinates i of a run of points from column first.
 template <int V>
 BatchRun batch_coordinate(const BatchPoints<V>& points, int i, Eigen::Index first) {
@@ -174,15 +187,12 @@ class SuperellipseBarrier {
   // search on value() (detail::convex_minimum_from_slopes).
   double segment_minimiser(const Point& from, const Point& step) const {
     Point a = local(from), b = local_map_ * step;
-    if (exponent_ == 2.0) {
-      const double length_squared = b.squaredNorm();
-      return length_squared > 0.0 ? std::clamp(-a.dot(b) / length_squared, 0.0, 1.0) : 0.0;
-    }
+    if (exponent_ == 2.0) return detail::projection_parameter<V>(a, b);
     if (exponent_ == 4.0) {
       // q is homogeneous of degree 4 in (a, b): scaled to O(1), its powers neither overflow nor
       // underflow, and its root stays where it is.
       const double scale = std::max(a.cwiseAbs().maxCoeff(), b.cwiseAbs().maxCoeff());
-      if (!(scale > 0.0) || !std::isfinite(scale)) return 0.0;
+      if (!(scale > 0.0) || !std::isfinite(scale) || !a.allFinite() || !b.allFinite()) return 0.0;
       a /= scale;
       b /= scale;
       const auto slope = [&](double s, double& curvature) {
@@ -396,8 +406,7 @@ class DiskBarrier {
 
   // The projection of the centre onto the segment's line, clamped to the segment.
   double segment_minimiser(const Point& from, const Point& step) const {
-    const double length_squared = step.squaredNorm();
-    return length_squared > 0.0 ? std::clamp(-(from - center_).dot(step) / length_squared, 0.0, 1.0) : 0.0;
+    return detail::projection_parameter<V>(from - center_, step);
   }
 
   double value(const Point& x) const { return (x - center_).norm() * inverse_size_ - 1.0; }

@@ -36,8 +36,9 @@ struct CertificateEntry {
 //   - the minimum of h along each straight segment between consecutive positions. The
 //     obstacle barriers are norms of affine maps minus one, hence convex, so h restricted to a
 //     segment is convex and a search on its values (Brent's, detail/segment_minimum.hpp)
-//     finds its minimum, to rounding where the minimum is smooth and to about 1e-8 in the
-//     segment parameter at a kink: the segment check is exact up to that tolerance, not sampled;
+//     bounds its minimum from below, within rounding of it where the minimum is smooth and
+//     within about 1e-8 of the segment's change of h at a kink: the segment check is exact up
+//     to that, and never passes a segment whose minimum is below its tolerance; not sampled;
 //   - the dynamics residual, the start and goal residuals, control-bound violations, and with a
 //     workspace constraint, how far positions leave the box;
 //   - for a team, all of the above per robot, and with a separation, h_ij per pair at the
@@ -150,8 +151,10 @@ Certificate certify(const Problem<Model, Basis>& problem, const Plan<Model>& pla
         detail::track_minimum(certificate.min_dcbf_margin, name, t, margin);
         const Position from = ProblemType::position(plan.states.col(t), r);
         const Position to = ProblemType::position(plan.states.col(t + 1), r);
-        const double lowest = detail::convex_minimum_on_unit_interval(
-            [&](double s) { return obstacle.value(Position(from + s * (to - from))); }).value;
+        // Lower bounds of the minimum; h + 1 is a norm, so -1 is one too.
+        const double lowest = std::max(-1.0, detail::convex_minimum_on_unit_interval([&](double s) {
+                                                return obstacle.value(Position(from + s * (to - from)));
+                                              }).value);
         certificate.segment_minima(row, t) = lowest;
         detail::track_minimum(certificate.min_segment, name, t, lowest);
       }
@@ -185,8 +188,9 @@ Certificate certify(const Problem<Model, Basis>& problem, const Plan<Model>& pla
         certificate.separation_margins(q, t) = margin;
         detail::track_minimum(certificate.min_separation_margin, name, t, margin);
         const Position from = offset(t), to = offset(t + 1);
-        const double closest = detail::convex_minimum_on_unit_interval(
-            [&](double s) { return Position(from + s * (to - from)).norm(); }).value;
+        const double closest = std::max(0.0, detail::convex_minimum_on_unit_interval([&](double s) {
+                                                return Position(from + s * (to - from)).norm();
+                                              }).value);
         certificate.separation_segment_minima(q, t) = closest / d - 1.0;
         detail::track_minimum(certificate.min_separation, name, t, closest);
       }

@@ -1468,6 +1468,16 @@ struct SegmentMinimum {
   double parameter;  // where on [0, 1] the minimum lies
 };
 
+// A lower bound on min f over [lower, upper] for convex f, from its values at lower < x <
+// upper: f lies above each chord's line outside the chord, so above the line through x and
+// upper on [lower, x] and above the line through lower and x on [x, upper].
+inline double convex_lower_bound(double lower, double f_lower, double x, double f_x, double upper, double f_upper) {
+  double bound = f_x;
+  if (upper > x) bound = std::min(bound, f_x - (x - lower) * std::max(0.0, (f_upper - f_x) / (upper - x)));
+  if (x > lower) bound = std::min(bound, f_x - (upper - x) * std::max(0.0, (f_lower - f_x) / (x - lower)));
+  return bound;
+}
+
 // Minimum over s in [0, 1] of a convex function from its values alone, by Brent's method
 // (Algorithms for Minimization without Derivatives, 1973, chapter 5): a parabola through the
 // three best points so far where its vertex falls inside the bracket and the steps shrink fast
@@ -1478,16 +1488,23 @@ struct SegmentMinimum {
 // that does not fall from an end within sqrt(machine epsilon) of it is non-decreasing beyond,
 // so that end is the minimum, with no search. The minimiser is found to within
 // sqrt(machine epsilon) (|s| + 1) + tolerance, as closely as values can place a smooth minimum,
-// whose value is then exact to rounding. The obstacle barriers are norms of affine maps minus
-// one, hence convex along any segment. It needs values only, which keeps it independent of
-// any gradient code: the certificate uses it.
+// whose value is then exact to rounding. The value returned is a lower bound on the minimum,
+// from convexity and the values around the point found (convex_lower_bound): a long segment
+// curves so fast along s that its value a sqrt(machine epsilon) away from the minimiser can be
+// well above the minimum, and a safety check must not take that for the minimum. The obstacle
+// barriers are norms of affine maps minus one, hence convex along any segment. It needs values
+// only, which keeps it independent of any gradient code: the certificate uses it.
 template <class Function>
 SegmentMinimum convex_minimum_on_unit_interval(const Function& f, double tolerance = 1e-12) {
   constexpr double golden_fraction = 0.3819660112501051;  // (3 - sqrt(5)) / 2
   const double relative = std::sqrt(std::numeric_limits<double>::epsilon());
   const double at_start = f(0.0), at_end = f(1.0);
-  if (f(relative) >= at_start) return {at_start, 0.0};
-  if (f(1.0 - relative) >= at_end) return {at_end, 1.0};
+  // The minimiser lies in [0, relative]; the line through relative and 2 relative bounds f
+  // there from below.
+  const double near_start = f(relative);
+  if (near_start >= at_start) return {std::min(at_start, 2.0 * near_start - f(2.0 * relative)), 0.0};
+  const double near_end = f(1.0 - relative);
+  if (near_end >= at_end) return {std::min(at_end, 2.0 * near_end - f(1.0 - 2.0 * relative)), 1.0};
   double a = 0.0, b = 1.0;
   // x the best point so far, w the second best, v the previous w.
   double x = a + golden_fraction * (b - a), w = x, v = x;
@@ -1545,10 +1562,9 @@ SegmentMinimum convex_minimum_on_unit_interval(const Function& f, double toleran
       }
     }
   }
-  SegmentMinimum best{fx, x};
-  if (at_start <= best.value) best = {at_start, 0.0};
-  if (at_end < best.value) best = {at_end, 1.0};
-  return best;
+  // The minimiser lies in [a, b], around x.
+  const double f_a = a == 0.0 ? at_start : f(a), f_b = b == 1.0 ? at_end : f(b);
+  return {std::min({convex_lower_bound(a, f_a, x, fx, b, f_b), at_start, at_end}), x};
 }
 
 // The same minimum from slopes, given the values and slopes at both ends; slope_at(s, slope)
@@ -1679,6 +1695,19 @@ void evaluate_batch(const Barrier& barrier, const BatchPoints<V>& points, Eigen:
   for (; first < count; ++first) one(first);
 }
 
+// The s in [0, 1] where |a + s b| is least: the projection of the origin onto the segment's
+// line, clamped, from a and b scaled so that their squares neither overflow nor underflow; 0
+// for a segment of zero length or with a non-finite coordinate.
+template <int V>
+double projection_parameter(Eigen::Matrix<double, V, 1> a, Eigen::Matrix<double, V, 1> b) {
+  const double scale = std::max(a.cwiseAbs().maxCoeff(), b.cwiseAbs().maxCoeff());
+  if (!(scale > 0.0) || !std::isfinite(scale) || !a.allFinite() || !b.allFinite()) return 0.0;
+  a /= scale;
+  b /= scale;
+  const double length_squared = b.squaredNorm();
+  return length_squared > 0.0 ? std::clamp(-a.dot(b) / length_squared, 0.0, 1.0) : 0.0;
+}
+
 // The coordinates i of a run of points from column first.
 template <int V>
 BatchRun batch_coordinate(const BatchPoints<V>& points, int i, Eigen::Index first) {
@@ -1754,15 +1783,12 @@ class SuperellipseBarrier {
   // search on value() (detail::convex_minimum_from_slopes).
   double segment_minimiser(const Point& from, const Point& step) const {
     Point a = local(from), b = local_map_ * step;
-    if (exponent_ == 2.0) {
-      const double length_squared = b.squaredNorm();
-      return length_squared > 0.0 ? std::clamp(-a.dot(b) / length_squared, 0.0, 1.0) : 0.0;
-    }
+    if (exponent_ == 2.0) return detail::projection_parameter<V>(a, b);
     if (exponent_ == 4.0) {
       // q is homogeneous of degree 4 in (a, b): scaled to O(1), its powers neither overflow nor
       // underflow, and its root stays where it is.
       const double scale = std::max(a.cwiseAbs().maxCoeff(), b.cwiseAbs().maxCoeff());
-      if (!(scale > 0.0) || !std::isfinite(scale)) return 0.0;
+      if (!(scale > 0.0) || !std::isfinite(scale) || !a.allFinite() || !b.allFinite()) return 0.0;
       a /= scale;
       b /= scale;
       const auto slope = [&](double s, double& curvature) {
@@ -1976,8 +2002,7 @@ class DiskBarrier {
 
   // The projection of the centre onto the segment's line, clamped to the segment.
   double segment_minimiser(const Point& from, const Point& step) const {
-    const double length_squared = step.squaredNorm();
-    return length_squared > 0.0 ? std::clamp(-(from - center_).dot(step) / length_squared, 0.0, 1.0) : 0.0;
+    return detail::projection_parameter<V>(from - center_, step);
   }
 
   double value(const Point& x) const { return (x - center_).norm() * inverse_size_ - 1.0; }
@@ -2688,8 +2713,9 @@ struct CertificateEntry {
 //   - the minimum of h along each straight segment between consecutive positions. The
 //     obstacle barriers are norms of affine maps minus one, hence convex, so h restricted to a
 //     segment is convex and a search on its values (Brent's, detail/segment_minimum.hpp)
-//     finds its minimum, to rounding where the minimum is smooth and to about 1e-8 in the
-//     segment parameter at a kink: the segment check is exact up to that tolerance, not sampled;
+//     bounds its minimum from below, within rounding of it where the minimum is smooth and
+//     within about 1e-8 of the segment's change of h at a kink: the segment check is exact up
+//     to that, and never passes a segment whose minimum is below its tolerance; not sampled;
 //   - the dynamics residual, the start and goal residuals, control-bound violations, and with a
 //     workspace constraint, how far positions leave the box;
 //   - for a team, all of the above per robot, and with a separation, h_ij per pair at the
@@ -2802,8 +2828,10 @@ Certificate certify(const Problem<Model, Basis>& problem, const Plan<Model>& pla
         detail::track_minimum(certificate.min_dcbf_margin, name, t, margin);
         const Position from = ProblemType::position(plan.states.col(t), r);
         const Position to = ProblemType::position(plan.states.col(t + 1), r);
-        const double lowest = detail::convex_minimum_on_unit_interval(
-            [&](double s) { return obstacle.value(Position(from + s * (to - from))); }).value;
+        // Lower bounds of the minimum; h + 1 is a norm, so -1 is one too.
+        const double lowest = std::max(-1.0, detail::convex_minimum_on_unit_interval([&](double s) {
+                                                return obstacle.value(Position(from + s * (to - from)));
+                                              }).value);
         certificate.segment_minima(row, t) = lowest;
         detail::track_minimum(certificate.min_segment, name, t, lowest);
       }
@@ -2837,8 +2865,9 @@ Certificate certify(const Problem<Model, Basis>& problem, const Plan<Model>& pla
         certificate.separation_margins(q, t) = margin;
         detail::track_minimum(certificate.min_separation_margin, name, t, margin);
         const Position from = offset(t), to = offset(t + 1);
-        const double closest = detail::convex_minimum_on_unit_interval(
-            [&](double s) { return Position(from + s * (to - from)).norm(); }).value;
+        const double closest = std::max(0.0, detail::convex_minimum_on_unit_interval([&](double s) {
+                                                return Position(from + s * (to - from)).norm();
+                                              }).value);
         certificate.separation_segment_minima(q, t) = closest / d - 1.0;
         detail::track_minimum(certificate.min_separation, name, t, closest);
       }

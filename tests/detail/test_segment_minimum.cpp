@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include <catch2/catch.hpp>
@@ -88,14 +89,37 @@ TEST_CASE("a kinked slope, as through an obstacle's centre, still converges") {
 
 TEST_CASE("the search on values alone finds a kink, and a minimum at either end") {
   const auto kinked = sceto::detail::convex_minimum_on_unit_interval([](double s) { return std::abs(s - 0.4); });
-  CHECK(kinked.value <= 1e-8);
+  CHECK(kinked.value <= 0.0);
+  CHECK(kinked.value >= -1e-7);
   CHECK(kinked.parameter == Approx(0.4).margin(1e-8));
   const auto at_start = sceto::detail::convex_minimum_on_unit_interval([](double s) { return 2.0 + s * s + s; });
-  CHECK(at_start.value == 2.0);
+  CHECK(at_start.value <= 2.0);
+  CHECK(at_start.value == Approx(2.0).margin(1e-15));
   CHECK(at_start.parameter == 0.0);
   const auto at_end = sceto::detail::convex_minimum_on_unit_interval([](double s) { return std::exp(-3.0 * s); });
-  CHECK(at_end.value == std::exp(-3.0));
+  CHECK(at_end.value <= std::exp(-3.0));
+  CHECK(at_end.value == Approx(std::exp(-3.0)).margin(1e-15));
   CHECK(at_end.parameter == 1.0);
+}
+
+// A segment many times longer than the obstacle curves so fast along s that a point within
+// sqrt(machine epsilon) of the minimiser can lie well above the minimum: here a disk of size 1
+// and a segment of 3e5 sizes passing 2e-6 inside it, its closest point within that distance of
+// the start. The value reported bounds the minimum from below, so a check against it never
+// passes the segment.
+TEST_CASE("the search on values never reports a long segment's minimum above it") {
+  const sceto::DiskBarrier<2> disk(Eigen::Vector2d::Zero(), 0.9, 0.1, "disk");
+  const double relative = std::sqrt(std::numeric_limits<double>::epsilon());
+  for (double length : {1e2, 1e4, 3e5}) {
+    for (int i = 0; i <= 40; ++i) {
+      CAPTURE(length, i);
+      const Eigen::Vector2d from(-length * relative * (i / 20.0), 1.0 - 2e-6), step(length, 0.0);
+      const auto lowest = sceto::detail::convex_minimum_on_unit_interval(
+          [&](double s) { return disk.value(Eigen::Vector2d(from + s * step)); });
+      CHECK(lowest.value <= -2e-6 + 1e-15);
+      CHECK(lowest.value >= -2e-6 - 1e-15 * length * length);
+    }
+  }
 }
 
 TEST_CASE("on random segments past superellipses both searches match a fine sampling") {
@@ -121,6 +145,6 @@ TEST_CASE("on random segments past superellipses both searches match a fine samp
   REQUIRE(interior > 50);
   CHECK(static_cast<double>(total_evaluations) / interior < 15.0);
   // And of the parabolas: fewer evaluations than golden section alone, which takes 61 to 1e-12
-  // on every segment (13 here).
+  // on every segment (15 here).
   CHECK(value_evaluations / 200.0 < 20.0);
 }

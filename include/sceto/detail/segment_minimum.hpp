@@ -11,6 +11,16 @@ struct SegmentMinimum {
   double parameter;  // where on [0, 1] the minimum lies
 };
 
+// A lower bound on min f over [lower, upper] for convex f, from its values at lower < x <
+// upper: f lies above each chord's line outside the chord, so above the line through x and
+// upper on [lower, x] and above the line through lower and x on [x, upper].
+inline double convex_lower_bound(double lower, double f_lower, double x, double f_x, double upper, double f_upper) {
+  double bound = f_x;
+  if (upper > x) bound = std::min(bound, f_x - (x - lower) * std::max(0.0, (f_upper - f_x) / (upper - x)));
+  if (x > lower) bound = std::min(bound, f_x - (upper - x) * std::max(0.0, (f_lower - f_x) / (x - lower)));
+  return bound;
+}
+
 // Minimum over s in [0, 1] of a convex function from its values alone, by Brent's method
 // (Algorithms for Minimization without Derivatives, 1973, chapter 5): a parabola through the
 // three best points so far where its vertex falls inside the bracket and the steps shrink fast
@@ -21,16 +31,23 @@ struct SegmentMinimum {
 // that does not fall from an end within sqrt(machine epsilon) of it is non-decreasing beyond,
 // so that end is the minimum, with no search. The minimiser is found to within
 // sqrt(machine epsilon) (|s| + 1) + tolerance, as closely as values can place a smooth minimum,
-// whose value is then exact to rounding. The obstacle barriers are norms of affine maps minus
-// one, hence convex along any segment. It needs values only, which keeps it independent of
-// any gradient code: the certificate uses it.
+// whose value is then exact to rounding. The value returned is a lower bound on the minimum,
+// from convexity and the values around the point found (convex_lower_bound): a long segment
+// curves so fast along s that its value a sqrt(machine epsilon) away from the minimiser can be
+// well above the minimum, and a safety check must not take that for the minimum. The obstacle
+// barriers are norms of affine maps minus one, hence convex along any segment. It needs values
+// only, which keeps it independent of any gradient code: the certificate uses it.
 template <class Function>
 SegmentMinimum convex_minimum_on_unit_interval(const Function& f, double tolerance = 1e-12) {
   constexpr double golden_fraction = 0.3819660112501051;  // (3 - sqrt(5)) / 2
   const double relative = std::sqrt(std::numeric_limits<double>::epsilon());
   const double at_start = f(0.0), at_end = f(1.0);
-  if (f(relative) >= at_start) return {at_start, 0.0};
-  if (f(1.0 - relative) >= at_end) return {at_end, 1.0};
+  // The minimiser lies in [0, relative]; the line through relative and 2 relative bounds f
+  // there from below.
+  const double near_start = f(relative);
+  if (near_start >= at_start) return {std::min(at_start, 2.0 * near_start - f(2.0 * relative)), 0.0};
+  const double near_end = f(1.0 - relative);
+  if (near_end >= at_end) return {std::min(at_end, 2.0 * near_end - f(1.0 - 2.0 * relative)), 1.0};
   double a = 0.0, b = 1.0;
   // x the best point so far, w the second best, v the previous w.
   double x = a + golden_fraction * (b - a), w = x, v = x;
@@ -88,10 +105,9 @@ SegmentMinimum convex_minimum_on_unit_interval(const Function& f, double toleran
       }
     }
   }
-  SegmentMinimum best{fx, x};
-  if (at_start <= best.value) best = {at_start, 0.0};
-  if (at_end < best.value) best = {at_end, 1.0};
-  return best;
+  // The minimiser lies in [a, b], around x.
+  const double f_a = a == 0.0 ? at_start : f(a), f_b = b == 1.0 ? at_end : f(b);
+  return {std::min({convex_lower_bound(a, f_a, x, fx, b, f_b), at_start, at_end}), x};
 }
 
 // The same minimum from slopes, given the values and slopes at both ends; slope_at(s, slope)
