@@ -3588,6 +3588,15 @@ class AugmentedLagrangian {
         // Each trial is evaluated with its derivatives: most first trials are accepted, and the
         // accepted one is then the next point without a second evaluation. A rejected trial
         // leaves the Nlp linearised at itself, so a line search that fails evaluates z again.
+        // Plain halving from 1 is kept for what it costs in steps: on 30 seeded lab pairs (the
+        // Monte-Carlo rule; one core, -O2 -march=native) it took 10 519 steps, all converged and
+        // certified, mean E 0.0097. A first trial at twice the last accepted step took 9 826
+        // (E 0.0101) but 241 for the default pair against 122; quadratic interpolation, cut to
+        // [0.1, 0.5] or [0.3, 0.5] of each rejected trial, 19 725 (E 0.0080) or 11 351 (E 0.0132);
+        // a first trial from a model of L_A along the step (the slack barrier's terms exact on
+        // the linearised rows, the dropped curvature taken off), the largest of 2, 1, ..., 1/32
+        // it predicts acceptable, 11 087. The model's minimiser among them was the accepted
+        // step in all but 8 of the default pair's steps, but those were 135.
         double step = 1.0;
         bool accepted = false;
         double trial_value = current, trial_f = f;
@@ -4946,8 +4955,6 @@ class TranscribedProblem {
         const int o = k % obstacles_, r = k / obstacles_;
         const double half_lipschitz = 0.5 * obstacles[o].lipschitz_constant();
         for (int t = 0; t + 1 < T; ++t) {
-          const Position from = z.template segment<P>(position_index(t, r));
-          const Position step = z.template segment<P>(position_index(t + 1, r)) - from;
           // h is Lipschitz, so the segment's minimum is at least the lower endpoint value less
           // L |step| / 2. Far from the obstacle (that bound above 1) the constraint is inactive
           // by a wide margin, and the bound, with its own gradient, stands in for the exact
@@ -4968,6 +4975,8 @@ class TranscribedProblem {
             }
             continue;
           }
+          const Position from = z.template segment<P>(position_index(t, r));
+          const Position step = z.template segment<P>(position_index(t + 1, r)) - from;
           // g = -h(q*) at the minimiser q* = p_t + s* (p_{t+1} - p_t) (envelope theorem). A
           // convex function is least at an end whose slope points outwards, where the samples'
           // values and gradients serve.

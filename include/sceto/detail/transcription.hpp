@@ -473,8 +473,6 @@ class TranscribedProblem {
         const int o = k % obstacles_, r = k / obstacles_;
         const double half_lipschitz = 0.5 * obstacles[o].lipschitz_constant();
         for (int t = 0; t + 1 < T; ++t) {
-          const Position from = z.template segment<P>(position_index(t, r));
-          const Position step = z.template segment<P>(position_index(t + 1, r)) - from;
           // h is Lipschitz, so the segment's minimum is at least the lower endpoint value less
           // L |step| / 2. Far from the obstacle (that bound above 1) the constraint is inactive
           // by a wide margin, and the bound, with its own gradient, stands in for the exact
@@ -495,6 +493,8 @@ class TranscribedProblem {
             }
             continue;
           }
+          const Position from = z.template segment<P>(position_index(t, r));
+          const Position step = z.template segment<P>(position_index(t + 1, r)) - from;
           // g = -h(q*) at the minimiser q* = p_t + s* (p_{t+1} - p_t) (envelope theorem). A
           // convex function is least at an end whose slope points outwards, where the samples'
           // values and gradients serve.
