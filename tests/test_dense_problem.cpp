@@ -138,13 +138,14 @@ TEST_CASE("contradictory constraints end in a non-converged status") {
     const int restarts = static_cast<int>(settings.stall_restarts.size());
     CHECK(result.report.restarts == (inner == sceto::InnerMethod::second_order ? restarts : 0));
   }
-  // Without the slack barrier only the first restart changes anything (the later ones keep the
-  // initial penalty and scale a barrier of zero), so the solve begins again once.
+  // Without the slack barrier only the restarts with a penalty not tried before change
+  // anything (the default list's first two; the later ones repeat the first's penalty and scale
+  // a barrier of zero), so the solve begins again twice.
   sceto::SolverSettings barrier_free;
   barrier_free.initial_slack_barrier = 0.0;
   const auto plain = sceto::solve(problem, Eigen::Vector2d::Zero(), barrier_free);
   CHECK(plain.report.status != sceto::SolverStatus::converged);
-  CHECK(plain.report.restarts == 1);
+  CHECK(plain.report.restarts == 2);
 }
 
 TEST_CASE("a solve pressed against a jump of its objective ends in a few steps") {

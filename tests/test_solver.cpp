@@ -149,7 +149,7 @@ TEST_CASE("a whole solve from the straight line allocates nothing once the solve
   CHECK(smoothed.allocations == 0);
   INFO(smoothed.result.report.reason);
   CHECK(smoothed.result.report.status == sceto::SolverStatus::converged);
-  CHECK(smoothed.result.report.inner_iterations > 100);
+  CHECK(smoothed.result.report.inner_iterations > 50);
   // Without the slack barrier the steps run the active-set refinement and its conjugate
   // gradients, which must not allocate either.
   sceto::SolverSettings plain;
@@ -159,9 +159,9 @@ TEST_CASE("a whole solve from the straight line allocates nothing once the solve
   CHECK(unsmoothed.result.report.status == sceto::SolverStatus::converged);
 }
 
-TEST_CASE("a lab plan that stalls along its first penalty path converges after a restart", "[lab]") {
-  // A pair of the Monte-Carlo study's kind: from a penalty of 10 and a slack barrier of 1e-4
-  // the solve ends where the path misses its start by about 3 cm.
+TEST_CASE("a lab plan that stalls along its first penalty path converges after restarts", "[lab]") {
+  // A pair of the Monte-Carlo study's kind: from a penalty of 1 and a slack barrier of 1e-4
+  // the solve ends where the path misses its start by about 4 cm.
   const LabProblem problem = cluttered_lab({1.5669810286670316, 0.25122389167833814},
                                            {1.2627636651171239, 1.7444310112121058}, sceto::SafetyConstraint::dcbf);
   sceto::SolverSettings once;
@@ -178,24 +178,29 @@ TEST_CASE("a lab plan that stalls along its first penalty path converges after a
   const sceto::PlanResult<Model>& restarted = counted.result;
   INFO(restarted.report.reason);
   CHECK(restarted.report.status == sceto::SolverStatus::converged);
-  CHECK(restarted.report.restarts == 1);
+  // The first restart (penalty 10) stalls too; the second (penalty 100, barrier 3e-4) converges.
+  CHECK(restarted.report.restarts == 2);
   CHECK(restarted.report.inner_iterations > stalled.report.inner_iterations);
   CHECK(restarted.report.outer_iterations > stalled.report.outer_iterations);
   CHECK(sceto::certify(problem, restarted.plan).certified);
 }
 
 TEST_CASE("a lab plan that stalls after its first restart converges with a larger barrier", "[lab]") {
-  // One of the tests' seeded pairs (the 587th drawn): from a penalty of 10 and then 100 the solve
-  // stalls; the restart with the initial penalty and a barrier 10 times larger converges.
+  // One of the tests' seeded pairs (the 587th drawn): from an initial penalty of 10 and then
+  // 100 the solve stalls; the restart with the initial penalty and a barrier 10 times larger
+  // converges. (From the default initial penalty of 1 it converges at once.)
   const LabProblem problem = cluttered_lab({1.5030529200005416, 1.6371405587535033},
                                            {1.5772476216102704, 2.9080595506004334}, sceto::SafetyConstraint::dcbf);
-  sceto::SolverSettings first_only;
+  sceto::SolverSettings settings;
+  settings.initial_penalty = 10.0;
+  settings.stall_restarts = {{10.0, 3.0}, {1.0, 10.0}, {1.0, 100.0}};
+  sceto::SolverSettings first_only = settings;
   first_only.stall_restarts.resize(1);
   const auto stalled = sceto::solve(problem, first_only);
   CHECK(stalled.report.status == sceto::SolverStatus::stalled);
   CHECK(stalled.report.restarts == 1);
   CHECK_FALSE(sceto::certify(problem, stalled.plan).certified);
-  const auto restarted = sceto::solve(problem);
+  const auto restarted = sceto::solve(problem, settings);
   INFO(restarted.report.reason);
   CHECK(restarted.report.status == sceto::SolverStatus::converged);
   CHECK(restarted.report.restarts == 2);
@@ -236,7 +241,8 @@ TEST_CASE("without obstacles, the sample curvature kept takes a fraction of the 
   CHECK(kept.plan.states == automatic.result.plan.states);
   CHECK(kept.report.inner_iterations == automatic.result.report.inner_iterations);
   CHECK(3 * kept.report.inner_iterations < dropped.report.inner_iterations);
-  CHECK(kept.ergodic_metric == Approx(dropped.ergodic_metric).epsilon(0.01));
+  // Not the same local minimum, but as good a plan (E 0.00118 against 0.00115).
+  CHECK(kept.ergodic_metric == Approx(dropped.ergodic_metric).epsilon(0.05));
 }
 
 TEST_CASE("with obstacles, automatic drops the sample curvature") {

@@ -24,7 +24,7 @@ TEST_CASE("a setting outside its range is a std::invalid_argument that names it 
       {[](auto& s) { s.max_outer_iterations = 0; }, "max_outer_iterations must be at least 1, got 0"},
       {[](auto& s) { s.max_inner_iterations = -3; }, "max_inner_iterations must be at least 1, got -3"},
       {[](auto& s) { s.initial_penalty = -1.0; }, "initial_penalty must be positive and finite, got -1"},
-      {[](auto& s) { s.max_penalty = 1.0; }, "max_penalty 1 is below initial_penalty 10"},
+      {[](auto& s) { s.max_penalty = 0.5; }, "max_penalty 0.5 is below initial_penalty 1"},
       {[](auto& s) { s.penalty_growth = 1.0; }, "penalty_growth must exceed 1, got 1"},
       {[](auto& s) { s.feasibility_decrease = 1.5; }, "feasibility_decrease must lie in (0, 1], got 1.5"},
       {[](auto& s) { s.stall_restarts[1].penalty_factor = 0.0; }, "stall_restarts[1].penalty_factor must be positive and finite, got 0"},

@@ -74,15 +74,26 @@ struct SolverSettings {
   double stationarity_tolerance = 1e-5;
 
   // Outer (multiplier) iterations of the second-order method, and inner Gauss-Newton steps per
-  // outer iteration. The default plan in the cluttered lab takes 5 outer iterations of 46, 24,
-  // 35, 11 and 6 steps (in the benchmarks' build; builds that round differently may differ).
+  // outer iteration. The default plan in the cluttered lab takes 8 outer iterations of 41, 25,
+  // 11, 10, 5, 3, 2 and 2 steps (in the benchmarks' build; builds that round differently may
+  // differ).
   int max_outer_iterations = 60;
   int max_inner_iterations = 2000;
 
   // PHR penalty: starts at initial_penalty for every constraint, and grows by penalty_growth,
   // up to max_penalty, only on constraints whose violation did not fall below
-  // feasibility_decrease times its previous value.
-  double initial_penalty = 10.0;
+  // feasibility_decrease times its previous value. A small first penalty lets the first outer
+  // iterations shape the path by the ergodic metric before feasibility binds it. Seeded
+  // start-goal pairs in the cluttered lab (the Monte-Carlo rule; -O2 -march=native), 1 against
+  // 10 (each with its restarts, below): 200 pairs took 63 385 against 67 230 steps (mean E
+  // 0.00798 against 0.00778), 60 others 19 030 against 22 623 (0.00792 against 0.00776), 30
+  // others 9 358 against 10 519 (0.0081 against 0.0097), all converged and certified; the ETO
+  // baseline on those 30, 3 558 against 4 631 steps. Ten team problems (those of
+  // initial_slack_barrier below) took 1 851 against 2 135 steps, the four drones 160 against
+  // 192, though 8 antipodal robots took 335 against 32. More first attempts stall (24 of the
+  // 200 against 8). 0.3 left 2 of the 60 unconverged; 3 took 18 401 steps on the 60 but ended
+  // at mean E 0.0093 against 0.0078 (both with the three restarts that follow the first).
+  double initial_penalty = 1.0;
   double penalty_growth = 10.0;
   double max_penalty = 1e9;
   double feasibility_decrease = 0.25;
@@ -93,13 +104,17 @@ struct SolverSettings {
   // over). A stall is often a point that minimises the violation only locally, reached along
   // one penalty and barrier path. A plan that nears an obstacle sooner than the DCBF's decay
   // allows from its start, say, holds its start row violated while the penalty grows; a larger
-  // barrier keeps the first outer iterations from committing to such a path. Of 800 seeded
-  // start-goal pairs in the cluttered lab (the Monte-Carlo study's rule), 20 stalled after the
-  // first restart (a penalty of 100 and a barrier of 3e-4) and all 20 converged and certified
-  // after the second or third (the barrier 10 or 100 times larger, the penalty as it starts);
-  // one pair of the study's own 50 converges only after the first. The report and the plan are
-  // those of the last attempt.
-  std::vector<StallRestart> stall_restarts = {{10.0, 3.0}, {1.0, 10.0}, {1.0, 100.0}};
+  // barrier keeps the first outer iterations from committing to such a path. The restarts
+  // begin with the penalty 10 times larger and the barrier as it was, then go on as that
+  // penalty's own restarts would (penalty 10 times larger and barrier 3 times, then barrier 10
+  // and 100 times at the first restart's penalty). Of 800 seeded start-goal pairs in the
+  // cluttered lab (the Monte-Carlo study's rule), 101 began again at least once, 44 twice, 13
+  // three times and 2 four times; 798 converged and certified, the same 798 as from an initial
+  // penalty of 10 with the last three restarts, in 261 537 steps against 266 893. With those
+  // three restarts alone, the first penalty of 1 converged 797 (one a pair the others miss),
+  // and one pair of the study's own 50 stalled after every restart. The report and the plan
+  // are those of the last attempt.
+  std::vector<StallRestart> stall_restarts = {{10.0, 1.0}, {100.0, 3.0}, {10.0, 10.0}, {10.0, 100.0}};
   // A second-order solve has stalled, too, when its max violation, above the tolerance, fell by
   // less than a tenth in each of this many consecutive outer iterations although the penalty
   // grew in each: in the lab, the stalls above kept their violation to three digits from the
@@ -113,20 +128,20 @@ struct SolverSettings {
   double inner_tolerance_decrease = 0.1;
 
   // The second-order method smooths the inequality terms of the augmented Lagrangian with a
-  // logarithmic barrier beta on their slacks, beta starting at initial_slack_barrier and
-  // multiplied by slack_barrier_decrease each outer iteration; 0 keeps the plain PHR terms, with
-  // the active-set refinement below. The plain terms switch rows on and off, and a path pulled
-  // out of obstacles slides along them in many short steps; smoothed, every row is weighted by
-  // how close it is to active. On 21 plans in the cluttered lab (the default pair and 20
-  // seeded pairs; the benchmarks' build), 1e-4 took under half the Gauss-Newton steps of the
-  // plain terms (5316 against 11938) and found plans of lower ergodic metric (mean 0.0101
-  // against 0.0200); 3e-5 and 3e-4 took 6644 and 6099 steps, decreases of 0.2 and 0.03 5726
-  // and 6278. A team of N robots starts from initial_slack_barrier / N: the team's ergodic
-  // metric averages the robots' coefficients, so each robot's samples weigh 1/N of a lone
-  // robot's. On 10 team problems (the four drones at gamma 0.1, 0.2 and 0.3, at
-  // separations 0.15 and 0.2, and with their corners moved 0.1 m inward and outward along x;
-  // 2, 4 and 8 antipodal robots) that took 2121 steps in all, against 3246 from 1e-4 and 2212
-  // from 3e-5 for every team (the four drones: 202, 311 and 182; the benchmarks' build).
+  // logarithmic barrier beta on their slacks, beta starting at initial_slack_barrier and multiplied
+  // by slack_barrier_decrease each outer iteration; 0 keeps the plain PHR terms, with the active-set
+  // refinement below. The plain terms switch rows on and off, and a path pulled out of obstacles
+  // slides along them in many short steps; smoothed, every row is weighted by how close it is to
+  // active. On 21 plans in the cluttered lab (the default pair and 20 seeded pairs; the benchmarks'
+  // build; an initial penalty of 10), 1e-4 took under half the Gauss-Newton steps of the plain terms
+  // (5316 against 11938) and found plans of lower ergodic metric (mean 0.0101 against 0.0200); 3e-5
+  // and 3e-4 took 6644 and 6099 steps, decreases of 0.2 and 0.03 5726 and 6278. A team of N robots
+  // starts from initial_slack_barrier / N: the team's ergodic metric averages the robots'
+  // coefficients, so each robot's samples weigh 1/N of a lone robot's. On 10 team problems (the four
+  // drones at gamma 0.1, 0.2 and 0.3, at separations 0.15 and 0.2, and with their corners moved 0.1
+  // m inward and outward along x; 2, 4 and 8 antipodal robots) that took 2121 steps in all, against
+  // 3246 from 1e-4 and 2212 from 3e-5 for every team (the four drones: 202, 311 and 182; the
+  // benchmarks' build; an initial penalty of 10).
   double initial_slack_barrier = 1e-4;
   double slack_barrier_decrease = 0.1;
 
@@ -148,23 +163,23 @@ struct SolverSettings {
   int conjugate_gradient_iterations = 30;
   double conjugate_gradient_tolerance = 1e-2;
 
-  // With the slack barrier, the negative curvature each sample's block drops (SampleCurvature)
-  // can be put back: each step is then refined by up to curvature_iterations conjugate-gradient
-  // iterations on the whole matrix, preconditioned by the factorised one, to a relative
-  // residual of curvature_tolerance in the preconditioner's norm; they stop early at a
-  // direction of non-positive curvature, where the whole matrix is indefinite. Away from
-  // obstacles this is what the Gauss-Newton steps miss when they creep: on 31 plans in the
-  // cluttered lab's workspace without its obstacles (the default pair and 30 seeded pairs, one
-  // core, the benchmarks' build), kept took 1118 steps in 0.34 to 0.37 s against 6189 in 1.17
-  // to 1.19 s dropped (the default pair 27 against 155), and with the workspace as a constraint
-  // 1086 steps in 0.33 s against 5028 in 1.00 to 1.03 s; 5 to 50 iterations and tolerances of
-  // 1e-3 to 0.1 took 1145 to 1233 steps. Along obstacles and between robots it does not pay:
-  // with the obstacle Hessians kept whole where the matrix factorises, the default lab plan
-  // took 138 against 123 steps, the four drones 250 against 202 and 20 seeded lab plans 5486
-  // against 5193 (the benchmarks' build); earlier, while every whole block was projected, 51
-  // lab plans took 15055 steps in 12.9 s against 16045 in 11.4 s, and 10 team problems 1933
-  // steps in 12.7 s against 1978 in 9.4 s (8 antipodal robots: 221 against 32). Hence
-  // automatic keeps it only for problems without nonlinear inequality constraints.
+  // With the slack barrier, the negative curvature each sample's block drops (SampleCurvature) can
+  // be put back: each step is then refined by up to curvature_iterations conjugate-gradient
+  // iterations on the whole matrix, preconditioned by the factorised one, to a relative residual of
+  // curvature_tolerance in the preconditioner's norm; they stop early at a direction of non-positive
+  // curvature, where the whole matrix is indefinite. Away from obstacles this is what the
+  // Gauss-Newton steps miss when they creep. Measured with an initial penalty of 10: on 31 plans in
+  // the cluttered lab's workspace without its obstacles (the default pair and 30 seeded pairs, one
+  // core, the benchmarks' build), kept took 1118 steps in 0.34 to 0.37 s against 6189 in 1.17 to
+  // 1.19 s dropped (the default pair 27 against 155), and with the workspace as a constraint 1086
+  // steps in 0.33 s against 5028 in 1.00 to 1.03 s; 5 to 50 iterations and tolerances of 1e-3 to 0.1
+  // took 1145 to 1233 steps. Along obstacles and between robots it does not pay: with the obstacle
+  // Hessians kept whole where the matrix factorises, the default lab plan took 138 against 123
+  // steps, the four drones 250 against 202 and 20 seeded lab plans 5486 against 5193 (the
+  // benchmarks' build); earlier, while every whole block was projected, 51 lab plans took 15055
+  // steps in 12.9 s against 16045 in 11.4 s, and 10 team problems 1933 steps in 12.7 s against 1978
+  // in 9.4 s (8 antipodal robots: 221 against 32). Hence automatic keeps it only for problems
+  // without nonlinear inequality constraints.
   SampleCurvature sample_curvature = SampleCurvature::automatic;
   int curvature_iterations = 10;
   double curvature_tolerance = 1e-2;
