@@ -99,15 +99,24 @@ void evaluate_batch(const Barrier& barrier, const BatchPoints<V>& points, Eigen:
   for (; first < count; ++first) one(first);
 }
 
-// The s in [0, 1] where |a + s b| is least: the projection of the origin onto the segment's
-// line, clamped, from a and b scaled so that their squares neither overflow nor underflow; 0
-// for a segment of zero length or with a non-finite coordinate.
+// Divides the segment a + s b by its largest coordinate's magnitude, so that powers of its
+// coordinates neither overflow nor underflow; a homogeneous function's minimiser along it stays
+// where it is. False, leaving them as they were, when all are zero or one is not finite.
 template <int V>
-double projection_parameter(Eigen::Matrix<double, V, 1> a, Eigen::Matrix<double, V, 1> b) {
+bool scale_segment(Eigen::Matrix<double, V, 1>& a, Eigen::Matrix<double, V, 1>& b) {
   const double scale = std::max(a.cwiseAbs().maxCoeff(), b.cwiseAbs().maxCoeff());
-  if (!(scale > 0.0) || !std::isfinite(scale) || !a.allFinite() || !b.allFinite()) return 0.0;
+  if (!(scale > 0.0) || !std::isfinite(scale) || !a.allFinite() || !b.allFinite()) return false;
   a /= scale;
   b /= scale;
+  return true;
+}
+
+// The s in [0, 1] where |a + s b| is least: the projection of the origin onto the segment's
+// line, clamped, from the scaled segment; 0 for a segment of zero length or with a non-finite
+// coordinate.
+template <int V>
+double projection_parameter(Eigen::Matrix<double, V, 1> a, Eigen::Matrix<double, V, 1> b) {
+  if (!scale_segment<V>(a, b)) return 0.0;
   const double length_squared = b.squaredNorm();
   return length_squared > 0.0 ? std::clamp(-a.dot(b) / length_squared, 0.0, 1.0) : 0.0;
 }
@@ -189,12 +198,8 @@ class SuperellipseBarrier {
     Point a = local(from), b = local_map_ * step;
     if (exponent_ == 2.0) return detail::projection_parameter<V>(a, b);
     if (exponent_ == 4.0) {
-      // q is homogeneous of degree 4 in (a, b): scaled to O(1), its powers neither overflow nor
-      // underflow, and its root stays where it is.
-      const double scale = std::max(a.cwiseAbs().maxCoeff(), b.cwiseAbs().maxCoeff());
-      if (!(scale > 0.0) || !std::isfinite(scale) || !a.allFinite() || !b.allFinite()) return 0.0;
-      a /= scale;
-      b /= scale;
+      // q is homogeneous of degree 4 in (a, b), so its root survives the scaling.
+      if (!detail::scale_segment<V>(a, b)) return 0.0;
       const auto slope = [&](double s, double& curvature) {
         double q = 0.0;
         curvature = 0.0;

@@ -370,9 +370,10 @@ class AugmentedLagrangian {
         // leaves the Nlp linearised at itself, so a line search that fails evaluates z again.
         // Plain halving from 1 is kept for what it costs in steps: on 30 seeded lab pairs (the
         // Monte-Carlo rule; one core, -O2 -march=native; an initial penalty of 10) it took
-        // 10 519 steps, all converged and certified, mean E 0.0097. A first trial at twice the last accepted step took 9 826
-        // (E 0.0101) but 241 for the default pair against 122; quadratic interpolation, cut to
-        // [0.1, 0.5] or [0.3, 0.5] of each rejected trial, 19 725 (E 0.0080) or 11 351 (E 0.0132);
+        // 10 519 steps, all converged and certified, mean E 0.0097. A first trial at twice the
+        // last accepted step took 9 826 (E 0.0101) but 241 for the default pair against 122;
+        // quadratic interpolation, cut to [0.1, 0.5] or [0.3, 0.5] of each rejected trial,
+        // 19 725 (E 0.0080) or 11 351 (E 0.0132);
         // a first trial from a model of L_A along the step (the slack barrier's terms exact on
         // the linearised rows, the dropped curvature taken off), the largest of 2, 1, ..., 1/32
         // it predicts acceptable, 11 087. The model's minimiser among them was the accepted
