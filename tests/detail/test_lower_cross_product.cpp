@@ -37,12 +37,15 @@ void check_tiled_product(int rows, int size) {
 TEST_CASE("lower cross product adds the lower triangle of a^T b and leaves the rest") {
   std::srand(11);
   // Sizes that are and are not multiples of either tile's rows and columns (4 x 8 and 8 x 16,
-  // whichever the instruction set selects, both run here), down to a single row or column.
+  // whichever the instruction set selects, both run here, and the square tiles, which have no
+  // narrower tile on the diagonal), down to a single row or column.
   const std::pair<int, int> shapes[] = {{400, 64}, {37, 6}, {13, 9}, {21, 12}, {30, 17}, {8, 22}, {19, 33},
                                         {9, 40}, {11, 16}, {5, 3}, {1, 1}, {1, 8}, {0, 4}, {3, 0}};
   for (const auto& [rows, size] : shapes) {
     check_tiled_product<4, 8>(rows, size);
     check_tiled_product<8, 16>(rows, size);
+    check_tiled_product<4, 4>(rows, size);
+    check_tiled_product<8, 8>(rows, size);
   }
 }
 
