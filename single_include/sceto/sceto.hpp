@@ -4610,6 +4610,9 @@ class TranscribedProblem {
     barrier_hessians_.resize(P * P, barrier_rows_ > 0 && newton_curvature_ ? barriers_ * T : 0);
     segment_from_.resize(P, barriers_ * (T - 1));
     segment_to_.resize(P, barriers_ * (T - 1));
+    gram_now_.resize(P * P, (robots + pairs) * (T - 1));
+    gram_next_.resize(P * P, (robots + pairs) * (T - 1));
+    gram_across_.resize(P * P, (robots + pairs) * (T - 1));
     segment_lengths_.resize(segment_rows_ > 0 ? robots * (T - 1) : 0);
     segment_directions_.resize(P, segment_rows_ > 0 ? robots * (T - 1) : 0);
     separation_values_.resize(pairs, T);
@@ -5269,6 +5272,25 @@ class TranscribedProblem {
     });
   }
 
+  // The rows of one obstacle and kind over the horizon, with the terms a = now_scale now_t at
+  // p_t and b = next_t at p_{t+1} (P-vectors, one per step): w a a^T, w b b^T and w b a^T into
+  // step t's column-major P x P sums. Their stride-P reads and writes vectorise as one loop,
+  // once the compiler is told (__restrict, which GCC, Clang and MSVC take) that none overlap.
+  static void add_gram_rows(Eigen::Index steps, const double* __restrict weight, const double* __restrict now,
+                            const double* __restrict next, double now_scale, double* __restrict now_sum,
+                            double* __restrict next_sum, double* __restrict across_sum) {
+    for (Eigen::Index t = 0; t < steps; ++t) {
+      const double w = weight[t], w_now = now_scale * now_scale * w, w_across = now_scale * w;
+      for (int j = 0; j < P; ++j) {
+        for (int i = 0; i < P; ++i) {
+          now_sum[t * P * P + j * P + i] += w_now * now[t * P + i] * now[t * P + j];
+          next_sum[t * P * P + j * P + i] += w * next[t * P + i] * next[t * P + j];
+          across_sum[t * P * P + j * P + i] += w_across * next[t * P + i] * now[t * P + j];
+        }
+      }
+    }
+  }
+
   // G^T diag(w) G into the banded matrix, by kind of row: each kind's terms sit at known
   // positions of known blocks, so the outer products go straight to their blocks (only the
   // lower sub-diagonal ones are stored).
@@ -5280,67 +5302,72 @@ class TranscribedProblem {
         matrix_.diagonal[t](n + bound.index, n + bound.index) += w[bound_row(t, i)] * bound.sign * bound.sign;
       }
     }
-    // The rows of one obstacle (or pair) and step t, the condition's and the segment's, are
-    // summed first, and their (t + 1, t + 1) term is carried to the next step, so that each block
-    // is written once per obstacle.
-    const double keep = problem_.safety() == SafetyConstraint::dcbf ? 1.0 - problem_.dcbf().gamma() : 0.0;
-    for (int k = 0; k < barriers_ && barrier_rows_ + segment_rows_ > 0; ++k) {
-      const int at = k / std::max(obstacles_, 1) * robot_n;
-      Outer carried = Outer::Zero();
-      for (int t = 0; t + 1 < T; ++t) {
-        Outer now = carried, next = Outer::Zero(), across = Outer::Zero();
-        // Written out for each kind of row: a loop over the two kinds keeps the sums in memory.
-        if (barrier_rows_ > 0 && w[barrier_row(k, t)] != 0.0) {
-          const double weight = w[barrier_row(k, t)];
-          const Position a = keep * barrier_gradients_.col(k * T + t), b = -barrier_gradients_.col(k * T + t + 1);
-          const Position weighted_b = weight * b;
-          now.noalias() += weight * a * a.transpose();
-          next.noalias() += weighted_b * b.transpose();
-          across.noalias() += weighted_b * a.transpose();
+    // Each obstacle's rows over the whole horizon in one loop over t (add_gram_rows), and the
+    // sums over a robot's obstacles to the banded matrix in one pass. A row of step t with the
+    // terms a at p_t and b at p_{t+1} adds w a a^T to block (t, t), w b b^T to (t + 1, t + 1)
+    // and w b a^T to the stored (t + 1, t); gram_now_, gram_next_ and gram_across_ hold their
+    // sums per robot and step.
+    if (barriers_ > 0 && barrier_rows_ + segment_rows_ > 0) {
+      const double keep = problem_.safety() == SafetyConstraint::dcbf ? 1.0 - problem_.dcbf().gamma() : 0.0;
+      const Eigen::Index steps = T - 1;
+      gram_now_.leftCols(robots * steps).setZero();
+      gram_next_.leftCols(robots * steps).setZero();
+      gram_across_.leftCols(robots * steps).setZero();
+      for (int k = 0; k < barriers_; ++k) {
+        const Eigen::Index first = static_cast<Eigen::Index>(k / obstacles_) * steps;
+        const auto add = [&](const double* weight, const double* now, const double* next, double now_scale) {
+          add_gram_rows(steps, weight, now, next, now_scale, gram_now_.col(first).data(), gram_next_.col(first).data(),
+                        gram_across_.col(first).data());
+        };
+        if (barrier_rows_ > 0) {
+          // a = (1 - gamma) dh(p_t), b = -dh(p_{t+1}): the product across is negative.
+          const double* gradients = barrier_gradients_.col(static_cast<Eigen::Index>(k) * T).data();
+          add(w.data() + barrier_row(k, 0), gradients, gradients + P, -keep);
         }
-        if (segment_rows_ > 0 && w[segment_row(k, t)] != 0.0) {
-          const double weight = w[segment_row(k, t)];
-          const Eigen::Index column = obstacle_column(k, t);
-          const Position a = segment_from_.col(column), b = segment_to_.col(column);
-          const Position weighted_b = weight * b;
-          now.noalias() += weight * a * a.transpose();
-          next.noalias() += weighted_b * b.transpose();
-          across.noalias() += weighted_b * a.transpose();
+        if (segment_rows_ > 0) {
+          const Eigen::Index column = obstacle_column(k, 0);
+          add(w.data() + segment_row(k, 0), segment_from_.col(column).data(), segment_to_.col(column).data(), 1.0);
         }
-        matrix_.diagonal[t].template block<P, P>(at, at) += now;
-        matrix_.sub_diagonal[t].template block<P, P>(at, at) += across;
-        carried = next;
       }
-      matrix_.diagonal[T - 1].template block<P, P>(at, at) += carried;
+      for (int r = 0; r < robots; ++r) {
+        const int at = r * robot_n;
+        for (Eigen::Index t = 0; t < steps; ++t) {
+          const Eigen::Index column = r * steps + t;
+          matrix_.diagonal[t].template block<P, P>(at, at) += Eigen::Map<const Outer>(gram_now_.col(column).data());
+          matrix_.diagonal[t + 1].template block<P, P>(at, at) += Eigen::Map<const Outer>(gram_next_.col(column).data());
+          matrix_.sub_diagonal[t].template block<P, P>(at, at) += Eigen::Map<const Outer>(gram_across_.col(column).data());
+        }
+      }
     }
     // A pair's row has the terms c at p_a and -c at p_b for c = pair_now_ at t and pair_next_ at
-    // t + 1: the same outer products, with the sign of the two robots' terms, in four blocks.
-    for (int q = 0; q < static_cast<int>(pairs_.size()) && separation_rows_ > 0; ++q) {
-      const int a = pairs_[static_cast<std::size_t>(q)].first, b = pairs_[static_cast<std::size_t>(q)].second;
-      const auto add_pair = [&](Block& block, const Outer& outer) {
-        block.template block<P, P>(a * robot_n, a * robot_n) += outer;
-        block.template block<P, P>(b * robot_n, b * robot_n) += outer;
-        block.template block<P, P>(a * robot_n, b * robot_n) -= outer;
-        block.template block<P, P>(b * robot_n, a * robot_n) -= outer;
-      };
-      Outer carried = Outer::Zero();
-      for (int t = 0; t + 1 < T; ++t) {
-        Outer now = carried, next = Outer::Zero(), across = Outer::Zero();
+    // t + 1: the same sums, with the sign of the two robots' terms, in four blocks.
+    if (separation_rows_ > 0) {
+      const Eigen::Index steps = T - 1, pair_first = static_cast<Eigen::Index>(robots) * steps;
+      const int pairs = static_cast<int>(pairs_.size());
+      gram_now_.rightCols(pairs * steps).setZero();
+      gram_next_.rightCols(pairs * steps).setZero();
+      gram_across_.rightCols(pairs * steps).setZero();
+      for (int q = 0; q < pairs; ++q) {
+        const Eigen::Index first = pair_first + q * steps;
         for (int kind = 0; kind < (separation_segment_rows_ > 0 ? 2 : 1); ++kind) {
-          const Eigen::Index column = pair_column(q, t, kind == 1);
-          const double weight = w[separation_row(column)];
-          if (weight == 0.0) continue;
-          const Position now_term = pair_now_.col(column), next_term = pair_next_.col(column);
-          const Position weighted_next = weight * next_term;
-          now.noalias() += weight * now_term * now_term.transpose();
-          next.noalias() += weighted_next * next_term.transpose();
-          across.noalias() += weighted_next * now_term.transpose();
+          const Eigen::Index column = pair_column(q, 0, kind == 1);
+          add_gram_rows(steps, w.data() + separation_row(column), pair_now_.col(column).data(), pair_next_.col(column).data(),
+                        1.0, gram_now_.col(first).data(), gram_next_.col(first).data(), gram_across_.col(first).data());
         }
-        add_pair(matrix_.diagonal[t], now);
-        add_pair(matrix_.sub_diagonal[t], across);
-        carried = next;
+        const int a = pairs_[static_cast<std::size_t>(q)].first * robot_n, b = pairs_[static_cast<std::size_t>(q)].second * robot_n;
+        const auto add_pair = [&](Block& block, const Eigen::Matrix<double, P * P, Eigen::Dynamic>& sums, Eigen::Index t) {
+          const Eigen::Map<const Outer> sum(sums.col(first + t).data());
+          block.template block<P, P>(a, a) += sum;
+          block.template block<P, P>(b, b) += sum;
+          block.template block<P, P>(a, b) -= sum;
+          block.template block<P, P>(b, a) -= sum;
+        };
+        for (Eigen::Index t = 0; t < steps; ++t) {
+          add_pair(matrix_.diagonal[t], gram_now_, t);
+          add_pair(matrix_.diagonal[t + 1], gram_next_, t);
+          add_pair(matrix_.sub_diagonal[t], gram_across_, t);
+        }
       }
-      add_pair(matrix_.diagonal[T - 1], carried);
     }
     const Position& scale = problem_.workspace().inverse_extent();
     for_each_workspace_row([&](int t, int r, int c, Eigen::Index row) {
@@ -5430,6 +5457,10 @@ class TranscribedProblem {
   Eigen::Matrix<double, P * P, Eigen::Dynamic> barrier_hessians_;  // column-major P x P, at the last evaluate()
   // dg/dp_t and dg/dp_{t+1} of each segment constraint.
   Eigen::Matrix<double, P, Eigen::Dynamic> segment_from_, segment_to_;
+  // The obstacle and separation rows' sums in blocks (t, t), (t + 1, t + 1) and (t + 1, t) of
+  // each step t (add_inequality_gram): column-major P x P, a column per robot and step,
+  // r (T - 1) + t, then per pair and step, (robots + q) (T - 1) + t.
+  Eigen::Matrix<double, P * P, Eigen::Dynamic> gram_now_, gram_next_, gram_across_;
   Eigen::VectorXd segment_lengths_;  // |p_{t+1} - p_t| per robot and step
   Eigen::Matrix<double, P, Eigen::Dynamic> segment_directions_;  // (p_{t+1} - p_t) / |p_{t+1} - p_t|, or zero
   // h_ij per pair and sample, dh_ij/dp_i, and each separation row's gradient in p_i at t and t + 1.
