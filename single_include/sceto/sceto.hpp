@@ -4452,6 +4452,90 @@ class CondensedBlockTridiagonal {
 
 }  // namespace sceto::detail
 // end file include/sceto/detail/condensed_block_tridiagonal.hpp
+// begin file include/sceto/detail/gram_rows.hpp
+
+#include <Eigen/Core>
+
+namespace sceto::detail {
+
+// Rows of one kind of one obstacle or pair over a plan's steps: the row of step t has the
+// weight weight[t] and the terms a_t = now_scale now_t at p_t and b_t = next_t at p_{t+1}, with
+// now_t and next_t P-vectors stored one after another.
+struct GramRows {
+  const double* weight;
+  const double* now;
+  const double* next;
+  double now_scale;
+};
+
+// Whether add_gram_rows() vectorises across steps, entry by entry of the P x P products, or
+// within each step's products. Across steps needs stride-P loads, which AVX and AVX-512 take in
+// a few shuffles (the lab's Gram 1.9 -> 1.2 ms per plan with AVX2, 3.0 -> 0.7 ms with
+// AVX-512); with SSE2's two doubles, a step's 2 x 2 products fill the vectors as they are
+// (1.2 against 1.9 ms).
+#if defined(EIGEN_VECTORIZE_AVX)
+constexpr bool gram_rows_across_steps = true;
+#else
+constexpr bool gram_rows_across_steps = false;
+#endif
+
+// The rows of every kind into step t's column-major P x P sums: w a_t a_t^T into
+// now_sum[t P^2 ...], w b_t b_t^T into next_sum and w b_t a_t^T into across_sum, the Gauss-Newton
+// terms of blocks (t, t), (t + 1, t + 1) and (t + 1, t). The kinds are summed per step, so each
+// sum is read and written once. The outputs must not overlap the inputs or each other
+// (__restrict, which GCC, Clang and MSVC take, tells the compiler so, without which it does not
+// vectorise across steps).
+template <int P, int Kinds, bool AcrossSteps = gram_rows_across_steps>
+void add_gram_rows(Eigen::Index steps, const GramRows (&rows)[Kinds], double* __restrict now_sum,
+                   double* __restrict next_sum, double* __restrict across_sum) {
+  if constexpr (AcrossSteps) {
+    const double* __restrict weight[Kinds];
+    const double* __restrict now[Kinds];
+    const double* __restrict next[Kinds];
+    for (int k = 0; k < Kinds; ++k) {
+      weight[k] = rows[k].weight;
+      now[k] = rows[k].now;
+      next[k] = rows[k].next;
+    }
+    for (Eigen::Index t = 0; t < steps; ++t) {
+      for (int j = 0; j < P; ++j) {
+        for (int i = 0; i < P; ++i) {
+          double now_entry = 0.0, next_entry = 0.0, across_entry = 0.0;
+          for (int k = 0; k < Kinds; ++k) {
+            const double w = weight[k][t], scale = rows[k].now_scale;
+            now_entry += scale * scale * w * now[k][t * P + i] * now[k][t * P + j];
+            next_entry += w * next[k][t * P + i] * next[k][t * P + j];
+            across_entry += scale * w * next[k][t * P + i] * now[k][t * P + j];
+          }
+          now_sum[t * P * P + j * P + i] += now_entry;
+          next_sum[t * P * P + j * P + i] += next_entry;
+          across_sum[t * P * P + j * P + i] += across_entry;
+        }
+      }
+    }
+  } else {
+    using Position = Eigen::Matrix<double, P, 1>;
+    using Outer = Eigen::Matrix<double, P, P>;
+    for (Eigen::Index t = 0; t < steps; ++t) {
+      Outer now_entry = Outer::Zero(), next_entry = Outer::Zero(), across_entry = Outer::Zero();
+      for (int k = 0; k < Kinds; ++k) {
+        const double w = rows[k].weight[t];
+        const Position a = rows[k].now_scale * Eigen::Map<const Position>(rows[k].now + t * P);
+        const Eigen::Map<const Position> b(rows[k].next + t * P);
+        const Position weighted_b = w * b;
+        now_entry.noalias() += (w * a) * a.transpose();
+        next_entry.noalias() += weighted_b * b.transpose();
+        across_entry.noalias() += weighted_b * a.transpose();
+      }
+      Eigen::Map<Outer>(now_sum + t * P * P) += now_entry;
+      Eigen::Map<Outer>(next_sum + t * P * P) += next_entry;
+      Eigen::Map<Outer>(across_sum + t * P * P) += across_entry;
+    }
+  }
+}
+
+}  // namespace sceto::detail
+// end file include/sceto/detail/gram_rows.hpp
 // begin file include/sceto/detail/lower_cross_product.hpp
 
 #include <Eigen/Core>
@@ -4561,6 +4645,7 @@ class TranscribedProblem {
   using Metric = ErgodicMetric<Basis>;
   using Block = Eigen::Matrix<double, block, block>;
   using Position = Eigen::Matrix<double, P, 1>;
+  using Outer = Eigen::Matrix<double, P, P>;
   using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
   // With newton_curvature, evaluate() also keeps the obstacle Hessians that newton_direction()
@@ -5216,7 +5301,6 @@ class TranscribedProblem {
     });
   }
 
-  using Outer = Eigen::Matrix<double, P, P>;
   // out += G^T y, by kind of row as add_inequality_gram() goes: a row's term at p_{t+1} is
   // carried to the next step, so that each position is written once per obstacle or pair. Rows
   // with a zero multiplier (inactive ones, without the slack barrier) add nothing.
@@ -5272,25 +5356,6 @@ class TranscribedProblem {
     });
   }
 
-  // The rows of one obstacle and kind over the horizon, with the terms a = now_scale now_t at
-  // p_t and b = next_t at p_{t+1} (P-vectors, one per step): w a a^T, w b b^T and w b a^T into
-  // step t's column-major P x P sums. Their stride-P reads and writes vectorise as one loop,
-  // once the compiler is told (__restrict, which GCC, Clang and MSVC take) that none overlap.
-  static void add_gram_rows(Eigen::Index steps, const double* __restrict weight, const double* __restrict now,
-                            const double* __restrict next, double now_scale, double* __restrict now_sum,
-                            double* __restrict next_sum, double* __restrict across_sum) {
-    for (Eigen::Index t = 0; t < steps; ++t) {
-      const double w = weight[t], w_now = now_scale * now_scale * w, w_across = now_scale * w;
-      for (int j = 0; j < P; ++j) {
-        for (int i = 0; i < P; ++i) {
-          now_sum[t * P * P + j * P + i] += w_now * now[t * P + i] * now[t * P + j];
-          next_sum[t * P * P + j * P + i] += w * next[t * P + i] * next[t * P + j];
-          across_sum[t * P * P + j * P + i] += w_across * next[t * P + i] * now[t * P + j];
-        }
-      }
-    }
-  }
-
   // G^T diag(w) G into the banded matrix, by kind of row: each kind's terms sit at known
   // positions of known blocks, so the outer products go straight to their blocks (only the
   // lower sub-diagonal ones are stored).
@@ -5302,11 +5367,11 @@ class TranscribedProblem {
         matrix_.diagonal[t](n + bound.index, n + bound.index) += w[bound_row(t, i)] * bound.sign * bound.sign;
       }
     }
-    // Each obstacle's rows over the whole horizon in one loop over t (add_gram_rows), and the
-    // sums over a robot's obstacles to the banded matrix in one pass. A row of step t with the
-    // terms a at p_t and b at p_{t+1} adds w a a^T to block (t, t), w b b^T to (t + 1, t + 1)
-    // and w b a^T to the stored (t + 1, t); gram_now_, gram_next_ and gram_across_ hold their
-    // sums per robot and step.
+    // Each obstacle's rows, its condition's and its segments', over the whole horizon in one
+    // loop (add_gram_rows), and the sums over a robot's obstacles to the banded matrix in one
+    // pass. A row of step t with the terms a at p_t and b at p_{t+1} adds w a a^T to block
+    // (t, t), w b b^T to (t + 1, t + 1) and w b a^T to the stored (t + 1, t); gram_now_,
+    // gram_next_ and gram_across_ hold their sums per robot and step.
     if (barriers_ > 0 && barrier_rows_ + segment_rows_ > 0) {
       const double keep = problem_.safety() == SafetyConstraint::dcbf ? 1.0 - problem_.dcbf().gamma() : 0.0;
       const Eigen::Index steps = T - 1;
@@ -5315,18 +5380,23 @@ class TranscribedProblem {
       gram_across_.leftCols(robots * steps).setZero();
       for (int k = 0; k < barriers_; ++k) {
         const Eigen::Index first = static_cast<Eigen::Index>(k / obstacles_) * steps;
-        const auto add = [&](const double* weight, const double* now, const double* next, double now_scale) {
-          add_gram_rows(steps, weight, now, next, now_scale, gram_now_.col(first).data(), gram_next_.col(first).data(),
-                        gram_across_.col(first).data());
-        };
-        if (barrier_rows_ > 0) {
-          // a = (1 - gamma) dh(p_t), b = -dh(p_{t+1}): the product across is negative.
+        // The condition's a = (1 - gamma) dh(p_t), b = -dh(p_{t+1}): the product across is
+        // negative.
+        const auto condition = [&] {
           const double* gradients = barrier_gradients_.col(static_cast<Eigen::Index>(k) * T).data();
-          add(w.data() + barrier_row(k, 0), gradients, gradients + P, -keep);
-        }
-        if (segment_rows_ > 0) {
+          return GramRows{w.data() + barrier_row(k, 0), gradients, gradients + P, -keep};
+        };
+        const auto segment = [&] {
           const Eigen::Index column = obstacle_column(k, 0);
-          add(w.data() + segment_row(k, 0), segment_from_.col(column).data(), segment_to_.col(column).data(), 1.0);
+          return GramRows{w.data() + segment_row(k, 0), segment_from_.col(column).data(), segment_to_.col(column).data(), 1.0};
+        };
+        double* sums[] = {gram_now_.col(first).data(), gram_next_.col(first).data(), gram_across_.col(first).data()};
+        if (barrier_rows_ > 0 && segment_rows_ > 0) {
+          const GramRows both[] = {condition(), segment()};
+          add_gram_rows<P>(steps, both, sums[0], sums[1], sums[2]);
+        } else {
+          const GramRows one[] = {barrier_rows_ > 0 ? condition() : segment()};
+          add_gram_rows<P>(steps, one, sums[0], sums[1], sums[2]);
         }
       }
       for (int r = 0; r < robots; ++r) {
@@ -5349,14 +5419,21 @@ class TranscribedProblem {
       gram_across_.rightCols(pairs * steps).setZero();
       for (int q = 0; q < pairs; ++q) {
         const Eigen::Index first = pair_first + q * steps;
-        for (int kind = 0; kind < (separation_segment_rows_ > 0 ? 2 : 1); ++kind) {
-          const Eigen::Index column = pair_column(q, 0, kind == 1);
-          add_gram_rows(steps, w.data() + separation_row(column), pair_now_.col(column).data(), pair_next_.col(column).data(),
-                        1.0, gram_now_.col(first).data(), gram_next_.col(first).data(), gram_across_.col(first).data());
+        const auto rows = [&](bool segment) {
+          const Eigen::Index column = pair_column(q, 0, segment);
+          return GramRows{w.data() + separation_row(column), pair_now_.col(column).data(), pair_next_.col(column).data(), 1.0};
+        };
+        double* sums[] = {gram_now_.col(first).data(), gram_next_.col(first).data(), gram_across_.col(first).data()};
+        if (separation_segment_rows_ > 0) {
+          const GramRows both[] = {rows(false), rows(true)};
+          add_gram_rows<P>(steps, both, sums[0], sums[1], sums[2]);
+        } else {
+          const GramRows one[] = {rows(false)};
+          add_gram_rows<P>(steps, one, sums[0], sums[1], sums[2]);
         }
         const int a = pairs_[static_cast<std::size_t>(q)].first * robot_n, b = pairs_[static_cast<std::size_t>(q)].second * robot_n;
-        const auto add_pair = [&](Block& block, const Eigen::Matrix<double, P * P, Eigen::Dynamic>& sums, Eigen::Index t) {
-          const Eigen::Map<const Outer> sum(sums.col(first + t).data());
+        const auto add_pair = [&](Block& block, const Eigen::Matrix<double, P * P, Eigen::Dynamic>& totals, Eigen::Index t) {
+          const Eigen::Map<const Outer> sum(totals.col(first + t).data());
           block.template block<P, P>(a, a) += sum;
           block.template block<P, P>(b, b) += sum;
           block.template block<P, P>(a, b) -= sum;

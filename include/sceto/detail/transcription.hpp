@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 
 #include <sceto/detail/condensed_block_tridiagonal.hpp>
+#include <sceto/detail/gram_rows.hpp>
 #include <sceto/detail/lower_cross_product.hpp>
 #include <sceto/detail/symmetric_spectrum.hpp>
 #include <sceto/metric.hpp>
@@ -46,6 +47,7 @@ class TranscribedProblem {
   using Metric = ErgodicMetric<Basis>;
   using Block = Eigen::Matrix<double, block, block>;
   using Position = Eigen::Matrix<double, P, 1>;
+  using Outer = Eigen::Matrix<double, P, P>;
   using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
   // With newton_curvature, evaluate() also keeps the obstacle Hessians that newton_direction()
@@ -701,7 +703,6 @@ class TranscribedProblem {
     });
   }
 
-  using Outer = Eigen::Matrix<double, P, P>;
   // out += G^T y, by kind of row as add_inequality_gram() goes: a row's term at p_{t+1} is
   // carried to the next step, so that each position is written once per obstacle or pair. Rows
   // with a zero multiplier (inactive ones, without the slack barrier) add nothing.
@@ -757,25 +758,6 @@ class TranscribedProblem {
     });
   }
 
-  // The rows of one obstacle and kind over the horizon, with the terms a = now_scale now_t at
-  // p_t and b = next_t at p_{t+1} (P-vectors, one per step): w a a^T, w b b^T and w b a^T into
-  // step t's column-major P x P sums. Their stride-P reads and writes vectorise as one loop,
-  // once the compiler is told (__restrict, which GCC, Clang and MSVC take) that none overlap.
-  static void add_gram_rows(Eigen::Index steps, const double* __restrict weight, const double* __restrict now,
-                            const double* __restrict next, double now_scale, double* __restrict now_sum,
-                            double* __restrict next_sum, double* __restrict across_sum) {
-    for (Eigen::Index t = 0; t < steps; ++t) {
-      const double w = weight[t], w_now = now_scale * now_scale * w, w_across = now_scale * w;
-      for (int j = 0; j < P; ++j) {
-        for (int i = 0; i < P; ++i) {
-          now_sum[t * P * P + j * P + i] += w_now * now[t * P + i] * now[t * P + j];
-          next_sum[t * P * P + j * P + i] += w * next[t * P + i] * next[t * P + j];
-          across_sum[t * P * P + j * P + i] += w_across * next[t * P + i] * now[t * P + j];
-        }
-      }
-    }
-  }
-
   // G^T diag(w) G into the banded matrix, by kind of row: each kind's terms sit at known
   // positions of known blocks, so the outer products go straight to their blocks (only the
   // lower sub-diagonal ones are stored).
@@ -787,11 +769,11 @@ class TranscribedProblem {
         matrix_.diagonal[t](n + bound.index, n + bound.index) += w[bound_row(t, i)] * bound.sign * bound.sign;
       }
     }
-    // Each obstacle's rows over the whole horizon in one loop over t (add_gram_rows), and the
-    // sums over a robot's obstacles to the banded matrix in one pass. A row of step t with the
-    // terms a at p_t and b at p_{t+1} adds w a a^T to block (t, t), w b b^T to (t + 1, t + 1)
-    // and w b a^T to the stored (t + 1, t); gram_now_, gram_next_ and gram_across_ hold their
-    // sums per robot and step.
+    // Each obstacle's rows, its condition's and its segments', over the whole horizon in one
+    // loop (add_gram_rows), and the sums over a robot's obstacles to the banded matrix in one
+    // pass. A row of step t with the terms a at p_t and b at p_{t+1} adds w a a^T to block
+    // (t, t), w b b^T to (t + 1, t + 1) and w b a^T to the stored (t + 1, t); gram_now_,
+    // gram_next_ and gram_across_ hold their sums per robot and step.
     if (barriers_ > 0 && barrier_rows_ + segment_rows_ > 0) {
       const double keep = problem_.safety() == SafetyConstraint::dcbf ? 1.0 - problem_.dcbf().gamma() : 0.0;
       const Eigen::Index steps = T - 1;
@@ -800,18 +782,23 @@ class TranscribedProblem {
       gram_across_.leftCols(robots * steps).setZero();
       for (int k = 0; k < barriers_; ++k) {
         const Eigen::Index first = static_cast<Eigen::Index>(k / obstacles_) * steps;
-        const auto add = [&](const double* weight, const double* now, const double* next, double now_scale) {
-          add_gram_rows(steps, weight, now, next, now_scale, gram_now_.col(first).data(), gram_next_.col(first).data(),
-                        gram_across_.col(first).data());
-        };
-        if (barrier_rows_ > 0) {
-          // a = (1 - gamma) dh(p_t), b = -dh(p_{t+1}): the product across is negative.
+        // The condition's a = (1 - gamma) dh(p_t), b = -dh(p_{t+1}): the product across is
+        // negative.
+        const auto condition = [&] {
           const double* gradients = barrier_gradients_.col(static_cast<Eigen::Index>(k) * T).data();
-          add(w.data() + barrier_row(k, 0), gradients, gradients + P, -keep);
-        }
-        if (segment_rows_ > 0) {
+          return GramRows{w.data() + barrier_row(k, 0), gradients, gradients + P, -keep};
+        };
+        const auto segment = [&] {
           const Eigen::Index column = obstacle_column(k, 0);
-          add(w.data() + segment_row(k, 0), segment_from_.col(column).data(), segment_to_.col(column).data(), 1.0);
+          return GramRows{w.data() + segment_row(k, 0), segment_from_.col(column).data(), segment_to_.col(column).data(), 1.0};
+        };
+        double* sums[] = {gram_now_.col(first).data(), gram_next_.col(first).data(), gram_across_.col(first).data()};
+        if (barrier_rows_ > 0 && segment_rows_ > 0) {
+          const GramRows both[] = {condition(), segment()};
+          add_gram_rows<P>(steps, both, sums[0], sums[1], sums[2]);
+        } else {
+          const GramRows one[] = {barrier_rows_ > 0 ? condition() : segment()};
+          add_gram_rows<P>(steps, one, sums[0], sums[1], sums[2]);
         }
       }
       for (int r = 0; r < robots; ++r) {
@@ -834,14 +821,21 @@ class TranscribedProblem {
       gram_across_.rightCols(pairs * steps).setZero();
       for (int q = 0; q < pairs; ++q) {
         const Eigen::Index first = pair_first + q * steps;
-        for (int kind = 0; kind < (separation_segment_rows_ > 0 ? 2 : 1); ++kind) {
-          const Eigen::Index column = pair_column(q, 0, kind == 1);
-          add_gram_rows(steps, w.data() + separation_row(column), pair_now_.col(column).data(), pair_next_.col(column).data(),
-                        1.0, gram_now_.col(first).data(), gram_next_.col(first).data(), gram_across_.col(first).data());
+        const auto rows = [&](bool segment) {
+          const Eigen::Index column = pair_column(q, 0, segment);
+          return GramRows{w.data() + separation_row(column), pair_now_.col(column).data(), pair_next_.col(column).data(), 1.0};
+        };
+        double* sums[] = {gram_now_.col(first).data(), gram_next_.col(first).data(), gram_across_.col(first).data()};
+        if (separation_segment_rows_ > 0) {
+          const GramRows both[] = {rows(false), rows(true)};
+          add_gram_rows<P>(steps, both, sums[0], sums[1], sums[2]);
+        } else {
+          const GramRows one[] = {rows(false)};
+          add_gram_rows<P>(steps, one, sums[0], sums[1], sums[2]);
         }
         const int a = pairs_[static_cast<std::size_t>(q)].first * robot_n, b = pairs_[static_cast<std::size_t>(q)].second * robot_n;
-        const auto add_pair = [&](Block& block, const Eigen::Matrix<double, P * P, Eigen::Dynamic>& sums, Eigen::Index t) {
-          const Eigen::Map<const Outer> sum(sums.col(first + t).data());
+        const auto add_pair = [&](Block& block, const Eigen::Matrix<double, P * P, Eigen::Dynamic>& totals, Eigen::Index t) {
+          const Eigen::Map<const Outer> sum(totals.col(first + t).data());
           block.template block<P, P>(a, a) += sum;
           block.template block<P, P>(b, b) += sum;
           block.template block<P, P>(a, b) -= sum;
