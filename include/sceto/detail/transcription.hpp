@@ -878,18 +878,21 @@ class TranscribedProblem {
       }
     }
     if (barrier_rows_ > 0) {
-      const double keep = 1.0 - problem_.dcbf().gamma();
-      const bool dcbf = problem_.safety() == SafetyConstraint::dcbf;
+      const double keep = problem_.safety() == SafetyConstraint::dcbf ? 1.0 - problem_.dcbf().gamma() : 0.0;
+      constexpr int entries = P * P, stride = robots * P * P;
       for (int k = 0; k < barriers_; ++k) {
-        const int r = k / obstacles_;
-        for (int t = 0; t < T; ++t) {
-          // The coefficient of h(x_t) in sum_j y_j g_j.
-          double weight = 0.0;
-          if (dcbf && t + 1 < T) weight += keep * y_in[barrier_row(k, t)];
-          if (t > 0) weight -= y_in[barrier_row(k, t - 1)];
-          if (weight == 0.0) continue;
-          curvature_.col(sample(t, r)) += weight * barrier_hessians_.col(k * T + t);
+        // The coefficient of h(x_t) in sum_j y_j g_j is (1 - gamma) y_t - y_{t-1} (DCBF) or
+        // -y_{t-1} (distance), with no y_{-1} or y_{T-1}. Over whole runs of steps, through
+        // pointers that do not overlap, the loop vectorises across steps.
+        const double* __restrict y = y_in.data() + barrier_row(k, 0);
+        const double* __restrict hessians = barrier_hessians_.col(static_cast<Eigen::Index>(k) * T).data();
+        double* __restrict curvature = curvature_.col(k / obstacles_).data();  // sample (t, r) at t robots + r
+        for (int e = 0; e < entries; ++e) curvature[e] += keep * y[0] * hessians[e];
+        for (int t = 1; t + 1 < T; ++t) {
+          const double weight = keep * y[t] - y[t - 1];
+          for (int e = 0; e < entries; ++e) curvature[t * stride + e] += weight * hessians[t * entries + e];
         }
+        for (int e = 0; e < entries; ++e) curvature[(T - 1) * stride + e] -= y[T - 2] * hessians[(T - 1) * entries + e];
       }
     }
     projection_changes_ = false;
