@@ -703,9 +703,9 @@ class TranscribedProblem {
     });
   }
 
-  // out += G^T y, by kind of row as add_inequality_gram() goes: a row's term at p_{t+1} is
-  // carried to the next step, so that each position is written once per obstacle or pair. Rows
-  // with a zero multiplier (inactive ones, without the slack barrier) add nothing.
+  // out += G^T y, by kind of row: a row's term at p_{t+1} is carried to the next step, so that
+  // each position is written once per obstacle or pair. Rows with a zero multiplier (inactive
+  // ones, without the slack barrier) add nothing.
   void add_inequality_jacobian_transpose(const Eigen::VectorXd& y, Eigen::VectorXd& out) const {
     const int T = horizon_;
     for (int t = 0; t + 1 < T; ++t) {
