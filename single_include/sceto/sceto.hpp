@@ -4470,7 +4470,7 @@ struct GramRows {
 
 // Whether add_gram_rows() vectorises across steps, entry by entry of the P x P products, or
 // within each step's products. Across steps needs stride-P loads, which AVX and AVX-512 take in
-// a few shuffles (the lab's Gram 1.9 -> 1.2 ms per plan with AVX2, 3.0 -> 0.7 ms with
+// a few shuffles (the lab's Gram 3.1 -> 1.3 ms per plan with AVX2, 3.0 -> 0.7 ms with
 // AVX-512); with SSE2's two doubles, a step's 2 x 2 products fill the vectors as they are
 // (1.2 against 1.9 ms).
 #if defined(EIGEN_VECTORIZE_AVX)
