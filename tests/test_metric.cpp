@@ -249,6 +249,7 @@ long allocations_in_cached_operations(int samples) {
   typename Metric::Positions gradient(V, samples), transposed(V, samples);
   typename Metric::CoefficientJacobian jacobian(Basis::num_modes, V * samples);
   typename Metric::Coefficients applied;
+  Eigen::MatrixXd hessians = Eigen::MatrixXd::Zero(V * V, samples);
   const typename Metric::Coefficients y = Metric::Coefficients::Ones();
   return sceto_test::heap_allocations([&] {
     for (int repeat = 0; repeat < 3; ++repeat) {
@@ -256,6 +257,7 @@ long allocations_in_cached_operations(int samples) {
       metric.apply_jacobian(cache, gradient, applied);
       metric.apply_jacobian_transpose(cache, y, transposed);
       metric.coefficient_jacobian(cache, jacobian);
+      metric.add_sample_hessians(cache, y, hessians);
       metric.value(x);
     }
   });

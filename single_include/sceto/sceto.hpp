@@ -981,35 +981,28 @@ class ErgodicMetric {
   // Second derivatives: column t of out (dim * dim rows, column-major dim x dim) receives
   // sum_k y_k d^2 c_k / dx_t^2. Each c_k is a mean over samples, so its Hessian is block
   // diagonal; with y = 2 Lambda r this is the part of the Hessian of E that Gauss-Newton drops.
+  // Every entry is a contraction of the tables like the gradient's, one matrix product each.
   template <class Derived>
   void add_sample_hessians(Cache& cache, const Coefficients& y, const Eigen::MatrixBase<Derived>& out) const {
     check_cache(cache, out.rows(), dim * dim, out.cols(), cache.samples(), "add_sample_hessians");
     auto& hessians = const_cast<Eigen::MatrixBase<Derived>&>(out).derived();
     constexpr double pi = 3.141592653589793238462643383279502884;
     const Coefficients scaled = scaled_by_normalizers(cache, y);
-    typename Basis::AxisValues factors;
-    Coefficients product;
-    for (Eigen::Index t = 0; t < cache.samples(); ++t) {
-      for (int a = 0; a < dim; ++a) {
-        for (int b = a; b < dim; ++b) {
-          for (int i = 0; i < dim; ++i) {
-            if (i == a && i == b) {
-              // d^2/dx^2 cos(k pi w) = -(k pi / L)^2 cos(k pi w).
-              for (int k = 0; k < modes_per_axis; ++k) {
-                const double rate = k * pi * workspace_.inverse_extent()[i];
-                factors(k, i) = -rate * rate * cache.cosines_[i](t, k);
-              }
-            } else if (i == a || i == b) {
-              factors.col(i) = cache.derivatives_[i].row(t).transpose();
-            } else {
-              factors.col(i) = cache.cosines_[i].row(t).transpose();
-            }
-          }
-          Basis::separable_product(factors, product);
-          const double value = scaled.dot(product);
-          hessians(a + dim * b, t) += value;
-          if (a != b) hessians(b + dim * a, t) += value;
-        }
+    Coefficients curved;
+    for (int a = 0; a < dim; ++a) {
+      // d^2/dx_a^2 cos(k pi w_a) = -(k pi / L_a)^2 cos(k pi w_a): the cosine tables serve, with
+      // each weight scaled by its mode's factor on axis a.
+      int stride = 1;
+      for (int i = 0; i < a; ++i) stride *= modes_per_axis;
+      for (int m = 0; m < num_modes; ++m) {
+        const double rate = ((m / stride) % modes_per_axis) * pi * workspace_.inverse_extent()[a];
+        curved[m] = -rate * rate * scaled[m];
+      }
+      hessians.row(a + dim * a) += contract_tables(cache, curved, -1, -1).transpose();
+      for (int b = a + 1; b < dim; ++b) {
+        const Eigen::VectorXd& mixed = contract_tables(cache, scaled, a, b);
+        hessians.row(a + dim * b) += mixed.transpose();
+        hessians.row(b + dim * a) += mixed.transpose();
       }
     }
   }
@@ -1104,23 +1097,27 @@ class ErgodicMetric {
 
   void coefficient_jacobian_checked(Cache& cache, Eigen::Ref<CoefficientJacobian> jacobian) const {
     const Eigen::Index samples = cache.samples();
+    const Coefficients scale = basis_.inverse_normalizers() / static_cast<double>(samples);
     if constexpr (dim == 1) {
-      jacobian = cache.derivatives_[0].transpose();
+      jacobian = scale.asDiagonal() * cache.derivatives_[0].transpose();
     } else {
       // Column (t, a) is the outer product of sample t's leading row (axis 0) and trailing row
-      // (axes 1..V-1), with the derivative table on axis a.
+      // (axes 1..V-1), with the derivative table on axis a, scaled mode by mode as it is
+      // written: the Jacobian is the largest array a solver step builds, and one pass over it
+      // is cheaper than two.
+      const Eigen::Map<const Eigen::Matrix<double, modes_per_axis, trailing_modes>> mode_scale(scale.data());
       for (int a = 0; a < dim; ++a) {
         const auto& leading = a == 0 ? cache.derivatives_[0] : cache.cosines_[0];
         const auto& trailing = a == 0 ? cache.trailing_product() : varied_product(cache, a);
         for (Eigen::Index t = 0; t < samples; ++t) {
           Eigen::Map<Eigen::Matrix<double, modes_per_axis, trailing_modes>> column(
               jacobian.col(dim * t + a).data());
-          column.noalias() = leading.row(t).transpose() * trailing.row(t);
+          for (int j = 0; j < trailing_modes; ++j) {
+            column.col(j) = mode_scale.col(j).cwiseProduct(leading.row(t).transpose()) * trailing(t, j);
+          }
         }
       }
     }
-    const Coefficients scale = basis_.inverse_normalizers() / static_cast<double>(samples);
-    jacobian = scale.asDiagonal() * jacobian;
   }
 
   using AxisTable = typename Cache::AxisTable;
@@ -1133,6 +1130,29 @@ class ErgodicMetric {
     sum = a.col(0).cwiseProduct(b.col(0));
     for (Eigen::Index j = 1; j < a.cols(); ++j) sum += a.col(j).cwiseProduct(b.col(j));
     return sum;
+  }
+
+  // sum_k w_k prod_i table_i(t, k_i) for every sample t, table_i the derivative table on the
+  // axes a and b (-1 for none) and the cosine table on the others; returned in sample_sum_.
+  const Eigen::VectorXd& contract_tables(Cache& cache, const Coefficients& w, int a, int b) const {
+    const auto derived_on = [&](int i) { return i == a || i == b; };
+    if constexpr (dim == 1) {
+      cache.sample_sum_.noalias() = (derived_on(0) ? cache.derivatives_[0] : cache.cosines_[0]) * w;
+      return cache.sample_sum_;
+    } else {
+      const Eigen::Map<const Eigen::Matrix<double, modes_per_axis, trailing_modes>> weights(w.data());
+      const TrailingTable* trailing = &cache.trailing_product();
+      if constexpr (dim == 2) {
+        if (derived_on(1)) trailing = &cache.derivatives_[1];
+      } else {
+        if (a > 0 || b > 0) {
+          build_trailing_product(cache, cache.varied_, a > 0 ? a : -1, b > 0 ? b : -1);
+          trailing = &cache.varied_;
+        }
+      }
+      cache.leading_.noalias() = *trailing * weights.transpose();
+      return row_dots(derived_on(0) ? cache.derivatives_[0] : cache.cosines_[0], cache.leading_, cache.sample_sum_);
+    }
   }
 
   void check_samples(Eigen::Index rows, Eigen::Index cols, const char* where) const {
@@ -1176,11 +1196,12 @@ class ErgodicMetric {
     return y.cwiseProduct(basis_.inverse_normalizers()) / static_cast<double>(cache.samples());
   }
 
-  // Row-wise tensor product of the tables of axes 1..V-1, taking the derivative table on axis
-  // `derivative_axis` (or none for -1): column k_1 + K k_2 + ... holds prod_a table_a(t, k_a).
-  static void build_trailing_product(const Cache& cache, TrailingTable& product, int derivative_axis) {
+  // Row-wise tensor product of the tables of axes 1..V-1, taking the derivative table on the
+  // axes given (-1 for none): column k_1 + K k_2 + ... holds prod_a table_a(t, k_a).
+  static void build_trailing_product(const Cache& cache, TrailingTable& product, int derivative_axis,
+                                     int other_derivative_axis = -1) {
     const auto table = [&](int a) -> const AxisTable& {
-      return a == derivative_axis ? cache.derivatives_[a] : cache.cosines_[a];
+      return a == derivative_axis || a == other_derivative_axis ? cache.derivatives_[a] : cache.cosines_[a];
     };
     product.leftCols(modes_per_axis) = table(1);
     Eigen::Index filled = modes_per_axis;
