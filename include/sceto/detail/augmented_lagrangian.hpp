@@ -301,7 +301,8 @@ class AugmentedLagrangian {
     SolverReport report;
     rho_eq_.setConstant(initial_penalty);
     rho_in_.setConstant(initial_penalty);
-    model_activity_.setZero();
+    // The model's activity serves the active-set refinement alone, which runs without the barrier.
+    if (initial_barrier == 0.0) model_activity_.setZero();
     barrier_ = initial_barrier;
     double inner_tolerance = settings_.initial_inner_tolerance;
     double f = evaluate_augmented(z);
@@ -336,13 +337,13 @@ class AugmentedLagrangian {
           const bool weighted = y_in_[j] > 0.0 || model_activity_[j] > 0.0;
           w_in_[j] = weighted ? rho_in_[j] : 0.0;
         }
-        if (barrier_ > 0.0) w_in_ = barrier_weight_;
+        const Eigen::VectorXd& row_weights = barrier_ > 0.0 ? barrier_weight_ : w_in_;
         rhs_ = -lagrangian_gradient_;
         double delta = settings_.regularization;
-        bool factorised = nlp_.newton_direction(y_in_, rho_eq_, w_in_, delta, rhs_, direction_);
+        bool factorised = nlp_.newton_direction(y_in_, rho_eq_, row_weights, delta, rhs_, direction_);
         for (int attempt = 1; attempt < 12 && !factorised; ++attempt) {
           delta *= 10.0;
-          factorised = nlp_.newton_direction(y_in_, rho_eq_, w_in_, delta, rhs_, direction_);
+          factorised = nlp_.newton_direction(y_in_, rho_eq_, row_weights, delta, rhs_, direction_);
         }
         // A step that fails is counted and reported too, at the point it leaves unchanged.
         if (!factorised || !direction_.allFinite()) {
