@@ -51,7 +51,7 @@ if(SCETO_BUILD_SIMULATION)
   add_library(sceto_flight_simulation STATIC simulation/flight_simulator.cpp)
   target_include_directories(sceto_flight_simulation PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
   target_include_directories(sceto_flight_simulation SYSTEM PUBLIC "${SCETO_MUJOCO_INCLUDE_DIR}")
-  target_link_libraries(sceto_flight_simulation PUBLIC Eigen3::Eigen "${SCETO_MUJOCO_LIBRARY}" PRIVATE sceto_project_options)
+  target_link_libraries(sceto_flight_simulation PUBLIC sceto::sceto Eigen3::Eigen "${SCETO_MUJOCO_LIBRARY}" PRIVATE sceto_project_options)
 
   add_executable(sceto-monte-carlo sceto_monte_carlo.cpp)
   target_include_directories(sceto-monte-carlo PRIVATE "${sceto_generated_dir}")

@@ -6,7 +6,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
+#include <iterator>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -14,6 +16,7 @@
 #include <vector>
 
 #include <nlohmann/json.hpp>
+#include <sceto/detail/validation.hpp>
 
 namespace sceto_examples {
 
@@ -23,27 +26,102 @@ class InputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// Parses text as JSON. nlohmann reports the byte offset of the last character it read; the
-// line and column are counted here from that offset so that the message points into the file.
-inline nlohmann::json parse_json(const std::string& text) {
-  try {
-    return nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& error) {
-    const std::size_t offset = std::min<std::size_t>(error.byte, text.size());
-    int line = 1;
-    std::size_t line_start = 0;
-    for (std::size_t i = 0; i + 1 < offset; ++i) {
-      if (text[i] == '\n') {
-        ++line;
-        line_start = i + 1;
-      }
+namespace detail {
+
+// "line L, column C" of the 1-based character position offset in text, as nlohmann counts the
+// characters it has read.
+inline std::string text_position(const std::string& text, std::size_t offset) {
+  offset = std::min(offset, text.size());
+  int line = 1;
+  std::size_t line_start = 0;
+  for (std::size_t i = 0; i + 1 < offset; ++i) {
+    if (text[i] == '\n') {
+      ++line;
+      line_start = i + 1;
     }
-    const std::size_t column = offset > line_start ? offset - line_start : 1;
+  }
+  const std::size_t column = offset > line_start ? offset - line_start : 1;
+  return "line " + std::to_string(line) + ", column " + std::to_string(column);
+}
+
+// Walks the text for nlohmann's parser and counts the characters it has read, so that what the
+// parser reports without a position (a duplicate key, a number out of range) can be placed.
+class CountingIterator {
+ public:
+  using iterator_category = std::input_iterator_tag;
+  using value_type = char;
+  using difference_type = std::ptrdiff_t;
+  using pointer = const char*;
+  using reference = const char&;
+
+  CountingIterator(const char* position, std::size_t* read) : position_(position), read_(read) {}
+  reference operator*() const { return *position_; }
+  CountingIterator& operator++() {
+    ++position_;
+    ++*read_;
+    return *this;
+  }
+  CountingIterator operator++(int) {
+    CountingIterator before = *this;
+    ++*this;
+    return before;
+  }
+  bool operator==(const CountingIterator& other) const { return position_ == other.position_; }
+  bool operator!=(const CountingIterator& other) const { return position_ != other.position_; }
+
+ private:
+  const char* position_;
+  std::size_t* read_;
+};
+
+}  // namespace detail
+
+// Parses text as JSON, strictly: a key given twice in one object is an error (nlohmann would
+// keep the last silently), and so is a NUL character, at which nlohmann would stop reading and
+// ignore the rest. Every error names its line and column.
+inline nlohmann::json parse_json(const std::string& text) {
+  const std::size_t nul = text.find('\0');
+  if (nul != std::string::npos) {
+    throw InputError(detail::text_position(text, nul + 1) + ": a NUL character, which JSON text cannot hold");
+  }
+  std::size_t read = 0;
+  // The keys of each object being read, with the line and column where each ended.
+  std::vector<std::vector<std::pair<std::string, std::string>>> open_objects;
+  const auto check_keys = [&](int, nlohmann::json::parse_event_t event, nlohmann::json& parsed) {
+    if (event == nlohmann::json::parse_event_t::object_start) {
+      open_objects.emplace_back();
+    } else if (event == nlohmann::json::parse_event_t::object_end && !open_objects.empty()) {
+      open_objects.pop_back();
+    } else if (event == nlohmann::json::parse_event_t::key && !open_objects.empty()) {
+      const std::string key = parsed.get<std::string>();
+      const std::string where = detail::text_position(text, read);
+      for (const auto& [earlier, earlier_where] : open_objects.back()) {
+        if (earlier == key) {
+          throw InputError(where + ": the key '" + key + "' is given twice in one object (first at " + earlier_where + ")");
+        }
+      }
+      open_objects.back().emplace_back(key, where);
+    }
+    return true;
+  };
+  const detail::CountingIterator first(text.data(), &read), last(text.data() + text.size(), &read);
+  try {
+    return nlohmann::json::parse(first, last, check_keys);
+  } catch (const nlohmann::json::parse_error& error) {
     // nlohmann's own text starts with its exception id and position; keep only the description.
     std::string description = error.what();
     const std::size_t cut = description.find("syntax error");
     description = cut == std::string::npos ? description : description.substr(cut);
-    throw InputError("line " + std::to_string(line) + ", column " + std::to_string(column) + ": JSON " + description);
+    throw InputError(detail::text_position(text, error.byte) + ": JSON " + description);
+  } catch (const nlohmann::json::out_of_range& error) {
+    // A number too large for a double (406); the parser has read one character past it.
+    std::string description = error.what();
+    const std::size_t open = description.find('\''), close = description.rfind('\'');
+    if (open == std::string::npos || close <= open) throw InputError(detail::text_position(text, read) + ": " + description);
+    const std::string number = description.substr(open + 1, close - open - 1);
+    const std::size_t start = text.rfind(number, read > 0 ? read - 1 : 0);
+    throw InputError(detail::text_position(text, start == std::string::npos ? read : start + 1) + ": the number " +
+                     number + " is too large for a double");
   }
 }
 
@@ -102,12 +180,37 @@ class JsonValue {
   }
 
   long long integer() const {
+    // nlohmann keeps an integer literal beyond 64 bits as a double: whole, but out of range.
+    if (value_->is_number_float()) {
+      const double x = value_->get<double>();
+      if (std::isfinite(x) && std::floor(x) == x && std::abs(x) >= 0x1p63) {
+        fail("is out of range, got " + sceto::detail::format_number(x));
+      }
+    }
     if (!value_->is_number_integer()) fail("must be an integer, got " + type_name());
     if (value_->is_number_unsigned() &&
         value_->get<std::uint64_t>() > static_cast<std::uint64_t>(std::numeric_limits<long long>::max())) {
-      fail("is too large");
+      fail("is out of range, got " + std::to_string(value_->get<std::uint64_t>()));
     }
     return value_->get<long long>();
+  }
+
+  // An integer in [least, most]: a value outside, written as an integer or not, is named with
+  // the range.
+  long long integer_in(long long least, long long most) const {
+    const std::string range = "must lie in [" + std::to_string(least) + ", " + std::to_string(most) + "], got ";
+    if (value_->is_number_float()) {
+      const double x = value_->get<double>();
+      if (std::isfinite(x) && std::floor(x) == x && (x < static_cast<double>(least) || x > static_cast<double>(most))) {
+        fail(range + sceto::detail::format_number(x));
+      }
+    }
+    if (value_->is_number_unsigned() && value_->get<std::uint64_t>() > static_cast<std::uint64_t>(std::max(most, 0LL))) {
+      fail(range + std::to_string(value_->get<std::uint64_t>()));
+    }
+    const long long value = integer();
+    if (value < least || value > most) fail(range + std::to_string(value));
+    return value;
   }
 
   std::string string() const {

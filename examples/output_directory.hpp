@@ -1,55 +1,117 @@
 #pragma once
 
-// The directory a program writes its files into. Existing files are kept unless the user asks
-// to overwrite them, and that is checked for every file before any work starts, so that a
-// refused run leaves nothing half-written.
+// The directory a program writes its files into. Everything that would keep the files from
+// being written, or overwrite what the user has, is checked before any work starts, and the
+// files are then written all or none, so that neither a refused run nor a failed write leaves
+// anything half-written.
 
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <stdexcept>
 #include <string>
 #include <system_error>
+#include <utility>
 #include <vector>
 
 #include "json_reader.hpp"
 
 namespace sceto_examples {
 
-// Throws InputError when directory exists as something else than a directory, or when any of
-// the files exists and overwrite is false.
-inline void check_output_files(const std::filesystem::path& directory, const std::vector<std::string>& files,
-                               bool overwrite) {
+namespace detail {
+
+// Opens a new file for writing under path's name with the suffix ".partial" (then ".partial1",
+// ...), one that no file has yet, so that nothing there is overwritten; nullptr with errno set
+// when that fails.
+inline std::FILE* create_partial_file(const std::filesystem::path& path, std::filesystem::path& partial) {
+  for (int attempt = 0; attempt < 1000; ++attempt) {
+    partial = path;
+    partial += ".partial" + (attempt > 0 ? std::to_string(attempt) : std::string());
+    std::FILE* file = std::fopen(partial.string().c_str(), "wbx");
+    if (file != nullptr || errno != EEXIST) return file;
+  }
+  return nullptr;
+}
+
+}  // namespace detail
+
+// Prepares directory for files before the work that produces them. Throws InputError when the
+// path is empty or exists as something else than a directory; when any of the files exists and
+// overwrite is false (a symbolic link counts, even one to nothing: writing through it would
+// create its target); when any is a directory, even with overwrite; and when the directory
+// cannot be created or cannot take a new file, with the system's reason.
+inline void prepare_output_directory(const std::filesystem::path& directory, const std::vector<std::string>& files,
+                                     bool overwrite) {
+  namespace fs = std::filesystem;
+  if (directory.empty()) throw InputError("--out: the output directory's path is empty");
   std::error_code error;
-  if (std::filesystem::exists(directory, error) && !std::filesystem::is_directory(directory, error)) {
+  const fs::file_status status = fs::status(directory, error);
+  if (fs::exists(status) && !fs::is_directory(status)) {
     throw InputError(directory.string() + " exists and is not a directory");
   }
-  if (overwrite) return;
+  if (!fs::exists(status) && fs::is_symlink(fs::symlink_status(directory, error))) {
+    throw InputError(directory.string() + " is a symbolic link to nothing");
+  }
   std::vector<std::string> existing;
   for (const auto& file : files) {
-    const auto path = directory / file;
-    if (std::filesystem::exists(path, error)) existing.push_back(path.string());
+    const fs::path path = directory / file;
+    if (fs::is_directory(fs::status(path, error))) throw InputError(path.string() + " is a directory");
+    if (fs::symlink_status(path, error).type() != fs::file_type::not_found) existing.push_back(path.string());
   }
-  if (existing.empty()) return;
-  std::string list;
-  for (std::size_t i = 0; i < existing.size(); ++i) {
-    list += (i == 0 ? "" : i + 1 == existing.size() ? " and " : ", ") + existing[i];
+  if (!overwrite && !existing.empty()) {
+    std::string list;
+    for (std::size_t i = 0; i < existing.size(); ++i) {
+      list += (i == 0 ? "" : i + 1 == existing.size() ? " and " : ", ") + existing[i];
+    }
+    throw InputError(list + (existing.size() == 1 ? " already exists" : " already exist") +
+                     "; pass --force to overwrite, or choose another --out directory");
   }
-  throw InputError(list + (existing.size() == 1 ? " already exists" : " already exist") +
-                   "; pass --force to overwrite, or choose another --out directory");
+  fs::create_directories(directory, error);
+  if (error) throw InputError("cannot create " + directory.string() + ": " + error.message());
+  fs::path probe;
+  std::FILE* file = detail::create_partial_file(directory / ".write-check", probe);
+  if (file == nullptr) throw InputError("cannot write into " + directory.string() + ": " + std::strerror(errno));
+  std::fclose(file);
+  fs::remove(probe, error);
 }
 
-// Creates the directory and its parents; throws std::runtime_error when that fails.
-inline void create_output_directory(const std::filesystem::path& directory) {
-  std::error_code error;
-  std::filesystem::create_directories(directory, error);
-  if (error) throw std::runtime_error("cannot create " + directory.string() + ": " + error.message());
-}
-
-inline void write_text_file(const std::filesystem::path& path, const std::string& text) {
-  std::ofstream file(path, std::ios::binary | std::ios::trunc);
-  file << text;
-  file.close();
-  if (!file) throw std::runtime_error("cannot write " + path.string());
+// Writes each (name, text) into directory, all or none: every text goes to a new partial file
+// beside its name first, and only once all are complete are they renamed over their names, so
+// that a failed write (a full disk, a file size limit) leaves the directory as it was. Throws
+// std::runtime_error naming the file and the system's reason.
+inline void write_output_files(const std::filesystem::path& directory,
+                               const std::vector<std::pair<std::string, std::string>>& files) {
+  std::vector<std::filesystem::path> partials;
+  const auto discard_partials = [&partials]() {
+    std::error_code ignored;
+    for (const auto& partial : partials) std::filesystem::remove(partial, ignored);
+  };
+  for (const auto& [name, text] : files) {
+    const std::filesystem::path path = directory / name;
+    std::filesystem::path partial;
+    std::FILE* file = detail::create_partial_file(path, partial);
+    bool written = file != nullptr;
+    if (file != nullptr) {
+      partials.push_back(partial);
+      written = std::fwrite(text.data(), 1, text.size(), file) == text.size();
+      written = std::fclose(file) == 0 && written;
+    }
+    if (!written) {
+      const std::string reason = std::strerror(errno);
+      discard_partials();
+      throw std::runtime_error("cannot write " + path.string() + ": " + reason);
+    }
+  }
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    std::error_code error;
+    std::filesystem::rename(partials[i], directory / files[i].first, error);
+    if (error) {
+      partials.erase(partials.begin(), partials.begin() + static_cast<std::ptrdiff_t>(i));
+      discard_partials();
+      throw std::runtime_error("cannot write " + (directory / files[i].first).string() + ": " + error.message());
+    }
+  }
 }
 
 }  // namespace sceto_examples

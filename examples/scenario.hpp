@@ -113,21 +113,14 @@ inline const char* to_string(DynamicsKind dynamics) {
 // Throws InputError unless gamma lies in (0, 1], the range of the DCBF rate.
 inline void check_gamma(double gamma, const std::string& what) {
   if (!(std::isfinite(gamma) && gamma > 0.0 && gamma <= 1.0)) {
-    std::ostringstream text;
-    text.precision(17);
-    text << what << ": gamma must lie in (0, 1], got " << gamma;
-    throw InputError(text.str());
+    throw InputError(what + ": gamma must lie in (0, 1], got " + sceto::detail::format_number(gamma));
   }
 }
 
 namespace detail {
 
-inline std::string format(double value) {
-  std::ostringstream text;
-  text.precision(17);
-  text << value;
-  return text.str();
-}
+// As the user wrote it: the shortest text that reads back to the same double.
+inline std::string format(double value) { return sceto::detail::format_number(value); }
 
 inline Vec2 read_vec2(const JsonValue& value) {
   const auto entries = value.elements(2);
@@ -299,11 +292,7 @@ inline Scenario parse_scenario(const std::string& text) {
 
   if (root.has("horizon")) {
     const JsonValue horizon = root.at("horizon");
-    const long long steps = horizon.integer();
-    if (steps < 2 || steps > max_horizon) {
-      horizon.fail("must lie in [2, " + std::to_string(max_horizon) + "], got " + std::to_string(steps));
-    }
-    scenario.horizon = static_cast<int>(steps);
+    scenario.horizon = static_cast<int>(horizon.integer_in(2, max_horizon));
   }
   if (root.has("dt")) scenario.dt = detail::read_positive(root.at("dt"));
 

@@ -32,6 +32,7 @@
 #include "exit_codes.hpp"
 #include "flight_plan.hpp"
 #include "json_reader.hpp"
+#include "output_directory.hpp"
 #include "serial_port.hpp"
 
 namespace {
@@ -76,11 +77,11 @@ std::vector<std::uint8_t> read_file(const std::string& path) {
   return bytes;
 }
 
+// Whole or not at all (write_output_files), so that a failed write keeps what was there.
 void write_file(const std::string& path, const std::vector<std::uint8_t>& bytes) {
-  std::ofstream file(path, std::ios::binary | std::ios::trunc);
-  file.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-  file.close();
-  if (!file) throw std::runtime_error("cannot write " + path);
+  const std::filesystem::path file(path);
+  const std::filesystem::path directory = file.has_parent_path() ? file.parent_path() : std::filesystem::path(".");
+  sceto_examples::write_output_files(directory, {{file.filename().string(), std::string(bytes.begin(), bytes.end())}});
 }
 
 struct Options {
@@ -194,8 +195,10 @@ int main(int argc, char** argv) {
     return exit_bad_input;
   }
   const bool dry_run = dry_run_option->count() > 0;
+  // A symbolic link counts, even one to nothing: writing through it would create its target.
   std::error_code exists_error;
-  if (dry_run && !options.force && std::filesystem::exists(options.dry_run, exists_error)) {
+  if (dry_run && !options.force &&
+      std::filesystem::symlink_status(options.dry_run, exists_error).type() != std::filesystem::file_type::not_found) {
     std::fprintf(stderr, "sceto-crazyflie: %s already exists; pass --force to overwrite it\n", options.dry_run.c_str());
     return exit_bad_input;
   }

@@ -82,7 +82,7 @@ int main(int argc, char** argv) {
     return exit_bad_input;
   }
   try {
-    sceto_examples::check_output_files(out, {"gamma_sweep.csv", "gamma_sweep.svg", "gamma_metric.svg"}, force);
+    sceto_examples::prepare_output_directory(out, {"gamma_sweep.csv", "gamma_sweep.svg", "gamma_metric.svg"}, force);
   } catch (const std::exception& error) {
     std::fprintf(stderr, "sceto-gamma-sweep: %s\n", error.what());
     return exit_bad_input;
@@ -111,12 +111,10 @@ int main(int argc, char** argv) {
     all_good = all_good && outcome.converged() && outcome.certified();
   }
   try {
-    sceto_examples::create_output_directory(out);
-    sceto_examples::write_text_file(out / "gamma_sweep.csv", sweep_csv(rows));
-    sceto_examples::write_text_file(out / "gamma_sweep.svg",
-                                    sceto_examples::sweep_trajectories_figure(scenario, trajectories));
-    sceto_examples::write_text_file(out / "gamma_metric.svg",
-                                    sceto_examples::sweep_metric_figure(metrics, "SC-ETO gamma ablation"));
+    sceto_examples::write_output_files(
+        out, {{"gamma_sweep.csv", sweep_csv(rows)},
+              {"gamma_sweep.svg", sceto_examples::sweep_trajectories_figure(scenario, trajectories)},
+              {"gamma_metric.svg", sceto_examples::sweep_metric_figure(metrics, "SC-ETO gamma ablation")}});
   } catch (const std::exception& error) {
     std::fprintf(stderr, "sceto-gamma-sweep: %s\n", error.what());
     return exit_write_failure;

@@ -164,7 +164,7 @@ int main(int argc, char** argv) {
                                                                   lab.obstacles, sceto_examples::CrazyflieParameters{},
                                                                   flight);
     pairs = sceto_examples::random_start_goal_pairs(lab, trials, seed);
-    sceto_examples::check_output_files(out, files, force);
+    sceto_examples::prepare_output_directory(out, files, force);
   } catch (const std::exception& error) {
     std::fprintf(stderr, "sceto-monte-carlo: %s\n", error.what());
     return exit_bad_input;
@@ -203,11 +203,10 @@ int main(int argc, char** argv) {
   settings.workspace_constraint = workspace_constraint;
   settings.wall_time_s = elapsed();
   try {
-    sceto_examples::create_output_directory(out);
-    sceto_examples::write_text_file(out / "results.csv", sceto_examples::results_csv(records));
-    sceto_examples::write_text_file(out / "summary.json", sceto_examples::summary_json(records, settings));
-    sceto_examples::write_text_file(out / "table.md", sceto_examples::table_markdown(records, settings));
-    sceto_examples::write_text_file(out / "flights.svg", sceto_examples::flights_figure(lab, records));
+    sceto_examples::write_output_files(out, {{"results.csv", sceto_examples::results_csv(records)},
+                                             {"summary.json", sceto_examples::summary_json(records, settings)},
+                                             {"table.md", sceto_examples::table_markdown(records, settings)},
+                                             {"flights.svg", sceto_examples::flights_figure(lab, records)}});
   } catch (const std::exception& error) {
     std::fprintf(stderr, "sceto-monte-carlo: %s\n", error.what());
     return exit_write_failure;

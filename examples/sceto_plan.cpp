@@ -78,7 +78,7 @@ int main(int argc, char** argv) {
   Options options;
   CLI::App app{"Plans an ergodic exploration path with discrete-time control barrier functions (SC-ETO),\n"
                "certifies it, and writes plan.csv, summary.json, plan.svg and convergence.csv."};
-  app.add_option("--scenario", options.scenario_path,
+  auto* scenario_option = app.add_option("--scenario", options.scenario_path,
                  "Scenario JSON file (docs/scenario-format.md); default: the paper's cluttered lab, built in");
   auto* gamma_option = app.add_option("--gamma", options.gamma, "DCBF rate gamma in (0, 1], overrides the scenario's");
   app.add_option("--method", options.method, "sc-eto (DCBF) or eto (distance constraints), overrides the scenario's")
@@ -97,6 +97,11 @@ int main(int argc, char** argv) {
     return exit_bad_input;
   }
   options.gamma_given = gamma_option->count() > 0;
+  // An empty path (an unset shell variable, say) is a mistake, not a request for the built-in lab.
+  if (scenario_option->count() > 0 && options.scenario_path.empty()) {
+    std::fprintf(stderr, "sceto-plan: --scenario: the path is empty (see --help)\n");
+    return exit_bad_input;
+  }
 
   const bool built_in = options.scenario_path.empty();
   const std::string scenario_name = built_in ? "cluttered_lab.json (built in)" : options.scenario_path;
@@ -126,7 +131,7 @@ int main(int argc, char** argv) {
   }
 
   try {
-    sceto_examples::check_output_files(out, {std::begin(output_files), std::end(output_files)}, options.force);
+    sceto_examples::prepare_output_directory(out, {std::begin(output_files), std::end(output_files)}, options.force);
   } catch (const std::exception& error) {
     std::fprintf(stderr, "sceto-plan: %s\n", error.what());
     return exit_bad_input;
@@ -158,13 +163,12 @@ int main(int argc, char** argv) {
   facts.status = sceto::to_string(outcome.report.status);
   facts.certified = outcome.certified();
   try {
-    sceto_examples::create_output_directory(out);
-    sceto_examples::write_text_file(out / "plan.csv", sceto_examples::plan_csv(outcome, scenario.dt));
-    sceto_examples::write_text_file(out / "summary.json", sceto_examples::summary_json(request, outcome));
-    sceto_examples::write_text_file(out / "convergence.csv", sceto_examples::convergence_csv(outcome));
-    sceto_examples::write_text_file(out / "plan.svg", outcome.robots > 1
-                                                          ? sceto_examples::team_plan_figure(scenario, outcome, facts)
-                                                          : sceto_examples::plan_figure(scenario, outcome.positions(), facts));
+    sceto_examples::write_output_files(
+        out, {{"plan.csv", sceto_examples::plan_csv(outcome, scenario.dt)},
+              {"summary.json", sceto_examples::summary_json(request, outcome)},
+              {"convergence.csv", sceto_examples::convergence_csv(outcome)},
+              {"plan.svg", outcome.robots > 1 ? sceto_examples::team_plan_figure(scenario, outcome, facts)
+                                              : sceto_examples::plan_figure(scenario, outcome.positions(), facts)}});
   } catch (const std::exception& error) {
     std::fprintf(stderr, "sceto-plan: %s\n", error.what());
     return exit_write_failure;

@@ -6,6 +6,11 @@
                 formed XML)
   bad-input     the program exits with 2, prints one message matching a pattern on stderr,
                 and writes nothing (files that existed before are left byte for byte)
+                (--existing-link: a symbolic link to nothing there counts as a file; --out-under-file:
+                --out names a directory inside a regular file)
+  write-failure with a file size limit the program cannot write its files: it exits with 1,
+                names the file and the reason, and leaves the files that were there (given with
+                --existing, overwritten by --force) byte for byte, with no partial files beside them
   no-overwrite  a second run into the same directory without --force exits with 2 and leaves
                 the first run's files byte for byte; with --force it writes them again
   quickstart    scripts/quickstart.sh (given as --program) builds sceto-plan for the paper's
@@ -18,7 +23,7 @@
                 (second-order solver); summary.json records the options the study was given
 
 Each check works in its own fresh directory, --work-dir, passing its out/ subdirectory to the
-program as --out. Arguments after -- go to the program.
+program as --out. Arguments after -- go to the program; an argument <empty> stands for "".
 """
 
 import argparse
@@ -28,7 +33,9 @@ import json
 import math
 import os
 import re
+import resource
 import shutil
+import signal
 import subprocess
 import sys
 import xml.etree.ElementTree as ElementTree
@@ -41,10 +48,10 @@ def fail(message):
     sys.exit(1)
 
 
-def run(program, arguments, out_dir):
+def run(program, arguments, out_dir, preexec_fn=None):
     command = [program] + arguments + ["--out", out_dir]
-    print("running: " + " ".join(command))
-    result = subprocess.run(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    print("running: " + " ".join(repr(word) if not word else word for word in command))
+    result = subprocess.run(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=preexec_fn)
     print("exit code: %d" % result.returncode)
     print("stdout:\n" + result.stdout)
     print("stderr:\n" + result.stderr)
@@ -60,7 +67,11 @@ def fresh_directory(path):
 def checksums(directory):
     sums = {}
     for name in sorted(os.listdir(directory)):
-        with open(os.path.join(directory, name), "rb") as file:
+        path = os.path.join(directory, name)
+        if os.path.islink(path):
+            sums[name] = "link to " + os.readlink(path)
+            continue
+        with open(path, "rb") as file:
             sums[name] = hashlib.sha256(file.read()).hexdigest()
     return sums
 
@@ -251,23 +262,67 @@ def command_team_plan(options):
         fail("plan.svg does not mark the closest approaches and the verdict")
 
 
+def existing_files(out_dir, names):
+    os.makedirs(out_dir, exist_ok=True)
+    for name in names or ():
+        with open(os.path.join(out_dir, name), "w") as file:
+            file.write("written before the run\n")
+
+
+def one_message(result, pattern):
+    lines = result.stderr.strip().splitlines()
+    if len(lines) != 1:
+        fail("expected one line on stderr, got %d" % len(lines))
+    if not re.search(pattern, lines[0]):
+        fail("stderr does not match %r" % pattern)
+
+
 def command_bad_input(options):
     out_dir = fresh_directory(options.work_dir)
+    if options.out_under_file:
+        blocker = os.path.join(options.work_dir, "a_file")
+        with open(blocker, "w") as file:
+            file.write("a regular file\n")
+        out_dir = os.path.join(blocker, "out")
     if options.existing:
-        os.makedirs(out_dir)
-        for name in options.existing:
-            with open(os.path.join(out_dir, name), "w") as file:
-                file.write("written before the run\n")
+        existing_files(out_dir, options.existing)
+    link_targets = []
+    for name in options.existing_link or ():
+        os.makedirs(out_dir, exist_ok=True)
+        target = os.path.join(options.work_dir, name + ".link_target")
+        os.symlink(target, os.path.join(out_dir, name))
+        link_targets.append(target)
     before = checksums(out_dir) if os.path.isdir(out_dir) else None
     result = run(options.program, options.arguments, out_dir)
     if result.returncode != 2:
         fail("exit code %d, expected 2" % result.returncode)
-    lines = result.stderr.strip().splitlines()
-    if len(lines) != 1:
-        fail("expected one line on stderr, got %d" % len(lines))
-    if not re.search(options.expect, lines[0]):
-        fail("stderr does not match %r" % options.expect)
+    one_message(result, options.expect)
     after = checksums(out_dir) if os.path.isdir(out_dir) else None
+    if after != before:
+        fail("the output directory changed: %s -> %s" % (before, after))
+    for target in link_targets:
+        if os.path.lexists(target):
+            fail("the run wrote through a symbolic link to %s" % target)
+
+
+def limit_file_size(limit):
+    def apply():
+        # Ignored, SIGXFSZ lets the write fail with EFBIG instead of ending the program.
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+        resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
+    return apply
+
+
+def command_write_failure(options):
+    out_dir = fresh_directory(options.work_dir)
+    existing_files(out_dir, options.existing)
+    before = checksums(out_dir)
+    result = run(options.program, options.arguments, out_dir, preexec_fn=limit_file_size(options.file_size_limit))
+    if result.returncode != 1:
+        fail("exit code %d, expected 1 (a file could not be written)" % result.returncode)
+    if not re.search(options.expect, result.stderr):
+        fail("stderr does not match %r" % options.expect)
+    after = checksums(out_dir)
     if after != before:
         fail("the output directory changed: %s -> %s" % (before, after))
 
@@ -393,7 +448,8 @@ def command_monte_carlo(options):
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("check", choices=("plan", "team-plan", "bad-input", "no-overwrite", "quickstart", "monte-carlo"))
+    parser.add_argument("check", choices=("plan", "team-plan", "bad-input", "write-failure", "no-overwrite", "quickstart",
+                                          "monte-carlo"))
     parser.add_argument("--program", required=True)
     parser.add_argument("--work-dir", required=True)
     parser.add_argument("--rows", type=int, help="plan, team-plan: samples expected in plan.csv (per robot)")
@@ -405,14 +461,18 @@ def main():
                         help="plan: some sample must lie outside this box by more than 1e-6 of its extent")
     parser.add_argument("--trials", type=int, help="monte-carlo: the number of trials asked for")
     parser.add_argument("--expect", help="bad-input, quickstart: a pattern the message must match")
-    parser.add_argument("--existing", action="append", help="bad-input: a file to create in out/ beforehand")
+    parser.add_argument("--existing", action="append", help="bad-input, write-failure: a file to create in out/ beforehand")
+    parser.add_argument("--existing-link", action="append", help="bad-input: a symbolic link to nothing to create in out/")
+    parser.add_argument("--out-under-file", action="store_true", help="bad-input: --out names a directory inside a file")
+    parser.add_argument("--file-size-limit", type=int, default=4096, help="write-failure: the largest file in bytes")
     # argparse cannot take a second positional list after --, so the program's arguments are split off here.
     argv = sys.argv[1:]
     split = argv.index("--") if "--" in argv else len(argv)
     options = parser.parse_args(argv[:split])
-    options.arguments = argv[split + 1:]
-    commands = {"plan": command_plan, "team-plan": command_team_plan, "bad-input": command_bad_input, "no-overwrite": command_no_overwrite, "quickstart": command_quickstart,
-                "monte-carlo": command_monte_carlo}
+    options.arguments = ["" if word == "<empty>" else word for word in argv[split + 1:]]
+    commands = {"plan": command_plan, "team-plan": command_team_plan, "bad-input": command_bad_input,
+                "write-failure": command_write_failure, "no-overwrite": command_no_overwrite,
+                "quickstart": command_quickstart, "monte-carlo": command_monte_carlo}
     commands[options.check](options)
     print("PASS")
 

@@ -58,6 +58,12 @@ function(sceto_cli_bad_input case pattern scenario)
 endfunction()
 sceto_cli_bad_input(missing_file "no_such_file\\.json: cannot open the file" no_such_file.json)
 sceto_cli_bad_input(syntax_error "syntax_error\\.json: line 9, column 10: JSON syntax error" syntax_error.json)
+sceto_cli_bad_input(duplicate_key
+  "duplicate_key\\.json: line 9, column [0-9]+: the key 'gamma' is given twice in one object \\(first at line 9, column [0-9]+\\)"
+  duplicate_key.json)
+sceto_cli_bad_input(number_overflow "number_overflow\\.json: line 7, column 104: the number 6e400 is too large for a double"
+  number_overflow.json)
+sceto_cli_bad_input(nul_character "nul_character\\.json: line 12, column 1: a NUL character" nul_character.json)
 sceto_cli_bad_input(workspace_bound "workspace_bound\\.json: workspace\\.bound: must be one of 'penalty', 'constraint', got 'wall'"
   workspace_bound.json)
 sceto_cli_bad_input(unknown_key "unknown_key\\.json: unknown key 'obstacles\\[0\\]\\.centre_x'" unknown_key.json)
@@ -71,6 +77,8 @@ sceto_cli_bad_input(negative_extent
 sceto_cli_bad_input(p_below_two "p_below_two\\.json: obstacles\\[0\\]\\.p: must be at least 2, got 1\\.5" p_below_two.json)
 sceto_cli_bad_input(horizon_too_short "horizon_too_short\\.json: horizon: must lie in \\[2, [0-9]+\\], got 1"
   horizon_too_short.json)
+sceto_cli_bad_input(horizon_out_of_range
+  "horizon_out_of_range\\.json: horizon: must lie in \\[2, [0-9]+\\], got 1e\\+20" horizon_out_of_range.json)
 sceto_cli_bad_input(dt_zero "dt_zero\\.json: dt: must be positive, got 0" dt_zero.json)
 sceto_cli_bad_input(unsupported_modes "unsupported_modes\\.json: modes_per_axis: must be one of 4, 8, 12, 16, got 10"
   unsupported_modes.json)
@@ -97,6 +105,22 @@ sceto_cli_test(sceto-plan.bad_input.unknown_method bad-input sceto-plan "--expec
 sceto_cli_test(sceto-plan.bad_input.existing_outputs bad-input sceto-plan --existing summary.json
   "--expect=summary\\.json already exists.*pass --force"
   -- --scenario "${sceto_cli_scenarios}/short_room.json")
+# A symbolic link to nothing is a file the run would create through it.
+sceto_cli_test(sceto-plan.bad_input.existing_link bad-input sceto-plan --existing-link plan.csv
+  "--expect=plan\\.csv already exists.*pass --force"
+  -- --scenario "${sceto_cli_scenarios}/short_room.json")
+# Where the files cannot go is found before the plan is made.
+sceto_cli_test(sceto-plan.bad_input.out_under_file bad-input sceto-plan --out-under-file
+  "--expect=cannot create .*a_file/out: Not a directory"
+  -- --scenario "${sceto_cli_scenarios}/short_room.json")
+# An empty path (an unset shell variable) is not a request for the built-in lab.
+sceto_cli_test(sceto-plan.bad_input.empty_scenario bad-input sceto-plan "--expect=--scenario: the path is empty"
+  -- --scenario <empty>)
+# All files or none: plan.svg, written last, exceeds the limit, and the three before it stay
+# unwritten too.
+sceto_cli_test(sceto-plan.write_failure write-failure sceto-plan --existing plan.csv --existing summary.json
+  --file-size-limit 8192 "--expect=cannot write .*plan\\.svg: File too large"
+  -- --scenario "${sceto_cli_scenarios}/short_room.json" --force --quiet)
 sceto_cli_test(sceto-gamma-sweep.bad_input.existing_outputs bad-input sceto-gamma-sweep --existing gamma_sweep.csv
   --existing gamma_metric.svg "--expect=gamma_sweep\\.csv and .*gamma_metric\\.svg already exist.*pass --force")
 
