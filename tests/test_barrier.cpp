@@ -354,6 +354,11 @@ TEST_CASE("invalid barrier parameters are rejected, naming the parameter") {
   CHECK_THROWS_WITH(S(c, Eigen::Vector2d(0.1, 0.2), reflection, 4.0, 0.1), Contains("rotation"));
   CHECK_THROWS_WITH(S(c, Eigen::Vector2d(0.1, 0.2), Eigen::Matrix2d::Constant(0.5), 4.0, 0.1), Contains("rotation"));
   CHECK_THROWS_WITH(sceto::DiskBarrier<2>(c, 0.0, 0.1, "post"), Contains("'post'") && Contains("radius"));
+  // Positive but too small to evaluate: h scales positions by the inverse size.
+  CHECK_THROWS_WITH(S(c, Eigen::Vector2d(0.1, 1e-320), 0.0, 4.0, 0.0, "speck"),
+                    Contains("'speck'") && Contains("half_extents[1] + buffer must be at least 1e-09"));
+  CHECK_THROWS_WITH(sceto::DiskBarrier<2>(c, 1e-300, 0.0, "dust"), Contains("'dust'") && Contains("radius + buffer"));
+  CHECK(sceto::DiskBarrier<2>(c, 1e-300, sceto::minimum_obstacle_size, "dust").value(Eigen::Vector2d(1.0, 0.0)) > 0.0);
   CHECK_THROWS_WITH(sceto::SeparationBarrier<2>(-1.0), Contains("minimum_distance"));
 }
 

@@ -1,4 +1,5 @@
 #include <cmath>
+#include <limits>
 
 #include <catch2/catch.hpp>
 
@@ -83,6 +84,27 @@ TEST_CASE("samples that straddle an obstacle are caught on the segment between t
   }
   CHECK(certificate.segment_minima(0, 0) == Approx(sampled).margin(1e-8));
   CHECK(certificate.segment_minima(0, 0) <= sampled);
+}
+
+TEST_CASE("tolerances that are NaN, infinite or negative are refused, naming the tolerance") {
+  // The plan of the test above, which fails its segment check: no tolerance may wave it through.
+  OpenProblem problem = one_disk(3, sceto::SafetyConstraint::distance);
+  problem.set_control_bound(100.0).set_start({1.5, 2.05}).set_goal({3.0, 2.05});
+  Eigen::Matrix2Xd x(2, 3);
+  x << 1.5, 2.5, 3.0, 2.05, 2.05, 2.05;
+  const auto plan = through(x);
+  REQUIRE_FALSE(sceto::certify(problem, plan).certified);
+  const double bad[] = {std::nan(""), std::numeric_limits<double>::infinity(), -1e-6};
+  for (const double value : bad) {
+    sceto::CertificateTolerances tolerances;
+    tolerances.barrier = value;
+    CHECK_THROWS_WITH(sceto::certify(problem, plan, tolerances), Contains("CertificateTolerances::barrier"));
+    tolerances = {};
+    tolerances.dynamics = value;
+    CHECK_THROWS_WITH(sceto::certify(problem, plan, tolerances), Contains("CertificateTolerances::dynamics"));
+  }
+  sceto::CertificateTolerances zero{0.0, 0.0, 0.0, 0.0, 0.0};
+  CHECK_FALSE(sceto::certify(problem, plan, zero).certified);
 }
 
 TEST_CASE("the segment minimum is exact for rotated box-like obstacles of the lab") {

@@ -131,6 +131,14 @@ TEST_CASE("a density grid is integrated exactly and normalised") {
       CHECK(phi[m] == Approx(expected).margin(1e-14));
     }
   }
+  SECTION("values of any scale give the same measure") {
+    sceto::DensityGrid<2> unit{{2, 2}, {1.0, 0.0, 0.0, 1.0}};
+    const auto expected = sceto::TargetMeasure<Basis>::from_grid(unit).coefficients();
+    for (const double scale : {1e-320, 1e-300, 1e300}) {
+      sceto::DensityGrid<2> scaled{{2, 2}, {scale, 0.0, 0.0, scale}};
+      CHECK((sceto::TargetMeasure<Basis>::from_grid(scaled).coefficients() - expected).cwiseAbs().maxCoeff() < 1e-15);
+    }
+  }
   SECTION("a finely sampled Gaussian approaches the Gaussian measure") {
     const sceto::Workspace<2> workspace({0.0, 0.0}, {1.0, 1.0});
     const Eigen::Vector2d mean(0.4, 0.55), sigma(0.12, 0.1);
@@ -181,12 +189,15 @@ TEST_CASE("bad measures are rejected with a message naming the problem") {
     CHECK_THROWS_WITH(Measure::from_grid(grid), Contains("cell (0, 1)") && Contains("finite"));
     grid.values = {0.0, 0.0, 0.0, 0.0};
     CHECK_THROWS_WITH(Measure::from_grid(grid), Contains("zero total mass"));
-    grid.values = {1e308, 1e308, 1e308, 1e308};
-    CHECK_THROWS_WITH(Measure::from_grid(grid), Contains("overflows"));
+    grid.values = {1.0, 1.0, 1.0};
     grid.values = {1.0, 2.0, 3.0};
     CHECK_THROWS_WITH(Measure::from_grid(grid), Contains("3 values") && Contains("need 4"));
     grid.cells = {0, 3};
     CHECK_THROWS_WITH(Measure::from_grid(grid), Contains("cells[0]"));
+    const int most = std::numeric_limits<int>::max();
+    sceto::DensityGrid<3> huge{{most, most, most}, {1.0}};
+    using Measure3 = sceto::TargetMeasure<sceto::CosineBasis<3, 2>>;
+    CHECK_THROWS_WITH(Measure3::from_grid(huge), Contains("multiply to more than"));
   }
   SECTION("mixture") {
     sceto::GaussianMixture<2> mixture;
@@ -207,6 +218,10 @@ TEST_CASE("bad measures are rejected with a message naming the problem") {
     CHECK(mixture.components().empty());
     mixture.add_axis_aligned(1.0, Eigen::Vector2d(0.5, 0.5), Eigen::Vector2d(1e-6, 1e-6));
     CHECK_THROWS_WITH(Measure::gaussian_mixture(mixture, workspace), Contains("too narrow"));
+    sceto::GaussianMixture<2> heavy;
+    heavy.add_axis_aligned(1e308, Eigen::Vector2d(0.5, 0.5), Eigen::Vector2d(0.1, 0.1));
+    heavy.add_axis_aligned(1e308, Eigen::Vector2d(0.6, 0.5), Eigen::Vector2d(0.1, 0.1));
+    CHECK_THROWS_WITH(Measure::gaussian_mixture(heavy, workspace), Contains("weights' sum overflows"));
     sceto::GaussianMixture<2> outside;
     outside.add_axis_aligned(1.0, Eigen::Vector2d(5.0, 5.0), Eigen::Vector2d(0.1, 0.1));
     CHECK_THROWS_WITH(Measure::gaussian_mixture(outside, workspace), Contains("no mass inside the workspace"));
@@ -215,5 +230,16 @@ TEST_CASE("bad measures are rejected with a message naming the problem") {
     Measure::Coefficients phi = Measure::Coefficients::Zero();
     phi[3] = nan;
     CHECK_THROWS_WITH(Measure::from_coefficients(phi), Contains("coefficients[3]"));
+    phi = Measure::uniform().coefficients();
+    phi[0] = 0.0;
+    CHECK_THROWS_WITH(Measure::from_coefficients(phi), Contains("coefficients[0] must be 1") && Contains("got 0"));
+    phi[0] = 1.0;
+    phi[5] = 1e300;
+    CHECK_THROWS_WITH(Measure::from_coefficients(phi), Contains("coefficients[5] = 1e+300 exceeds 1 / h_k"));
+    // A measure's own coefficients are accepted as they are.
+    sceto::GaussianMixture<2> mixture;
+    mixture.add_axis_aligned(1.0, Eigen::Vector2d(0.3, 0.4), Eigen::Vector2d(0.05, 0.05));
+    const auto peaked = Measure::gaussian_mixture(mixture, sceto::Workspace<2>({0.0, 0.0}, {1.0, 1.0})).coefficients();
+    CHECK(Measure::from_coefficients(peaked).coefficients() == peaked);
   }
 }

@@ -387,6 +387,57 @@ TEST_CASE("bad solver input is a clear std::invalid_argument") {
     guess.states(0, 7) = nan;
     CHECK_THROWS_WITH(sceto::solve(problem, guess), Contains("plan states") && Contains("finite"));
   }
+  SECTION("a horizon whose rows no int can count") {
+    const int most = std::numeric_limits<int>::max();
+    LabProblem endless(Model(0.1), sceto::Workspace<2>({0.0, -1.0}, {3.5, 3.5}), sceto::TargetMeasure<Basis>::uniform(), most);
+    endless.set_start({0.1, 0.0}).set_goal({2.0, 3.2});
+    using LabSolver = sceto::Solver<Model, Basis>;
+    CHECK_THROWS_WITH(LabSolver(endless), Contains("the horizon 2147483647 needs about") && Contains("rows"));
+  }
+}
+
+TEST_CASE("a solver takes up the problem's new values at each solve and refuses a new layout") {
+  LabProblem problem = cluttered_lab({0.1, 0.0}, {2.0, 3.2}, sceto::SafetyConstraint::dcbf, 40, 0.5);
+  sceto::Solver<Model, Basis> solver(problem);
+  SECTION("a tighter control bound and a new goal are planned for") {
+    problem.set_control_bound(1.5).set_goal({3.0, 3.0});
+    const auto result = solver.solve();
+    INFO(result.report.reason);
+    CHECK(result.report.status == sceto::SolverStatus::converged);
+    CHECK(result.plan.controls.cwiseAbs().maxCoeff() <= 1.5 + 1e-6);
+    CHECK((result.plan.states.col(39) - Eigen::Vector2d(3.0, 3.0)).norm() <= 1e-6);
+    CHECK(sceto::certify(problem, result.plan).certified);
+  }
+  SECTION("a start moved into an obstacle is refused as at construction") {
+    problem.set_start({1.87, 1.64});
+    CHECK_THROWS_WITH(solver.solve(), Contains("'obs_12'") && Contains("h = "));
+  }
+  SECTION("a change of what fixes the rows is refused, naming it") {
+    const auto refused = [&](const char* change) {
+      CHECK_THROWS_AS(solver.solve(), std::invalid_argument);
+      CHECK_THROWS_WITH(solver.solve(), Contains(change) && Contains("build a new Solver"));
+    };
+    SECTION("a free end") {
+      problem.set_free_end();
+      refused("end changed to free");
+    }
+    SECTION("an obstacle more") {
+      problem.add_obstacle(sceto::DiskBarrier<2>({3.0, 0.5}, 0.2, 0.1, "late"));
+      refused("obstacles changed from 13 to 14");
+    }
+    SECTION("obstacles ignored") {
+      problem.set_safety(sceto::SafetyConstraint::none);
+      refused("obstacles became not constrained");
+    }
+    SECTION("an unbounded control") {
+      problem.set_control_bounds(Eigen::Vector2d(-6.0, -6.0), Eigen::Vector2d(6.0, std::numeric_limits<double>::infinity()));
+      refused("control bounds");
+    }
+    SECTION("the workspace a constraint") {
+      problem.set_workspace_bound(sceto::WorkspaceBound::constraint);
+      refused("workspace became constrained");
+    }
+  }
 }
 
 TEST_CASE("two robots swapping ends head on converge to a certified plan that keeps them apart") {

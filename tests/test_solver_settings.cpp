@@ -19,6 +19,9 @@ TEST_CASE("a setting outside its range is a std::invalid_argument that names it 
     std::string message;
   };
   const std::vector<Case> cases{
+      {[](auto& s) { s.inner = static_cast<sceto::InnerMethod>(7); }, "inner must be InnerMethod::second_order or first_order, got the value 7"},
+      {[](auto& s) { s.sample_curvature = static_cast<sceto::SampleCurvature>(-1); },
+       "sample_curvature must be SampleCurvature::automatic, dropped or kept, got the value -1"},
       {[](auto& s) { s.feasibility_tolerance = 0.0; }, "feasibility_tolerance must be positive and finite, got 0"},
       {[&](auto& s) { s.stationarity_tolerance = nan; }, "stationarity_tolerance must be positive and finite, got nan"},
       {[](auto& s) { s.max_outer_iterations = 0; }, "max_outer_iterations must be at least 1, got 0"},

@@ -29,6 +29,11 @@ namespace sceto {
 // The obstacle barriers are normalised (h + 1 is a norm of the position scaled by the
 // buffered size), so one DCBF rate gamma means the same for every obstacle.
 
+// The least size plus buffer of an obstacle (half-extent or radius), in the workspace's units:
+// h raises the position scaled by its inverse to the power p, and below this a point a
+// workspace away would overflow a double.
+inline constexpr double minimum_obstacle_size = 1e-9;
+
 namespace detail {
 
 // x^p for p >= 2: repeated multiplication for the integer exponents used in practice (2 and 4
@@ -164,6 +169,13 @@ class SuperellipseBarrier {
     }
     if (!(std::isfinite(buffer) && buffer >= 0.0)) {
       detail::throw_invalid(what, "buffer must be finite and non-negative, got " + detail::format_number(buffer));
+    }
+    for (int i = 0; i < V; ++i) {
+      if (!(half_extents_[i] + buffer_ >= minimum_obstacle_size)) {
+        detail::throw_invalid(what, "half_extents[" + std::to_string(i) + "] + buffer must be at least " +
+                                        detail::format_number(minimum_obstacle_size) + ", got " +
+                                        detail::format_number(half_extents_[i] + buffer_));
+      }
     }
     inverse_size_ = (half_extents_.array() + buffer_).inverse().matrix();
     scaled_rotation_ = rotation_ * inverse_size_.asDiagonal();
@@ -397,6 +409,10 @@ class DiskBarrier {
     detail::require_positive(radius, what, "radius");
     if (!(std::isfinite(buffer) && buffer >= 0.0)) {
       detail::throw_invalid(what, "buffer must be finite and non-negative, got " + detail::format_number(buffer));
+    }
+    if (!(radius_ + buffer_ >= minimum_obstacle_size)) {
+      detail::throw_invalid(what, "radius + buffer must be at least " + detail::format_number(minimum_obstacle_size) + ", got " +
+                                      detail::format_number(radius_ + buffer_));
     }
     inverse_size_ = 1.0 / (radius_ + buffer_);
   }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -97,6 +98,19 @@ Certificate certify(const Problem<Model, Basis>& problem, const Plan<Model>& pla
                     const CertificateTolerances& tolerances = {}) {
   problem.validate();
   problem.check_plan(plan, "certify");
+  // A NaN tolerance would pass every check (no comparison with it fails), and an infinite or
+  // negative one is no tolerance either.
+  const std::pair<double, const char*> limits[] = {{tolerances.dynamics, "dynamics"},
+                                                   {tolerances.boundary, "boundary"},
+                                                   {tolerances.controls, "controls"},
+                                                   {tolerances.barrier, "barrier"},
+                                                   {tolerances.workspace, "workspace"}};
+  for (const auto& [tolerance, name] : limits) {
+    if (!(std::isfinite(tolerance) && tolerance >= 0.0)) {
+      detail::throw_invalid("certify", std::string("CertificateTolerances::") + name +
+                                           " must be finite and non-negative, got " + detail::format_number(tolerance));
+    }
+  }
   using ProblemType = Problem<Model, Basis>;
   using Position = typename ProblemType::Position;
   using State = typename ProblemType::State;

@@ -104,8 +104,23 @@ class TargetMeasure {
   }
 
   // Coefficients given directly (for example saved from an earlier computation).
+  // They must be those of a probability measure, as far as that shows in them: phi_0 = 1, and
+  // |phi_k| <= 1 / h_k, the largest value of the basis function F_k.
   static TargetMeasure from_coefficients(const Coefficients& phi) {
-    detail::require_finite(phi, "TargetMeasure", "coefficients");
+    const std::string what = "TargetMeasure::from_coefficients";
+    detail::require_finite(phi, what, "coefficients");
+    if (!(std::abs(phi[0] - 1.0) <= 1e-9)) {
+      detail::throw_invalid(what, "coefficients[0] must be 1 (the measure's total mass), got " + detail::format_number(phi[0]));
+    }
+    const Basis basis;
+    for (int k = 1; k < Basis::num_modes; ++k) {
+      const double bound = basis.inverse_normalizers()[k] * (1.0 + 1e-9);
+      if (!(std::abs(phi[k]) <= bound)) {
+        detail::throw_invalid(what, "coefficients[" + std::to_string(k) + "] = " + detail::format_number(phi[k]) +
+                                        " exceeds 1 / h_k = " + detail::format_number(basis.inverse_normalizers()[k]) +
+                                        ", which no probability measure does");
+      }
+    }
     return TargetMeasure(phi);
   }
 
@@ -131,6 +146,7 @@ class TargetMeasure {
       narrowest = std::min(narrowest, std::sqrt(std::max(detail::smallest_eigenvalue<dim>(scaled), 0.0)));
       total_weight += component.weight;
     }
+    if (!std::isfinite(total_weight)) detail::throw_invalid(what, "the weights' sum overflows; scale them down");
     int panels = 2;
     while (panels < 0.25 / narrowest && panels < (1 << 24)) panels *= 2;
     Coefficients previous = Coefficients::Constant(std::numeric_limits<double>::quiet_NaN());
@@ -164,24 +180,27 @@ class TargetMeasure {
         detail::throw_invalid(what, "cells[" + std::to_string(a) + "] must be at least 1, got " +
                                         std::to_string(grid.cells[a]));
       }
+      if (total_cells > std::numeric_limits<long>::max() / grid.cells[a]) {
+        detail::throw_invalid(what, "the cell counts multiply to more than " +
+                                        std::to_string(std::numeric_limits<long>::max()));
+      }
       total_cells *= grid.cells[a];
     }
     if (static_cast<long>(grid.values.size()) != total_cells) {
       detail::throw_invalid(what, "the grid has " + std::to_string(grid.values.size()) +
                                       " values but its cells need " + std::to_string(total_cells));
     }
-    double mass = 0.0;
+    double largest = 0.0;
     for (long i = 0; i < total_cells; ++i) {
-      const double value = grid.values[i];
+      const double value = grid.values[static_cast<std::size_t>(i)];
       if (!std::isfinite(value) || value < 0.0) {
         detail::throw_invalid(what, "value at cell " + cell_name(grid.cells, i) +
                                         " must be finite and non-negative, got " +
                                         detail::format_number(value));
       }
-      mass += value;
+      largest = std::max(largest, value);
     }
-    if (!(mass > 0.0)) detail::throw_invalid(what, "the grid has zero total mass");
-    if (!std::isfinite(mass)) detail::throw_invalid(what, "the grid's total mass overflows; scale its values down");
+    if (!(largest > 0.0)) detail::throw_invalid(what, "the grid has zero total mass");
 
     // Integral of cos(k pi w) over cell j = [a, b]: (sin(k pi b) - sin(k pi a)) / (k pi), or b - a
     // for k = 0, written as 2 cos(k pi (a + b) / 2) sin(k pi (b - a) / 2) / (k pi) to avoid
@@ -200,7 +219,9 @@ class TargetMeasure {
         }
       }
     }
-    const Eigen::VectorXd values = Eigen::Map<const Eigen::VectorXd>(grid.values.data(), total_cells);
+    // Relative to the largest value, which the normalisation cancels: values of any scale, from
+    // subnormal to near overflow, integrate alike.
+    const Eigen::VectorXd values = Eigen::Map<const Eigen::VectorXd>(grid.values.data(), total_cells) / largest;
     return TargetMeasure(normalised(detail::contract_separable<dim>(values, factors)));
   }
 

@@ -330,12 +330,13 @@ class Problem {
   }
 
  private:
+  // Allocates nothing unless it throws: a Solver checks its problem before every solve.
   void check_endpoint(const State& x, const char* which) const {
     for (int r = 0; r < robots; ++r) {
       const Position p = position(x, r);
-      const std::string what = std::string(which) + robot_label(r);
+      const auto what = [&]() { return std::string(which) + robot_label(r); };
       if (!workspace_.contains(p)) {
-        detail::throw_invalid("Problem", what + " position (" + detail::format_number(p[0]) +
+        detail::throw_invalid("Problem", what() + " position (" + detail::format_number(p[0]) +
                                              (position_dim > 1 ? ", " + detail::format_number(p[1]) : std::string()) +
                                              (position_dim > 2 ? ", ..." : "") + ") lies outside the workspace");
       }
@@ -343,19 +344,21 @@ class Problem {
       for (const auto& obstacle : obstacles_) {
         const double h = obstacle.value(p);
         if (h < 0.0) {
-          detail::throw_invalid("Problem", what + " lies inside obstacle '" + obstacle.name() + "' (h = " +
+          detail::throw_invalid("Problem", what() + " lies inside obstacle '" + obstacle.name() + "' (h = " +
                                                detail::format_number(h) + " < 0)");
         }
       }
     }
     if (!separation_ || safety_ == SafetyConstraint::none) return;
-    for (const auto& [i, j] : robot_pairs()) {
-      const double distance = (position(x, i) - position(x, j)).norm();
-      if (distance < separation_->minimum_distance()) {
-        detail::throw_invalid("Problem", std::string(which) + "s of robots " + std::to_string(i) + " and " +
-                                             std::to_string(j) + " lie " + detail::format_number(distance) +
-                                             " apart, closer than the separation " +
-                                             detail::format_number(separation_->minimum_distance()));
+    for (int i = 0; i < robots; ++i) {
+      for (int j = i + 1; j < robots; ++j) {
+        const double distance = (position(x, i) - position(x, j)).norm();
+        if (distance < separation_->minimum_distance()) {
+          detail::throw_invalid("Problem", std::string(which) + "s of robots " + std::to_string(i) + " and " +
+                                               std::to_string(j) + " lie " + detail::format_number(distance) +
+                                               " apart, closer than the separation " +
+                                               detail::format_number(separation_->minimum_distance()));
+        }
       }
     }
   }

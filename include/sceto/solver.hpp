@@ -21,7 +21,10 @@ struct PlanResult {
 // The built-in augmented-Lagrangian solver for a Problem. Construction sizes every buffer;
 // solve() then allocates nothing while it iterates (into a preallocated PlanResult), so one
 // Solver can plan again and again, for example from warm starts. It refers to the problem,
-// which must outlive it.
+// which must outlive it; each solve takes the problem as it is then (a new start, goal,
+// obstacle position or weight, say), checked as at construction, but what fixes the sizes (the
+// goal or free end, the obstacle count, which constraints apply, which control bounds are
+// finite) must stay as it was, or the solve throws std::invalid_argument.
 template <class Model, class Basis>
 class Solver {
  public:
@@ -71,6 +74,7 @@ class Solver {
 
   // Solves into result, whose plan keeps its storage when it already has the horizon's size.
   void solve(const Plan<Model>& guess, PlanResult<Model>& result) {
+    transcription_.update_from_problem("Solver::solve");
     problem_.check_plan(guess, "Solver::solve");
     transcription_.pack(guess, z_);
     result.report = core_.solve(z_);

@@ -248,6 +248,16 @@ inline void validate(const SolverSettings& settings) {
       detail::throw_invalid(what, std::string(name) + " must lie in (0, 1], got " + detail::format_number(value));
     }
   };
+  // An enum set from an integer may hold a value no enumerator has.
+  if (settings.inner != InnerMethod::second_order && settings.inner != InnerMethod::first_order) {
+    detail::throw_invalid(what, "inner must be InnerMethod::second_order or first_order, got the value " +
+                                    std::to_string(static_cast<int>(settings.inner)));
+  }
+  if (settings.sample_curvature != SampleCurvature::automatic && settings.sample_curvature != SampleCurvature::dropped &&
+      settings.sample_curvature != SampleCurvature::kept) {
+    detail::throw_invalid(what, "sample_curvature must be SampleCurvature::automatic, dropped or kept, got the value " +
+                                    std::to_string(static_cast<int>(settings.sample_curvature)));
+  }
   detail::require_positive(settings.feasibility_tolerance, what, "feasibility_tolerance");
   detail::require_positive(settings.stationarity_tolerance, what, "stationarity_tolerance");
   require_at_least(settings.max_outer_iterations, 1, "max_outer_iterations");

@@ -605,8 +605,23 @@ class TargetMeasure {
   }
 
   // Coefficients given directly (for example saved from an earlier computation).
+  // They must be those of a probability measure, as far as that shows in them: phi_0 = 1, and
+  // |phi_k| <= 1 / h_k, the largest value of the basis function F_k.
   static TargetMeasure from_coefficients(const Coefficients& phi) {
-    detail::require_finite(phi, "TargetMeasure", "coefficients");
+    const std::string what = "TargetMeasure::from_coefficients";
+    detail::require_finite(phi, what, "coefficients");
+    if (!(std::abs(phi[0] - 1.0) <= 1e-9)) {
+      detail::throw_invalid(what, "coefficients[0] must be 1 (the measure's total mass), got " + detail::format_number(phi[0]));
+    }
+    const Basis basis;
+    for (int k = 1; k < Basis::num_modes; ++k) {
+      const double bound = basis.inverse_normalizers()[k] * (1.0 + 1e-9);
+      if (!(std::abs(phi[k]) <= bound)) {
+        detail::throw_invalid(what, "coefficients[" + std::to_string(k) + "] = " + detail::format_number(phi[k]) +
+                                        " exceeds 1 / h_k = " + detail::format_number(basis.inverse_normalizers()[k]) +
+                                        ", which no probability measure does");
+      }
+    }
     return TargetMeasure(phi);
   }
 
@@ -632,6 +647,7 @@ class TargetMeasure {
       narrowest = std::min(narrowest, std::sqrt(std::max(detail::smallest_eigenvalue<dim>(scaled), 0.0)));
       total_weight += component.weight;
     }
+    if (!std::isfinite(total_weight)) detail::throw_invalid(what, "the weights' sum overflows; scale them down");
     int panels = 2;
     while (panels < 0.25 / narrowest && panels < (1 << 24)) panels *= 2;
     Coefficients previous = Coefficients::Constant(std::numeric_limits<double>::quiet_NaN());
@@ -665,24 +681,27 @@ class TargetMeasure {
         detail::throw_invalid(what, "cells[" + std::to_string(a) + "] must be at least 1, got " +
                                         std::to_string(grid.cells[a]));
       }
+      if (total_cells > std::numeric_limits<long>::max() / grid.cells[a]) {
+        detail::throw_invalid(what, "the cell counts multiply to more than " +
+                                        std::to_string(std::numeric_limits<long>::max()));
+      }
       total_cells *= grid.cells[a];
     }
     if (static_cast<long>(grid.values.size()) != total_cells) {
       detail::throw_invalid(what, "the grid has " + std::to_string(grid.values.size()) +
                                       " values but its cells need " + std::to_string(total_cells));
     }
-    double mass = 0.0;
+    double largest = 0.0;
     for (long i = 0; i < total_cells; ++i) {
-      const double value = grid.values[i];
+      const double value = grid.values[static_cast<std::size_t>(i)];
       if (!std::isfinite(value) || value < 0.0) {
         detail::throw_invalid(what, "value at cell " + cell_name(grid.cells, i) +
                                         " must be finite and non-negative, got " +
                                         detail::format_number(value));
       }
-      mass += value;
+      largest = std::max(largest, value);
     }
-    if (!(mass > 0.0)) detail::throw_invalid(what, "the grid has zero total mass");
-    if (!std::isfinite(mass)) detail::throw_invalid(what, "the grid's total mass overflows; scale its values down");
+    if (!(largest > 0.0)) detail::throw_invalid(what, "the grid has zero total mass");
 
     // Integral of cos(k pi w) over cell j = [a, b]: (sin(k pi b) - sin(k pi a)) / (k pi), or b - a
     // for k = 0, written as 2 cos(k pi (a + b) / 2) sin(k pi (b - a) / 2) / (k pi) to avoid
@@ -701,7 +720,9 @@ class TargetMeasure {
         }
       }
     }
-    const Eigen::VectorXd values = Eigen::Map<const Eigen::VectorXd>(grid.values.data(), total_cells);
+    // Relative to the largest value, which the normalisation cancels: values of any scale, from
+    // subnormal to near overflow, integrate alike.
+    const Eigen::VectorXd values = Eigen::Map<const Eigen::VectorXd>(grid.values.data(), total_cells) / largest;
     return TargetMeasure(normalised(detail::contract_separable<dim>(values, factors)));
   }
 
@@ -1646,6 +1667,11 @@ namespace sceto {
 // The obstacle barriers are normalised (h + 1 is a norm of the position scaled by the
 // buffered size), so one DCBF rate gamma means the same for every obstacle.
 
+// The least size plus buffer of an obstacle (half-extent or radius), in the workspace's units:
+// h raises the position scaled by its inverse to the power p, and below this a point a
+// workspace away would overflow a double.
+inline constexpr double minimum_obstacle_size = 1e-9;
+
 namespace detail {
 
 // x^p for p >= 2: repeated multiplication for the integer exponents used in practice (2 and 4
@@ -1781,6 +1807,13 @@ class SuperellipseBarrier {
     }
     if (!(std::isfinite(buffer) && buffer >= 0.0)) {
       detail::throw_invalid(what, "buffer must be finite and non-negative, got " + detail::format_number(buffer));
+    }
+    for (int i = 0; i < V; ++i) {
+      if (!(half_extents_[i] + buffer_ >= minimum_obstacle_size)) {
+        detail::throw_invalid(what, "half_extents[" + std::to_string(i) + "] + buffer must be at least " +
+                                        detail::format_number(minimum_obstacle_size) + ", got " +
+                                        detail::format_number(half_extents_[i] + buffer_));
+      }
     }
     inverse_size_ = (half_extents_.array() + buffer_).inverse().matrix();
     scaled_rotation_ = rotation_ * inverse_size_.asDiagonal();
@@ -2014,6 +2047,10 @@ class DiskBarrier {
     detail::require_positive(radius, what, "radius");
     if (!(std::isfinite(buffer) && buffer >= 0.0)) {
       detail::throw_invalid(what, "buffer must be finite and non-negative, got " + detail::format_number(buffer));
+    }
+    if (!(radius_ + buffer_ >= minimum_obstacle_size)) {
+      detail::throw_invalid(what, "radius + buffer must be at least " + detail::format_number(minimum_obstacle_size) + ", got " +
+                                      detail::format_number(radius_ + buffer_));
     }
     inverse_size_ = 1.0 / (radius_ + buffer_);
   }
@@ -2653,12 +2690,13 @@ class Problem {
   }
 
  private:
+  // Allocates nothing unless it throws: a Solver checks its problem before every solve.
   void check_endpoint(const State& x, const char* which) const {
     for (int r = 0; r < robots; ++r) {
       const Position p = position(x, r);
-      const std::string what = std::string(which) + robot_label(r);
+      const auto what = [&]() { return std::string(which) + robot_label(r); };
       if (!workspace_.contains(p)) {
-        detail::throw_invalid("Problem", what + " position (" + detail::format_number(p[0]) +
+        detail::throw_invalid("Problem", what() + " position (" + detail::format_number(p[0]) +
                                              (position_dim > 1 ? ", " + detail::format_number(p[1]) : std::string()) +
                                              (position_dim > 2 ? ", ..." : "") + ") lies outside the workspace");
       }
@@ -2666,19 +2704,21 @@ class Problem {
       for (const auto& obstacle : obstacles_) {
         const double h = obstacle.value(p);
         if (h < 0.0) {
-          detail::throw_invalid("Problem", what + " lies inside obstacle '" + obstacle.name() + "' (h = " +
+          detail::throw_invalid("Problem", what() + " lies inside obstacle '" + obstacle.name() + "' (h = " +
                                                detail::format_number(h) + " < 0)");
         }
       }
     }
     if (!separation_ || safety_ == SafetyConstraint::none) return;
-    for (const auto& [i, j] : robot_pairs()) {
-      const double distance = (position(x, i) - position(x, j)).norm();
-      if (distance < separation_->minimum_distance()) {
-        detail::throw_invalid("Problem", std::string(which) + "s of robots " + std::to_string(i) + " and " +
-                                             std::to_string(j) + " lie " + detail::format_number(distance) +
-                                             " apart, closer than the separation " +
-                                             detail::format_number(separation_->minimum_distance()));
+    for (int i = 0; i < robots; ++i) {
+      for (int j = i + 1; j < robots; ++j) {
+        const double distance = (position(x, i) - position(x, j)).norm();
+        if (distance < separation_->minimum_distance()) {
+          detail::throw_invalid("Problem", std::string(which) + "s of robots " + std::to_string(i) + " and " +
+                                               std::to_string(j) + " lie " + detail::format_number(distance) +
+                                               " apart, closer than the separation " +
+                                               detail::format_number(separation_->minimum_distance()));
+        }
       }
     }
   }
@@ -2709,6 +2749,7 @@ class Problem {
 #include <cmath>
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -2800,6 +2841,19 @@ Certificate certify(const Problem<Model, Basis>& problem, const Plan<Model>& pla
                     const CertificateTolerances& tolerances = {}) {
   problem.validate();
   problem.check_plan(plan, "certify");
+  // A NaN tolerance would pass every check (no comparison with it fails), and an infinite or
+  // negative one is no tolerance either.
+  const std::pair<double, const char*> limits[] = {{tolerances.dynamics, "dynamics"},
+                                                   {tolerances.boundary, "boundary"},
+                                                   {tolerances.controls, "controls"},
+                                                   {tolerances.barrier, "barrier"},
+                                                   {tolerances.workspace, "workspace"}};
+  for (const auto& [tolerance, name] : limits) {
+    if (!(std::isfinite(tolerance) && tolerance >= 0.0)) {
+      detail::throw_invalid("certify", std::string("CertificateTolerances::") + name +
+                                           " must be finite and non-negative, got " + detail::format_number(tolerance));
+    }
+  }
   using ProblemType = Problem<Model, Basis>;
   using Position = typename ProblemType::Position;
   using State = typename ProblemType::State;
@@ -3197,6 +3251,16 @@ inline void validate(const SolverSettings& settings) {
       detail::throw_invalid(what, std::string(name) + " must lie in (0, 1], got " + detail::format_number(value));
     }
   };
+  // An enum set from an integer may hold a value no enumerator has.
+  if (settings.inner != InnerMethod::second_order && settings.inner != InnerMethod::first_order) {
+    detail::throw_invalid(what, "inner must be InnerMethod::second_order or first_order, got the value " +
+                                    std::to_string(static_cast<int>(settings.inner)));
+  }
+  if (settings.sample_curvature != SampleCurvature::automatic && settings.sample_curvature != SampleCurvature::dropped &&
+      settings.sample_curvature != SampleCurvature::kept) {
+    detail::throw_invalid(what, "sample_curvature must be SampleCurvature::automatic, dropped or kept, got the value " +
+                                    std::to_string(static_cast<int>(settings.sample_curvature)));
+  }
   detail::require_positive(settings.feasibility_tolerance, what, "feasibility_tolerance");
   detail::require_positive(settings.stationarity_tolerance, what, "stationarity_tolerance");
   require_at_least(settings.max_outer_iterations, 1, "max_outer_iterations");
@@ -3972,8 +4036,11 @@ class AugmentedLagrangian {
 // begin file include/sceto/detail/transcription.hpp
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -4682,10 +4749,21 @@ class TranscribedProblem {
         capacitance_factor_(modes) {
     problem.validate();
     const int T = horizon_;
+    {
+      // Every row count below is an int: a horizon whose rows would not fit one is refused
+      // before anything is sized.
+      const long long steps = T, pairs = static_cast<long long>(robots) * (robots - 1) / 2;
+      const long long rows = steps * (block + 2 * m + 2 * P * robots) + 2 * steps * (barriers_ + pairs);
+      if (rows > std::numeric_limits<int>::max()) {
+        throw_invalid("Solver", "the horizon " + std::to_string(T) + " needs about " + std::to_string(rows) +
+                                    " rows, more than " + std::to_string(std::numeric_limits<int>::max()));
+      }
+    }
     for (int i = 0; i < m; ++i) {
       if (std::isfinite(problem.control_upper()[i])) bounds_.push_back({i, 1.0, problem.control_upper()[i]});
       if (std::isfinite(problem.control_lower()[i])) bounds_.push_back({i, -1.0, problem.control_lower()[i]});
     }
+    layout_ = layout();
     equalities_ = (T - 1) * n + n + (problem.goal() ? n : 0);
     barrier_rows_ = problem.safety() != SafetyConstraint::none ? barriers_ * (T - 1) : 0;
     segment_rows_ = problem.segment_safety() ? barriers_ * (T - 1) : 0;
@@ -4741,6 +4819,22 @@ class TranscribedProblem {
     projected_.resize(modes);
     linearisation_multipliers_.resize(inequalities_);
     mode_scale_ = (2.0 * problem.weights().ergodic * problem.metric().basis().weights()).cwiseSqrt();
+  }
+
+  // Before each solve, as a Solver refers to its problem, which may have changed since this
+  // transcription was built: checks the problem (Problem::validate) and that what fixes the
+  // rows is as it was (goal or free end, the obstacle count, which of obstacles, segments,
+  // separation and workspace are constraints, which control bounds are finite), throwing
+  // std::invalid_argument otherwise, and takes up the values copied here (the control bounds'
+  // values and the ergodic weight); the rest is read where it is used.
+  void update_from_problem(const char* what) {
+    problem_.validate();
+    const Layout now = layout();
+    if (!(now == layout_)) throw_invalid(what, layout_.change_to(now) + " since the solver was built; build a new Solver for it");
+    for (Bound& bound : bounds_) {
+      bound.value = bound.sign > 0.0 ? problem_.control_upper()[bound.index] : problem_.control_lower()[bound.index];
+    }
+    mode_scale_ = (2.0 * problem_.weights().ergodic * problem_.metric().basis().weights()).cwiseSqrt();
   }
 
   Eigen::Index size() const { return static_cast<Eigen::Index>(horizon_) * block; }
@@ -4942,6 +5036,49 @@ class TranscribedProblem {
     double sign;   // +1: u - upper <= 0; -1: lower - u <= 0
     double value;
   };
+
+  // What of the problem fixes the rows and the sizes.
+  struct Layout {
+    bool goal = false;
+    std::size_t obstacles = 0;
+    bool barriers = false, segments = false, separation = false, workspace = false;
+    std::array<bool, 2 * m> finite_bounds{};  // upper, lower of each control
+
+    bool operator==(const Layout& other) const {
+      return goal == other.goal && obstacles == other.obstacles && barriers == other.barriers &&
+             segments == other.segments && separation == other.separation && workspace == other.workspace &&
+             finite_bounds == other.finite_bounds;
+    }
+
+    // What differs from now, for the message.
+    std::string change_to(const Layout& now) const {
+      const auto which = [](bool constrained) { return std::string(constrained ? "constrained" : "not constrained"); };
+      if (goal != now.goal) return std::string("the problem's end changed to ") + (now.goal ? "a goal" : "free");
+      if (obstacles != now.obstacles) {
+        return "the problem's obstacles changed from " + std::to_string(obstacles) + " to " + std::to_string(now.obstacles);
+      }
+      if (barriers != now.barriers) return "the problem's obstacles became " + which(now.barriers);
+      if (segments != now.segments) return "the problem's segments between samples became " + which(now.segments);
+      if (separation != now.separation) return "the problem's separation became " + which(now.separation);
+      if (workspace != now.workspace) return "the problem's workspace became " + which(now.workspace);
+      return "the problem's control bounds changed between finite and infinite";
+    }
+  };
+
+  Layout layout() const {
+    Layout now;
+    now.goal = problem_.goal().has_value();
+    now.obstacles = problem_.obstacles().size();
+    now.barriers = problem_.safety() != SafetyConstraint::none;
+    now.segments = problem_.segment_safety();
+    now.separation = problem_.separation().has_value() && now.barriers;
+    now.workspace = problem_.workspace_bound() == WorkspaceBound::constraint;
+    for (int i = 0; i < m; ++i) {
+      now.finite_bounds[2 * i] = std::isfinite(problem_.control_upper()[i]);
+      now.finite_bounds[2 * i + 1] = std::isfinite(problem_.control_lower()[i]);
+    }
+    return now;
+  }
 
   // Where robot r's position at step t sits in z, and its column in the metric's samples. The
   // metric of all samples is that of the robots' averaged c_k in any order; time-major, the
@@ -5530,6 +5667,7 @@ class TranscribedProblem {
   int obstacles_;
   int barriers_;  // robot-obstacle pairs k = r * obstacles + o
   std::vector<Bound> bounds_;
+  Layout layout_;  // at construction
   std::vector<std::pair<int, int>> pairs_;  // robot pairs (i, j), i < j, with a separation
   int equalities_ = 0;
   int inequalities_ = 0;
@@ -5601,7 +5739,10 @@ struct PlanResult {
 // The built-in augmented-Lagrangian solver for a Problem. Construction sizes every buffer;
 // solve() then allocates nothing while it iterates (into a preallocated PlanResult), so one
 // Solver can plan again and again, for example from warm starts. It refers to the problem,
-// which must outlive it.
+// which must outlive it; each solve takes the problem as it is then (a new start, goal,
+// obstacle position or weight, say), checked as at construction, but what fixes the sizes (the
+// goal or free end, the obstacle count, which constraints apply, which control bounds are
+// finite) must stay as it was, or the solve throws std::invalid_argument.
 template <class Model, class Basis>
 class Solver {
  public:
@@ -5651,6 +5792,7 @@ class Solver {
 
   // Solves into result, whose plan keeps its storage when it already has the horizon's size.
   void solve(const Plan<Model>& guess, PlanResult<Model>& result) {
+    transcription_.update_from_problem("Solver::solve");
     problem_.check_plan(guess, "Solver::solve");
     transcription_.pack(guess, z_);
     result.report = core_.solve(z_);

@@ -1,8 +1,11 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -62,10 +65,21 @@ class TranscribedProblem {
         capacitance_factor_(modes) {
     problem.validate();
     const int T = horizon_;
+    {
+      // Every row count below is an int: a horizon whose rows would not fit one is refused
+      // before anything is sized.
+      const long long steps = T, pairs = static_cast<long long>(robots) * (robots - 1) / 2;
+      const long long rows = steps * (block + 2 * m + 2 * P * robots) + 2 * steps * (barriers_ + pairs);
+      if (rows > std::numeric_limits<int>::max()) {
+        throw_invalid("Solver", "the horizon " + std::to_string(T) + " needs about " + std::to_string(rows) +
+                                    " rows, more than " + std::to_string(std::numeric_limits<int>::max()));
+      }
+    }
     for (int i = 0; i < m; ++i) {
       if (std::isfinite(problem.control_upper()[i])) bounds_.push_back({i, 1.0, problem.control_upper()[i]});
       if (std::isfinite(problem.control_lower()[i])) bounds_.push_back({i, -1.0, problem.control_lower()[i]});
     }
+    layout_ = layout();
     equalities_ = (T - 1) * n + n + (problem.goal() ? n : 0);
     barrier_rows_ = problem.safety() != SafetyConstraint::none ? barriers_ * (T - 1) : 0;
     segment_rows_ = problem.segment_safety() ? barriers_ * (T - 1) : 0;
@@ -121,6 +135,22 @@ class TranscribedProblem {
     projected_.resize(modes);
     linearisation_multipliers_.resize(inequalities_);
     mode_scale_ = (2.0 * problem.weights().ergodic * problem.metric().basis().weights()).cwiseSqrt();
+  }
+
+  // Before each solve, as a Solver refers to its problem, which may have changed since this
+  // transcription was built: checks the problem (Problem::validate) and that what fixes the
+  // rows is as it was (goal or free end, the obstacle count, which of obstacles, segments,
+  // separation and workspace are constraints, which control bounds are finite), throwing
+  // std::invalid_argument otherwise, and takes up the values copied here (the control bounds'
+  // values and the ergodic weight); the rest is read where it is used.
+  void update_from_problem(const char* what) {
+    problem_.validate();
+    const Layout now = layout();
+    if (!(now == layout_)) throw_invalid(what, layout_.change_to(now) + " since the solver was built; build a new Solver for it");
+    for (Bound& bound : bounds_) {
+      bound.value = bound.sign > 0.0 ? problem_.control_upper()[bound.index] : problem_.control_lower()[bound.index];
+    }
+    mode_scale_ = (2.0 * problem_.weights().ergodic * problem_.metric().basis().weights()).cwiseSqrt();
   }
 
   Eigen::Index size() const { return static_cast<Eigen::Index>(horizon_) * block; }
@@ -322,6 +352,49 @@ class TranscribedProblem {
     double sign;   // +1: u - upper <= 0; -1: lower - u <= 0
     double value;
   };
+
+  // What of the problem fixes the rows and the sizes.
+  struct Layout {
+    bool goal = false;
+    std::size_t obstacles = 0;
+    bool barriers = false, segments = false, separation = false, workspace = false;
+    std::array<bool, 2 * m> finite_bounds{};  // upper, lower of each control
+
+    bool operator==(const Layout& other) const {
+      return goal == other.goal && obstacles == other.obstacles && barriers == other.barriers &&
+             segments == other.segments && separation == other.separation && workspace == other.workspace &&
+             finite_bounds == other.finite_bounds;
+    }
+
+    // What differs from now, for the message.
+    std::string change_to(const Layout& now) const {
+      const auto which = [](bool constrained) { return std::string(constrained ? "constrained" : "not constrained"); };
+      if (goal != now.goal) return std::string("the problem's end changed to ") + (now.goal ? "a goal" : "free");
+      if (obstacles != now.obstacles) {
+        return "the problem's obstacles changed from " + std::to_string(obstacles) + " to " + std::to_string(now.obstacles);
+      }
+      if (barriers != now.barriers) return "the problem's obstacles became " + which(now.barriers);
+      if (segments != now.segments) return "the problem's segments between samples became " + which(now.segments);
+      if (separation != now.separation) return "the problem's separation became " + which(now.separation);
+      if (workspace != now.workspace) return "the problem's workspace became " + which(now.workspace);
+      return "the problem's control bounds changed between finite and infinite";
+    }
+  };
+
+  Layout layout() const {
+    Layout now;
+    now.goal = problem_.goal().has_value();
+    now.obstacles = problem_.obstacles().size();
+    now.barriers = problem_.safety() != SafetyConstraint::none;
+    now.segments = problem_.segment_safety();
+    now.separation = problem_.separation().has_value() && now.barriers;
+    now.workspace = problem_.workspace_bound() == WorkspaceBound::constraint;
+    for (int i = 0; i < m; ++i) {
+      now.finite_bounds[2 * i] = std::isfinite(problem_.control_upper()[i]);
+      now.finite_bounds[2 * i + 1] = std::isfinite(problem_.control_lower()[i]);
+    }
+    return now;
+  }
 
   // Where robot r's position at step t sits in z, and its column in the metric's samples. The
   // metric of all samples is that of the robots' averaged c_k in any order; time-major, the
@@ -910,6 +983,7 @@ class TranscribedProblem {
   int obstacles_;
   int barriers_;  // robot-obstacle pairs k = r * obstacles + o
   std::vector<Bound> bounds_;
+  Layout layout_;  // at construction
   std::vector<std::pair<int, int>> pairs_;  // robot pairs (i, j), i < j, with a separation
   int equalities_ = 0;
   int inequalities_ = 0;
