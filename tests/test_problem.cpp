@@ -112,6 +112,9 @@ TEST_CASE("bad problems are rejected with a message naming the problem") {
     LabProblem problem = cluttered_lab();
     CHECK_THROWS_WITH(problem.set_control_bounds({1.0, -1.0}, {2.0, -2.0}), Contains("entry 1"));
     CHECK_THROWS_WITH(problem.set_control_bound(-1.0), Contains("control bound"));
+    CHECK_THROWS_WITH(problem.set_control_bound(1e160), Contains("control bound -1e+160 of entry 0 is finite but beyond 1e+100"));
+    const double infinity = std::numeric_limits<double>::infinity();
+    CHECK_NOTHROW(problem.set_control_bounds({-infinity, -1e100}, {infinity, 1e100}));
     LabProblem::Weights weights;
     weights.ergodic = -1.0;
     CHECK_THROWS_WITH(problem.set_weights(weights), Contains("non-negative"));

@@ -114,7 +114,10 @@ class Problem {
     return *this;
   }
 
-  // lower <= u_t <= upper entry-wise; infinite bounds leave an entry unbounded.
+  // lower <= u_t <= upper entry-wise; infinite bounds leave an entry unbounded. A finite bound
+  // is at most max_finite_control_bound in magnitude: the solver's penalty squares its distance
+  // to the control times the penalty, which overflows far beyond that.
+  static constexpr double max_finite_control_bound = 1e100;
   Problem& set_control_bounds(const Control& lower, const Control& upper) {
     for (int i = 0; i < control_dim; ++i) {
       if (std::isnan(lower[i]) || std::isnan(upper[i]) || !(lower[i] <= upper[i]) ||
@@ -122,6 +125,14 @@ class Problem {
         detail::throw_invalid("Problem", "control bounds [" + detail::format_number(lower[i]) + ", " +
                                              detail::format_number(upper[i]) + "] of entry " + std::to_string(i) +
                                              " are not an interval");
+      }
+      for (const double bound : {lower[i], upper[i]}) {
+        if (std::isfinite(bound) && std::abs(bound) > max_finite_control_bound) {
+          detail::throw_invalid("Problem", "control bound " + detail::format_number(bound) + " of entry " +
+                                               std::to_string(i) + " is finite but beyond " +
+                                               detail::format_number(max_finite_control_bound) +
+                                               "; an infinite bound leaves the entry unbounded");
+        }
       }
     }
     control_lower_ = lower;
