@@ -39,6 +39,20 @@ Eigen::Matrix2Xd line(const Eigen::Vector2d& from, const Eigen::Vector2d& to, in
   return x;
 }
 
+// Three samples: before the disk, beyond it, and on; the step from the first to the second
+// jumps across the disk although both samples are safe.
+OpenProblem straddling_problem() {
+  OpenProblem problem = one_disk(3, sceto::SafetyConstraint::distance);
+  problem.set_control_bound(100.0).set_start({1.5, 2.05}).set_goal({3.0, 2.05});
+  return problem;
+}
+
+Eigen::Matrix2Xd straddling_samples() {
+  Eigen::Matrix2Xd x(2, 3);
+  x << 1.5, 2.5, 3.0, 2.05, 2.05, 2.05;
+  return x;
+}
+
 }  // namespace
 
 TEST_CASE("a plan that keeps clear of the obstacle and obeys the dynamics is certified") {
@@ -59,12 +73,8 @@ TEST_CASE("a plan that keeps clear of the obstacle and obeys the dynamics is cer
 }
 
 TEST_CASE("samples that straddle an obstacle are caught on the segment between them") {
-  // Three samples: before the disk, beyond it, and on; the step from the first to the second
-  // jumps across the disk although both samples are safe.
-  OpenProblem problem = one_disk(3, sceto::SafetyConstraint::distance);
-  problem.set_control_bound(100.0).set_start({1.5, 2.05}).set_goal({3.0, 2.05});
-  Eigen::Matrix2Xd x(2, 3);
-  x << 1.5, 2.5, 3.0, 2.05, 2.05, 2.05;
+  const OpenProblem problem = straddling_problem();
+  const Eigen::Matrix2Xd x = straddling_samples();
   const auto plan = through(x);
   const sceto::Certificate certificate = sceto::certify(problem, plan);
   CHECK(certificate.min_barrier.value > 0.0);
@@ -87,12 +97,9 @@ TEST_CASE("samples that straddle an obstacle are caught on the segment between t
 }
 
 TEST_CASE("tolerances that are NaN, infinite or negative are refused, naming the tolerance") {
-  // The plan of the test above, which fails its segment check: no tolerance may wave it through.
-  OpenProblem problem = one_disk(3, sceto::SafetyConstraint::distance);
-  problem.set_control_bound(100.0).set_start({1.5, 2.05}).set_goal({3.0, 2.05});
-  Eigen::Matrix2Xd x(2, 3);
-  x << 1.5, 2.5, 3.0, 2.05, 2.05, 2.05;
-  const auto plan = through(x);
+  // A plan that fails its segment check: no tolerance may wave it through.
+  const OpenProblem problem = straddling_problem();
+  const auto plan = through(straddling_samples());
   REQUIRE_FALSE(sceto::certify(problem, plan).certified);
   const double bad[] = {std::nan(""), std::numeric_limits<double>::infinity(), -1e-6};
   for (const double value : bad) {
