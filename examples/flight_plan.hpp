@@ -6,11 +6,14 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <cstdlib>
+#include <map>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
+
+#include <sceto/detail/validation.hpp>
 
 #include "json_reader.hpp"
 
@@ -55,11 +58,9 @@ struct FlightLimits {
 
 namespace detail {
 
-inline std::string format_number(double value) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%g", value);
-  return text;
-}
+// The shortest text that reads back to the same double, so that a message never rounds a value
+// onto the limit it breaks.
+inline std::string format_number(double value) { return sceto::detail::format_number(value); }
 
 inline std::vector<std::string> split_fields(const std::string& line) {
   std::vector<std::string> fields(1);
@@ -99,12 +100,18 @@ inline long parse_integer(const std::string& field, const std::string& name, int
 
 // Reads the samples of one robot from plan.csv text: header step,t,x,y,ux,uy or
 // step,t,x,y,vx,vy,ux,uy, with an optional robot column anywhere (robot 0 when there is none).
-// Every row must have every field, as finite numbers; only a robot's last sample may leave
-// its control fields empty. Throws InputError naming the line.
+// Every row must have every field, as finite numbers, and each robot's last sample, alone, has
+// empty control fields, as sceto-plan writes them; the text ends with a newline (blank lines
+// after the last row are ignored, and so is a UTF-8 byte-order mark). A file cut short, at a
+// row's end or inside one, so fails rather than flying part of a plan. Throws InputError naming
+// the line.
 inline FlightPlan read_flight_plan(const std::string& text, int robot) {
+  const std::string byte_order_mark = "\xEF\xBB\xBF";
+  const std::size_t first = text.compare(0, byte_order_mark.size(), byte_order_mark) == 0 ? byte_order_mark.size() : 0;
   std::vector<std::string> lines;
   std::string current;
-  for (const char c : text) {
+  for (std::size_t i = first; i < text.size(); ++i) {
+    const char c = text[i];
     if (c == '\n') {
       lines.push_back(current);
       current.clear();
@@ -112,7 +119,11 @@ inline FlightPlan read_flight_plan(const std::string& text, int robot) {
       current += c;
     }
   }
-  if (!current.empty()) lines.push_back(current);
+  if (!current.empty()) {
+    throw InputError(detail::at_line(static_cast<int>(lines.size()) + 1) +
+                     "the file does not end with a newline; it may be cut short");
+  }
+  while (!lines.empty() && lines.back().empty()) lines.pop_back();
   if (lines.empty()) throw InputError(detail::at_line(1) + "the file is empty, expected a header");
 
   const std::vector<std::string> header = detail::split_fields(lines[0]);
@@ -143,6 +154,7 @@ inline FlightPlan read_flight_plan(const std::string& text, int robot) {
   };
   std::vector<Row> rows;
   std::set<long> robots;
+  std::map<long, std::pair<int, bool>> last_rows;  // each robot's last line, and whether it has a control
   for (std::size_t index = 1; index < lines.size(); ++index) {
     const int line = static_cast<int>(index) + 1;
     const std::vector<std::string> fields = detail::split_fields(lines[index]);
@@ -161,6 +173,7 @@ inline FlightPlan read_flight_plan(const std::string& text, int robot) {
     }
     robots.insert(row_robot);
     Row row;
+    last_rows[row_robot] = {line, false};
     row.sample.line = line;
     row.step = detail::parse_integer(values[0], "step", line);
     row.sample.t = detail::parse_number(values[1], "t", line);
@@ -174,7 +187,15 @@ inline FlightPlan read_flight_plan(const std::string& text, int robot) {
       detail::parse_number(ux, "ux", line);
       detail::parse_number(uy, "uy", line);
     }
+    last_rows[row_robot].second = row.has_control;
     if (row_robot == robot) rows.push_back(row);
+  }
+  for (const auto& [each, last] : last_rows) {
+    if (last.second) {
+      throw InputError(detail::at_line(last.first) + "the last sample" +
+                       (robot_column >= 0 ? " of robot " + std::to_string(each) : std::string()) +
+                       " has a control, where sceto-plan leaves it empty; the file may be cut short");
+    }
   }
 
   if (rows.empty()) {
@@ -224,7 +245,8 @@ inline void check_flight_plan(const FlightPlan& plan, const FlightLimits& limits
         throw InputError(at_line(s.line) + "the time step " + format_number(step) + " s differs from the plan's first, " +
                          format_number(plan.dt) + " s; the samples must be evenly spaced");
       }
-      if (step > limits.max_interval + 1e-9) {
+      // The same relative slack as the even spacing's, which float timestamps need.
+      if (step > limits.max_interval * (1.0 + 1e-6)) {
         throw InputError(at_line(s.line) + "the time step " + format_number(step) + " s is longer than " +
                          format_number(limits.max_interval) + " s; the Crazyflie needs setpoints at 10 Hz or faster");
       }

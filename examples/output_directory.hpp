@@ -6,6 +6,7 @@
 // anything half-written.
 
 #include <cerrno>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -82,6 +83,11 @@ inline void prepare_output_directory(const std::filesystem::path& directory, con
 // std::runtime_error naming the file and the system's reason.
 inline void write_output_files(const std::filesystem::path& directory,
                                const std::vector<std::pair<std::string, std::string>>& files) {
+#ifdef SIGXFSZ
+  // Beyond a file size limit, a write then fails (EFBIG), where the signal would end the program
+  // with the partial files left behind.
+  std::signal(SIGXFSZ, SIG_IGN);
+#endif
   std::vector<std::filesystem::path> partials;
   const auto discard_partials = [&partials]() {
     std::error_code ignored;

@@ -12,7 +12,9 @@
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <exception>
 #include <filesystem>
 #include <fstream>
@@ -71,7 +73,7 @@ std::vector<std::uint8_t> read_file(const std::string& path) {
   std::error_code error;
   if (std::filesystem::is_directory(path, error)) throw InputError("is a directory");
   std::ifstream file(path, std::ios::binary);
-  if (!file) throw InputError("cannot open the file");
+  if (!file) throw InputError(std::string("cannot open the file: ") + std::strerror(errno));
   std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
   if (file.bad()) throw InputError("cannot read the file");
   return bytes;
@@ -109,6 +111,10 @@ int decode(const Options& options, bool framing_given) {
   }
   const Framing framing = framing_given ? (options.framing == "syslink" ? Framing::syslink : Framing::cpx)
                                         : detect_framing(stream);
+  if (stream.empty()) {
+    std::fprintf(stderr, "sceto-crazyflie: %s: the stream is empty\n", options.decode.c_str());
+    return exit_bad_input;
+  }
   const DecodedStream decoded = decode_stream(stream, framing);
   for (const std::string& line : decoded.lines) std::printf("%s\n", line.c_str());
   if (decoded.errors > 0) {
@@ -147,19 +153,23 @@ int main(int argc, char** argv) {
                              ->check(CLI::IsMember({"cpx", "syslink"}));
   app.add_option("--altitude", options.altitude, "Flight height in m")->capture_default_str();
   app.add_option("--robot", options.robot, "Which robot of a multi-robot plan to fly")->capture_default_str();
-  app.add_option("--geofence", options.geofence,
+  auto* geofence_option = app.add_option("--geofence", options.geofence,
                  "xmin,xmax,ymin,ymax in m: every sample must lie inside; default 0,3.5,-1,3.5, the workspace "
                  "of the default scenario (examples/data/cluttered_lab.json)");
   app.add_option("--max-speed", options.max_speed, "Fastest allowed move between samples as flown (at --time-scale), m/s")
       ->capture_default_str();
   auto* dry_run_option =
       app.add_option("--dry-run", options.dry_run, "Write the bytes the device would receive to FILE; open no device");
-  app.add_flag("--force", options.force, "Overwrite an existing --dry-run FILE");
+  auto* force_option = app.add_flag("--force", options.force, "Overwrite an existing --dry-run FILE");
   auto* decode_option = app.add_option("--decode", options.decode, "Print a recorded stream (e.g. a --dry-run FILE) frame by frame");
   app.add_option("--time-scale", options.time_scale,
                  "Multiply every wait by this factor in (0, 1], for tests; the speed check divides by it")
       ->capture_default_str();
   decode_option->excludes(plan_option)->excludes(dry_run_option);
+  // Options that do nothing with --decode would otherwise be ignored without a word.
+  for (auto* flight_option : {baud_option, geofence_option, force_option}) decode_option->excludes(flight_option);
+  // --force overwrites a dry run's file alone; without --dry-run, the program would fly.
+  force_option->needs(dry_run_option);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
@@ -178,10 +188,11 @@ int main(int argc, char** argv) {
     check_options(options);
     limits.max_speed = options.max_speed;
     limits.time_scale = options.time_scale;
-    if (!options.geofence.empty()) {
+    if (geofence_option->count() > 0) {
       limits.geofence = parse_geofence(options.geofence);
       limits.geofence_given = true;
     }
+    if (dry_run_option->count() > 0 && options.dry_run.empty()) throw InputError("--dry-run: the path is empty");
   } catch (const std::exception& error) {
     std::fprintf(stderr, "sceto-crazyflie: %s\n", error.what());
     return exit_bad_input;
@@ -195,12 +206,24 @@ int main(int argc, char** argv) {
     return exit_bad_input;
   }
   const bool dry_run = dry_run_option->count() > 0;
-  // A symbolic link counts, even one to nothing: writing through it would create its target.
-  std::error_code exists_error;
-  if (dry_run && !options.force &&
-      std::filesystem::symlink_status(options.dry_run, exists_error).type() != std::filesystem::file_type::not_found) {
-    std::fprintf(stderr, "sceto-crazyflie: %s already exists; pass --force to overwrite it\n", options.dry_run.c_str());
-    return exit_bad_input;
+  if (dry_run) {
+    // A symbolic link counts, even one to nothing: writing through it would create its target.
+    std::error_code error;
+    const auto type = std::filesystem::symlink_status(options.dry_run, error).type();
+    const char* problem = nullptr;
+    if (error && type != std::filesystem::file_type::not_found) {
+      std::fprintf(stderr, "sceto-crazyflie: --dry-run %s: %s\n", options.dry_run.c_str(), error.message().c_str());
+      return exit_bad_input;
+    }
+    if (std::filesystem::is_directory(options.dry_run, error)) {
+      problem = "is a directory";
+    } else if (!options.force && type != std::filesystem::file_type::not_found) {
+      problem = "already exists; pass --force to overwrite it";
+    }
+    if (problem != nullptr) {
+      std::fprintf(stderr, "sceto-crazyflie: %s %s\n", options.dry_run.c_str(), problem);
+      return exit_bad_input;
+    }
   }
 
   std::vector<PlanPosition> positions;

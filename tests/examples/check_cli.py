@@ -8,9 +8,10 @@
                 and writes nothing (files that existed before are left byte for byte)
                 (--existing-link: a symbolic link to nothing there counts as a file; --out-under-file:
                 --out names a directory inside a regular file)
-  write-failure with a file size limit the program cannot write its files: it exits with 1,
-                names the file and the reason, and leaves the files that were there (given with
-                --existing, overwritten by --force) byte for byte, with no partial files beside them
+  write-failure with a file size limit (and SIGXFSZ at its default action) the program cannot
+                write its files: it exits with 1, names the file and the reason, and leaves the
+                files that were there (given with --existing, overwritten by --force) byte for
+                byte, with no partial files beside them
   no-overwrite  a second run into the same directory without --force exits with 2 and leaves
                 the first run's files byte for byte; with --force it writes them again
   quickstart    scripts/quickstart.sh (given as --program) builds sceto-plan for the paper's
@@ -307,8 +308,8 @@ def command_bad_input(options):
 
 def limit_file_size(limit):
     def apply():
-        # Ignored, SIGXFSZ lets the write fail with EFBIG instead of ending the program.
-        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+        # SIGXFSZ at its default action, which ends the program: the program must cope with it.
+        signal.signal(signal.SIGXFSZ, signal.SIG_DFL)
         resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
     return apply
 

@@ -40,7 +40,8 @@ before) and announced the flight on stdout, and one after every frame.
               within the clear-to-send timeout, saying where the flight stopped (--expect), and
               sends nothing after the unanswered frame
 
-Each check works in its own fresh directory, --work-dir. Arguments after -- go to the program.
+Each check works in its own fresh directory, --work-dir. Arguments after -- go to the program;
+an argument <empty> stands for "".
 """
 
 import argparse
@@ -564,7 +565,7 @@ def main():
     argv = sys.argv[1:]
     split = argv.index("--") if "--" in argv else len(argv)
     options = parser.parse_args(argv[:split])
-    options.arguments = argv[split + 1:]
+    options.arguments = ["" if word == "<empty>" else word for word in argv[split + 1:]]
     checks[options.check](options)
     print("PASS")
 

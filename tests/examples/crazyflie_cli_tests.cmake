@@ -27,6 +27,9 @@ sceto_crazyflie_test(dry_run_wider_geofence dry-run --plan "${sceto_crazyflie_pl
   -- --plan "${sceto_crazyflie_plans}/outside_geofence.csv" --geofence 0,4,0,2)
 sceto_crazyflie_test(dry_run_robot_1 dry-run --plan "${sceto_crazyflie_plans}/two_robots.csv" --robot 1
   -- --plan "${sceto_crazyflie_plans}/two_robots.csv" --robot 1)
+# A byte-order mark before the header is not part of it.
+sceto_crazyflie_test(dry_run_byte_order_mark dry-run --plan "${sceto_crazyflie_plans}/short_plan.csv"
+  -- --plan "${sceto_crazyflie_plans}/byte_order_mark.csv")
 sceto_crazyflie_test(corrupt_stream corrupt -- --plan "${sceto_crazyflie_plans}/short_plan.csv")
 sceto_crazyflie_test(decode_bad_crtp decode-bad-crtp)
 sceto_crazyflie_test(no_device no-device -- --plan "${sceto_crazyflie_plans}/short_plan.csv")
@@ -45,13 +48,13 @@ sceto_crazyflie_bad_plan(outside_geofence
 sceto_crazyflie_bad_plan(outside_default_workspace
   "outside_geofence\\.csv: line 5: .x, y. = .3\\.6, 1. lies outside the default workspace x in .0, 3\\.5., y in .-1, 3\\.5.. pass --geofence for another"
   outside_geofence.csv)
-sceto_crazyflie_bad_plan(too_fast "too_fast\\.csv: line 4: the move from the previous sample takes 5 m/s, faster than --max-speed 2 m/s"
+sceto_crazyflie_bad_plan(too_fast "too_fast\\.csv: line 4: the move from the previous sample takes (5|4\\.99999[0-9]*) m/s, faster than --max-speed 2 m/s"
   too_fast.csv)
-sceto_crazyflie_bad_plan(speed_limit_option "short_plan\\.csv: line 5: .* takes 1\\.41421 m/s, faster than --max-speed 1\\.2 m/s"
+sceto_crazyflie_bad_plan(speed_limit_option "short_plan\\.csv: line 5: .* takes 1\\.41421[0-9]* m/s, faster than --max-speed 1\\.2 m/s"
   short_plan.csv --max-speed 1.2)
 # short_plan.csv moves at most 1.41 m/s at its own pace; at --time-scale 0.5 it flies twice as fast.
 sceto_crazyflie_bad_plan(speed_at_time_scale
-  "short_plan\\.csv: line 3: .* takes 2\\.23607 m/s at --time-scale 0\\.5, faster than --max-speed 2 m/s"
+  "short_plan\\.csv: line 3: .* takes 2\\.2360[67][0-9]* m/s at --time-scale 0\\.5, faster than --max-speed 2 m/s"
   short_plan.csv --time-scale 0.5)
 sceto_crazyflie_bad_plan(wrong_header "wrong_header\\.csv: line 1: expected the header step,t,x,y,ux,uy" wrong_header.csv)
 sceto_crazyflie_bad_plan(missing_field "missing_field\\.csv: line 3: expected 6 fields, got 5" missing_field.csv)
@@ -62,6 +65,13 @@ sceto_crazyflie_bad_plan(robot_not_in_plan "two_robots\\.csv: --robot 2: the pla
   two_robots.csv --robot 2)
 sceto_crazyflie_bad_plan(robot_without_column "short_plan\\.csv: --robot 1: the plan has no robot column"
   short_plan.csv --robot 1)
+# A plan cut short, at a row's end or inside its last row, is not flown in part.
+sceto_crazyflie_bad_plan(cut_short
+  "cut_short\\.csv: line 4: the last sample has a control, where sceto-plan leaves it empty" cut_short.csv)
+sceto_crazyflie_bad_plan(no_final_newline "no_final_newline\\.csv: line 5: the file does not end with a newline"
+  no_final_newline.csv)
+# An empty --geofence (an unset shell variable) is not the default workspace.
+sceto_crazyflie_bad_plan(empty_geofence "--geofence: expected xmin,xmax,ymin,ymax, got ''" short_plan.csv --geofence <empty>)
 sceto_crazyflie_bad_plan(bad_geofence "--geofence: expected xmin < xmax and ymin < ymax" short_plan.csv --geofence 1,0,0,1)
 sceto_crazyflie_bad_plan(bad_altitude "--altitude: must lie in .0, 2. m, got -0\\.4" short_plan.csv --altitude -0.4)
 
