@@ -3,6 +3,7 @@
 // A recorded byte stream to a Crazyflie, one line per frame, for --decode: what --dry-run
 // wrote, or bytes captured off the wire.
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
 #include <string>
@@ -13,11 +14,6 @@
 namespace sceto_examples {
 
 enum class Framing { cpx, syslink };
-
-struct DecodedStream {
-  std::vector<std::string> lines;
-  int errors = 0;  // bad checksums, truncated frames, stray bytes, CRTP frames holding no CRTP packet
-};
 
 namespace detail {
 
@@ -56,43 +52,54 @@ inline Framing detect_framing(const std::vector<std::uint8_t>& stream) {
   return !stream.empty() && stream[0] == sceto::crazyflie::syslink_start[0] ? Framing::syslink : Framing::cpx;
 }
 
-inline DecodedStream decode_stream(const std::vector<std::uint8_t>& stream, Framing framing) {
+// Decodes the stream, calling emit(line) for each frame as it is found, and returns the number
+// of errors (bad checksums, truncated frames, stray bytes, CRTP frames holding no CRTP packet).
+// The bytes are fed in blocks, so that a long stream is printed as it goes rather than held as
+// lines.
+template <class Emit>
+int decode_stream(const std::vector<std::uint8_t>& stream, Framing framing, Emit&& emit) {
   namespace cf = sceto::crazyflie;
-  DecodedStream decoded;
+  constexpr std::size_t block = 4096;
+  int errors = 0;
   const auto error = [&](std::size_t offset, const std::string& message) {
-    decoded.lines.push_back(detail::stream_offset(offset) + "error: " + message);
-    ++decoded.errors;
+    emit(detail::stream_offset(offset) + "error: " + message);
+    ++errors;
+  };
+  const auto run = [&](auto& decoder, auto& events, auto&& describe) {
+    for (std::size_t first = 0; first < stream.size(); first += block) {
+      decoder.feed(stream.data() + first, std::min(block, stream.size() - first), events);
+      for (const auto& event : events) describe(event);
+      events.clear();
+    }
+    decoder.finish(events);
+    for (const auto& event : events) describe(event);
   };
   if (framing == Framing::cpx) {
     cf::CpxStreamDecoder decoder;
     std::vector<cf::CpxStreamEvent> events;
-    decoder.feed(stream.data(), stream.size(), events);
-    decoder.finish(events);
-    for (const auto& event : events) {
+    run(decoder, events, [&](const cf::CpxStreamEvent& event) {
       if (event.kind == cf::CpxStreamEvent::Kind::error) {
         error(event.offset, event.error);
       } else if (event.kind == cf::CpxStreamEvent::Kind::clear_to_send) {
-        decoded.lines.push_back(detail::stream_offset(event.offset) + "clear-to-send");
+        emit(detail::stream_offset(event.offset) + "clear-to-send");
       } else if (const std::string problem = cf::cpx_crtp_error(event.packet); !problem.empty()) {
         error(event.offset, problem);
       } else {
-        decoded.lines.push_back(detail::stream_offset(event.offset) + detail::describe_cpx(event.packet));
+        emit(detail::stream_offset(event.offset) + detail::describe_cpx(event.packet));
       }
-    }
+    });
   } else {
     cf::SyslinkStreamDecoder decoder;
     std::vector<cf::SyslinkStreamEvent> events;
-    decoder.feed(stream.data(), stream.size(), events);
-    decoder.finish(events);
-    for (const auto& event : events) {
+    run(decoder, events, [&](const cf::SyslinkStreamEvent& event) {
       if (event.kind == cf::SyslinkStreamEvent::Kind::error) {
         error(event.offset, event.error);
       } else {
-        decoded.lines.push_back(detail::stream_offset(event.offset) + "syslink  " + cf::to_string(cf::describe(event.packet)));
+        emit(detail::stream_offset(event.offset) + "syslink  " + cf::to_string(cf::describe(event.packet)));
       }
-    }
+    });
   }
-  return decoded;
+  return errors;
 }
 
 }  // namespace sceto_examples

@@ -115,11 +115,10 @@ int decode(const Options& options, bool framing_given) {
     std::fprintf(stderr, "sceto-crazyflie: %s: the stream is empty\n", options.decode.c_str());
     return exit_bad_input;
   }
-  const DecodedStream decoded = decode_stream(stream, framing);
-  for (const std::string& line : decoded.lines) std::printf("%s\n", line.c_str());
-  if (decoded.errors > 0) {
-    std::fprintf(stderr, "sceto-crazyflie: %s: %d framing error%s in %zu bytes\n", options.decode.c_str(),
-                 decoded.errors, decoded.errors == 1 ? "" : "s", stream.size());
+  const int errors = decode_stream(stream, framing, [](const std::string& line) { std::printf("%s\n", line.c_str()); });
+  if (errors > 0) {
+    std::fprintf(stderr, "sceto-crazyflie: %s: %d framing error%s in %zu bytes\n", options.decode.c_str(), errors,
+                 errors == 1 ? "" : "s", stream.size());
     return exit_bad_input;
   }
   return exit_success;
