@@ -13,7 +13,7 @@
 #include <utility>
 #include <vector>
 
-#include <sceto/detail/validation.hpp>
+#include <sceto/sceto.hpp>
 
 #include "json_reader.hpp"
 

@@ -16,7 +16,7 @@
 #include <vector>
 
 #include <nlohmann/json.hpp>
-#include <sceto/detail/validation.hpp>
+#include <sceto/sceto.hpp>
 
 namespace sceto_examples {
 
