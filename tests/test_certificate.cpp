@@ -1,5 +1,7 @@
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <random>
 
 #include <catch2/catch.hpp>
 
@@ -129,6 +131,100 @@ TEST_CASE("the segment minimum is exact for rotated box-like obstacles of the la
   CHECK(exact < 0.0);
 }
 
+namespace {
+
+// The certificate of the two-sample plan from -> to past one obstacle, in a workspace wide
+// enough for any coordinates used here.
+sceto::Certificate certify_segment(const sceto::ObstacleBarrier<2>& obstacle, const Eigen::Vector2d& from,
+                                   const Eigen::Vector2d& to) {
+  OpenProblem problem(Model(0.1), sceto::Workspace<2>({-1e7, -1e7}, {1e7, 1e7}), sceto::TargetMeasure<Basis>::uniform(), 2);
+  problem.set_safety(sceto::SafetyConstraint::distance, 0.2).add_obstacle(obstacle);
+  problem.set_start(from).set_goal(to);
+  return sceto::certify(problem, through((Eigen::Matrix2Xd(2, 2) << from, to).finished()));
+}
+
+// min over the segment of h for a disk, in long double from the differences to the centre,
+// which are exact in double where the points lie within a factor of two of the centre.
+double exact_disk_minimum(const Eigen::Vector2d& center, double size, const Eigen::Vector2d& from,
+                          const Eigen::Vector2d& to) {
+  using Long = long double;
+  const Long ax = from[0] - center[0], ay = from[1] - center[1];
+  const Long bx = static_cast<Long>(to[0]) - from[0], by = static_cast<Long>(to[1]) - from[1];
+  const Long s = std::clamp(-(ax * bx + ay * by) / (bx * bx + by * by), Long(0), Long(1));
+  const Long x = ax + s * bx, y = ay + s * by;
+  return static_cast<double>(std::sqrt(x * x + y * y) / size - 1);
+}
+
+}  // namespace
+
+// A 1 mm disk at lab coordinates, both samples on its boundary (h ~ 1e-13), the segment
+// between them 4.5e-6 inside: h changes along it by less than its rounding within
+// sqrt(machine epsilon) of either end, so comparisons of values there cannot see where it goes.
+TEST_CASE("rounding cannot pass a segment that dips into a small obstacle") {
+  const Eigen::Vector2d center(2.4823625217939482, 2.9473313773434384);
+  const double radius = 0.0010135840558043844;
+  const Eigen::Vector2d from(2.4815688730835279, 2.9467009216648776), to(2.481572672650298, 2.9466961679539794);
+  const sceto::Certificate certificate = certify_segment(sceto::DiskBarrier<2>(center, radius, 0.0, "pin"), from, to);
+  const double exact = exact_disk_minimum(center, radius, from, to);
+  REQUIRE(exact == Approx(-4.506e-6).epsilon(1e-3));
+  CHECK(certificate.min_barrier.value >= 0.0);
+  CHECK(certificate.segment_minima(0, 0) <= exact);
+  CHECK(certificate.segment_minima(0, 0) >= exact - 1e-7);
+  CHECK_FALSE(certificate.certified);
+  REQUIRE(certificate.failures.size() == 1);
+  CHECK_THAT(certificate.failures[0], Contains("segment") && Contains("'pin' at step 0"));
+}
+
+TEST_CASE("the segment minimum never lies above the true one, for small obstacles far out too") {
+  std::mt19937 random(11);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  int passed_close = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    const double scale = std::pow(10.0, std::floor(7.0 * unit(random)));      // coordinates 1 to 1e6
+    const double radius = std::pow(10.0, -1.0 - 3.0 * unit(random));          // 0.1 m to 0.1 mm
+    const double angle = 6.283185307179586 * unit(random);
+    const Eigen::Vector2d center(scale * (1.0 + unit(random)), scale * (1.0 + unit(random)));
+    const Eigen::Vector2d normal(std::cos(angle), std::sin(angle)), along(-normal[1], normal[0]);
+    // A chord whose closest point lies up to 1e-5 radii either side of the boundary, its ends
+    // on or just outside the disk.
+    const double offset = radius * (1.0 + 2e-5 * (unit(random) - 0.5));
+    const double half = radius * (0.001 + 2.0 * unit(random));
+    const double reach = std::sqrt(std::max(half * half, radius * radius - offset * offset)) * (1.0 + 1e-12);
+    const Eigen::Vector2d from = center + offset * normal - reach * along, to = center + offset * normal + reach * along;
+    const sceto::DiskBarrier<2> disk(center, radius, 0.0, "pin");
+    if (disk.value(from) < 0.0 || disk.value(to) < 0.0) continue;
+    const double exact = exact_disk_minimum(center, radius, from, to);
+    const sceto::Certificate certificate = certify_segment(disk, from, to);
+    CAPTURE(trial, scale, radius, exact, certificate.segment_minima(0, 0));
+    CHECK(certificate.segment_minima(0, 0) <= exact);
+    if (certificate.certified) CHECK(exact >= -certificate.tolerances.barrier);
+    // At lab scale (coordinates up to 20) the bound is tight as well.
+    if (scale <= 10.0 && radius >= 1e-3) {
+      CHECK(certificate.segment_minima(0, 0) >= exact - 1e-8);
+      ++passed_close;
+    }
+  }
+  CHECK(passed_close > 200);
+}
+
+TEST_CASE("a position so far out that h overflows certifies nothing") {
+  // obs_4 of the lab and a plan whose second sample lies at 1e308: h there is not finite, nor
+  // the DCBF margin, nor h along the segment, which runs straight through the obstacle.
+  OpenProblem problem(Model(1.0), sceto::Workspace<2>({0.0, 0.0}, {4.0, 4.0}), sceto::TargetMeasure<Basis>::uniform(), 2);
+  problem.add_obstacle(sceto_test::cluttered_lab_obstacles()[4]);
+  problem.set_start(Eigen::Vector2d(2.5, 1.08)).set_free_end();
+  Eigen::Matrix2Xd x(2, 2);
+  x << 2.5, 1e308, 1.08, 1.08;
+  const sceto::Certificate certificate = sceto::certify(problem, through(x, 1.0));
+  CHECK_FALSE(certificate.certified);
+  CHECK_FALSE(std::isfinite(certificate.min_barrier.value));
+  CHECK(certificate.min_barrier.step == 1);
+  REQUIRE(certificate.failures.size() == 3);
+  CHECK_THAT(certificate.failures[0], Contains("h is not finite for 'obs_4' at step 1"));
+  CHECK_THAT(certificate.failures[1], Contains("DCBF margin is not finite"));
+  CHECK_THAT(certificate.failures[2], Contains("h along a segment is not finite"));
+}
+
 TEST_CASE("DCBF margins count in DCBF mode only") {
   // Approaching the post fast: h falls from 2.75 to 0.25 in one step, below (1 - 0.2) * 2.75.
   Eigen::Matrix2Xd x(2, 3);
@@ -247,4 +343,123 @@ TEST_CASE("each robot of a team is checked against every obstacle") {
   CHECK(certificate.barrier_values.rows() == 2);
   CHECK(certificate.min_segment.name == "post (robot 0)");
   CHECK(certificate.barrier_values.row(1).minCoeff() > 0.0);
+}
+
+namespace {
+
+using Accelerated = sceto::DoubleIntegrator<2>;
+using AcceleratedProblem = sceto::Problem<Accelerated, Basis>;
+
+// h along the path a double integrator flies from x under u over one step, sampled densely.
+double sampled_flight_minimum(const sceto::DiskBarrier<2>& disk, const Accelerated::State& x,
+                              const Accelerated::Control& u, double dt) {
+  double lowest = 1e300;
+  for (int i = 0; i <= 20000; ++i) {
+    const double tau = dt * i / 20000.0;
+    lowest = std::min(lowest, disk.value(Eigen::Vector2d(x.head<2>() + tau * x.tail<2>() + 0.5 * tau * tau * u)));
+  }
+  return lowest;
+}
+
+}  // namespace
+
+// Under constant acceleration within a step a double integrator flies a parabola: here the
+// chord between the samples passes 0.1 m from the disk's centre, and the path the robot
+// flies runs through it.
+TEST_CASE("a double integrator's segments are checked along the parabola it flies") {
+  const double dt = 0.1;
+  const sceto::DiskBarrier<2> disk({2.0, 2.1}, 0.05, 0.0, "disk");
+  Accelerated::State x0;
+  x0 << 1.9, 2.0, 2.0, 4.0;
+  Accelerated::Control u;
+  u << 0.0, -80.0;
+  const Accelerated::State x1 = Accelerated(dt).step(x0, u);
+  AcceleratedProblem problem(Accelerated(dt), sceto::Workspace<2>({0.0, 0.0}, {4.0, 4.0}),
+                             sceto::TargetMeasure<Basis>::uniform(), 2);
+  problem.add_obstacle(disk);
+  problem.set_start(x0).set_goal(x1).set_control_bound(100.0);
+  sceto::Plan<Accelerated> plan{Eigen::Matrix4Xd(4, 2), Eigen::Matrix2Xd(2, 1)};
+  plan.states << x0, x1;
+  plan.controls.col(0) = u;
+  const sceto::Certificate certificate = sceto::certify(problem, plan);
+  // The chord alone clears the disk by a wide margin: h = 0.1 / 0.05 - 1 = 1 at its closest.
+  const sceto::ObstacleBarrier<2> obstacle(disk);
+  CHECK(sceto::detail::convex_minimum_on_unit_interval([&](double s) {
+          return obstacle.value(Eigen::Vector2d(x0.head<2>() + s * (x1.head<2>() - x0.head<2>())));
+        }).value == Approx(1.0).margin(1e-9));
+  CHECK(certificate.min_barrier.value > 0.0);
+  CHECK_FALSE(certificate.certified);
+  CHECK(certificate.segment_minima(0, 0) <= sampled_flight_minimum(disk, x0, u, dt));
+  CHECK(certificate.segment_minima(0, 0) == Approx(-1.0).margin(1e-6));
+  REQUIRE(certificate.failures.size() == 1);
+  CHECK_THAT(certificate.failures[0], Contains("segment") && Contains("'disk' at step 0"));
+}
+
+TEST_CASE("on random double-integrator steps the path bound matches a dense sampling of the flight") {
+  std::mt19937 random(5);
+  std::uniform_real_distribution<double> coordinate(1.0, 3.0), velocity(-3.0, 3.0), acceleration(-60.0, 60.0);
+  std::uniform_real_distribution<double> radius(0.02, 0.15);
+  const double dt = 0.1;
+  int unsafe = 0, certified = 0;
+  std::uniform_real_distribution<double> offset(-0.25, 0.25);
+  for (int trial = 0; trial < 300; ++trial) {
+    Accelerated::State x0;
+    x0 << coordinate(random), coordinate(random), velocity(random), velocity(random);
+    const Accelerated::Control u(acceleration(random), acceleration(random));
+    const Accelerated::State x1 = Accelerated(dt).step(x0, u);
+    // A disk near the middle of the chord, where the path strays from it most.
+    const Eigen::Vector2d middle = 0.5 * (x0.head<2>() + x1.head<2>());
+    const sceto::DiskBarrier<2> disk(middle + Eigen::Vector2d(offset(random), offset(random)), radius(random), 0.0, "disk");
+    if (disk.value(Eigen::Vector2d(x0.head<2>())) < 0.0 || disk.value(Eigen::Vector2d(x1.head<2>())) < 0.0) continue;
+    AcceleratedProblem problem(Accelerated(dt), sceto::Workspace<2>({-10.0, -10.0}, {10.0, 10.0}),
+                               sceto::TargetMeasure<Basis>::uniform(), 2);
+    problem.add_obstacle(disk);
+    problem.set_start(x0).set_goal(x1).set_control_bound(100.0);
+    sceto::Plan<Accelerated> plan{Eigen::Matrix4Xd(4, 2), Eigen::Matrix2Xd(2, 1)};
+    plan.states << x0, x1;
+    plan.controls.col(0) = u;
+    const sceto::Certificate certificate = sceto::certify(problem, plan);
+    const double sampled = sampled_flight_minimum(disk, x0, u, dt);
+    CAPTURE(trial, sampled, certificate.segment_minima(0, 0));
+    CHECK(certificate.segment_minima(0, 0) <= sampled);
+    CHECK(certificate.segment_minima(0, 0) >= sampled - 1e-6 - 2e-3 * std::abs(sampled));
+    if (sampled < -1e-6) {
+      ++unsafe;
+      CHECK_FALSE(certificate.certified);
+    }
+    if (certificate.certified) ++certified;
+  }
+  CHECK(unsafe > 20);
+  CHECK(certified > 20);
+}
+
+namespace {
+
+using AcceleratedPair = sceto::Team<Accelerated, 2>;
+
+}  // namespace
+
+// Two double integrators whose chords keep 0.2 m apart at their closest while their parabolas,
+// bowed towards each other, meet.
+TEST_CASE("a team's separation is checked along the paths its robots fly") {
+  const double dt = 0.1;
+  sceto::Problem<AcceleratedPair, Basis> problem(AcceleratedPair(Accelerated(dt)), sceto::Workspace<2>({0.0, 0.0}, {4.0, 4.0}),
+                                                 sceto::TargetMeasure<Basis>::uniform(), 2);
+  Accelerated::State a0, b0;
+  a0 << 1.0, 1.9, 0.0, 4.0;  // rising, braked by -80 m/s^2 in y
+  b0 << 1.0, 2.1, 0.0, -4.0;  // falling, braked by +80
+  const Accelerated::Control ua(0.0, -80.0), ub(0.0, 80.0);
+  const Accelerated model(dt);
+  const AcceleratedPair::State start = AcceleratedPair::stack({a0, b0});
+  const AcceleratedPair::State goal = AcceleratedPair::stack({model.step(a0, ua), model.step(b0, ub)});
+  problem.set_start(start).set_goal(goal).set_control_bound(100.0).set_separation(0.1);
+  sceto::Plan<AcceleratedPair> plan{Eigen::MatrixXd(8, 2), Eigen::MatrixXd(4, 1)};
+  plan.states << start, goal;
+  plan.controls.col(0) << ua, ub;
+  const sceto::Certificate certificate = sceto::certify(problem, plan);
+  // At the samples they are 0.2 m apart, and the positions' chords coincide; along the
+  // parabolas the gap closes to 0.2 - 2 (4 t - 40 t^2) at t = 0.05: 0.
+  CHECK(certificate.separation_values.minCoeff() == Approx(1.0).margin(1e-9));
+  CHECK(certificate.min_separation.value == Approx(0.0).margin(1e-6));
+  CHECK_FALSE(certificate.certified);
 }

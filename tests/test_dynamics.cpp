@@ -60,6 +60,25 @@ TEST_CASE("double integrator: exact constant-acceleration step") {
   check_jacobians(model, rng);
 }
 
+TEST_CASE("double integrator: the path within a step is the chord less tau (1 - tau) step_bow") {
+  const double dt = 0.3;
+  const sceto::DoubleIntegrator<3> model(dt);
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> value(-2.0, 2.0);
+  for (int trial = 0; trial < 20; ++trial) {
+    sceto::DoubleIntegrator<3>::State x;
+    for (int i = 0; i < 6; ++i) x[i] = value(rng);
+    const Eigen::Vector3d u(value(rng), value(rng), value(rng));
+    const Eigen::Vector3d from = x.head<3>(), to = model.step(x, u).head<3>(), bow = model.step_bow(u);
+    for (double tau : {0.0, 0.1, 0.5, 0.8, 1.0}) {
+      // Constant acceleration from the step's start: p + t v + t^2 u / 2 at t = tau dt.
+      const double t = tau * dt;
+      const Eigen::Vector3d flown = from + t * x.tail<3>() + 0.5 * t * t * u;
+      CHECK((flown - ((1.0 - tau) * from + tau * to - tau * (1.0 - tau) * bow)).norm() < 1e-14);
+    }
+  }
+}
+
 TEST_CASE("unicycle: forward Euler in heading") {
   const sceto::Unicycle model(0.1);
   const auto next = model.step(sceto::Unicycle::State(0.0, 0.0, M_PI / 2.0), sceto::Unicycle::Control(2.0, 1.0));

@@ -550,6 +550,9 @@ class ObstacleBarrier {
   double value(const Point& x) const {
     return std::visit([&](const auto& b) { return b.value(x); }, shape_);
   }
+  const Point& center() const {
+    return std::visit([](const auto& b) -> const Point& { return b.center(); }, shape_);
+  }
   double lipschitz_constant() const {
     return std::visit([](const auto& b) { return b.lipschitz_constant(); }, shape_);
   }

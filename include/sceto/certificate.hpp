@@ -1,9 +1,11 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -11,6 +13,7 @@
 
 #include <sceto/detail/segment_minimum.hpp>
 #include <sceto/problem.hpp>
+#include <sceto/team.hpp>
 
 namespace sceto {
 
@@ -34,17 +37,23 @@ struct CertificateEntry {
 // and the plan alone, never from solver output:
 //   - h(x_t) for every obstacle and sample, and the DCBF margin h(x_{t+1}) - (1 - gamma) h(x_t)
 //     for every obstacle and step;
-//   - the minimum of h along each straight segment between consecutive positions. The
-//     obstacle barriers are norms of affine maps minus one, hence convex, so h restricted to a
-//     segment is convex and a search on its values (Brent's, detail/segment_minimum.hpp)
-//     bounds its minimum from below, within rounding of it where the minimum is smooth and
-//     within about 1e-8 of the segment's change of h at a kink: the segment check is exact up
-//     to that, and never passes a segment whose minimum is below its tolerance; not sampled;
+//   - the minimum of h along the path between consecutive positions: the straight segment for
+//     models that move along it (the single integrator, the unicycle), and for the double
+//     integrator the parabola its constant acceleration flies (DoubleIntegrator::step_bow).
+//     The obstacle barriers are norms of affine maps minus one, hence convex, so h restricted
+//     to a segment is convex and a search on its values (Brent's, detail/segment_minimum.hpp)
+//     bounds its minimum from below, to within 1e-10 plus a few times the rounding error of
+//     h's values (bounded from the coordinates' size and the obstacle's Lipschitz constant):
+//     the bound holds for the exact h, so rounding never passes a segment whose minimum is
+//     below its tolerance, and the check is exact up to that; not sampled. A parabola is
+//     bounded piece by piece from its chords, which it strays from by at most a quarter of
+//     its bow times the piece's length squared, to within 1e-9 + 1e-3 |h|;
 //   - the dynamics residual, the start and goal residuals, control-bound violations, and with a
 //     workspace constraint, how far positions leave the box;
 //   - for a team, all of the above per robot, and with a separation, h_ij per pair at the
-//     samples, its DCBF margins, and its minimum along the segments both robots fly at once
-//     (also convex, so the same search is exact to its tolerance).
+//     samples, its DCBF margins, and its minimum along the paths both robots fly at once
+//     (convex along segments, so the same search is exact to its tolerance; the difference of
+//     two parabolas is bounded like one).
 // certified is true only when every check holds within its tolerance. Samples must clear the
 // obstacles whatever the safety mode, and so must the segments; the DCBF margins count only
 // for problems in DCBF mode.
@@ -54,7 +63,7 @@ struct Certificate {
 
   Eigen::MatrixXd barrier_values;   // (robots obstacles) x T: h(x_t), robot after robot
   Eigen::MatrixXd dcbf_margins;     // (robots obstacles) x (T-1)
-  Eigen::MatrixXd segment_minima;   // (robots obstacles) x (T-1): min over the segment from x_t to x_{t+1}
+  Eigen::MatrixXd segment_minima;   // (robots obstacles) x (T-1): lower bound of h along the path from x_t to x_{t+1}
   Eigen::VectorXd dynamics_residuals;  // T-1: max entry of |x_{t+1} - f(x_t, u_t)|
   Eigen::VectorXd control_violations;  // T-1: largest excess of u_t over its bounds (0 inside)
   double start_residual = 0.0;
@@ -83,12 +92,132 @@ struct Certificate {
 
 namespace detail {
 
+// A value that is not finite (a position so far away that h overflows, say) is the worst of
+// all: nothing is certified from it, so it stays the entry.
 inline void track_minimum(CertificateEntry& entry, const std::string& name, int step, double value) {
-  if (entry.step < 0 || value < entry.value) entry = CertificateEntry{name, step, value};
+  if (entry.step >= 0 && !std::isfinite(entry.value)) return;
+  if (entry.step < 0 || !std::isfinite(value) || value < entry.value) entry = CertificateEntry{name, step, value};
 }
 
 inline void track_maximum(CertificateEntry& entry, const std::string& name, int step, double value) {
-  if (entry.step < 0 || value > entry.value) entry = CertificateEntry{name, step, value};
+  if (entry.step >= 0 && !std::isfinite(entry.value)) return;
+  if (entry.step < 0 || !std::isfinite(value) || value > entry.value) entry = CertificateEntry{name, step, value};
+}
+
+// How closely the segment searches bound their minima, beyond rounding: far below any
+// sensible barrier tolerance, and well above what rounding lets a search resolve.
+inline constexpr double segment_search_tolerance = 1e-10;
+
+// max(floor, value) that keeps a NaN, which std::max would turn into the floor.
+inline double at_least(double floor, double value) { return std::isnan(value) ? value : std::max(floor, value); }
+
+// How closely h(from + s (to - from)) is computed, for the segment search's bound: the point
+// carries a few roundings of the coordinates' size, and h a few of (its position relative
+// to the centre) times its Lipschitz constant, in each of V dimensions, and of its value.
+template <int V>
+ValueAccuracy obstacle_accuracy(const ObstacleBarrier<V>& obstacle, const Eigen::Matrix<double, V, 1>& from,
+                                const Eigen::Matrix<double, V, 1>& to) {
+  constexpr double eps = std::numeric_limits<double>::epsilon();
+  const double lipschitz = obstacle.lipschitz_constant();
+  const double size = from.norm() + to.norm() + obstacle.center().norm();
+  ValueAccuracy accuracy;
+  accuracy.absolute = 4.0 * (V + 1) * (V + 1) * eps * (lipschitz * size + 1.0);
+  accuracy.relative = 4.0 * (V + 2) * eps;
+  accuracy.lipschitz = lipschitz * (to - from).norm() * (1.0 + 4.0 * V * eps);
+  return accuracy;
+}
+
+// The same for the distance |from + s (to - from)| between two robots, where from and to are
+// differences of their positions at two steps, rounded at the size of the positions, whose
+// norms add up to positions.
+template <class Position>
+ValueAccuracy distance_accuracy(const Position& from, const Position& to, double positions) {
+  constexpr int V = Position::RowsAtCompileTime;
+  constexpr double eps = std::numeric_limits<double>::epsilon();
+  ValueAccuracy accuracy;
+  accuracy.absolute = 4.0 * (V + 1) * (V + 1) * eps * (from.norm() + to.norm() + positions);
+  accuracy.relative = 4.0 * (V + 2) * eps;
+  accuracy.lipschitz = (to - from).norm() * (1.0 + 4.0 * V * eps);
+  return accuracy;
+}
+
+// Whether a robot model's position within a step strays from the chord between its samples
+// (DoubleIntegrator::step_bow); models without step_bow move along the chord.
+template <class Robot, class = void>
+struct bows_within_step : std::false_type {};
+
+template <class Robot>
+struct bows_within_step<Robot, std::void_t<decltype(std::declval<const Robot&>().step_bow(
+                                   std::declval<const typename Robot::Control&>()))>> : std::true_type {};
+
+// Robot r's bow over the step under the model's control u, zero for models that move along
+// chords.
+template <class Model>
+Eigen::Matrix<double, Model::position_dim, 1> robot_step_bow(const Model& model, const typename Model::Control& u,
+                                                              int robot) {
+  using Robot = typename RobotsOf<Model>::Robot;
+  if constexpr (bows_within_step<Robot>::value) {
+    const typename Robot::Control robot_control = u.template segment<Robot::control_dim>(robot * Robot::control_dim);
+    if constexpr (std::is_same_v<Robot, Model>) {
+      return model.step_bow(robot_control);
+    } else {
+      return model.robot().step_bow(robot_control);
+    }
+  } else {
+    static_cast<void>(model);
+    static_cast<void>(u);
+    static_cast<void>(robot);
+    return Eigen::Matrix<double, Model::position_dim, 1>::Zero();
+  }
+}
+
+// A lower bound on the minimum over tau in [0, 1] of g along the path (1 - tau) from + tau to
+// - tau (1 - tau) bow, for g convex with the given Lipschitz constant; accuracy(a, b) is the
+// accuracy of g's values along the chord from a to b. With no bow the path is that chord and
+// the convex search bounds it directly. A bowed path is not convex for g, but on a piece
+// [t0, t1] of it it strays from the chord between its ends by at most |bow| (t1 - t0)^2 / 4,
+// so g along the piece lies at most the Lipschitz constant times that below g along the
+// chord. Pieces are halved, depth first, while that allowance could hide a value more than
+// 1e-9 + 1e-3 |lowest| below the lowest value found on the path, and at most 4096 of them:
+// where the budget ends, the bound is only looser.
+template <class G, class Point, class Accuracy>
+double bowed_segment_minimum(const G& g, double lipschitz, const Point& from, const Point& to, const Point& bow,
+                             const Accuracy& accuracy) {
+  const auto chord_minimum = [&](const Point& a, const Point& b) {
+    return convex_minimum_on_unit_interval([&](double s) { return g(Point(a + s * (b - a))); }, accuracy(a, b),
+                                           segment_search_tolerance)
+        .value;
+  };
+  const double bow_size = bow.norm();
+  if (!(bow_size > 0.0)) return chord_minimum(from, to);
+  const auto path = [&](double tau) {
+    if (tau == 0.0) return from;
+    if (tau == 1.0) return to;
+    return Point((1.0 - tau) * from + tau * to - (tau * (1.0 - tau)) * bow);
+  };
+  constexpr int stack_size = 64, piece_budget = 4096;
+  std::array<std::pair<double, double>, stack_size> stack;
+  int depth = 0, pieces = 0;
+  stack[depth++] = {0.0, 1.0};
+  double lowest = std::min(g(from), g(to)), bound = std::numeric_limits<double>::infinity();
+  while (depth > 0) {
+    const auto [t0, t1] = stack[static_cast<std::size_t>(--depth)];
+    ++pieces;
+    const Point a = path(t0), b = path(t1);
+    lowest = std::min({lowest, g(a), g(b)});
+    const double allowance = lipschitz * bow_size * 0.25 * (t1 - t0) * (t1 - t0) * (1.0 + 1e-12);
+    const double piece_bound = chord_minimum(a, b) - allowance;
+    if (std::isnan(piece_bound)) return piece_bound;
+    const double middle = 0.5 * (t0 + t1);
+    if (allowance > segment_search_tolerance && piece_bound < lowest - (1e-9 + 1e-3 * std::abs(lowest)) &&
+        depth + 2 <= stack_size && pieces + depth + 2 <= piece_budget && middle > t0 && middle < t1) {
+      stack[static_cast<std::size_t>(depth++)] = {middle, t1};
+      stack[static_cast<std::size_t>(depth++)] = {t0, middle};
+    } else {
+      bound = std::min(bound, piece_bound);
+    }
+  }
+  return bound;
 }
 
 }  // namespace detail
@@ -128,9 +257,11 @@ Certificate certify(const Problem<Model, Basis>& problem, const Plan<Model>& pla
     const State x = plan.states.col(t);
     const Control u = plan.controls.col(t);
     const State next = plan.states.col(t + 1);
-    certificate.dynamics_residuals[t] = (next - problem.model().step(x, u)).cwiseAbs().maxCoeff();
+    certificate.dynamics_residuals[t] =
+        (next - problem.model().step(x, u)).cwiseAbs().template maxCoeff<Eigen::PropagateNaN>();
     detail::track_maximum(certificate.max_dynamics_residual, "dynamics", t, certificate.dynamics_residuals[t]);
-    const double excess = std::max((u - problem.control_upper()).maxCoeff(), (problem.control_lower() - u).maxCoeff());
+    const double excess = std::max((u - problem.control_upper()).template maxCoeff<Eigen::PropagateNaN>(),
+                                   (problem.control_lower() - u).template maxCoeff<Eigen::PropagateNaN>());
     certificate.control_violations[t] = std::max(0.0, excess);
     detail::track_maximum(certificate.max_control_violation, "control bounds", t, certificate.control_violations[t]);
   }
@@ -165,10 +296,14 @@ Certificate certify(const Problem<Model, Basis>& problem, const Plan<Model>& pla
         detail::track_minimum(certificate.min_dcbf_margin, name, t, margin);
         const Position from = ProblemType::position(plan.states.col(t), r);
         const Position to = ProblemType::position(plan.states.col(t + 1), r);
-        // Lower bounds of the minimum; h + 1 is a norm, so -1 is one too.
-        const double lowest = std::max(-1.0, detail::convex_minimum_on_unit_interval([&](double s) {
-                                                return obstacle.value(Position(from + s * (to - from)));
-                                              }).value);
+        // A lower bound of the minimum; h + 1 is a norm, so -1 is one too.
+        const double lowest = detail::at_least(
+            -1.0, detail::bowed_segment_minimum([&](const Position& p) { return obstacle.value(p); },
+                                                obstacle.lipschitz_constant(), from, to,
+                                                detail::robot_step_bow(problem.model(), plan.controls.col(t), r),
+                                                [&](const Position& a, const Position& b) {
+                                                  return detail::obstacle_accuracy(obstacle, a, b);
+                                                }));
         certificate.segment_minima(row, t) = lowest;
         detail::track_minimum(certificate.min_segment, name, t, lowest);
       }
@@ -191,6 +326,9 @@ Certificate certify(const Problem<Model, Basis>& problem, const Plan<Model>& pla
       const auto offset = [&](int t) {
         return Position(ProblemType::position(plan.states.col(t), a) - ProblemType::position(plan.states.col(t), b));
       };
+      const auto positions = [&](int t) {
+        return ProblemType::position(plan.states.col(t), a).norm() + ProblemType::position(plan.states.col(t), b).norm();
+      };
       for (int t = 0; t < horizon; ++t) {
         const double distance = offset(t).norm();
         certificate.separation_values(q, t) = distance / d - 1.0;
@@ -202,9 +340,14 @@ Certificate certify(const Problem<Model, Basis>& problem, const Plan<Model>& pla
         certificate.separation_margins(q, t) = margin;
         detail::track_minimum(certificate.min_separation_margin, name, t, margin);
         const Position from = offset(t), to = offset(t + 1);
-        const double closest = std::max(0.0, detail::convex_minimum_on_unit_interval([&](double s) {
-                                                return Position(from + s * (to - from)).norm();
-                                              }).value);
+        const Control u = plan.controls.col(t);
+        const double closest = detail::at_least(
+            0.0, detail::bowed_segment_minimum(
+                     [](const Position& p) { return p.norm(); }, 1.0, from, to,
+                     Position(detail::robot_step_bow(problem.model(), u, a) - detail::robot_step_bow(problem.model(), u, b)),
+                     [&](const Position& p, const Position& q) {
+                       return detail::distance_accuracy(p, q, positions(t) + positions(t + 1));
+                     }));
         certificate.separation_segment_minima(q, t) = closest / d - 1.0;
         detail::track_minimum(certificate.min_separation, name, t, closest);
       }
@@ -215,42 +358,50 @@ Certificate certify(const Problem<Model, Basis>& problem, const Plan<Model>& pla
   const auto entry_text = [](const CertificateEntry& e) {
     return "'" + e.name + "' at step " + std::to_string(e.step) + " (" + detail::format_number(e.value) + ")";
   };
-  if (certificate.max_dynamics_residual.value > tolerances.dynamics) {
+  // A value that is not finite certifies nothing, whatever it is compared with.
+  const auto above = [](double value, double limit) { return !(std::isfinite(value) && value <= limit); };
+  const auto report_minimum = [&](const CertificateEntry& e, double limit, const char* quantity, const std::string& failure) {
+    if (!std::isfinite(e.value)) {
+      failures.push_back(std::string(quantity) + " is not finite for '" + e.name + "' at step " + std::to_string(e.step) +
+                         ": a position lies too far out for a double");
+    } else if (e.value < limit) {
+      failures.push_back(failure + entry_text(e));
+    }
+  };
+  if (above(certificate.max_dynamics_residual.value, tolerances.dynamics)) {
     failures.push_back("dynamics residual exceeds " + detail::format_number(tolerances.dynamics) + ": " +
                        entry_text(certificate.max_dynamics_residual));
   }
-  if (certificate.start_residual > tolerances.boundary) {
+  if (above(certificate.start_residual, tolerances.boundary)) {
     failures.push_back("x_0 misses the start by " + detail::format_number(certificate.start_residual));
   }
-  if (certificate.goal_residual > tolerances.boundary) {
+  if (above(certificate.goal_residual, tolerances.boundary)) {
     failures.push_back("x_{T-1} misses the goal by " + detail::format_number(certificate.goal_residual));
   }
-  if (certificate.max_control_violation.value > tolerances.controls) {
+  if (above(certificate.max_control_violation.value, tolerances.controls)) {
     failures.push_back("controls exceed their bounds: " + entry_text(certificate.max_control_violation));
   }
-  if (problem.workspace_bound() == WorkspaceBound::constraint && certificate.workspace_violation > tolerances.workspace) {
+  if (problem.workspace_bound() == WorkspaceBound::constraint &&
+      above(certificate.workspace_violation, tolerances.workspace)) {
     failures.push_back("positions leave the workspace by " + detail::format_number(certificate.workspace_violation) +
                        " of its extent");
   }
   if (count > 0) {
-    if (certificate.min_barrier.value < -tolerances.barrier) {
-      failures.push_back("a sample lies inside obstacle " + entry_text(certificate.min_barrier));
+    report_minimum(certificate.min_barrier, -tolerances.barrier, "h", "a sample lies inside obstacle ");
+    if (problem.safety() == SafetyConstraint::dcbf) {
+      report_minimum(certificate.min_dcbf_margin, -tolerances.barrier, "the DCBF margin",
+                     "DCBF condition violated for obstacle ");
     }
-    if (problem.safety() == SafetyConstraint::dcbf && certificate.min_dcbf_margin.value < -tolerances.barrier) {
-      failures.push_back("DCBF condition violated for obstacle " + entry_text(certificate.min_dcbf_margin));
-    }
-    if (certificate.min_segment.value < -tolerances.barrier) {
-      failures.push_back("the segment after a sample crosses obstacle " + entry_text(certificate.min_segment));
-    }
+    report_minimum(certificate.min_segment, -tolerances.barrier, "h along a segment",
+                   "the segment after a sample crosses obstacle ");
   }
   if (separated) {
     const double d = problem.separation()->minimum_distance();
-    if (certificate.min_separation.value < d * (1.0 - tolerances.barrier)) {
-      failures.push_back("two robots come closer than the separation " + detail::format_number(d) + ": " +
-                         entry_text(certificate.min_separation));
-    }
-    if (problem.safety() == SafetyConstraint::dcbf && certificate.min_separation_margin.value < -tolerances.barrier) {
-      failures.push_back("DCBF condition violated for the separation of " + entry_text(certificate.min_separation_margin));
+    report_minimum(certificate.min_separation, d * (1.0 - tolerances.barrier), "the distance",
+                   "two robots come closer than the separation " + detail::format_number(d) + ": ");
+    if (problem.safety() == SafetyConstraint::dcbf) {
+      report_minimum(certificate.min_separation_margin, -tolerances.barrier, "the DCBF margin",
+                     "DCBF condition violated for the separation of ");
     }
   }
   certificate.certified = failures.empty();

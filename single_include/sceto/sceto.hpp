@@ -1328,6 +1328,12 @@ class DoubleIntegrator {
     return next;
   }
 
+  // Under constant acceleration the position within a step traces a parabola, not the chord
+  // between the samples: (1 - tau) p_t + tau p_{t+1} - tau (1 - tau) bow for tau in [0, 1],
+  // with bow = dt^2 u / 2, so it strays from the chord by at most |bow| / 4 at the middle. The
+  // certificate checks that path; models without step_bow move along the chord.
+  Eigen::Matrix<double, D, 1> step_bow(const Control& u) const { return 0.5 * dt_ * dt_ * u; }
+
   State step(const State& x, const Control& u, StateJacobian& A, ControlJacobian& B) const {
     A.setIdentity();
     A.template topRightCorner<D, D>() = dt_ * Eigen::Matrix<double, D, D>::Identity();
@@ -1500,59 +1506,188 @@ constexpr int robot_state_offset(int robot) {
 // begin file include/sceto/detail/segment_minimum.hpp
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstddef>
 #include <limits>
 
 namespace sceto::detail {
 
 struct SegmentMinimum {
   double value;
-  double parameter;  // where on [0, 1] the minimum lies
+  double parameter;  // the point of [0, 1] where the lowest value was found
 };
 
-// A lower bound on min f over [lower, upper] for convex f, from its values at lower < x <
-// upper: f lies above each chord's line outside the chord, so above the line through x and
-// upper on [lower, x] and above the line through lower and x on [x, upper].
-inline double convex_lower_bound(double lower, double f_lower, double x, double f_x, double upper, double f_upper) {
-  double bound = f_x;
-  if (upper > x) bound = std::min(bound, f_x - (x - lower) * std::max(0.0, (f_upper - f_x) / (upper - x)));
-  if (x > lower) bound = std::min(bound, f_x - (upper - x) * std::max(0.0, (f_lower - f_x) / (x - lower)));
-  return bound;
-}
+// How far computed values of f may lie from its true values, and how fast it can change; the
+// bound of convex_minimum_on_unit_interval holds for the true function given these. The
+// default suits a function computed to a few roundings of numbers no larger than 1 or its value.
+struct ValueAccuracy {
+  double absolute = 4.0 * std::numeric_limits<double>::epsilon();  // |computed - true| <= absolute + relative |computed|
+  double relative = 4.0 * std::numeric_limits<double>::epsilon();
+  double lipschitz = std::numeric_limits<double>::infinity();  // |f(s) - f(t)| <= lipschitz |s - t|
 
-// Minimum over s in [0, 1] of a convex function from its values alone, by Brent's method
-// (Algorithms for Minimization without Derivatives, 1973, chapter 5): a parabola through the
-// three best points so far where its vertex falls inside the bracket and the steps shrink fast
-// enough, a golden-section step where not. Near a smooth minimum the parabolas converge
-// superlinearly, in about ten evaluations where golden section takes fifty; at a kink (a
-// segment through an obstacle's centre) the golden steps still shrink the bracket. Most
-// segments are least at an end, which golden steps would only creep up to: a convex function
-// that does not fall from an end within sqrt(machine epsilon) of it is non-decreasing beyond,
-// so that end is the minimum, with no search. The minimiser is found to within
-// sqrt(machine epsilon) (|s| + 1) + tolerance, as closely as values can place a smooth minimum,
-// whose value is then exact to rounding. The value returned is a lower bound on the minimum,
-// from convexity and the values around the point found (convex_lower_bound): a long segment
-// curves so fast along s that its value a sqrt(machine epsilon) away from the minimiser can be
-// well above the minimum, and a safety check must not take that for the minimum. The obstacle
-// barriers are norms of affine maps minus one, hence convex along any segment. It needs values
-// only, which keeps it independent of any gradient code: the certificate uses it.
+  double error(double value) const { return absolute + relative * std::abs(value); }
+};
+
+// Values of a convex function at points of [0, 1], and the lower bound on its minimum over
+// [0, 1] that they imply. On an interval between neighbouring points s_i < s_{i+1}, f lies
+// above every chord's line beyond the chord: above the line through s_j < s_i and s_i, and
+// above the line through s_{i+1} and s_k > s_{i+1}. All lines of one side pass through the
+// same end, so only the steepest counts, and the Lipschitz constant bounds how steeply f can
+// fall from either end. The chords' slopes are taken at their worst within the values'
+// errors, so that rounding cannot lift the bound above the true minimum. That costs (error /
+// chord length) times the interval's width, which is large where a wide interval borders only
+// short chords; refinement_point() proposes where a value would cut that cost most.
+class ConvexSamples {
+ public:
+  static constexpr int capacity = 256;
+
+  bool full() const { return count_ == capacity; }
+
+  void add(double s, double value) {
+    if (!std::isfinite(value)) finite_ = false;
+    if (count_ < capacity) points_[static_cast<std::size_t>(count_++)] = Point{s, value};
+  }
+
+  // NaN when a value is not finite (nothing can be said), minus infinity with no bound.
+  double lower_bound(const ValueAccuracy& accuracy) {
+    weakest_ = -1;
+    if (!finite_) return std::numeric_limits<double>::quiet_NaN();
+    std::sort(points_.begin(), points_.begin() + count_, [](const Point& a, const Point& b) {
+      return a.s < b.s || (a.s == b.s && a.value < b.value);
+    });
+    n_ = 0;  // the points, each s once, keeping its lowest value
+    for (int i = 0; i < count_; ++i) {
+      const auto [s, value] = points_[static_cast<std::size_t>(i)];
+      if (n_ > 0 && s == position_[n_ - 1]) continue;  // sorted by value within equal s
+      position_[n_] = s;
+      low_[n_] = value - accuracy.error(value);
+      high_[n_] = value + accuracy.error(value);
+      ++n_;
+    }
+    if (n_ == 1) return low_[0];
+    const bool lipschitz = std::isfinite(accuracy.lipschitz);
+    double bound = std::numeric_limits<double>::infinity();
+    for (int i = 0; i + 1 < n_; ++i) {
+      const double width = position_[i + 1] - position_[i];
+      // Left line low_i + left_slope tau, right line low_{i+1} + right_slope (tau - width),
+      // for tau = s - s_i in [0, width].
+      bool has_left = lipschitz, has_right = lipschitz;
+      double left_slope = -accuracy.lipschitz, right_slope = accuracy.lipschitz;
+      // The nearest chords are the steepest, the longest the least affected by rounding:
+      // the four nearest and then every power of two away cover both in O(log n) chords.
+      for (int gap = 1; gap <= i; gap = gap < 4 ? gap + 1 : 2 * gap) {
+        const int j = i - gap;
+        const double slope = (low_[i] - high_[j]) / (position_[i] - position_[j]);
+        left_slope = has_left ? std::max(left_slope, slope) : slope;
+        has_left = true;
+      }
+      for (int gap = 1; i + 1 + gap < n_; gap = gap < 4 ? gap + 1 : 2 * gap) {
+        const int k = i + 1 + gap;
+        const double slope = (high_[k] - low_[i + 1]) / (position_[k] - position_[i + 1]);
+        right_slope = has_right ? std::min(right_slope, slope) : slope;
+        has_right = true;
+      }
+      const double a = low_[i], b = low_[i + 1];
+      double lowest = -std::numeric_limits<double>::infinity();
+      if (has_left && has_right) {
+        // The larger of two lines is least at an end or where they cross.
+        lowest = std::min(std::max(a, b - right_slope * width), std::max(a + left_slope * width, b));
+        if (right_slope > left_slope) {
+          const double cross = (a - b + right_slope * width) / (right_slope - left_slope);
+          if (cross > 0.0 && cross < width) lowest = std::min(lowest, a + left_slope * cross);
+        }
+      } else if (has_left) {
+        lowest = a + std::min(0.0, left_slope * width);
+      } else if (has_right) {
+        lowest = b - std::max(0.0, right_slope * width);
+      }
+      if (lowest < bound) {
+        bound = lowest;
+        weakest_ = i;
+      }
+    }
+    return bound;
+  }
+
+  // After lower_bound(), a point inside the interval that limits the bound, NaN if there is
+  // none: from the end beside the shorter neighbouring interval, sixteen times that length or
+  // half the width, whichever is less. Where short chords border a wide interval (around a
+  // minimiser that the search closed in on from one side), the points so placed grow
+  // geometrically into the interval, and each chord between them is long enough for the next.
+  double refinement_point() const {
+    if (weakest_ < 0) return std::numeric_limits<double>::quiet_NaN();
+    const double lower = position_[weakest_], upper = position_[weakest_ + 1], half = 0.5 * (upper - lower);
+    constexpr double infinity = std::numeric_limits<double>::infinity();
+    const double before = weakest_ > 0 ? lower - position_[weakest_ - 1] : infinity;
+    const double after = weakest_ + 2 < n_ ? position_[weakest_ + 2] - upper : infinity;
+    const double point = after <= before ? upper - std::min(half, 16.0 * after) : lower + std::min(half, 16.0 * before);
+    return point > lower && point < upper ? point : std::numeric_limits<double>::quiet_NaN();
+  }
+
+ private:
+  int count_ = 0, n_ = 0, weakest_ = -1;
+  bool finite_ = true;
+  struct Point {
+    double s, value;
+  };
+  // Left uninitialised: only the first count_ and n_ entries are ever read.
+  std::array<Point, capacity> points_;
+  std::array<double, capacity> position_, low_, high_;
+};
+
+// A lower bound on the minimum over s in [0, 1] of a convex function, from its values alone,
+// with the point of the lowest value found. Brent's method (Algorithms for Minimization without
+// Derivatives, 1973, chapter 5) places the points: a parabola through the three best points so
+// far where its vertex falls inside the bracket and the steps shrink fast enough, a golden-
+// section step where not. Near a smooth minimum the parabolas converge superlinearly, in about
+// ten evaluations where golden section takes fifty; at a kink (a segment through an obstacle's
+// centre) the golden steps still shrink the bracket. Most segments are least at an end, which
+// golden steps would only creep up to, so the points sqrt(machine epsilon) and twice that from
+// either end come first. The bound comes from every value computed (ConvexSamples) and holds
+// for the true function within the accuracy given: a long segment curves so fast along s that
+// the value a sqrt(machine epsilon) away from its minimiser can be well above the minimum, and
+// where rounding decides which of two close values is the smaller, the search may be misled;
+// neither lifts the bound. The search stops, and refines the points where the bound is weakest
+// after Brent's search has ended, once the bound lies within value_tolerance plus four times
+// the values' error of the lowest value. The obstacle barriers are norms of affine maps minus
+// one, hence convex along any segment. It needs values only, which keeps it independent of any
+// gradient code: the certificate uses it.
 template <class Function>
-SegmentMinimum convex_minimum_on_unit_interval(const Function& f, double tolerance = 1e-12) {
+SegmentMinimum convex_minimum_on_unit_interval(const Function& f, const ValueAccuracy& accuracy = {},
+                                               double value_tolerance = 1e-12) {
   constexpr double golden_fraction = 0.3819660112501051;  // (3 - sqrt(5)) / 2
+  constexpr double tolerance = 1e-12;                      // Brent's, on s
   const double relative = std::sqrt(std::numeric_limits<double>::epsilon());
-  const double at_start = f(0.0), at_end = f(1.0);
-  // The minimiser lies in [0, relative]; the line through relative and 2 relative bounds f
-  // there from below.
-  const double near_start = f(relative);
-  if (near_start >= at_start) return {std::min(at_start, 2.0 * near_start - f(2.0 * relative)), 0.0};
-  const double near_end = f(1.0 - relative);
-  if (near_end >= at_end) return {std::min(at_end, 2.0 * near_end - f(1.0 - 2.0 * relative)), 1.0};
+  ConvexSamples samples;
+  SegmentMinimum best{std::numeric_limits<double>::infinity(), 0.0};
+  const auto evaluate = [&](double s) {
+    const double value = f(s);
+    samples.add(s, value);
+    if (value < best.value) best = {value, s};
+    return value;
+  };
+  double bound = 0.0;
+  const auto tight = [&]() {
+    bound = samples.lower_bound(accuracy);
+    return std::isnan(bound) || best.value - bound <= value_tolerance + 4.0 * accuracy.error(best.value);
+  };
+  const double at_start = evaluate(0.0), at_end = evaluate(1.0);
+  if (!std::isfinite(at_start) || !std::isfinite(at_end)) return {std::numeric_limits<double>::quiet_NaN(), 0.0};
+  if (evaluate(relative) >= at_start - 2.0 * accuracy.error(at_start)) {
+    evaluate(2.0 * relative);
+    if (tight()) return {bound, best.parameter};
+  }
+  if (evaluate(1.0 - relative) >= at_end - 2.0 * accuracy.error(at_end)) {
+    evaluate(1.0 - 2.0 * relative);
+    if (tight()) return {bound, best.parameter};
+  }
   double a = 0.0, b = 1.0;
   // x the best point so far, w the second best, v the previous w.
   double x = a + golden_fraction * (b - a), w = x, v = x;
-  double fx = f(x), fw = fx, fv = fx;
+  double fx = evaluate(x), fw = fx, fv = fx;
   double step = 0.0, previous = 0.0;  // the last step and the one before it
-  for (int iteration = 0; iteration < 200; ++iteration) {
+  while (!samples.full()) {
     const double middle = 0.5 * (a + b);
     const double tol = relative * std::abs(x) + tolerance, tol2 = 2.0 * tol;
     if (std::abs(x - middle) <= tol2 - 0.5 * (b - a)) break;
@@ -1582,7 +1717,8 @@ SegmentMinimum convex_minimum_on_unit_interval(const Function& f, double toleran
       step = golden_fraction * previous;
     }
     const double u = x + (std::abs(step) >= tol ? step : (step > 0.0 ? tol : -tol));
-    const double fu = f(u);
+    const double fu = evaluate(u);
+    if (!std::isfinite(fu)) break;
     if (fu <= fx) {
       (u < x ? b : a) = x;
       v = w;
@@ -1604,9 +1740,12 @@ SegmentMinimum convex_minimum_on_unit_interval(const Function& f, double toleran
       }
     }
   }
-  // The minimiser lies in [a, b], around x.
-  const double f_a = a == 0.0 ? at_start : f(a), f_b = b == 1.0 ? at_end : f(b);
-  return {std::min({convex_lower_bound(a, f_a, x, fx, b, f_b), at_start, at_end}), x};
+  while (!tight() && !samples.full()) {
+    const double point = samples.refinement_point();
+    if (std::isnan(point)) break;
+    evaluate(point);
+  }
+  return {bound, best.parameter};
 }
 
 // The same minimum from slopes, given the values and slopes at both ends; slope_at(s, slope)
@@ -2188,6 +2327,9 @@ class ObstacleBarrier {
   double value(const Point& x) const {
     return std::visit([&](const auto& b) { return b.value(x); }, shape_);
   }
+  const Point& center() const {
+    return std::visit([](const auto& b) -> const Point& { return b.center(); }, shape_);
+  }
   double lipschitz_constant() const {
     return std::visit([](const auto& b) { return b.lipschitz_constant(); }, shape_);
   }
@@ -2757,9 +2899,11 @@ class Problem {
 // begin file include/sceto/certificate.hpp
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -2788,17 +2932,23 @@ struct CertificateEntry {
 // and the plan alone, never from solver output:
 //   - h(x_t) for every obstacle and sample, and the DCBF margin h(x_{t+1}) - (1 - gamma) h(x_t)
 //     for every obstacle and step;
-//   - the minimum of h along each straight segment between consecutive positions. The
-//     obstacle barriers are norms of affine maps minus one, hence convex, so h restricted to a
-//     segment is convex and a search on its values (Brent's, detail/segment_minimum.hpp)
-//     bounds its minimum from below, within rounding of it where the minimum is smooth and
-//     within about 1e-8 of the segment's change of h at a kink: the segment check is exact up
-//     to that, and never passes a segment whose minimum is below its tolerance; not sampled;
+//   - the minimum of h along the path between consecutive positions: the straight segment for
+//     models that move along it (the single integrator, the unicycle), and for the double
+//     integrator the parabola its constant acceleration flies (DoubleIntegrator::step_bow).
+//     The obstacle barriers are norms of affine maps minus one, hence convex, so h restricted
+//     to a segment is convex and a search on its values (Brent's, detail/segment_minimum.hpp)
+//     bounds its minimum from below, to within 1e-10 plus a few times the rounding error of
+//     h's values (bounded from the coordinates' size and the obstacle's Lipschitz constant):
+//     the bound holds for the exact h, so rounding never passes a segment whose minimum is
+//     below its tolerance, and the check is exact up to that; not sampled. A parabola is
+//     bounded piece by piece from its chords, which it strays from by at most a quarter of
+//     its bow times the piece's length squared, to within 1e-9 + 1e-3 |h|;
 //   - the dynamics residual, the start and goal residuals, control-bound violations, and with a
 //     workspace constraint, how far positions leave the box;
 //   - for a team, all of the above per robot, and with a separation, h_ij per pair at the
-//     samples, its DCBF margins, and its minimum along the segments both robots fly at once
-//     (also convex, so the same search is exact to its tolerance).
+//     samples, its DCBF margins, and its minimum along the paths both robots fly at once
+//     (convex along segments, so the same search is exact to its tolerance; the difference of
+//     two parabolas is bounded like one).
 // certified is true only when every check holds within its tolerance. Samples must clear the
 // obstacles whatever the safety mode, and so must the segments; the DCBF margins count only
 // for problems in DCBF mode.
@@ -2808,7 +2958,7 @@ struct Certificate {
 
   Eigen::MatrixXd barrier_values;   // (robots obstacles) x T: h(x_t), robot after robot
   Eigen::MatrixXd dcbf_margins;     // (robots obstacles) x (T-1)
-  Eigen::MatrixXd segment_minima;   // (robots obstacles) x (T-1): min over the segment from x_t to x_{t+1}
+  Eigen::MatrixXd segment_minima;   // (robots obstacles) x (T-1): lower bound of h along the path from x_t to x_{t+1}
   Eigen::VectorXd dynamics_residuals;  // T-1: max entry of |x_{t+1} - f(x_t, u_t)|
   Eigen::VectorXd control_violations;  // T-1: largest excess of u_t over its bounds (0 inside)
   double start_residual = 0.0;
@@ -2837,12 +2987,132 @@ struct Certificate {
 
 namespace detail {
 
+// A value that is not finite (a position so far away that h overflows, say) is the worst of
+// all: nothing is certified from it, so it stays the entry.
 inline void track_minimum(CertificateEntry& entry, const std::string& name, int step, double value) {
-  if (entry.step < 0 || value < entry.value) entry = CertificateEntry{name, step, value};
+  if (entry.step >= 0 && !std::isfinite(entry.value)) return;
+  if (entry.step < 0 || !std::isfinite(value) || value < entry.value) entry = CertificateEntry{name, step, value};
 }
 
 inline void track_maximum(CertificateEntry& entry, const std::string& name, int step, double value) {
-  if (entry.step < 0 || value > entry.value) entry = CertificateEntry{name, step, value};
+  if (entry.step >= 0 && !std::isfinite(entry.value)) return;
+  if (entry.step < 0 || !std::isfinite(value) || value > entry.value) entry = CertificateEntry{name, step, value};
+}
+
+// How closely the segment searches bound their minima, beyond rounding: far below any
+// sensible barrier tolerance, and well above what rounding lets a search resolve.
+inline constexpr double segment_search_tolerance = 1e-10;
+
+// max(floor, value) that keeps a NaN, which std::max would turn into the floor.
+inline double at_least(double floor, double value) { return std::isnan(value) ? value : std::max(floor, value); }
+
+// How closely h(from + s (to - from)) is computed, for the segment search's bound: the point
+// carries a few roundings of the coordinates' size, and h a few of (its position relative
+// to the centre) times its Lipschitz constant, in each of V dimensions, and of its value.
+template <int V>
+ValueAccuracy obstacle_accuracy(const ObstacleBarrier<V>& obstacle, const Eigen::Matrix<double, V, 1>& from,
+                                const Eigen::Matrix<double, V, 1>& to) {
+  constexpr double eps = std::numeric_limits<double>::epsilon();
+  const double lipschitz = obstacle.lipschitz_constant();
+  const double size = from.norm() + to.norm() + obstacle.center().norm();
+  ValueAccuracy accuracy;
+  accuracy.absolute = 4.0 * (V + 1) * (V + 1) * eps * (lipschitz * size + 1.0);
+  accuracy.relative = 4.0 * (V + 2) * eps;
+  accuracy.lipschitz = lipschitz * (to - from).norm() * (1.0 + 4.0 * V * eps);
+  return accuracy;
+}
+
+// The same for the distance |from + s (to - from)| between two robots, where from and to are
+// differences of their positions at two steps, rounded at the size of the positions, whose
+// norms add up to positions.
+template <class Position>
+ValueAccuracy distance_accuracy(const Position& from, const Position& to, double positions) {
+  constexpr int V = Position::RowsAtCompileTime;
+  constexpr double eps = std::numeric_limits<double>::epsilon();
+  ValueAccuracy accuracy;
+  accuracy.absolute = 4.0 * (V + 1) * (V + 1) * eps * (from.norm() + to.norm() + positions);
+  accuracy.relative = 4.0 * (V + 2) * eps;
+  accuracy.lipschitz = (to - from).norm() * (1.0 + 4.0 * V * eps);
+  return accuracy;
+}
+
+// Whether a robot model's position within a step strays from the chord between its samples
+// (DoubleIntegrator::step_bow); models without step_bow move along the chord.
+template <class Robot, class = void>
+struct bows_within_step : std::false_type {};
+
+template <class Robot>
+struct bows_within_step<Robot, std::void_t<decltype(std::declval<const Robot&>().step_bow(
+                                   std::declval<const typename Robot::Control&>()))>> : std::true_type {};
+
+// Robot r's bow over the step under the model's control u, zero for models that move along
+// chords.
+template <class Model>
+Eigen::Matrix<double, Model::position_dim, 1> robot_step_bow(const Model& model, const typename Model::Control& u,
+                                                              int robot) {
+  using Robot = typename RobotsOf<Model>::Robot;
+  if constexpr (bows_within_step<Robot>::value) {
+    const typename Robot::Control robot_control = u.template segment<Robot::control_dim>(robot * Robot::control_dim);
+    if constexpr (std::is_same_v<Robot, Model>) {
+      return model.step_bow(robot_control);
+    } else {
+      return model.robot().step_bow(robot_control);
+    }
+  } else {
+    static_cast<void>(model);
+    static_cast<void>(u);
+    static_cast<void>(robot);
+    return Eigen::Matrix<double, Model::position_dim, 1>::Zero();
+  }
+}
+
+// A lower bound on the minimum over tau in [0, 1] of g along the path (1 - tau) from + tau to
+// - tau (1 - tau) bow, for g convex with the given Lipschitz constant; accuracy(a, b) is the
+// accuracy of g's values along the chord from a to b. With no bow the path is that chord and
+// the convex search bounds it directly. A bowed path is not convex for g, but on a piece
+// [t0, t1] of it it strays from the chord between its ends by at most |bow| (t1 - t0)^2 / 4,
+// so g along the piece lies at most the Lipschitz constant times that below g along the
+// chord. Pieces are halved, depth first, while that allowance could hide a value more than
+// 1e-9 + 1e-3 |lowest| below the lowest value found on the path, and at most 4096 of them:
+// where the budget ends, the bound is only looser.
+template <class G, class Point, class Accuracy>
+double bowed_segment_minimum(const G& g, double lipschitz, const Point& from, const Point& to, const Point& bow,
+                             const Accuracy& accuracy) {
+  const auto chord_minimum = [&](const Point& a, const Point& b) {
+    return convex_minimum_on_unit_interval([&](double s) { return g(Point(a + s * (b - a))); }, accuracy(a, b),
+                                           segment_search_tolerance)
+        .value;
+  };
+  const double bow_size = bow.norm();
+  if (!(bow_size > 0.0)) return chord_minimum(from, to);
+  const auto path = [&](double tau) {
+    if (tau == 0.0) return from;
+    if (tau == 1.0) return to;
+    return Point((1.0 - tau) * from + tau * to - (tau * (1.0 - tau)) * bow);
+  };
+  constexpr int stack_size = 64, piece_budget = 4096;
+  std::array<std::pair<double, double>, stack_size> stack;
+  int depth = 0, pieces = 0;
+  stack[depth++] = {0.0, 1.0};
+  double lowest = std::min(g(from), g(to)), bound = std::numeric_limits<double>::infinity();
+  while (depth > 0) {
+    const auto [t0, t1] = stack[static_cast<std::size_t>(--depth)];
+    ++pieces;
+    const Point a = path(t0), b = path(t1);
+    lowest = std::min({lowest, g(a), g(b)});
+    const double allowance = lipschitz * bow_size * 0.25 * (t1 - t0) * (t1 - t0) * (1.0 + 1e-12);
+    const double piece_bound = chord_minimum(a, b) - allowance;
+    if (std::isnan(piece_bound)) return piece_bound;
+    const double middle = 0.5 * (t0 + t1);
+    if (allowance > segment_search_tolerance && piece_bound < lowest - (1e-9 + 1e-3 * std::abs(lowest)) &&
+        depth + 2 <= stack_size && pieces + depth + 2 <= piece_budget && middle > t0 && middle < t1) {
+      stack[static_cast<std::size_t>(depth++)] = {middle, t1};
+      stack[static_cast<std::size_t>(depth++)] = {t0, middle};
+    } else {
+      bound = std::min(bound, piece_bound);
+    }
+  }
+  return bound;
 }
 
 }  // namespace detail
@@ -2882,9 +3152,11 @@ Certificate certify(const Problem<Model, Basis>& problem, const Plan<Model>& pla
     const State x = plan.states.col(t);
     const Control u = plan.controls.col(t);
     const State next = plan.states.col(t + 1);
-    certificate.dynamics_residuals[t] = (next - problem.model().step(x, u)).cwiseAbs().maxCoeff();
+    certificate.dynamics_residuals[t] =
+        (next - problem.model().step(x, u)).cwiseAbs().template maxCoeff<Eigen::PropagateNaN>();
     detail::track_maximum(certificate.max_dynamics_residual, "dynamics", t, certificate.dynamics_residuals[t]);
-    const double excess = std::max((u - problem.control_upper()).maxCoeff(), (problem.control_lower() - u).maxCoeff());
+    const double excess = std::max((u - problem.control_upper()).template maxCoeff<Eigen::PropagateNaN>(),
+                                   (problem.control_lower() - u).template maxCoeff<Eigen::PropagateNaN>());
     certificate.control_violations[t] = std::max(0.0, excess);
     detail::track_maximum(certificate.max_control_violation, "control bounds", t, certificate.control_violations[t]);
   }
@@ -2919,10 +3191,14 @@ Certificate certify(const Problem<Model, Basis>& problem, const Plan<Model>& pla
         detail::track_minimum(certificate.min_dcbf_margin, name, t, margin);
         const Position from = ProblemType::position(plan.states.col(t), r);
         const Position to = ProblemType::position(plan.states.col(t + 1), r);
-        // Lower bounds of the minimum; h + 1 is a norm, so -1 is one too.
-        const double lowest = std::max(-1.0, detail::convex_minimum_on_unit_interval([&](double s) {
-                                                return obstacle.value(Position(from + s * (to - from)));
-                                              }).value);
+        // A lower bound of the minimum; h + 1 is a norm, so -1 is one too.
+        const double lowest = detail::at_least(
+            -1.0, detail::bowed_segment_minimum([&](const Position& p) { return obstacle.value(p); },
+                                                obstacle.lipschitz_constant(), from, to,
+                                                detail::robot_step_bow(problem.model(), plan.controls.col(t), r),
+                                                [&](const Position& a, const Position& b) {
+                                                  return detail::obstacle_accuracy(obstacle, a, b);
+                                                }));
         certificate.segment_minima(row, t) = lowest;
         detail::track_minimum(certificate.min_segment, name, t, lowest);
       }
@@ -2945,6 +3221,9 @@ Certificate certify(const Problem<Model, Basis>& problem, const Plan<Model>& pla
       const auto offset = [&](int t) {
         return Position(ProblemType::position(plan.states.col(t), a) - ProblemType::position(plan.states.col(t), b));
       };
+      const auto positions = [&](int t) {
+        return ProblemType::position(plan.states.col(t), a).norm() + ProblemType::position(plan.states.col(t), b).norm();
+      };
       for (int t = 0; t < horizon; ++t) {
         const double distance = offset(t).norm();
         certificate.separation_values(q, t) = distance / d - 1.0;
@@ -2956,9 +3235,14 @@ Certificate certify(const Problem<Model, Basis>& problem, const Plan<Model>& pla
         certificate.separation_margins(q, t) = margin;
         detail::track_minimum(certificate.min_separation_margin, name, t, margin);
         const Position from = offset(t), to = offset(t + 1);
-        const double closest = std::max(0.0, detail::convex_minimum_on_unit_interval([&](double s) {
-                                                return Position(from + s * (to - from)).norm();
-                                              }).value);
+        const Control u = plan.controls.col(t);
+        const double closest = detail::at_least(
+            0.0, detail::bowed_segment_minimum(
+                     [](const Position& p) { return p.norm(); }, 1.0, from, to,
+                     Position(detail::robot_step_bow(problem.model(), u, a) - detail::robot_step_bow(problem.model(), u, b)),
+                     [&](const Position& p, const Position& q) {
+                       return detail::distance_accuracy(p, q, positions(t) + positions(t + 1));
+                     }));
         certificate.separation_segment_minima(q, t) = closest / d - 1.0;
         detail::track_minimum(certificate.min_separation, name, t, closest);
       }
@@ -2969,42 +3253,50 @@ Certificate certify(const Problem<Model, Basis>& problem, const Plan<Model>& pla
   const auto entry_text = [](const CertificateEntry& e) {
     return "'" + e.name + "' at step " + std::to_string(e.step) + " (" + detail::format_number(e.value) + ")";
   };
-  if (certificate.max_dynamics_residual.value > tolerances.dynamics) {
+  // A value that is not finite certifies nothing, whatever it is compared with.
+  const auto above = [](double value, double limit) { return !(std::isfinite(value) && value <= limit); };
+  const auto report_minimum = [&](const CertificateEntry& e, double limit, const char* quantity, const std::string& failure) {
+    if (!std::isfinite(e.value)) {
+      failures.push_back(std::string(quantity) + " is not finite for '" + e.name + "' at step " + std::to_string(e.step) +
+                         ": a position lies too far out for a double");
+    } else if (e.value < limit) {
+      failures.push_back(failure + entry_text(e));
+    }
+  };
+  if (above(certificate.max_dynamics_residual.value, tolerances.dynamics)) {
     failures.push_back("dynamics residual exceeds " + detail::format_number(tolerances.dynamics) + ": " +
                        entry_text(certificate.max_dynamics_residual));
   }
-  if (certificate.start_residual > tolerances.boundary) {
+  if (above(certificate.start_residual, tolerances.boundary)) {
     failures.push_back("x_0 misses the start by " + detail::format_number(certificate.start_residual));
   }
-  if (certificate.goal_residual > tolerances.boundary) {
+  if (above(certificate.goal_residual, tolerances.boundary)) {
     failures.push_back("x_{T-1} misses the goal by " + detail::format_number(certificate.goal_residual));
   }
-  if (certificate.max_control_violation.value > tolerances.controls) {
+  if (above(certificate.max_control_violation.value, tolerances.controls)) {
     failures.push_back("controls exceed their bounds: " + entry_text(certificate.max_control_violation));
   }
-  if (problem.workspace_bound() == WorkspaceBound::constraint && certificate.workspace_violation > tolerances.workspace) {
+  if (problem.workspace_bound() == WorkspaceBound::constraint &&
+      above(certificate.workspace_violation, tolerances.workspace)) {
     failures.push_back("positions leave the workspace by " + detail::format_number(certificate.workspace_violation) +
                        " of its extent");
   }
   if (count > 0) {
-    if (certificate.min_barrier.value < -tolerances.barrier) {
-      failures.push_back("a sample lies inside obstacle " + entry_text(certificate.min_barrier));
+    report_minimum(certificate.min_barrier, -tolerances.barrier, "h", "a sample lies inside obstacle ");
+    if (problem.safety() == SafetyConstraint::dcbf) {
+      report_minimum(certificate.min_dcbf_margin, -tolerances.barrier, "the DCBF margin",
+                     "DCBF condition violated for obstacle ");
     }
-    if (problem.safety() == SafetyConstraint::dcbf && certificate.min_dcbf_margin.value < -tolerances.barrier) {
-      failures.push_back("DCBF condition violated for obstacle " + entry_text(certificate.min_dcbf_margin));
-    }
-    if (certificate.min_segment.value < -tolerances.barrier) {
-      failures.push_back("the segment after a sample crosses obstacle " + entry_text(certificate.min_segment));
-    }
+    report_minimum(certificate.min_segment, -tolerances.barrier, "h along a segment",
+                   "the segment after a sample crosses obstacle ");
   }
   if (separated) {
     const double d = problem.separation()->minimum_distance();
-    if (certificate.min_separation.value < d * (1.0 - tolerances.barrier)) {
-      failures.push_back("two robots come closer than the separation " + detail::format_number(d) + ": " +
-                         entry_text(certificate.min_separation));
-    }
-    if (problem.safety() == SafetyConstraint::dcbf && certificate.min_separation_margin.value < -tolerances.barrier) {
-      failures.push_back("DCBF condition violated for the separation of " + entry_text(certificate.min_separation_margin));
+    report_minimum(certificate.min_separation, d * (1.0 - tolerances.barrier), "the distance",
+                   "two robots come closer than the separation " + detail::format_number(d) + ": ");
+    if (problem.safety() == SafetyConstraint::dcbf) {
+      report_minimum(certificate.min_separation_margin, -tolerances.barrier, "the DCBF margin",
+                     "DCBF condition violated for the separation of ");
     }
   }
   certificate.certified = failures.empty();

@@ -94,11 +94,11 @@ TEST_CASE("the search on values alone finds a kink, and a minimum at either end"
   CHECK(kinked.parameter == Approx(0.4).margin(1e-8));
   const auto at_start = sceto::detail::convex_minimum_on_unit_interval([](double s) { return 2.0 + s * s + s; });
   CHECK(at_start.value <= 2.0);
-  CHECK(at_start.value == Approx(2.0).margin(1e-15));
+  CHECK(at_start.value == Approx(2.0).margin(1e-13));
   CHECK(at_start.parameter == 0.0);
   const auto at_end = sceto::detail::convex_minimum_on_unit_interval([](double s) { return std::exp(-3.0 * s); });
   CHECK(at_end.value <= std::exp(-3.0));
-  CHECK(at_end.value == Approx(std::exp(-3.0)).margin(1e-15));
+  CHECK(at_end.value == Approx(std::exp(-3.0)).margin(1e-13));
   CHECK(at_end.parameter == 1.0);
 }
 
@@ -114,8 +114,12 @@ TEST_CASE("the search on values never reports a long segment's minimum above it"
     for (int i = 0; i <= 40; ++i) {
       CAPTURE(length, i);
       const Eigen::Vector2d from(-length * relative * (i / 20.0), 1.0 - 2e-6), step(length, 0.0);
+      // The point from + s step rounds at the segment's length.
+      sceto::detail::ValueAccuracy accuracy;
+      accuracy.absolute = 16.0 * std::numeric_limits<double>::epsilon() * (from.norm() + length);
+      accuracy.lipschitz = length;
       const auto lowest = sceto::detail::convex_minimum_on_unit_interval(
-          [&](double s) { return disk.value(Eigen::Vector2d(from + s * step)); });
+          [&](double s) { return disk.value(Eigen::Vector2d(from + s * step)); }, accuracy);
       CHECK(lowest.value <= -2e-6 + 1e-15);
       CHECK(lowest.value >= -2e-6 - 1e-15 * length * length);
     }
@@ -147,4 +151,64 @@ TEST_CASE("on random segments past superellipses both searches match a fine samp
   // And of the parabolas: fewer evaluations than golden section alone, which takes 61 to 1e-12
   // on every segment (15 here).
   CHECK(value_evaluations / 200.0 < 20.0);
+}
+
+// Where the change of f over sqrt(machine epsilon) is below its rounding, comparing values
+// that close cannot tell which way f goes: this f falls steadily to its minimum 0 at s = 0.5,
+// and its values err by up to 1e-15, here against the search (low at 0, high inside). Taken at
+// face value, the first two values say f rises from the start, which is its minimum.
+TEST_CASE("rounding noise in the values never lifts the bound above the minimum") {
+  const double noise = 1e-15;
+  for (double curvature : {1e-9, 1e-8, 1e-7, 1e-6, 1.0}) {
+    CAPTURE(curvature);
+    const auto noisy = [&](double s) {
+      const double exact = curvature * (s - 0.5) * (s - 0.5);
+      return s == 0.0 ? exact - noise : exact + noise;
+    };
+    sceto::detail::ValueAccuracy accuracy;
+    accuracy.absolute = noise;
+    const auto lowest = sceto::detail::convex_minimum_on_unit_interval(noisy, accuracy);
+    CHECK(lowest.value <= 0.0);
+    // Close to it all the same: within the noise and what the smallest chords can resolve.
+    CHECK(lowest.value >= -1e-11);
+  }
+  // The same values with their errors left out of account: the flat start deceives the search,
+  // which is what the accuracy is there for.
+  const auto deceiving = [&](double s) { return s == 0.0 ? 0.25e-9 - noise : 1e-9 * (s - 0.5) * (s - 0.5) + noise; };
+  sceto::detail::ValueAccuracy exact;
+  exact.absolute = 0.0;
+  exact.relative = 0.0;
+  CHECK(sceto::detail::convex_minimum_on_unit_interval(deceiving, exact).value > 1e-10);
+}
+
+TEST_CASE("samples bound a convex function from chords and its Lipschitz constant") {
+  // f(s) = |s - 0.3| at 0, 0.5 and 1: the chords through 0.5 and 1 and through 0 alone leave
+  // [0, 0.5] bounded by the crossing of the line from 0 with slope -1 (Lipschitz) and the line
+  // through 0.5 and 1 (slope 1), at s = 0.3 and value 0.
+  sceto::detail::ConvexSamples samples;
+  samples.add(1.0, 0.7);
+  samples.add(0.0, 0.3);
+  samples.add(0.5, 0.2);
+  sceto::detail::ValueAccuracy accuracy;
+  accuracy.absolute = 0.0;
+  accuracy.relative = 0.0;
+  accuracy.lipschitz = 1.0;
+  CHECK(samples.lower_bound(accuracy) == Approx(0.0).margin(1e-15));
+  // Without the Lipschitz constant nothing bounds the fall from s = 0 but the chord through
+  // 0.5 and 1, extended: 0.2 - 0.5 = -0.3.
+  accuracy.lipschitz = std::numeric_limits<double>::infinity();
+  CHECK(samples.lower_bound(accuracy) == Approx(-0.3).margin(1e-15));
+  // Each value's error lowers the bound by that much at least.
+  accuracy.absolute = 0.01;
+  CHECK(samples.lower_bound(accuracy) < -0.3 - 0.01);
+  // A value that is not finite leaves nothing to bound.
+  samples.add(0.7, std::numeric_limits<double>::quiet_NaN());
+  CHECK(std::isnan(samples.lower_bound(accuracy)));
+}
+
+TEST_CASE("the search on values reports NaN when f is not finite") {
+  const auto overflowing = [](double s) { return s > 0.5 ? std::numeric_limits<double>::infinity() : 1.0 - s; };
+  CHECK(std::isnan(sceto::detail::convex_minimum_on_unit_interval(overflowing).value));
+  const auto undefined = [](double s) { return s == 0.0 ? std::numeric_limits<double>::quiet_NaN() : s; };
+  CHECK(std::isnan(sceto::detail::convex_minimum_on_unit_interval(undefined).value));
 }

@@ -1,59 +1,188 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstddef>
 #include <limits>
 
 namespace sceto::detail {
 
 struct SegmentMinimum {
   double value;
-  double parameter;  // where on [0, 1] the minimum lies
+  double parameter;  // the point of [0, 1] where the lowest value was found
 };
 
-// A lower bound on min f over [lower, upper] for convex f, from its values at lower < x <
-// upper: f lies above each chord's line outside the chord, so above the line through x and
-// upper on [lower, x] and above the line through lower and x on [x, upper].
-inline double convex_lower_bound(double lower, double f_lower, double x, double f_x, double upper, double f_upper) {
-  double bound = f_x;
-  if (upper > x) bound = std::min(bound, f_x - (x - lower) * std::max(0.0, (f_upper - f_x) / (upper - x)));
-  if (x > lower) bound = std::min(bound, f_x - (upper - x) * std::max(0.0, (f_lower - f_x) / (x - lower)));
-  return bound;
-}
+// How far computed values of f may lie from its true values, and how fast it can change; the
+// bound of convex_minimum_on_unit_interval holds for the true function given these. The
+// default suits a function computed to a few roundings of numbers no larger than 1 or its value.
+struct ValueAccuracy {
+  double absolute = 4.0 * std::numeric_limits<double>::epsilon();  // |computed - true| <= absolute + relative |computed|
+  double relative = 4.0 * std::numeric_limits<double>::epsilon();
+  double lipschitz = std::numeric_limits<double>::infinity();  // |f(s) - f(t)| <= lipschitz |s - t|
 
-// Minimum over s in [0, 1] of a convex function from its values alone, by Brent's method
-// (Algorithms for Minimization without Derivatives, 1973, chapter 5): a parabola through the
-// three best points so far where its vertex falls inside the bracket and the steps shrink fast
-// enough, a golden-section step where not. Near a smooth minimum the parabolas converge
-// superlinearly, in about ten evaluations where golden section takes fifty; at a kink (a
-// segment through an obstacle's centre) the golden steps still shrink the bracket. Most
-// segments are least at an end, which golden steps would only creep up to: a convex function
-// that does not fall from an end within sqrt(machine epsilon) of it is non-decreasing beyond,
-// so that end is the minimum, with no search. The minimiser is found to within
-// sqrt(machine epsilon) (|s| + 1) + tolerance, as closely as values can place a smooth minimum,
-// whose value is then exact to rounding. The value returned is a lower bound on the minimum,
-// from convexity and the values around the point found (convex_lower_bound): a long segment
-// curves so fast along s that its value a sqrt(machine epsilon) away from the minimiser can be
-// well above the minimum, and a safety check must not take that for the minimum. The obstacle
-// barriers are norms of affine maps minus one, hence convex along any segment. It needs values
-// only, which keeps it independent of any gradient code: the certificate uses it.
+  double error(double value) const { return absolute + relative * std::abs(value); }
+};
+
+// Values of a convex function at points of [0, 1], and the lower bound on its minimum over
+// [0, 1] that they imply. On an interval between neighbouring points s_i < s_{i+1}, f lies
+// above every chord's line beyond the chord: above the line through s_j < s_i and s_i, and
+// above the line through s_{i+1} and s_k > s_{i+1}. All lines of one side pass through the
+// same end, so only the steepest counts, and the Lipschitz constant bounds how steeply f can
+// fall from either end. The chords' slopes are taken at their worst within the values'
+// errors, so that rounding cannot lift the bound above the true minimum. That costs (error /
+// chord length) times the interval's width, which is large where a wide interval borders only
+// short chords; refinement_point() proposes where a value would cut that cost most.
+class ConvexSamples {
+ public:
+  static constexpr int capacity = 256;
+
+  bool full() const { return count_ == capacity; }
+
+  void add(double s, double value) {
+    if (!std::isfinite(value)) finite_ = false;
+    if (count_ < capacity) points_[static_cast<std::size_t>(count_++)] = Point{s, value};
+  }
+
+  // NaN when a value is not finite (nothing can be said), minus infinity with no bound.
+  double lower_bound(const ValueAccuracy& accuracy) {
+    weakest_ = -1;
+    if (!finite_) return std::numeric_limits<double>::quiet_NaN();
+    std::sort(points_.begin(), points_.begin() + count_, [](const Point& a, const Point& b) {
+      return a.s < b.s || (a.s == b.s && a.value < b.value);
+    });
+    n_ = 0;  // the points, each s once, keeping its lowest value
+    for (int i = 0; i < count_; ++i) {
+      const auto [s, value] = points_[static_cast<std::size_t>(i)];
+      if (n_ > 0 && s == position_[n_ - 1]) continue;  // sorted by value within equal s
+      position_[n_] = s;
+      low_[n_] = value - accuracy.error(value);
+      high_[n_] = value + accuracy.error(value);
+      ++n_;
+    }
+    if (n_ == 1) return low_[0];
+    const bool lipschitz = std::isfinite(accuracy.lipschitz);
+    double bound = std::numeric_limits<double>::infinity();
+    for (int i = 0; i + 1 < n_; ++i) {
+      const double width = position_[i + 1] - position_[i];
+      // Left line low_i + left_slope tau, right line low_{i+1} + right_slope (tau - width),
+      // for tau = s - s_i in [0, width].
+      bool has_left = lipschitz, has_right = lipschitz;
+      double left_slope = -accuracy.lipschitz, right_slope = accuracy.lipschitz;
+      // The nearest chords are the steepest, the longest the least affected by rounding:
+      // the four nearest and then every power of two away cover both in O(log n) chords.
+      for (int gap = 1; gap <= i; gap = gap < 4 ? gap + 1 : 2 * gap) {
+        const int j = i - gap;
+        const double slope = (low_[i] - high_[j]) / (position_[i] - position_[j]);
+        left_slope = has_left ? std::max(left_slope, slope) : slope;
+        has_left = true;
+      }
+      for (int gap = 1; i + 1 + gap < n_; gap = gap < 4 ? gap + 1 : 2 * gap) {
+        const int k = i + 1 + gap;
+        const double slope = (high_[k] - low_[i + 1]) / (position_[k] - position_[i + 1]);
+        right_slope = has_right ? std::min(right_slope, slope) : slope;
+        has_right = true;
+      }
+      const double a = low_[i], b = low_[i + 1];
+      double lowest = -std::numeric_limits<double>::infinity();
+      if (has_left && has_right) {
+        // The larger of two lines is least at an end or where they cross.
+        lowest = std::min(std::max(a, b - right_slope * width), std::max(a + left_slope * width, b));
+        if (right_slope > left_slope) {
+          const double cross = (a - b + right_slope * width) / (right_slope - left_slope);
+          if (cross > 0.0 && cross < width) lowest = std::min(lowest, a + left_slope * cross);
+        }
+      } else if (has_left) {
+        lowest = a + std::min(0.0, left_slope * width);
+      } else if (has_right) {
+        lowest = b - std::max(0.0, right_slope * width);
+      }
+      if (lowest < bound) {
+        bound = lowest;
+        weakest_ = i;
+      }
+    }
+    return bound;
+  }
+
+  // After lower_bound(), a point inside the interval that limits the bound, NaN if there is
+  // none: from the end beside the shorter neighbouring interval, sixteen times that length or
+  // half the width, whichever is less. Where short chords border a wide interval (around a
+  // minimiser that the search closed in on from one side), the points so placed grow
+  // geometrically into the interval, and each chord between them is long enough for the next.
+  double refinement_point() const {
+    if (weakest_ < 0) return std::numeric_limits<double>::quiet_NaN();
+    const double lower = position_[weakest_], upper = position_[weakest_ + 1], half = 0.5 * (upper - lower);
+    constexpr double infinity = std::numeric_limits<double>::infinity();
+    const double before = weakest_ > 0 ? lower - position_[weakest_ - 1] : infinity;
+    const double after = weakest_ + 2 < n_ ? position_[weakest_ + 2] - upper : infinity;
+    const double point = after <= before ? upper - std::min(half, 16.0 * after) : lower + std::min(half, 16.0 * before);
+    return point > lower && point < upper ? point : std::numeric_limits<double>::quiet_NaN();
+  }
+
+ private:
+  int count_ = 0, n_ = 0, weakest_ = -1;
+  bool finite_ = true;
+  struct Point {
+    double s, value;
+  };
+  // Left uninitialised: only the first count_ and n_ entries are ever read.
+  std::array<Point, capacity> points_;
+  std::array<double, capacity> position_, low_, high_;
+};
+
+// A lower bound on the minimum over s in [0, 1] of a convex function, from its values alone,
+// with the point of the lowest value found. Brent's method (Algorithms for Minimization without
+// Derivatives, 1973, chapter 5) places the points: a parabola through the three best points so
+// far where its vertex falls inside the bracket and the steps shrink fast enough, a golden-
+// section step where not. Near a smooth minimum the parabolas converge superlinearly, in about
+// ten evaluations where golden section takes fifty; at a kink (a segment through an obstacle's
+// centre) the golden steps still shrink the bracket. Most segments are least at an end, which
+// golden steps would only creep up to, so the points sqrt(machine epsilon) and twice that from
+// either end come first. The bound comes from every value computed (ConvexSamples) and holds
+// for the true function within the accuracy given: a long segment curves so fast along s that
+// the value a sqrt(machine epsilon) away from its minimiser can be well above the minimum, and
+// where rounding decides which of two close values is the smaller, the search may be misled;
+// neither lifts the bound. The search stops, and refines the points where the bound is weakest
+// after Brent's search has ended, once the bound lies within value_tolerance plus four times
+// the values' error of the lowest value. The obstacle barriers are norms of affine maps minus
+// one, hence convex along any segment. It needs values only, which keeps it independent of any
+// gradient code: the certificate uses it.
 template <class Function>
-SegmentMinimum convex_minimum_on_unit_interval(const Function& f, double tolerance = 1e-12) {
+SegmentMinimum convex_minimum_on_unit_interval(const Function& f, const ValueAccuracy& accuracy = {},
+                                               double value_tolerance = 1e-12) {
   constexpr double golden_fraction = 0.3819660112501051;  // (3 - sqrt(5)) / 2
+  constexpr double tolerance = 1e-12;                      // Brent's, on s
   const double relative = std::sqrt(std::numeric_limits<double>::epsilon());
-  const double at_start = f(0.0), at_end = f(1.0);
-  // The minimiser lies in [0, relative]; the line through relative and 2 relative bounds f
-  // there from below.
-  const double near_start = f(relative);
-  if (near_start >= at_start) return {std::min(at_start, 2.0 * near_start - f(2.0 * relative)), 0.0};
-  const double near_end = f(1.0 - relative);
-  if (near_end >= at_end) return {std::min(at_end, 2.0 * near_end - f(1.0 - 2.0 * relative)), 1.0};
+  ConvexSamples samples;
+  SegmentMinimum best{std::numeric_limits<double>::infinity(), 0.0};
+  const auto evaluate = [&](double s) {
+    const double value = f(s);
+    samples.add(s, value);
+    if (value < best.value) best = {value, s};
+    return value;
+  };
+  double bound = 0.0;
+  const auto tight = [&]() {
+    bound = samples.lower_bound(accuracy);
+    return std::isnan(bound) || best.value - bound <= value_tolerance + 4.0 * accuracy.error(best.value);
+  };
+  const double at_start = evaluate(0.0), at_end = evaluate(1.0);
+  if (!std::isfinite(at_start) || !std::isfinite(at_end)) return {std::numeric_limits<double>::quiet_NaN(), 0.0};
+  if (evaluate(relative) >= at_start - 2.0 * accuracy.error(at_start)) {
+    evaluate(2.0 * relative);
+    if (tight()) return {bound, best.parameter};
+  }
+  if (evaluate(1.0 - relative) >= at_end - 2.0 * accuracy.error(at_end)) {
+    evaluate(1.0 - 2.0 * relative);
+    if (tight()) return {bound, best.parameter};
+  }
   double a = 0.0, b = 1.0;
   // x the best point so far, w the second best, v the previous w.
   double x = a + golden_fraction * (b - a), w = x, v = x;
-  double fx = f(x), fw = fx, fv = fx;
+  double fx = evaluate(x), fw = fx, fv = fx;
   double step = 0.0, previous = 0.0;  // the last step and the one before it
-  for (int iteration = 0; iteration < 200; ++iteration) {
+  while (!samples.full()) {
     const double middle = 0.5 * (a + b);
     const double tol = relative * std::abs(x) + tolerance, tol2 = 2.0 * tol;
     if (std::abs(x - middle) <= tol2 - 0.5 * (b - a)) break;
@@ -83,7 +212,8 @@ SegmentMinimum convex_minimum_on_unit_interval(const Function& f, double toleran
       step = golden_fraction * previous;
     }
     const double u = x + (std::abs(step) >= tol ? step : (step > 0.0 ? tol : -tol));
-    const double fu = f(u);
+    const double fu = evaluate(u);
+    if (!std::isfinite(fu)) break;
     if (fu <= fx) {
       (u < x ? b : a) = x;
       v = w;
@@ -105,9 +235,12 @@ SegmentMinimum convex_minimum_on_unit_interval(const Function& f, double toleran
       }
     }
   }
-  // The minimiser lies in [a, b], around x.
-  const double f_a = a == 0.0 ? at_start : f(a), f_b = b == 1.0 ? at_end : f(b);
-  return {std::min({convex_lower_bound(a, f_a, x, fx, b, f_b), at_start, at_end}), x};
+  while (!tight() && !samples.full()) {
+    const double point = samples.refinement_point();
+    if (std::isnan(point)) break;
+    evaluate(point);
+  }
+  return {bound, best.parameter};
 }
 
 // The same minimum from slopes, given the values and slopes at both ends; slope_at(s, slope)
