@@ -274,6 +274,8 @@ inline void check_flight_plan(const FlightPlan& plan, const FlightLimits& limits
 }
 
 // "xmin,xmax,ymin,ymax" in metres; throws InputError.
+inline constexpr double max_geofence_coordinate = 1e4;
+
 inline Geofence parse_geofence(const std::string& text) {
   const std::vector<std::string> fields = detail::split_fields(text);
   if (fields.size() != 4) throw InputError("--geofence: expected xmin,xmax,ymin,ymax, got '" + text + "'");
@@ -287,6 +289,14 @@ inline Geofence parse_geofence(const std::string& text) {
   }
   if (!(v[0] < v[1]) || !(v[2] < v[3])) {
     throw InputError("--geofence: expected xmin < xmax and ymin < ymax, got '" + text + "'");
+  }
+  // Positions go out as 32-bit floats, whose spacing passes a millimetre beyond 1e4 m (and
+  // which overflow beyond 3.4e38): no room needs more, and the samples lie inside.
+  for (int i = 0; i < 4; ++i) {
+    if (!(std::abs(v[i]) <= max_geofence_coordinate)) {
+      throw InputError("--geofence: '" + fields[static_cast<std::size_t>(i)] + "' lies beyond +-" +
+                       detail::format_number(max_geofence_coordinate) + " m");
+    }
   }
   return Geofence{v[0], v[1], v[2], v[3]};
 }

@@ -125,8 +125,9 @@ int decode(const Options& options, bool framing_given) {
 }
 
 void check_options(const Options& options) {
-  if (!(options.altitude > 0.0 && options.altitude <= 2.0)) {
-    throw InputError("--altitude: must lie in (0, 2] m, got " + detail::format_number(options.altitude));
+  // Below a centimetre the drone would sit on the floor (and 1e-300 went out as 0).
+  if (!(options.altitude >= 0.01 && options.altitude <= 2.0)) {
+    throw InputError("--altitude: must lie in [0.01, 2] m, got " + detail::format_number(options.altitude));
   }
   if (!(options.max_speed > 0.0 && std::isfinite(options.max_speed))) {
     throw InputError("--max-speed: must be a positive number of m/s, got " + detail::format_number(options.max_speed));

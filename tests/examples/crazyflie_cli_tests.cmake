@@ -73,7 +73,11 @@ sceto_crazyflie_bad_plan(no_final_newline "no_final_newline\\.csv: line 5: the f
 # An empty --geofence (an unset shell variable) is not the default workspace.
 sceto_crazyflie_bad_plan(empty_geofence "--geofence: expected xmin,xmax,ymin,ymax, got ''" short_plan.csv --geofence <empty>)
 sceto_crazyflie_bad_plan(bad_geofence "--geofence: expected xmin < xmax and ymin < ymax" short_plan.csv --geofence 1,0,0,1)
-sceto_crazyflie_bad_plan(bad_altitude "--altitude: must lie in .0, 2. m, got -0\\.4" short_plan.csv --altitude -0.4)
+sceto_crazyflie_bad_plan(bad_altitude "--altitude: must lie in .0\\.01, 2. m, got -0\\.4" short_plan.csv --altitude -0.4)
+# A height that a 32-bit float rounds to the floor.
+sceto_crazyflie_bad_plan(tiny_altitude "--altitude: must lie in .0\\.01, 2. m, got 1e-300" short_plan.csv --altitude 1e-300)
+# Beyond 1e4 m a float's spacing passes a millimetre, and beyond 3.4e38 it overflows.
+sceto_crazyflie_bad_plan(huge_geofence "--geofence: '1e39' lies beyond \\+-10000 m" short_plan.csv --geofence 0,1e39,0,1)
 
 # Refused before the device is opened: a missing device would exit with 1, and a pseudo-terminal
 # that offers clear-to-send receives nothing.
