@@ -37,13 +37,20 @@ inline std::FILE* create_partial_file(const std::filesystem::path& path, std::fi
 
 }  // namespace detail
 
+// An output directory made ready for its files, and the directories that preparing it created
+// (outermost first), which a run whose files cannot be written takes away again.
+struct PreparedOutput {
+  std::filesystem::path directory;
+  std::vector<std::filesystem::path> created;
+};
+
 // Prepares directory for files before the work that produces them. Throws InputError when the
 // path is empty or exists as something else than a directory; when any of the files exists and
 // overwrite is false (a symbolic link counts, even one to nothing: writing through it would
 // create its target); when any is a directory, even with overwrite; and when the directory
 // cannot be created or cannot take a new file, with the system's reason.
-inline void prepare_output_directory(const std::filesystem::path& directory, const std::vector<std::string>& files,
-                                     bool overwrite) {
+inline PreparedOutput prepare_output_directory(const std::filesystem::path& directory,
+                                               const std::vector<std::string>& files, bool overwrite) {
   namespace fs = std::filesystem;
   if (directory.empty()) throw InputError("--out: the output directory's path is empty");
   std::error_code error;
@@ -68,13 +75,24 @@ inline void prepare_output_directory(const std::filesystem::path& directory, con
     throw InputError(list + (existing.size() == 1 ? " already exists" : " already exist") +
                      "; pass --force to overwrite, or choose another --out directory");
   }
+  PreparedOutput prepared{directory, {}};
+  for (fs::path missing = directory; !missing.empty() && fs::symlink_status(missing, error).type() == fs::file_type::not_found;
+       missing = missing.parent_path()) {
+    prepared.created.insert(prepared.created.begin(), missing);
+    if (missing == missing.parent_path()) break;
+  }
   fs::create_directories(directory, error);
   if (error) throw InputError("cannot create " + directory.string() + ": " + error.message());
   fs::path probe;
   std::FILE* file = detail::create_partial_file(directory / ".write-check", probe);
-  if (file == nullptr) throw InputError("cannot write into " + directory.string() + ": " + std::strerror(errno));
+  if (file == nullptr) {
+    const std::string reason = std::strerror(errno);
+    for (auto it = prepared.created.rbegin(); it != prepared.created.rend(); ++it) fs::remove(*it, error);
+    throw InputError("cannot write into " + directory.string() + ": " + reason);
+  }
   std::fclose(file);
   fs::remove(probe, error);
+  return prepared;
 }
 
 // Writes each (name, text) into directory, all or none: every text goes to a new partial file
@@ -117,6 +135,20 @@ inline void write_output_files(const std::filesystem::path& directory,
       discard_partials();
       throw std::runtime_error("cannot write " + (directory / files[i].first).string() + ": " + error.message());
     }
+  }
+}
+
+// The same into a prepared directory; when the files cannot be written, the directories that
+// preparing it created are removed again (each only while empty), so a failed run leaves
+// nothing behind.
+inline void write_output_files(const PreparedOutput& output,
+                               const std::vector<std::pair<std::string, std::string>>& files) {
+  try {
+    write_output_files(output.directory, files);
+  } catch (...) {
+    std::error_code ignored;
+    for (auto it = output.created.rbegin(); it != output.created.rend(); ++it) std::filesystem::remove(*it, ignored);
+    throw;
   }
 }
 

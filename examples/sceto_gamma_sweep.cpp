@@ -81,8 +81,10 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s: %s\n", scenario_name.c_str(), error.what());
     return exit_bad_input;
   }
+  sceto_examples::PreparedOutput prepared;
   try {
-    sceto_examples::prepare_output_directory(out, {"gamma_sweep.csv", "gamma_sweep.svg", "gamma_metric.svg"}, force);
+    prepared =
+        sceto_examples::prepare_output_directory(out, {"gamma_sweep.csv", "gamma_sweep.svg", "gamma_metric.svg"}, force);
   } catch (const std::exception& error) {
     std::fprintf(stderr, "sceto-gamma-sweep: %s\n", error.what());
     return exit_bad_input;
@@ -112,7 +114,7 @@ int main(int argc, char** argv) {
   }
   try {
     sceto_examples::write_output_files(
-        out, {{"gamma_sweep.csv", sweep_csv(rows)},
+        prepared, {{"gamma_sweep.csv", sweep_csv(rows)},
               {"gamma_sweep.svg", sceto_examples::sweep_trajectories_figure(scenario, trajectories)},
               {"gamma_metric.svg", sceto_examples::sweep_metric_figure(metrics, "SC-ETO gamma ablation")}});
   } catch (const std::exception& error) {

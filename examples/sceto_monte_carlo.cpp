@@ -146,6 +146,7 @@ int main(int argc, char** argv) {
   sceto_examples::Scenario lab;
   std::vector<sceto_examples::StartGoalPair> pairs;
   std::unique_ptr<sceto_examples::FlightSimulator> simulator;
+  sceto_examples::PreparedOutput prepared;
   try {
     if (trials < 1 || trials > 100000) {
       throw sceto_examples::InputError("--trials: must lie in [1, 100000], got " + std::to_string(trials));
@@ -164,7 +165,7 @@ int main(int argc, char** argv) {
                                                                   lab.obstacles, sceto_examples::CrazyflieParameters{},
                                                                   flight);
     pairs = sceto_examples::random_start_goal_pairs(lab, trials, seed);
-    sceto_examples::prepare_output_directory(out, files, force);
+    prepared = sceto_examples::prepare_output_directory(out, files, force);
   } catch (const std::exception& error) {
     std::fprintf(stderr, "sceto-monte-carlo: %s\n", error.what());
     return exit_bad_input;
@@ -203,7 +204,7 @@ int main(int argc, char** argv) {
   settings.workspace_constraint = workspace_constraint;
   settings.wall_time_s = elapsed();
   try {
-    sceto_examples::write_output_files(out, {{"results.csv", sceto_examples::results_csv(records)},
+    sceto_examples::write_output_files(prepared, {{"results.csv", sceto_examples::results_csv(records)},
                                              {"summary.json", sceto_examples::summary_json(records, settings)},
                                              {"table.md", sceto_examples::table_markdown(records, settings)},
                                              {"flights.svg", sceto_examples::flights_figure(lab, records)}});

@@ -130,8 +130,10 @@ int main(int argc, char** argv) {
     return exit_bad_input;
   }
 
+  sceto_examples::PreparedOutput prepared;
   try {
-    sceto_examples::prepare_output_directory(out, {std::begin(output_files), std::end(output_files)}, options.force);
+    prepared = sceto_examples::prepare_output_directory(out, {std::begin(output_files), std::end(output_files)},
+                                                        options.force);
   } catch (const std::exception& error) {
     std::fprintf(stderr, "sceto-plan: %s\n", error.what());
     return exit_bad_input;
@@ -164,7 +166,7 @@ int main(int argc, char** argv) {
   facts.certified = outcome.certified();
   try {
     sceto_examples::write_output_files(
-        out, {{"plan.csv", sceto_examples::plan_csv(outcome, scenario.dt)},
+        prepared, {{"plan.csv", sceto_examples::plan_csv(outcome, scenario.dt)},
               {"summary.json", sceto_examples::summary_json(request, outcome)},
               {"convergence.csv", sceto_examples::convergence_csv(outcome)},
               {"plan.svg", outcome.robots > 1 ? sceto_examples::team_plan_figure(scenario, outcome, facts)

@@ -315,14 +315,23 @@ def limit_file_size(limit):
 
 
 def command_write_failure(options):
+    # Without --existing, out/ and the directory below it do not exist before the run, and the
+    # run must not leave them behind.
     out_dir = fresh_directory(options.work_dir)
-    existing_files(out_dir, options.existing)
-    before = checksums(out_dir)
+    if options.existing:
+        existing_files(out_dir, options.existing)
+    else:
+        out_dir = os.path.join(out_dir, "nested")
+    before = checksums(out_dir) if os.path.isdir(out_dir) else None
     result = run(options.program, options.arguments, out_dir, preexec_fn=limit_file_size(options.file_size_limit))
     if result.returncode != 1:
         fail("exit code %d, expected 1 (a file could not be written)" % result.returncode)
     if not re.search(options.expect, result.stderr):
         fail("stderr does not match %r" % options.expect)
+    if before is None:
+        if os.path.lexists(os.path.dirname(out_dir)):
+            fail("the run left behind the directories it created for %s" % out_dir)
+        return
     after = checksums(out_dir)
     if after != before:
         fail("the output directory changed: %s -> %s" % (before, after))

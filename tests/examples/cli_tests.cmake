@@ -121,6 +121,10 @@ sceto_cli_test(sceto-plan.bad_input.empty_scenario bad-input sceto-plan "--expec
 sceto_cli_test(sceto-plan.write_failure write-failure sceto-plan --existing plan.csv --existing summary.json
   --file-size-limit 8192 "--expect=cannot write .*plan\\.svg: File too large"
   -- --scenario "${sceto_cli_scenarios}/short_room.json" --force --quiet)
+# The same into directories the run creates: it takes them away again.
+sceto_cli_test(sceto-plan.write_failure_new_directory write-failure sceto-plan
+  --file-size-limit 8192 "--expect=cannot write .*plan\\.svg: File too large"
+  -- --scenario "${sceto_cli_scenarios}/short_room.json" --quiet)
 sceto_cli_test(sceto-gamma-sweep.bad_input.existing_outputs bad-input sceto-gamma-sweep --existing gamma_sweep.csv
   --existing gamma_metric.svg "--expect=gamma_sweep\\.csv and .*gamma_metric\\.svg already exist.*pass --force")
 
