@@ -5121,7 +5121,7 @@ class TranscribedProblem {
     capacitance_.setZero(modes, modes);
     projected_.resize(modes);
     linearisation_multipliers_.resize(inequalities_);
-    mode_scale_ = (2.0 * problem.weights().ergodic * problem.metric().basis().weights()).cwiseSqrt();
+    take_up_values();
   }
 
   // Before each solve, as a Solver refers to its problem, which may have changed since this
@@ -5134,10 +5134,7 @@ class TranscribedProblem {
     problem_.validate();
     const Layout now = layout();
     if (!(now == layout_)) throw_invalid(what, layout_.change_to(now) + " since the solver was built; build a new Solver for it");
-    for (Bound& bound : bounds_) {
-      bound.value = bound.sign > 0.0 ? problem_.control_upper()[bound.index] : problem_.control_lower()[bound.index];
-    }
-    mode_scale_ = (2.0 * problem_.weights().ergodic * problem_.metric().basis().weights()).cwiseSqrt();
+    take_up_values();
   }
 
   Eigen::Index size() const { return static_cast<Eigen::Index>(horizon_) * block; }
@@ -5339,6 +5336,14 @@ class TranscribedProblem {
     double sign;   // +1: u - upper <= 0; -1: lower - u <= 0
     double value;
   };
+
+  // The values copied from the problem: the finite control bounds and the ergodic weight.
+  void take_up_values() {
+    for (Bound& bound : bounds_) {
+      bound.value = bound.sign > 0.0 ? problem_.control_upper()[bound.index] : problem_.control_lower()[bound.index];
+    }
+    mode_scale_ = (2.0 * problem_.weights().ergodic * problem_.metric().basis().weights()).cwiseSqrt();
+  }
 
   // What of the problem fixes the rows and the sizes.
   struct Layout {
