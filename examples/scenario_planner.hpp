@@ -3,6 +3,7 @@
 // Plans and certifies a Scenario behind one run-time interface, although sceto's problem types
 // fix the dynamics model and the number of cosine modes per axis at compile time.
 
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -40,7 +41,12 @@ struct PlanOutcome {
 class ScenarioPlanner {
  public:
   virtual ~ScenarioPlanner() = default;
-  virtual PlanOutcome plan(const sceto::SolverSettings& settings) const = 0;
+  // Stops the solve (SolverStatus::stopped, with the point reached) once it has run for
+  // time_limit_s seconds; infinity for no limit.
+  virtual PlanOutcome plan(const sceto::SolverSettings& settings, double time_limit_s) const = 0;
+  PlanOutcome plan(const sceto::SolverSettings& settings) const {
+    return plan(settings, std::numeric_limits<double>::infinity());
+  }
 };
 
 // Builds and validates the scenario's problem with the model and basis it names. Throws

@@ -7,9 +7,11 @@
 // Exit codes: 0 converged and certified; 2 bad input, nothing written; 3 not converged or not
 // certified (the files are written and say so); 1 a file could not be written.
 
+#include <cmath>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -43,6 +45,7 @@ struct Options {
   std::string out = "out";
   bool force = false;
   bool quiet = false;
+  double time_limit_s = std::numeric_limits<double>::infinity();
 };
 
 void print_summary(const sceto_examples::PlanOutcome& outcome, double dt, const std::filesystem::path& out) {
@@ -89,6 +92,8 @@ int main(int argc, char** argv) {
   app.add_option("--out", options.out, "Directory for the output files")->capture_default_str();
   app.add_flag("--force", options.force, "Overwrite existing output files");
   app.add_flag("--quiet", options.quiet, "Print nothing but errors");
+  auto* time_limit_option = app.add_option("--time-limit", options.time_limit_s,
+                                           "Stop the solve after this many seconds and write the point reached");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
@@ -100,6 +105,12 @@ int main(int argc, char** argv) {
   // An empty path (an unset shell variable, say) is a mistake, not a request for the built-in lab.
   if (scenario_option->count() > 0 && options.scenario_path.empty()) {
     std::fprintf(stderr, "sceto-plan: --scenario: the path is empty (see --help)\n");
+    return exit_bad_input;
+  }
+
+  if (time_limit_option->count() > 0 && !(options.time_limit_s > 0.0 && std::isfinite(options.time_limit_s))) {
+    std::fprintf(stderr, "sceto-plan: --time-limit: must be a positive number of seconds, got %s (see --help)\n",
+                 sceto::detail::format_number(options.time_limit_s).c_str());
     return exit_bad_input;
   }
 
@@ -153,7 +164,11 @@ int main(int argc, char** argv) {
 
   sceto::SolverSettings settings;
   settings.inner = request.inner;
-  const sceto_examples::PlanOutcome outcome = planner->plan(settings);
+  sceto_examples::PlanOutcome outcome = planner->plan(settings, options.time_limit_s);
+  // Only the time limit's callback stops a solve here.
+  if (outcome.report.status == sceto::SolverStatus::stopped) {
+    outcome.report.reason = "--time-limit " + sceto::detail::format_number(options.time_limit_s) + " s reached";
+  }
 
   sceto_examples::PlanFigureFacts facts;
   facts.title = scenario.method == sceto_examples::SafetyMethod::sc_eto ? "SC-ETO plan" : "ETO plan (distance constraints)";

@@ -56,12 +56,14 @@ class TypedPlanner final : public ScenarioPlanner {
     problem_.validate();
   }
 
-  PlanOutcome plan(const sceto::SolverSettings& settings) const override {
+  using ScenarioPlanner::plan;
+
+  PlanOutcome plan(const sceto::SolverSettings& settings, double time_limit_s) const override {
     PlanOutcome outcome;
     sceto::Solver<Model, Basis> solver(problem_, settings);
-    solver.set_progress_callback([&outcome](const sceto::SolverProgress& progress) {
+    solver.set_progress_callback([&outcome, time_limit_s](const sceto::SolverProgress& progress) {
       outcome.progress.push_back(progress);
-      return true;
+      return progress.elapsed_ms <= 1e3 * time_limit_s;
     });
     const sceto::PlanResult<Model> result = solver.solve();
     outcome.report = result.report;

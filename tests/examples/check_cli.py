@@ -175,6 +175,11 @@ def command_plan(options):
     if result.returncode != options.expect_exit:
         fail("exit code %d, expected %d" % (result.returncode, options.expect_exit))
     check_plan_files(out_dir, options.rows, options.expect_exit)
+    if options.expect_status:
+        with open(os.path.join(out_dir, "summary.json")) as file:
+            status = json.load(file)["status"]
+        if status != options.expect_status:
+            fail("summary.json: status '%s', expected '%s'" % (status, options.expect_status))
     if options.within or options.leaves:
         lower_x, lower_y, upper_x, upper_y = options.within or options.leaves
         with open(os.path.join(out_dir, "plan.csv"), newline="") as file:
@@ -465,6 +470,7 @@ def main():
     parser.add_argument("--rows", type=int, help="plan, team-plan: samples expected in plan.csv (per robot)")
     parser.add_argument("--robots", type=int, help="team-plan: the robots of the team")
     parser.add_argument("--expect-exit", type=int, default=0, help="plan: the expected exit code")
+    parser.add_argument("--expect-status", help="plan: the solver status summary.json must report")
     parser.add_argument("--within", type=float, nargs=4, metavar=("LX", "LY", "UX", "UY"),
                         help="plan: every sample must lie in this box, within 1e-6 of its extent")
     parser.add_argument("--leaves", type=float, nargs=4, metavar=("LX", "LY", "UX", "UY"),

@@ -27,6 +27,10 @@ sceto_cli_test(sceto-plan.wall_gap_penalty plan sceto-plan --rows 40 --expect-ex
   -- --scenario "${sceto_cli_scenarios}/wall_gap_penalty.json")
 sceto_cli_test(sceto-plan.wall_gap_constraint plan sceto-plan --rows 40 --expect-exit 0 --within 0 0 4 3
   -- --scenario "${sceto_cli_scenarios}/wall_gap_constraint.json")
+# A time limit far below the solve's stops it at the point reached, which is written with its
+# verdict.
+sceto_cli_test(sceto-plan.time_limit plan sceto-plan --rows 200 --expect-exit 3 --expect-status stopped
+  -- --time-limit 0.001)
 sceto_cli_test(sceto-plan.double_integrator_gaussian plan sceto-plan --rows 30 --expect-exit 0
   -- --scenario "${sceto_cli_scenarios}/double_integrator_gaussian.json")
 # Teams: every pair apart at every sample and along every segment, checked from plan.csv. The
@@ -57,6 +61,8 @@ function(sceto_cli_bad_input case pattern scenario)
     -- --scenario "${sceto_cli_scenarios}/${scenario}" ${ARGN})
 endfunction()
 sceto_cli_bad_input(missing_file "no_such_file\\.json: cannot open the file" no_such_file.json)
+sceto_cli_bad_input(time_limit_not_positive "--time-limit: must be a positive number of seconds, got 0" short_room.json
+  --time-limit 0)
 sceto_cli_bad_input(syntax_error "syntax_error\\.json: line 9, column 10: JSON syntax error" syntax_error.json)
 sceto_cli_bad_input(duplicate_key
   "duplicate_key\\.json: line 9, column [0-9]+: the key 'gamma' is given twice in one object \\(first at line 9, column [0-9]+\\)"
