@@ -169,6 +169,24 @@ void solve_antipodal(benchmark::State& state) {
   time_solves(state, problem);
 }
 
+// The independent certificate of a converged plan, planned once beforehand: h, margins and
+// the bound of h along every step for every robot and obstacle, and a team's separation.
+template <class Model>
+void time_certificate(benchmark::State& state, const sceto::Problem<Model, Basis>& problem) {
+  const sceto::PlanResult<Model> result = sceto::solve(problem);
+  sceto::Certificate certificate;
+  for (auto _ : state) {
+    certificate = sceto::certify(problem, result.plan);
+    benchmark::DoNotOptimize(certificate.segment_minima.data());
+  }
+  state.counters["certified"] = certificate.certified;
+  state.counters["min_segment"] = certificate.min_segment.value;
+}
+
+void certify_lab(benchmark::State& state) { time_certificate(state, cluttered_lab(sceto::SafetyConstraint::dcbf)); }
+
+void certify_four_drones(benchmark::State& state) { time_certificate(state, four_drones()); }
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -200,6 +218,8 @@ int main(int argc, char** argv) {
   register_team("solve/antipodal/robots/2", solve_antipodal<2>);
   register_team("solve/antipodal/robots/4", solve_antipodal<4>);
   register_team("solve/antipodal/robots/8", solve_antipodal<8>);
+  benchmark::RegisterBenchmark("certify/cluttered_lab/sc-eto", certify_lab)->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("certify/four_drones/sc-eto", certify_four_drones)->Unit(benchmark::kMillisecond);
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();
