@@ -463,3 +463,50 @@ TEST_CASE("a team's separation is checked along the paths its robots fly") {
   CHECK(certificate.min_separation.value == Approx(0.0).margin(1e-6));
   CHECK_FALSE(certificate.certified);
 }
+
+// A parabola from samples half a million metres out that swings back past a 0.1 mm disk near
+// the origin, to h = -2e-6 inside it: the ends of the pieces it is bounded by round at the
+// samples' size, which the chord's own accuracy, sized from the ends near the disk, misses.
+TEST_CASE("a double integrator's path far out is bounded with its rounding") {
+  const double dt = 1.0;
+  const Accelerated model(dt);
+  Accelerated::State x0;
+  x0 << -50991.364859294452, 501305.71816688962, -756152.33581192128, -2225450.9566068081;
+  const Accelerated::Control u(3130827.9633326824, 4796391.8133887425);
+  const Accelerated::State x1 = model.step(x0, u);
+  AcceleratedProblem problem(model, sceto::Workspace<2>({-2e6, -2e6}, {2e6, 2e6}), sceto::TargetMeasure<Basis>::uniform(), 2);
+  problem.set_safety(sceto::SafetyConstraint::distance, 0.2);
+  problem.add_obstacle(sceto::DiskBarrier<2>({-0.83840037133903456, -0.25540048619447914}, 1e-4, 0.0, "pin"));
+  problem.set_start(x0).set_goal(x1).set_control_bound(1e100);
+  sceto::Plan<Accelerated> plan{Eigen::Matrix4Xd(4, 2), Eigen::Matrix2Xd(2, 1)};
+  plan.states << x0, x1;
+  plan.controls.col(0) = u;
+  const sceto::Certificate certificate = sceto::certify(problem, plan);
+  CHECK(certificate.segment_minima(0, 0) <= -2e-6);
+  CHECK_FALSE(certificate.certified);
+}
+
+// Robot 0 flies past robot 1, which holds still at the origin, along a parabola whose closest
+// approach is 0.10001 m (h_01 = 1e-4) against a separation of 0.1 m: the bound is taken in
+// h_01, so its tolerances do not scale with the distance.
+TEST_CASE("a double-integrator pair that keeps its separation along the parabola is certified") {
+  const double dt = 0.5;
+  const Accelerated model(dt);
+  sceto::Problem<AcceleratedPair, Basis> problem(AcceleratedPair(model), sceto::Workspace<2>({-1.0, -1.0}, {1.0, 1.0}),
+                                                 sceto::TargetMeasure<Basis>::uniform(), 2);
+  Accelerated::State passing, holding;
+  passing << -0.5, 0.11001, 2.0, -0.08;
+  holding << 0.0, 0.0, 0.0, 0.0;
+  const Accelerated::Control push(0.0, 0.32), none(0.0, 0.0);
+  const AcceleratedPair::State start = AcceleratedPair::stack({passing, holding});
+  const AcceleratedPair::State goal = AcceleratedPair::stack({model.step(passing, push), model.step(holding, none)});
+  problem.set_start(start).set_goal(goal).set_control_bound(10.0).set_separation(0.1);
+  sceto::Plan<AcceleratedPair> plan{Eigen::MatrixXd(8, 2), Eigen::MatrixXd(4, 1)};
+  plan.states << start, goal;
+  plan.controls.col(0) << push, none;
+  const sceto::Certificate certificate = sceto::certify(problem, plan);
+  CHECK(certificate.separation_segment_minima(0, 0) <= 1e-4);
+  CHECK(certificate.separation_segment_minima(0, 0) == Approx(1e-4).margin(1e-6));
+  CHECK(certificate.min_separation.value == Approx(0.10001).margin(1e-7));
+  CHECK(certificate.certified);
+}

@@ -53,7 +53,7 @@ struct CertificateEntry {
 //   - for a team, all of the above per robot, and with a separation, h_ij per pair at the
 //     samples, its DCBF margins, and its minimum along the paths both robots fly at once
 //     (convex along segments, so the same search is exact to its tolerance; the difference of
-//     two parabolas is bounded like one).
+//     two parabolas is bounded like one), searched in units of h_ij.
 // certified is true only when every check holds within its tolerance. Samples must clear the
 // obstacles whatever the safety mode, and so must the segments; the DCBF margins count only
 // for problems in DCBF mode.
@@ -127,17 +127,18 @@ ValueAccuracy obstacle_accuracy(const ObstacleBarrier<V>& obstacle, const Eigen:
   return accuracy;
 }
 
-// The same for the distance |from + s (to - from)| between two robots, where from and to are
-// differences of their positions at two steps, rounded at the size of the positions, whose
-// norms add up to positions.
+// The same for the separation barrier |from + s (to - from)| / d - 1 of two robots, where from
+// and to are differences of their positions at two steps, rounded at the size of the
+// positions, whose norms add up to positions: the distance's errors over d, and the
+// subtraction's.
 template <class Position>
-ValueAccuracy distance_accuracy(const Position& from, const Position& to, double positions) {
+ValueAccuracy separation_accuracy(const Position& from, const Position& to, double positions, double d) {
   constexpr int V = Position::RowsAtCompileTime;
   constexpr double eps = std::numeric_limits<double>::epsilon();
   ValueAccuracy accuracy;
-  accuracy.absolute = 4.0 * (V + 1) * (V + 1) * eps * (from.norm() + to.norm() + positions);
-  accuracy.relative = 4.0 * (V + 2) * eps;
-  accuracy.lipschitz = (to - from).norm() * (1.0 + 4.0 * V * eps);
+  accuracy.absolute = 4.0 * (V + 1) * (V + 1) * eps * (from.norm() + to.norm() + positions) / d + 8.0 * (V + 2) * eps;
+  accuracy.relative = 8.0 * (V + 2) * eps;
+  accuracy.lipschitz = (to - from).norm() / d * (1.0 + 4.0 * V * eps);
   return accuracy;
 }
 
@@ -179,7 +180,8 @@ Eigen::Matrix<double, Model::position_dim, 1> robot_step_bow(const Model& model,
 // so g along the piece lies at most the Lipschitz constant times that below g along the
 // chord. Pieces are halved, depth first, while that allowance could hide a value more than
 // 1e-9 + 1e-3 |lowest| below the lowest value found on the path, and at most 4096 of them:
-// where the budget ends, the bound is only looser.
+// where the budget ends, the bound is only looser. The bound also allows for the rounding of
+// the pieces' ends, computed at the size of from, to and bow.
 template <class G, class Point, class Accuracy>
 double bowed_segment_minimum(const G& g, double lipschitz, const Point& from, const Point& to, const Point& bow,
                              const Accuracy& accuracy) {
@@ -195,6 +197,10 @@ double bowed_segment_minimum(const G& g, double lipschitz, const Point& from, co
     if (tau == 1.0) return to;
     return Point((1.0 - tau) * from + tau * to - (tau * (1.0 - tau)) * bow);
   };
+  // The piece ends are rounded at the size of from, to and bow, which the chord's accuracy,
+  // sized from the ends themselves, does not see where the obstacle lies near the origin.
+  const double end_rounding = lipschitz * 8.0 * std::numeric_limits<double>::epsilon() *
+                              (from.norm() + to.norm() + bow_size);
   constexpr int stack_size = 64, piece_budget = 4096;
   std::array<std::pair<double, double>, stack_size> stack;
   int depth = 0, pieces = 0;
@@ -209,12 +215,13 @@ double bowed_segment_minimum(const G& g, double lipschitz, const Point& from, co
     const double piece_bound = chord_minimum(a, b) - allowance;
     if (std::isnan(piece_bound)) return piece_bound;
     const double middle = 0.5 * (t0 + t1);
+    // Halving cannot shrink end_rounding, so it does not count towards the split.
     if (allowance > segment_search_tolerance && piece_bound < lowest - (1e-9 + 1e-3 * std::abs(lowest)) &&
         depth + 2 <= stack_size && pieces + depth + 2 <= piece_budget && middle > t0 && middle < t1) {
       stack[static_cast<std::size_t>(depth++)] = {middle, t1};
       stack[static_cast<std::size_t>(depth++)] = {t0, middle};
     } else {
-      bound = std::min(bound, piece_bound);
+      bound = std::min(bound, piece_bound - end_rounding);
     }
   }
   return bound;
@@ -341,15 +348,16 @@ Certificate certify(const Problem<Model, Basis>& problem, const Plan<Model>& pla
         detail::track_minimum(certificate.min_separation_margin, name, t, margin);
         const Position from = offset(t), to = offset(t + 1);
         const Control u = plan.controls.col(t);
-        const double closest = detail::at_least(
-            0.0, detail::bowed_segment_minimum(
-                     [](const Position& p) { return p.norm(); }, 1.0, from, to,
-                     Position(detail::robot_step_bow(problem.model(), u, a) - detail::robot_step_bow(problem.model(), u, b)),
-                     [&](const Position& p, const Position& q) {
-                       return detail::distance_accuracy(p, q, positions(t) + positions(t + 1));
-                     }));
-        certificate.separation_segment_minima(q, t) = closest / d - 1.0;
-        detail::track_minimum(certificate.min_separation, name, t, closest);
+        // In units of the separation barrier h_ij, so that the search's tolerances are in h.
+        const double lowest = detail::at_least(
+            -1.0, detail::bowed_segment_minimum(
+                      [d](const Position& p) { return p.norm() / d - 1.0; }, 1.0 / d, from, to,
+                      Position(detail::robot_step_bow(problem.model(), u, a) - detail::robot_step_bow(problem.model(), u, b)),
+                      [&](const Position& p, const Position& q) {
+                        return detail::separation_accuracy(p, q, positions(t) + positions(t + 1), d);
+                      }));
+        certificate.separation_segment_minima(q, t) = lowest;
+        detail::track_minimum(certificate.min_separation, name, t, d * (1.0 + lowest));
       }
     }
   }
