@@ -361,6 +361,22 @@ double sampled_flight_minimum(const sceto::DiskBarrier<2>& disk, const Accelerat
   return lowest;
 }
 
+// The certificate of one double-integrator step from x0 under u past one obstacle, in the
+// workspace [-extent, extent]^2.
+sceto::Certificate certify_flight_step(const sceto::ObstacleBarrier<2>& obstacle, const Accelerated::State& x0,
+                                       const Accelerated::Control& u, double dt, double extent, double control_bound,
+                                       sceto::SafetyConstraint safety = sceto::SafetyConstraint::dcbf) {
+  const Accelerated model(dt);
+  AcceleratedProblem problem(model, sceto::Workspace<2>({-extent, -extent}, {extent, extent}),
+                             sceto::TargetMeasure<Basis>::uniform(), 2);
+  problem.set_safety(safety, 0.2).add_obstacle(obstacle);
+  problem.set_start(x0).set_goal(model.step(x0, u)).set_control_bound(control_bound);
+  sceto::Plan<Accelerated> plan{Eigen::Matrix4Xd(4, 2), Eigen::Matrix2Xd(2, 1)};
+  plan.states << x0, model.step(x0, u);
+  plan.controls.col(0) = u;
+  return sceto::certify(problem, plan);
+}
+
 }  // namespace
 
 // Under constant acceleration within a step a double integrator flies a parabola: here the
@@ -374,14 +390,7 @@ TEST_CASE("a double integrator's segments are checked along the parabola it flie
   Accelerated::Control u;
   u << 0.0, -80.0;
   const Accelerated::State x1 = Accelerated(dt).step(x0, u);
-  AcceleratedProblem problem(Accelerated(dt), sceto::Workspace<2>({0.0, 0.0}, {4.0, 4.0}),
-                             sceto::TargetMeasure<Basis>::uniform(), 2);
-  problem.add_obstacle(disk);
-  problem.set_start(x0).set_goal(x1).set_control_bound(100.0);
-  sceto::Plan<Accelerated> plan{Eigen::Matrix4Xd(4, 2), Eigen::Matrix2Xd(2, 1)};
-  plan.states << x0, x1;
-  plan.controls.col(0) = u;
-  const sceto::Certificate certificate = sceto::certify(problem, plan);
+  const sceto::Certificate certificate = certify_flight_step(disk, x0, u, dt, 10.0, 100.0);
   // The chord alone clears the disk by a wide margin: h = 0.1 / 0.05 - 1 = 1 at its closest.
   const sceto::ObstacleBarrier<2> obstacle(disk);
   CHECK(sceto::detail::convex_minimum_on_unit_interval([&](double s) {
@@ -411,14 +420,7 @@ TEST_CASE("on random double-integrator steps the path bound matches a dense samp
     const Eigen::Vector2d middle = 0.5 * (x0.head<2>() + x1.head<2>());
     const sceto::DiskBarrier<2> disk(middle + Eigen::Vector2d(offset(random), offset(random)), radius(random), 0.0, "disk");
     if (disk.value(Eigen::Vector2d(x0.head<2>())) < 0.0 || disk.value(Eigen::Vector2d(x1.head<2>())) < 0.0) continue;
-    AcceleratedProblem problem(Accelerated(dt), sceto::Workspace<2>({-10.0, -10.0}, {10.0, 10.0}),
-                               sceto::TargetMeasure<Basis>::uniform(), 2);
-    problem.add_obstacle(disk);
-    problem.set_start(x0).set_goal(x1).set_control_bound(100.0);
-    sceto::Plan<Accelerated> plan{Eigen::Matrix4Xd(4, 2), Eigen::Matrix2Xd(2, 1)};
-    plan.states << x0, x1;
-    plan.controls.col(0) = u;
-    const sceto::Certificate certificate = sceto::certify(problem, plan);
+    const sceto::Certificate certificate = certify_flight_step(disk, x0, u, dt, 10.0, 100.0);
     const double sampled = sampled_flight_minimum(disk, x0, u, dt);
     CAPTURE(trial, sampled, certificate.segment_minima(0, 0));
     CHECK(certificate.segment_minima(0, 0) <= sampled);
@@ -437,26 +439,31 @@ namespace {
 
 using AcceleratedPair = sceto::Team<Accelerated, 2>;
 
-}  // namespace
-
-// Two double integrators whose chords keep 0.2 m apart at their closest while their parabolas,
-// bowed towards each other, meet.
-TEST_CASE("a team's separation is checked along the paths its robots fly") {
-  const double dt = 0.1;
-  sceto::Problem<AcceleratedPair, Basis> problem(AcceleratedPair(Accelerated(dt)), sceto::Workspace<2>({0.0, 0.0}, {4.0, 4.0}),
-                                                 sceto::TargetMeasure<Basis>::uniform(), 2);
-  Accelerated::State a0, b0;
-  a0 << 1.0, 1.9, 0.0, 4.0;  // rising, braked by -80 m/s^2 in y
-  b0 << 1.0, 2.1, 0.0, -4.0;  // falling, braked by +80
-  const Accelerated::Control ua(0.0, -80.0), ub(0.0, 80.0);
+// The certificate of one step of two double integrators from a0 and b0 under ua and ub, 0.1 m
+// apart at least, in the workspace [-1, 4]^2.
+sceto::Certificate certify_pair_step(const Accelerated::State& a0, const Accelerated::Control& ua,
+                                     const Accelerated::State& b0, const Accelerated::Control& ub, double dt) {
   const Accelerated model(dt);
+  sceto::Problem<AcceleratedPair, Basis> problem(AcceleratedPair(model), sceto::Workspace<2>({-1.0, -1.0}, {4.0, 4.0}),
+                                                 sceto::TargetMeasure<Basis>::uniform(), 2);
   const AcceleratedPair::State start = AcceleratedPair::stack({a0, b0});
   const AcceleratedPair::State goal = AcceleratedPair::stack({model.step(a0, ua), model.step(b0, ub)});
   problem.set_start(start).set_goal(goal).set_control_bound(100.0).set_separation(0.1);
   sceto::Plan<AcceleratedPair> plan{Eigen::MatrixXd(8, 2), Eigen::MatrixXd(4, 1)};
   plan.states << start, goal;
   plan.controls.col(0) << ua, ub;
-  const sceto::Certificate certificate = sceto::certify(problem, plan);
+  return sceto::certify(problem, plan);
+}
+
+}  // namespace
+
+// Two double integrators whose chords keep 0.2 m apart at their closest while their parabolas,
+// bowed towards each other, meet.
+TEST_CASE("a team's separation is checked along the paths its robots fly") {
+  Accelerated::State a0, b0;
+  a0 << 1.0, 1.9, 0.0, 4.0;  // rising, braked by -80 m/s^2 in y
+  b0 << 1.0, 2.1, 0.0, -4.0;  // falling, braked by +80
+  const sceto::Certificate certificate = certify_pair_step(a0, {0.0, -80.0}, b0, {0.0, 80.0}, 0.1);
   // At the samples they are 0.2 m apart, and the positions' chords coincide; along the
   // parabolas the gap closes to 0.2 - 2 (4 t - 40 t^2) at t = 0.05: 0.
   CHECK(certificate.separation_values.minCoeff() == Approx(1.0).margin(1e-9));
@@ -468,20 +475,12 @@ TEST_CASE("a team's separation is checked along the paths its robots fly") {
 // the origin, to h = -2e-6 inside it: the ends of the pieces it is bounded by round at the
 // samples' size, which the chord's own accuracy, sized from the ends near the disk, misses.
 TEST_CASE("a double integrator's path far out is bounded with its rounding") {
-  const double dt = 1.0;
-  const Accelerated model(dt);
   Accelerated::State x0;
   x0 << -50991.364859294452, 501305.71816688962, -756152.33581192128, -2225450.9566068081;
   const Accelerated::Control u(3130827.9633326824, 4796391.8133887425);
-  const Accelerated::State x1 = model.step(x0, u);
-  AcceleratedProblem problem(model, sceto::Workspace<2>({-2e6, -2e6}, {2e6, 2e6}), sceto::TargetMeasure<Basis>::uniform(), 2);
-  problem.set_safety(sceto::SafetyConstraint::distance, 0.2);
-  problem.add_obstacle(sceto::DiskBarrier<2>({-0.83840037133903456, -0.25540048619447914}, 1e-4, 0.0, "pin"));
-  problem.set_start(x0).set_goal(x1).set_control_bound(1e100);
-  sceto::Plan<Accelerated> plan{Eigen::Matrix4Xd(4, 2), Eigen::Matrix2Xd(2, 1)};
-  plan.states << x0, x1;
-  plan.controls.col(0) = u;
-  const sceto::Certificate certificate = sceto::certify(problem, plan);
+  const sceto::Certificate certificate =
+      certify_flight_step(sceto::DiskBarrier<2>({-0.83840037133903456, -0.25540048619447914}, 1e-4, 0.0, "pin"), x0, u,
+                          1.0, 2e6, 1e100, sceto::SafetyConstraint::distance);
   CHECK(certificate.segment_minima(0, 0) <= -2e-6);
   CHECK_FALSE(certificate.certified);
 }
@@ -490,21 +489,10 @@ TEST_CASE("a double integrator's path far out is bounded with its rounding") {
 // approach is 0.10001 m (h_01 = 1e-4) against a separation of 0.1 m: the bound is taken in
 // h_01, so its tolerances do not scale with the distance.
 TEST_CASE("a double-integrator pair that keeps its separation along the parabola is certified") {
-  const double dt = 0.5;
-  const Accelerated model(dt);
-  sceto::Problem<AcceleratedPair, Basis> problem(AcceleratedPair(model), sceto::Workspace<2>({-1.0, -1.0}, {1.0, 1.0}),
-                                                 sceto::TargetMeasure<Basis>::uniform(), 2);
   Accelerated::State passing, holding;
   passing << -0.5, 0.11001, 2.0, -0.08;
   holding << 0.0, 0.0, 0.0, 0.0;
-  const Accelerated::Control push(0.0, 0.32), none(0.0, 0.0);
-  const AcceleratedPair::State start = AcceleratedPair::stack({passing, holding});
-  const AcceleratedPair::State goal = AcceleratedPair::stack({model.step(passing, push), model.step(holding, none)});
-  problem.set_start(start).set_goal(goal).set_control_bound(10.0).set_separation(0.1);
-  sceto::Plan<AcceleratedPair> plan{Eigen::MatrixXd(8, 2), Eigen::MatrixXd(4, 1)};
-  plan.states << start, goal;
-  plan.controls.col(0) << push, none;
-  const sceto::Certificate certificate = sceto::certify(problem, plan);
+  const sceto::Certificate certificate = certify_pair_step(passing, {0.0, 0.32}, holding, {0.0, 0.0}, 0.5);
   CHECK(certificate.separation_segment_minima(0, 0) <= 1e-4);
   CHECK(certificate.separation_segment_minima(0, 0) == Approx(1e-4).margin(1e-6));
   CHECK(certificate.min_separation.value == Approx(0.10001).margin(1e-7));
