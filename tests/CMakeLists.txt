@@ -69,6 +69,7 @@ sceto_add_test(test_symmetric_spectrum detail/test_symmetric_spectrum.cpp)
 sceto_add_test(test_quadrature detail/test_quadrature.cpp)
 sceto_add_test(test_transcription detail/test_transcription.cpp)
 sceto_add_test(test_segment_minimum detail/test_segment_minimum.cpp)
+sceto_add_test(test_step_path detail/test_step_path.cpp)
 sceto_add_test(test_validation detail/test_validation.cpp)
 
 # The MuJoCo flight simulation of the examples.

@@ -467,3 +467,38 @@ TEST_CASE("two robots swapping ends head on converge to a certified plan that ke
   CHECK(result.ergodic_metric ==
         Approx(problem.metric().value(sceto::Problem<Pair, Basis>::joint_positions(result.plan.states))).epsilon(1e-12));
 }
+
+// A double integrator flies a parabola within each step. At gamma = 1 its plan passes the
+// obstacles closest, and segment rows that kept only the chords clear let this plan converge
+// with a parabola 4e-3 inside an obstacle: the rows follow the parabola, and the plan certifies.
+TEST_CASE("a double integrator's plan keeps the parabolas it flies clear", "[lab]") {
+  using Accelerated = sceto::DoubleIntegrator<2>;
+  sceto::Problem<Accelerated, Basis> problem(Accelerated(0.1), sceto::Workspace<2>({0.0, -1.0}, {3.5, 3.5}),
+                                             sceto::TargetMeasure<Basis>::uniform(), 100);
+  problem.set_start({0.1, 0.0, 0.0, 0.0}).set_goal({2.0, 3.2, 0.0, 0.0}).set_control_bound(6.0);
+  problem.set_safety(sceto::SafetyConstraint::dcbf, 1.0);
+  sceto::Problem<Accelerated, Basis>::Weights weights;
+  weights.ergodic = 5.0;
+  weights.control = 0.1 * Eigen::Matrix2d::Identity();
+  problem.set_weights(weights);
+  for (const auto& obstacle : sceto_test::cluttered_lab_obstacles()) problem.add_obstacle(obstacle);
+  const auto result = sceto::solve(problem);
+  INFO(result.report.reason);
+  CHECK(result.report.status == sceto::SolverStatus::converged);
+  const auto certificate = sceto::certify(problem, result.plan);
+  for (const auto& failure : certificate.failures) INFO(failure);
+  CHECK(certificate.certified);
+  // Independently of the certificate: h along every step's parabola, finely sampled.
+  double lowest = 1e9;
+  for (int t = 0; t + 1 < problem.horizon(); ++t) {
+    const Eigen::Vector2d from = result.plan.states.col(t).head<2>(), to = result.plan.states.col(t + 1).head<2>();
+    const Eigen::Vector2d bow = problem.model().step_bow(result.plan.controls.col(t));
+    for (const auto& obstacle : problem.obstacles()) {
+      for (int i = 0; i <= 400; ++i) {
+        const double s = i / 400.0;
+        lowest = std::min(lowest, obstacle.value(Eigen::Vector2d((1.0 - s) * from + s * to - s * (1.0 - s) * bow)));
+      }
+    }
+  }
+  CHECK(lowest >= -1e-6);
+}

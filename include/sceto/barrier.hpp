@@ -203,9 +203,11 @@ class SuperellipseBarrier {
   // h is convex along any line. In local coordinates the segment is a + s b, and for the
   // paper's exponents its minimiser is that of a polynomial: for p = 2 the projection of the
   // centre, for p = 4 the root in (0, 1) of q(s) = sum_i b_i (a_i + s b_i)^3, a quarter of
-  // the derivative of ||a + s b||_4^4, which is non-decreasing; safeguarded Newton finds it to
-  // rounding in a few steps, where a search on value() takes a norm per step. Other exponents
-  // search on value() (detail::convex_minimum_from_slopes).
+  // the derivative of ||a + s b||_4^4, which is non-decreasing; safeguarded Newton
+  // (detail::bracketed_minimiser) finds it to rounding in a few steps, where a search on value()
+  // takes a norm per step, and at the triple root of a segment through the centre its
+  // bisections bound the count. Other exponents search on value()
+  // (detail::convex_minimum_from_slopes).
   double segment_minimiser(const Point& from, const Point& step) const {
     Point a = local(from), b = local_map_ * step;
     if (exponent_ == 2.0) return detail::projection_parameter<V>(a, b);
@@ -224,23 +226,7 @@ class SuperellipseBarrier {
         return q;
       };
       double curvature = 0.0;
-      const double at_start = slope(0.0, curvature);
-      if (at_start >= 0.0) return 0.0;
-      const double at_end = slope(1.0, curvature);
-      if (at_end <= 0.0) return 1.0;
-      double lower = 0.0, upper = 1.0, s = at_start / (at_start - at_end);
-      // Newton converges quadratically at a simple root; at the triple root of a segment
-      // through the centre only linearly, and the bisections bound the count either way.
-      for (int iteration = 0; iteration < 200; ++iteration) {
-        const double q = slope(s, curvature);
-        if (q == 0.0) return s;
-        (q < 0.0 ? lower : upper) = s;
-        double next = curvature > 0.0 ? s - q / curvature : 0.5 * (lower + upper);
-        if (!(next > lower && next < upper)) next = 0.5 * (lower + upper);
-        if (std::abs(next - s) <= 1e-15 || upper - lower <= 1e-15) return next;
-        s = next;
-      }
-      return s;
+      return detail::bracketed_minimiser(0.0, slope(0.0, curvature), 0.0, slope(1.0, curvature), slope);
     }
     Point gradient;
     const double start_value = value(from, gradient), start_slope = gradient.dot(step);

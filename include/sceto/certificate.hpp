@@ -5,13 +5,13 @@
 #include <cmath>
 #include <limits>
 #include <string>
-#include <type_traits>
 #include <utility>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include <sceto/detail/segment_minimum.hpp>
+#include <sceto/detail/step_path.hpp>
 #include <sceto/problem.hpp>
 #include <sceto/team.hpp>
 
@@ -140,36 +140,6 @@ ValueAccuracy separation_accuracy(const Position& from, const Position& to, doub
   accuracy.relative = 8.0 * (V + 2) * eps;
   accuracy.lipschitz = (to - from).norm() / d * (1.0 + 4.0 * V * eps);
   return accuracy;
-}
-
-// Whether a robot model's position within a step strays from the chord between its samples
-// (DoubleIntegrator::step_bow); models without step_bow move along the chord.
-template <class Robot, class = void>
-struct bows_within_step : std::false_type {};
-
-template <class Robot>
-struct bows_within_step<Robot, std::void_t<decltype(std::declval<const Robot&>().step_bow(
-                                   std::declval<const typename Robot::Control&>()))>> : std::true_type {};
-
-// Robot r's bow over the step under the model's control u, zero for models that move along
-// chords.
-template <class Model>
-Eigen::Matrix<double, Model::position_dim, 1> robot_step_bow(const Model& model, const typename Model::Control& u,
-                                                              int robot) {
-  using Robot = typename RobotsOf<Model>::Robot;
-  if constexpr (bows_within_step<Robot>::value) {
-    const typename Robot::Control robot_control = u.template segment<Robot::control_dim>(robot * Robot::control_dim);
-    if constexpr (std::is_same_v<Robot, Model>) {
-      return model.step_bow(robot_control);
-    } else {
-      return model.robot().step_bow(robot_control);
-    }
-  } else {
-    static_cast<void>(model);
-    static_cast<void>(u);
-    static_cast<void>(robot);
-    return Eigen::Matrix<double, Model::position_dim, 1>::Zero();
-  }
 }
 
 // A lower bound on the minimum over tau in [0, 1] of g along the path (1 - tau) from + tau to

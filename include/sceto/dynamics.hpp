@@ -77,7 +77,9 @@ class DoubleIntegrator {
   // Under constant acceleration the position within a step traces a parabola, not the chord
   // between the samples: (1 - tau) p_t + tau p_{t+1} - tau (1 - tau) bow for tau in [0, 1],
   // with bow = dt^2 u / 2, so it strays from the chord by at most |bow| / 4 at the middle. The
-  // certificate checks that path; models without step_bow move along the chord.
+  // solver's segment rows and the certificate follow that path; models without step_bow move
+  // along the chord. A model's step_bow must be linear in u (the solver takes its Jacobian from
+  // unit controls).
   Eigen::Matrix<double, D, 1> step_bow(const Control& u) const { return 0.5 * dt_ * dt_ * u; }
 
   State step(const State& x, const Control& u, StateJacobian& A, ControlJacobian& B) const {

@@ -1331,7 +1331,9 @@ class DoubleIntegrator {
   // Under constant acceleration the position within a step traces a parabola, not the chord
   // between the samples: (1 - tau) p_t + tau p_{t+1} - tau (1 - tau) bow for tau in [0, 1],
   // with bow = dt^2 u / 2, so it strays from the chord by at most |bow| / 4 at the middle. The
-  // certificate checks that path; models without step_bow move along the chord.
+  // solver's segment rows and the certificate follow that path; models without step_bow move
+  // along the chord. A model's step_bow must be linear in u (the solver takes its Jacobian from
+  // unit controls).
   Eigen::Matrix<double, D, 1> step_bow(const Control& u) const { return 0.5 * dt_ * dt_ * u; }
 
   State step(const State& x, const Control& u, StateJacobian& A, ControlJacobian& B) const {
@@ -1748,6 +1750,33 @@ SegmentMinimum convex_minimum_on_unit_interval(const Function& f, const ValueAcc
   return {bound, best.parameter};
 }
 
+// A local minimiser over tau in [0, 1] of a smooth phi, from its values and slopes at the ends
+// and slope(tau, curvature), which returns phi'(tau) and sets phi''(tau): an end whose slope
+// points outwards (the lower end where both do), else the root of phi' that the ends bracket,
+// by Newton's method safeguarded with bisection. For a convex phi that is its minimiser; the
+// solver's segment rows use it where phi'' has a closed form (superellipses of exponent 4, the
+// bounds along a double integrator's bowed path).
+template <class Slope>
+double bracketed_minimiser(double start_value, double start_slope, double end_value, double end_slope,
+                           Slope&& slope) {
+  const bool start_rises = start_slope >= 0.0, end_falls = end_slope <= 0.0;
+  if (start_rises && end_falls) return start_value <= end_value ? 0.0 : 1.0;
+  if (start_rises) return 0.0;
+  if (end_falls) return 1.0;
+  double lower = 0.0, upper = 1.0, tau = start_slope / (start_slope - end_slope);
+  for (int iteration = 0; iteration < 200; ++iteration) {
+    double curvature = 0.0;
+    const double q = slope(tau, curvature);
+    if (q == 0.0 || !std::isfinite(q)) return tau;
+    (q < 0.0 ? lower : upper) = tau;
+    double next = curvature > 0.0 ? tau - q / curvature : 0.5 * (lower + upper);
+    if (!(next > lower && next < upper)) next = 0.5 * (lower + upper);
+    if (std::abs(next - tau) <= 1e-15 || upper - lower <= 1e-15) return next;
+    tau = next;
+  }
+  return tau;
+}
+
 // The same minimum from slopes, given the values and slopes at both ends; slope_at(s, slope)
 // returns f(s) and sets f'(s). A convex function's minimum sits at an end whose slope points
 // outwards, else at the root of the non-decreasing slope, which the Illinois variant of
@@ -1980,9 +2009,11 @@ class SuperellipseBarrier {
   // h is convex along any line. In local coordinates the segment is a + s b, and for the
   // paper's exponents its minimiser is that of a polynomial: for p = 2 the projection of the
   // centre, for p = 4 the root in (0, 1) of q(s) = sum_i b_i (a_i + s b_i)^3, a quarter of
-  // the derivative of ||a + s b||_4^4, which is non-decreasing; safeguarded Newton finds it to
-  // rounding in a few steps, where a search on value() takes a norm per step. Other exponents
-  // search on value() (detail::convex_minimum_from_slopes).
+  // the derivative of ||a + s b||_4^4, which is non-decreasing; safeguarded Newton
+  // (detail::bracketed_minimiser) finds it to rounding in a few steps, where a search on value()
+  // takes a norm per step, and at the triple root of a segment through the centre its
+  // bisections bound the count. Other exponents search on value()
+  // (detail::convex_minimum_from_slopes).
   double segment_minimiser(const Point& from, const Point& step) const {
     Point a = local(from), b = local_map_ * step;
     if (exponent_ == 2.0) return detail::projection_parameter<V>(a, b);
@@ -2001,23 +2032,7 @@ class SuperellipseBarrier {
         return q;
       };
       double curvature = 0.0;
-      const double at_start = slope(0.0, curvature);
-      if (at_start >= 0.0) return 0.0;
-      const double at_end = slope(1.0, curvature);
-      if (at_end <= 0.0) return 1.0;
-      double lower = 0.0, upper = 1.0, s = at_start / (at_start - at_end);
-      // Newton converges quadratically at a simple root; at the triple root of a segment
-      // through the centre only linearly, and the bisections bound the count either way.
-      for (int iteration = 0; iteration < 200; ++iteration) {
-        const double q = slope(s, curvature);
-        if (q == 0.0) return s;
-        (q < 0.0 ? lower : upper) = s;
-        double next = curvature > 0.0 ? s - q / curvature : 0.5 * (lower + upper);
-        if (!(next > lower && next < upper)) next = 0.5 * (lower + upper);
-        if (std::abs(next - s) <= 1e-15 || upper - lower <= 1e-15) return next;
-        s = next;
-      }
-      return s;
+      return detail::bracketed_minimiser(0.0, slope(0.0, curvature), 0.0, slope(1.0, curvature), slope);
     }
     Point gradient;
     const double start_value = value(from, gradient), start_slope = gradient.dot(step);
@@ -2903,12 +2918,72 @@ class Problem {
 #include <cmath>
 #include <limits>
 #include <string>
-#include <type_traits>
 #include <utility>
 #include <vector>
 
 #include <Eigen/Core>
 
+// begin file include/sceto/detail/step_path.hpp
+
+#include <type_traits>
+#include <utility>
+
+#include <Eigen/Core>
+
+
+namespace sceto::detail {
+
+// The path a robot's position takes within a step t: (1 - tau) p_t + tau p_{t+1} - tau (1 - tau)
+// bow for tau in [0, 1]. Models with step_bow(u) (the double integrator, whose constant
+// acceleration flies a parabola) bow by what it returns, which is linear in their control;
+// models without it move along the chord, with no bow.
+template <class Robot, class = void>
+struct bows_within_step : std::false_type {};
+
+template <class Robot>
+struct bows_within_step<Robot, std::void_t<decltype(std::declval<const Robot&>().step_bow(
+                                   std::declval<const typename Robot::Control&>()))>> : std::true_type {};
+
+// The robot model of Model: itself, or a team's robot.
+template <class Model>
+const typename RobotsOf<Model>::Robot& robot_model(const Model& model) {
+  if constexpr (std::is_same_v<typename RobotsOf<Model>::Robot, Model>) {
+    return model;
+  } else {
+    return model.robot();
+  }
+}
+
+// Robot r's bow over the step under the model's control u, zero for models that move along
+// chords.
+template <class Model>
+Eigen::Matrix<double, Model::position_dim, 1> robot_step_bow(const Model& model, const typename Model::Control& u,
+                                                              int robot) {
+  using Robot = typename RobotsOf<Model>::Robot;
+  if constexpr (bows_within_step<Robot>::value) {
+    const typename Robot::Control robot_control = u.template segment<Robot::control_dim>(robot * Robot::control_dim);
+    return robot_model(model).step_bow(robot_control);
+  } else {
+    static_cast<void>(model);
+    static_cast<void>(u);
+    static_cast<void>(robot);
+    return Eigen::Matrix<double, Model::position_dim, 1>::Zero();
+  }
+}
+
+// d bow / d u of a bowing robot model, column by column from unit controls (the bow is linear
+// in the control).
+template <class Robot>
+Eigen::Matrix<double, Robot::position_dim, Robot::control_dim> step_bow_jacobian(const Robot& robot) {
+  Eigen::Matrix<double, Robot::position_dim, Robot::control_dim> jacobian;
+  for (int i = 0; i < Robot::control_dim; ++i) {
+    jacobian.col(i) = robot.step_bow(Robot::Control::Unit(i));
+  }
+  return jacobian;
+}
+
+}  // namespace sceto::detail
+// end file include/sceto/detail/step_path.hpp
 
 namespace sceto {
 
@@ -3035,36 +3110,6 @@ ValueAccuracy separation_accuracy(const Position& from, const Position& to, doub
   accuracy.relative = 8.0 * (V + 2) * eps;
   accuracy.lipschitz = (to - from).norm() / d * (1.0 + 4.0 * V * eps);
   return accuracy;
-}
-
-// Whether a robot model's position within a step strays from the chord between its samples
-// (DoubleIntegrator::step_bow); models without step_bow move along the chord.
-template <class Robot, class = void>
-struct bows_within_step : std::false_type {};
-
-template <class Robot>
-struct bows_within_step<Robot, std::void_t<decltype(std::declval<const Robot&>().step_bow(
-                                   std::declval<const typename Robot::Control&>()))>> : std::true_type {};
-
-// Robot r's bow over the step under the model's control u, zero for models that move along
-// chords.
-template <class Model>
-Eigen::Matrix<double, Model::position_dim, 1> robot_step_bow(const Model& model, const typename Model::Control& u,
-                                                              int robot) {
-  using Robot = typename RobotsOf<Model>::Robot;
-  if constexpr (bows_within_step<Robot>::value) {
-    const typename Robot::Control robot_control = u.template segment<Robot::control_dim>(robot * Robot::control_dim);
-    if constexpr (std::is_same_v<Robot, Model>) {
-      return model.step_bow(robot_control);
-    } else {
-      return model.robot().step_bow(robot_control);
-    }
-  } else {
-    static_cast<void>(model);
-    static_cast<void>(u);
-    static_cast<void>(robot);
-    return Eigen::Matrix<double, Model::position_dim, 1>::Zero();
-  }
 }
 
 // A lower bound on the minimum over tau in [0, 1] of g along the path (1 - tau) from + tau to
@@ -5023,14 +5068,16 @@ namespace sceto::detail {
 // and x_{T-1} - goal. Inequalities g <= 0: finite control bounds, the obstacle conditions
 // (DCBF (1 - gamma) h(x_t) - h(x_{t+1}), or distance -h(x_{t+1})), and with a workspace
 // constraint w - 1 and -w. With segment safety, also -min_s h((1 - s) p_t + s p_{t+1}) per
-// obstacle and step. A team of robots has one such set of obstacle rows per robot, and per pair
-// of robots a separation row of the same kind (DCBF or distance) and, with segment safety, the
-// separation's minimum along the two robots' simultaneous straight segments, which is exact in
-// closed form (the norm of an affine function of the segment parameter). Every term couples at
-// most two consecutive blocks except the
-// ergodic metric, whose Gauss-Newton Hessian 2 w_E J^T Lambda J has rank K^V; a Newton step
-// factorises the block-tridiagonal part, with each step's controls condensed into its states,
-// and adds the low-rank part by the Woodbury identity.
+// obstacle and step, or, for a model whose path bows off the chord (detail/step_path.hpp), a
+// lower bound on h along that path, which depends on u_t too (bowed_segment_row). A team of
+// robots has one such set of obstacle rows per robot, and per pair of robots a separation row
+// of the same kind (DCBF or distance) and, with segment safety, the separation's minimum along
+// the two robots' simultaneous straight segments, which is exact in closed form (the norm of
+// an affine function of the segment parameter), or its bound along bowed paths. Every term
+// couples at most two consecutive blocks except the ergodic metric, whose Gauss-Newton Hessian
+// 2 w_E J^T Lambda J has rank K^V; a Newton step factorises the block-tridiagonal part, with
+// each step's controls condensed into its states, and adds the low-rank part by the Woodbury
+// identity.
 template <class Model, class Basis>
 class TranscribedProblem {
  public:
@@ -5040,12 +5087,18 @@ class TranscribedProblem {
   static constexpr int block = n + m;
   static constexpr int modes = Basis::num_modes;
   static constexpr int robots = robot_count<Model>;
-  static constexpr int robot_n = RobotsOf<Model>::Robot::state_dim;
+  using Robot = typename RobotsOf<Model>::Robot;
+  static constexpr int robot_n = Robot::state_dim;
+  static constexpr int robot_m = Robot::control_dim;
+  // Whether a robot's path within a step bows off the chord (detail/step_path.hpp): then the
+  // segment rows follow that path and depend on the step's control too.
+  static constexpr bool bowed = bows_within_step<Robot>::value;
   using ProblemType = Problem<Model, Basis>;
   using Metric = ErgodicMetric<Basis>;
   using Block = Eigen::Matrix<double, block, block>;
   using Position = Eigen::Matrix<double, P, 1>;
   using Outer = Eigen::Matrix<double, P, P>;
+  using RobotControl = Eigen::Matrix<double, robot_m, 1>;
   using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
   // With newton_curvature, evaluate() also keeps the obstacle Hessians that newton_direction()
@@ -5106,6 +5159,12 @@ class TranscribedProblem {
     barrier_hessians_.resize(P * P, barrier_rows_ > 0 && newton_curvature_ ? barriers_ * T : 0);
     segment_from_.resize(P, barriers_ * (T - 1));
     segment_to_.resize(P, barriers_ * (T - 1));
+    if constexpr (bowed) {
+      bow_jacobian_ = step_bow_jacobian(robot_model(problem.model()));
+      segment_bows_.resize(P, robots * (T - 1));
+      segment_control_.resize(robot_m, segment_rows_);
+      pair_control_.setZero(robot_m, separation_rows_ + separation_segment_rows_);
+    }
     gram_now_.resize(P * P, (robots + pairs) * (T - 1));
     gram_next_.resize(P * P, (robots + pairs) * (T - 1));
     gram_across_.resize(P * P, (robots + pairs) * (T - 1));
@@ -5403,6 +5462,8 @@ class TranscribedProblem {
   // The same among the states alone, as the condensed matrix orders them.
   static Eigen::Index state_index(int t, int r) { return static_cast<Eigen::Index>(t) * n + r * robot_n; }
   static int sample(int t, int r) { return t * robots + r; }
+  // Where robot r's control at step t sits in z.
+  static Eigen::Index control_index(int t, int r) { return static_cast<Eigen::Index>(t) * block + n + r * robot_m; }
   // Robot r's position at step t among the ergodic factor's rows.
   static Eigen::Index position_row(int t, int r) { return static_cast<Eigen::Index>(sample(t, r)) * P; }
   static constexpr bool positions_are_states = n == P * robots;
@@ -5536,6 +5597,15 @@ class TranscribedProblem {
         }
       }
     }
+    if constexpr (bowed) {
+      if (segment_rows_ + separation_segment_rows_ > 0) {
+        for (int r = 0; r < robots; ++r) {
+          for (int t = 0; t + 1 < T; ++t) {
+            segment_bows_.col(r * (T - 1) + t).noalias() = bow_jacobian_ * z.template segment<robot_m>(control_index(t, r));
+          }
+        }
+      }
+    }
     if (segment_rows_ > 0) {
       // Every obstacle of a robot meets the same steps, whose lengths and directions are taken
       // once.
@@ -5551,6 +5621,10 @@ class TranscribedProblem {
         const int o = k % obstacles_, r = k / obstacles_;
         const double half_lipschitz = 0.5 * obstacles[o].lipschitz_constant();
         for (int t = 0; t + 1 < T; ++t) {
+          if constexpr (bowed) {
+            bowed_segment_row(k, t, z, in);
+            continue;
+          }
           // h is Lipschitz, so the segment's minimum is at least the lower endpoint value less
           // L |step| / 2. Far from the obstacle (that bound above 1) the constraint is inactive
           // by a wide margin, and the bound, with its own gradient, stands in for the exact
@@ -5561,14 +5635,7 @@ class TranscribedProblem {
           const Eigen::Index column = obstacle_column(k, t);
           if (bound > 1.0) {
             in[segment_row(k, t)] = -bound;
-            const Position stretch = half_lipschitz * segment_directions_.col(r * (T - 1) + t);
-            segment_from_.col(column) = -stretch;
-            segment_to_.col(column) = stretch;
-            if (start_lower) {
-              segment_from_.col(column) -= barrier_gradients_.col(k * T + t);
-            } else {
-              segment_to_.col(column) -= barrier_gradients_.col(k * T + t + 1);
-            }
+            far_segment_gradient(k, t, half_lipschitz, start_lower);
             continue;
           }
           const Position from = z.template segment<P>(position_index(t, r));
@@ -5638,6 +5705,10 @@ class TranscribedProblem {
     for (int q = 0; q < pairs && separation_segment_rows_ > 0; ++q) {
       const auto [a, b] = pairs_[static_cast<std::size_t>(q)];
       for (int t = 0; t + 1 < T; ++t) {
+        if constexpr (bowed) {
+          bowed_separation_row(q, t, z, in);
+          continue;
+        }
         // The offset p_i - p_j moves linearly, r(s) = r_0 + s (r_1 - r_0); its norm is least at
         // the projection of the origin onto that segment.
         const Position from = z.template segment<P>(position_index(t, a)) - z.template segment<P>(position_index(t, b));
@@ -5654,6 +5725,113 @@ class TranscribedProblem {
         pair_next_.col(column) = -s * g;
       }
     }
+  }
+
+  // The gradient in p_t and p_{t+1} of obstacle k's far bound at step t: the lower sample's h
+  // less L |p_{t+1} - p_t| / 2.
+  void far_segment_gradient(int k, int t, double half_lipschitz, bool start_lower) {
+    const int T = horizon_, r = k / obstacles_;
+    const Eigen::Index column = obstacle_column(k, t);
+    const Position stretch = half_lipschitz * segment_directions_.col(static_cast<Eigen::Index>(r) * (T - 1) + t);
+    segment_from_.col(column) = -stretch;
+    segment_to_.col(column) = stretch;
+    if (start_lower) {
+      segment_from_.col(column) -= barrier_gradients_.col(k * T + t);
+    } else {
+      segment_to_.col(column) -= barrier_gradients_.col(k * T + t + 1);
+    }
+  }
+
+  // Obstacle k's segment row of step t for a bowed path, p_t + tau step - tau (1 - tau) bow:
+  // -min_tau [h(p_t + tau step) - L tau (1 - tau) |bow|], as h is L-Lipschitz a lower bound on
+  // h along the path, so a plan that meets the row keeps its path clear, and, unlike h along
+  // the path, convex in tau: its one minimiser moves smoothly with the plan, where the path's
+  // own local minima can trade places between steps of the solver. Where the bow points at the
+  // obstacle the bound is close; where it points away it gives up up to 2 L tau (1 - tau) |bow|.
+  void bowed_segment_row(int k, int t, const Eigen::VectorXd& z, Eigen::VectorXd& in) {
+    const int T = horizon_, r = k / obstacles_;
+    const auto& obstacle = problem_.obstacles()[static_cast<std::size_t>(k % obstacles_)];
+    const Eigen::Index column = obstacle_column(k, t), step_column = static_cast<Eigen::Index>(r) * (T - 1) + t;
+    const Position bow = segment_bows_.col(step_column);
+    const double lipschitz = obstacle.lipschitz_constant(), bow_length = bow.norm(), sag = lipschitz * bow_length;
+    const RobotControl sag_gradient =
+        bow_length > 0.0 ? RobotControl((lipschitz / bow_length) * (bow_jacobian_.transpose() * bow)) : RobotControl::Zero();
+    const double start_value = barrier_values_(k, t), end_value = barrier_values_(k, t + 1);
+    const bool start_lower = start_value <= end_value;
+    // Far from the obstacle, the lower sample's value less L (|step| / 2 + |bow| / 4) stands in,
+    // as for chords.
+    const double bound = std::min(start_value, end_value) - lipschitz * 0.5 * segment_lengths_[step_column] - 0.25 * sag;
+    if (bound > 1.0) {
+      in[segment_row(k, t)] = -bound;
+      far_segment_gradient(k, t, 0.5 * lipschitz, start_lower);
+      segment_control_.col(column) = 0.25 * sag_gradient;
+      return;
+    }
+    const Position from = z.template segment<P>(position_index(t, r));
+    const Position step = z.template segment<P>(position_index(t + 1, r)) - from;
+    const double tau = bracketed_minimiser(start_value, barrier_gradients_.col(k * T + t).dot(step) - sag, end_value,
+                                           barrier_gradients_.col(k * T + t + 1).dot(step) + sag, [&](double s, double& curvature) {
+                                             Position gradient;
+                                             Outer hessian;
+                                             obstacle.value(Position(from + s * step), gradient, hessian);
+                                             curvature = step.dot(hessian * step) + 2.0 * sag;
+                                             return gradient.dot(step) - (1.0 - 2.0 * s) * sag;
+                                           });
+    const double weight = tau * (1.0 - tau);
+    Position lowest_gradient;
+    if (tau == 0.0 || tau == 1.0) {
+      lowest_gradient = barrier_gradients_.col(k * T + (tau == 0.0 ? t : t + 1));
+      in[segment_row(k, t)] = -(tau == 0.0 ? start_value : end_value);
+    } else {
+      in[segment_row(k, t)] = weight * sag - obstacle.value(Position(from + tau * step), lowest_gradient);
+    }
+    segment_from_.col(column) = -(1.0 - tau) * lowest_gradient;
+    segment_to_.col(column) = -tau * lowest_gradient;
+    segment_control_.col(column) = weight * sag_gradient;
+  }
+
+  // Pair q's segment row of step t for bowed paths: the offset p_i - p_j bows by the difference
+  // of the robots' bows, and h_ij is (1 / d)-Lipschitz in it, so the row is, as for obstacles,
+  // 1 - min_tau [|offset chord(tau)| - tau (1 - tau) |bow|] / d, convex in tau.
+  void bowed_separation_row(int q, int t, const Eigen::VectorXd& z, Eigen::VectorXd& in) {
+    const int T = horizon_;
+    const auto [a, b] = pairs_[static_cast<std::size_t>(q)];
+    const double inverse_distance = 1.0 / problem_.separation()->minimum_distance();
+    const Position from = z.template segment<P>(position_index(t, a)) - z.template segment<P>(position_index(t, b));
+    const Position to = z.template segment<P>(position_index(t + 1, a)) - z.template segment<P>(position_index(t + 1, b));
+    const Position change = to - from;
+    const Position bow = segment_bows_.col(static_cast<Eigen::Index>(a) * (T - 1) + t) -
+                         segment_bows_.col(static_cast<Eigen::Index>(b) * (T - 1) + t);
+    const double sag = bow.norm();
+    // The norm's slope along the chord, and its curvature (|change|^2 - slope^2) / |offset|;
+    // where the offset vanishes the norm has no derivative, and 0 stands in for the slope.
+    const auto slope_along = [&](const Position& offset, double& curvature) {
+      const double length = offset.norm();
+      if (!(length > 0.0)) {
+        curvature = std::numeric_limits<double>::infinity();
+        return 0.0;
+      }
+      const double slope = offset.dot(change) / length;
+      curvature = std::max(change.squaredNorm() - slope * slope, 0.0) / length;
+      return slope;
+    };
+    double unused = 0.0;
+    const double tau = bracketed_minimiser(from.norm(), slope_along(from, unused) - sag, to.norm(),
+                                           slope_along(to, unused) + sag, [&](double s, double& curvature) {
+                                             const double slope = slope_along(Position(from + s * change), curvature);
+                                             curvature += 2.0 * sag;
+                                             return slope - (1.0 - 2.0 * s) * sag;
+                                           });
+    const double weight = tau * (1.0 - tau);
+    const Position closest = from + tau * change;
+    const double distance = closest.norm();
+    const Eigen::Index column = pair_column(q, t, true);
+    in[separation_row(column)] = 1.0 - (distance - weight * sag) * inverse_distance;
+    const Position g = distance > 0.0 ? Position(closest * (inverse_distance / distance)) : Position::Zero();
+    pair_now_.col(column) = -(1.0 - tau) * g;
+    pair_next_.col(column) = -tau * g;
+    pair_control_.col(column) = sag > 0.0 ? RobotControl((weight * inverse_distance / sag) * (bow_jacobian_.transpose() * bow))
+                                          : RobotControl::Zero();
   }
 
   // The Gauss-Newton matrix of the augmented Lagrangian at the last evaluate(): its banded part
@@ -5751,6 +5929,7 @@ class TranscribedProblem {
         if (segment_rows_ > 0 && taken(segment_row(k, t))) {
           const Eigen::Index column = obstacle_column(k, t);
           out[segment_row(k, t)] += segment_from_.col(column).dot(now) + segment_to_.col(column).dot(next);
+          if constexpr (bowed) out[segment_row(k, t)] += segment_control_.col(column).dot(d.template segment<robot_m>(control_index(t, r)));
         }
       }
     }
@@ -5764,6 +5943,12 @@ class TranscribedProblem {
           const Eigen::Index column = pair_column(q, t, kind == 1);
           if (taken(separation_row(column))) {
             out[separation_row(column)] += pair_now_.col(column).dot(now) + pair_next_.col(column).dot(next);
+            if constexpr (bowed) {
+              if (kind == 1) {
+                out[separation_row(column)] += pair_control_.col(column).dot(
+                    d.template segment<robot_m>(control_index(t, a)) - d.template segment<robot_m>(control_index(t, b)));
+              }
+            }
           }
         }
       }
@@ -5802,6 +5987,7 @@ class TranscribedProblem {
           const Eigen::Index column = obstacle_column(k, t);
           now += multiplier * segment_from_.col(column);
           next += multiplier * segment_to_.col(column);
+          if constexpr (bowed) out.template segment<robot_m>(control_index(t, r)) += multiplier * segment_control_.col(column);
         }
         out.template segment<P>(position_index(t, r)) += now;
         carried = next;
@@ -5817,6 +6003,13 @@ class TranscribedProblem {
           const Eigen::Index column = pair_column(q, t, kind == 1);
           now += y[separation_row(column)] * pair_now_.col(column);
           next += y[separation_row(column)] * pair_next_.col(column);
+          if constexpr (bowed) {
+            if (kind == 1) {
+              const RobotControl term = y[separation_row(column)] * pair_control_.col(column);
+              out.template segment<robot_m>(control_index(t, a)) += term;
+              out.template segment<robot_m>(control_index(t, b)) -= term;
+            }
+          }
         }
         out.template segment<P>(position_index(t, a)) += now;
         out.template segment<P>(position_index(t, b)) -= now;
@@ -5921,10 +6114,59 @@ class TranscribedProblem {
         }
       }
     }
+    if constexpr (bowed) add_bowed_gram(w);
     const Position& scale = problem_.workspace().inverse_extent();
     for_each_workspace_row([&](int t, int r, int c, Eigen::Index row) {
       matrix_.diagonal[t](r * robot_n + c, r * robot_n + c) += (w[row] + w[row + 1]) * scale[c] * scale[c];
     });
+  }
+
+  // The parts of G^T diag(w) G the segment rows' control terms add with bowed paths: those of
+  // w v v^T that involve u_t, for each row v of step t.
+  void add_bowed_gram(const Eigen::VectorXd& w) {
+    const int T = horizon_;
+    for (int k = 0; k < barriers_ && segment_rows_ > 0; ++k) {
+      const std::array<std::pair<int, double>, 1> robot{{{k / obstacles_, 1.0}}};
+      for (int t = 0; t + 1 < T; ++t) {
+        const Eigen::Index column = obstacle_column(k, t);
+        add_control_gram(t, w[segment_row(k, t)], robot, segment_from_.col(column), segment_to_.col(column),
+                         segment_control_.col(column));
+      }
+    }
+    for (int q = 0; q < static_cast<int>(pairs_.size()) && separation_segment_rows_ > 0; ++q) {
+      const std::array<std::pair<int, double>, 2> pair{
+          {{pairs_[static_cast<std::size_t>(q)].first, 1.0}, {pairs_[static_cast<std::size_t>(q)].second, -1.0}}};
+      for (int t = 0; t + 1 < T; ++t) {
+        const Eigen::Index column = pair_column(q, t, true);
+        add_control_gram(t, w[separation_row(column)], pair, pair_now_.col(column), pair_next_.col(column),
+                         pair_control_.col(column));
+      }
+    }
+  }
+
+  // For a row whose terms are sign a at p_t, sign b at p_{t+1} and sign c at u_t of each robot
+  // (robot, sign): w c c^T among the controls and w c a^T, w a c^T between controls and
+  // positions in block (t, t), and w b c^T in the stored (t + 1, t).
+  template <std::size_t Count>
+  void add_control_gram(int t, double w, const std::array<std::pair<int, double>, Count>& terms, const Position& a,
+                        const Position& b, const RobotControl& c) {
+    if (w == 0.0 || c.isZero(0.0)) return;
+    const RobotControl weighted = w * c;
+    const Eigen::Matrix<double, robot_m, robot_m> controls = weighted * c.transpose();
+    const Eigen::Matrix<double, robot_m, P> control_position = weighted * a.transpose();
+    const Eigen::Matrix<double, P, robot_m> across = b * weighted.transpose();
+    Block& now = matrix_.diagonal[t];
+    Block& next = matrix_.sub_diagonal[t];
+    for (const auto& [i, sign_i] : terms) {
+      for (const auto& [j, sign_j] : terms) {
+        const double sign = sign_i * sign_j;
+        const int control_i = n + i * robot_m, control_j = n + j * robot_m;
+        now.template block<robot_m, robot_m>(control_i, control_j) += sign * controls;
+        now.template block<robot_m, P>(control_i, j * robot_n) += sign * control_position;
+        now.template block<P, robot_m>(j * robot_n, control_i) += sign * control_position.transpose();
+        next.template block<P, robot_m>(i * robot_n, control_j) += sign * across;
+      }
+    }
   }
 
   // The curvature Gauss-Newton leaves out, per sample, into curvature_: the ergodic metric's
@@ -6013,6 +6255,12 @@ class TranscribedProblem {
   Eigen::Matrix<double, P * P, Eigen::Dynamic> barrier_hessians_;  // column-major P x P, at the last evaluate()
   // dg/dp_t and dg/dp_{t+1} of each segment constraint.
   Eigen::Matrix<double, P, Eigen::Dynamic> segment_from_, segment_to_;
+  // With bowed paths: d bow / du of a robot, each robot's bow per step (column r (T - 1) + t),
+  // and dg/du_t of each obstacle segment row and, for robot i of each pair, of each pair row
+  // (columns as pair_now_'s; robot j's is the negative; only the segment rows' are non-zero).
+  Eigen::Matrix<double, P, robot_m> bow_jacobian_ = Eigen::Matrix<double, P, robot_m>::Zero();
+  Eigen::Matrix<double, P, Eigen::Dynamic> segment_bows_;
+  Eigen::Matrix<double, robot_m, Eigen::Dynamic> segment_control_, pair_control_;
   // The obstacle and separation rows' sums in blocks (t, t), (t + 1, t + 1) and (t + 1, t) of
   // each step t (add_inequality_gram): column-major P x P, a column per robot and step,
   // r (T - 1) + t, then per pair and step, (robots + q) (T - 1) + t.

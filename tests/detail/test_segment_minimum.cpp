@@ -212,3 +212,33 @@ TEST_CASE("the search on values reports NaN when f is not finite") {
   const auto undefined = [](double s) { return s == 0.0 ? std::numeric_limits<double>::quiet_NaN() : s; };
   CHECK(std::isnan(sceto::detail::convex_minimum_on_unit_interval(undefined).value));
 }
+
+TEST_CASE("the bracketed minimiser finds an interior minimum, or the end a slope points out of") {
+  using sceto::detail::bracketed_minimiser;
+  // phi = (tau - 0.3)^4 + (tau - 0.3)^2: phi' = 4 (tau - 0.3)^3 + 2 (tau - 0.3).
+  const auto quartic = [](double tau, double& curvature) {
+    const double x = tau - 0.3;
+    curvature = 12.0 * x * x + 2.0;
+    return 4.0 * x * x * x + 2.0 * x;
+  };
+  double unused = 0.0;
+  CHECK(bracketed_minimiser(0.0, quartic(0.0, unused), 0.0, quartic(1.0, unused), quartic) == Approx(0.3).margin(1e-14));
+  // Monotone: the lower end.
+  const auto rising = [](double, double& curvature) {
+    curvature = 0.0;
+    return 1.0;
+  };
+  CHECK(bracketed_minimiser(0.0, 1.0, 1.0, 1.0, rising) == 0.0);
+  CHECK(bracketed_minimiser(1.0, -1.0, 0.0, -1.0, rising) == 1.0);
+  // Concave, -(tau - 0.4)^2: both ends are local minima, and tau = 1 is the lower.
+  CHECK(bracketed_minimiser(-0.16, 0.8, -0.36, -1.2, rising) == 1.0);
+  CHECK(bracketed_minimiser(-0.36, 0.8, -0.16, -1.2, rising) == 0.0);
+  // A slope whose Newton steps overshoot far from its root, tanh(20 (tau - 0.61)): the
+  // bisections keep the iterates in the bracket.
+  const auto steep = [](double tau, double& curvature) {
+    const double slope = std::tanh(20.0 * (tau - 0.61));
+    curvature = 20.0 * (1.0 - slope * slope);
+    return slope;
+  };
+  CHECK(bracketed_minimiser(0.0, steep(0.0, unused), 0.0, steep(1.0, unused), steep) == Approx(0.61).margin(1e-12));
+}

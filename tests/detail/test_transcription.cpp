@@ -191,6 +191,129 @@ TEST_CASE("a team's Newton matrix holds the pairwise rows' G^T W G") {
   }
 }
 
+// A double integrator flies p_t + tau step - tau (1 - tau) bow within step t. Its segment rows
+// must bound h along that path from below, and not loosely: by at most L |bow| / 2, which is
+// what the convex bound can give up where the bow points away from the obstacle.
+TEST_CASE("a double integrator's segment rows bound h along the parabola it flies") {
+  const int T = 41;
+  sceto::Problem<Model, Basis> problem(Model(0.1), sceto::Workspace<2>({0.0, -1.0}, {3.5, 3.5}),
+                                       sceto::TargetMeasure<Basis>::uniform(), T);
+  problem.set_start(at<Model>(1.87, 1.2)).set_goal(at<Model>(1.87, 2.1));
+  problem.set_safety(sceto::SafetyConstraint::dcbf, 0.3);
+  problem.add_obstacle(sceto_test::cluttered_lab_obstacles()[12]);
+  problem.add_obstacle(sceto::DiskBarrier<2>({2.4, 1.64}, 0.1, 0.05, "disk"));
+  sceto::detail::TranscribedProblem<Model, Basis> nlp(problem);
+  REQUIRE(nlp.inequalities() == 4 * (T - 1));  // the DCBF rows of both obstacles, then their segment rows
+  // Half a lap around the disk (0.15 in radius with its buffer), 4 to 7 mm outside it,
+  // on the side facing obs_12, under accelerations up to the bound of the paper's lab: on
+  // every other step 6 away from the disk's centre, so that the path, lagging the chord, which
+  // carries the step's acceleration, bows into the disk.
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> acceleration(-6.0, 6.0), wobble(-0.01, 0.01);
+  Eigen::VectorXd z = Eigen::VectorXd::Zero(nlp.size());
+  const auto angle = [&](double t) { return 0.5 * M_PI + M_PI * t / (T - 1); };
+  for (int t = 0; t < T; ++t) {
+    const double radius = 0.15 * (1.035 + wobble(rng));
+    z.segment<2>(6 * t) << 2.4 + radius * std::cos(angle(t)), 1.64 + radius * std::sin(angle(t));
+    if (t + 1 == T) continue;
+    if (t % 2 == 0) {
+      z.segment<2>(6 * t + 4) << 6.0 * std::cos(angle(t + 0.5)), 6.0 * std::sin(angle(t + 0.5));
+    } else {
+      z.segment<2>(6 * t + 4) << acceleration(rng), acceleration(rng);
+    }
+  }
+  Eigen::VectorXd gradient(nlp.size()), eq(nlp.equalities()), in(nlp.inequalities());
+  nlp.evaluate(z, gradient, eq, in);
+  int above = 0, loose = 0, chord_clear_path_not = 0, missed = 0, near = 0;
+  for (int k = 0; k < 2; ++k) {
+    const auto& obstacle = problem.obstacles()[static_cast<std::size_t>(k)];
+    for (int t = 0; t + 1 < T; ++t) {
+      const Eigen::Vector2d from = z.segment<2>(6 * t), to = z.segment<2>(6 * (t + 1));
+      const Eigen::Vector2d bow = problem.model().step_bow(z.segment<2>(6 * t + 4));
+      double on_path = 1e9, on_chord = 1e9;
+      for (int i = 0; i <= 4000; ++i) {
+        const double s = i / 4000.0;
+        const Eigen::Vector2d chord = (1.0 - s) * from + s * to;
+        on_chord = std::min(on_chord, obstacle.value(chord));
+        on_path = std::min(on_path, obstacle.value(Eigen::Vector2d(chord - s * (1.0 - s) * bow)));
+      }
+      const double bound = -in[2 * (T - 1) + k * (T - 1) + t];
+      if (bound > on_path + 1e-12) ++above;
+      if (on_path < 1.0) {
+        ++near;
+        if (bound < on_path - 0.5 * obstacle.lipschitz_constant() * bow.norm() - 1e-9) ++loose;
+      }
+      if (on_chord > 0.0 && on_path < 0.0) {
+        ++chord_clear_path_not;
+        if (!(bound < 0.0)) ++missed;
+      }
+    }
+  }
+  CHECK(above == 0);
+  CHECK(loose == 0);
+  CHECK(near >= 30);
+  CHECK(chord_clear_path_not >= 10);  // steps a chord's check would pass
+  CHECK(missed == 0);
+}
+
+// Two double integrators' offset p_i - p_j bows by the difference of their bows; the pair's
+// segment rows bound h_ij = |p_i - p_j| / d - 1 along the two parabolas from below.
+TEST_CASE("a double-integrator pair's segment rows bound the separation along their parabolas") {
+  using Pair = sceto::Team<Model, 2>;
+  const int T = 41;
+  const double d = 0.3;
+  sceto::Problem<Pair, Basis> problem(Pair(Model(0.1)), sceto::Workspace<2>({0.0, -1.0}, {3.5, 3.5}),
+                                      sceto::TargetMeasure<Basis>::uniform(), T);
+  problem.set_start(Pair::stack({at<Model>(1.3, 1.0), at<Model>(1.7, 1.31)}))
+      .set_goal(Pair::stack({at<Model>(1.7, 1.0), at<Model>(1.3, 1.31)}))
+      .set_separation(d);
+  problem.set_safety(sceto::SafetyConstraint::dcbf, 0.3);
+  sceto::detail::TranscribedProblem<Pair, Basis> nlp(problem);
+  REQUIRE(nlp.inequalities() == 2 * (T - 1));  // the pair's DCBF rows, then its segment rows
+  // Slowly head-on along x, 0.31 m apart in y give or take 6 mm, under random accelerations
+  // along x and, on every other step, 6 away from each other across: the paths bow off the
+  // chords towards each other.
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<double> acceleration(-6.0, 6.0), wobble(-0.003, 0.003);
+  Eigen::VectorXd z = Eigen::VectorXd::Zero(nlp.size());
+  const int block = 12;
+  for (int t = 0; t < T; ++t) {
+    const double x = 1.3 + 0.4 * t / (T - 1);
+    z.segment<2>(block * t) << x, 1.0 + wobble(rng);
+    z.segment<2>(block * t + 4) << 3.0 - x, 1.31 + wobble(rng);
+    if (t + 1 == T) continue;
+    const double across = t % 2 == 0 ? 6.0 : acceleration(rng);
+    z.segment<4>(block * t + 8) << acceleration(rng), -across, acceleration(rng), across;
+  }
+  Eigen::VectorXd gradient(nlp.size()), eq(nlp.equalities()), in(nlp.inequalities());
+  nlp.evaluate(z, gradient, eq, in);
+  int above = 0, loose = 0, chord_clear_path_not = 0, missed = 0;
+  for (int t = 0; t + 1 < T; ++t) {
+    const Eigen::Vector2d from = z.segment<2>(block * t) - z.segment<2>(block * t + 4);
+    const Eigen::Vector2d to = z.segment<2>(block * (t + 1)) - z.segment<2>(block * (t + 1) + 4);
+    const Eigen::Vector2d bow =
+        problem.model().robot().step_bow(z.segment<2>(block * t + 8)) - problem.model().robot().step_bow(z.segment<2>(block * t + 10));
+    double lowest = 1e9, on_chords = 1e9;
+    for (int i = 0; i <= 4000; ++i) {
+      const double s = i / 4000.0;
+      const Eigen::Vector2d chord = (1.0 - s) * from + s * to;
+      on_chords = std::min(on_chords, chord.norm() / d - 1.0);
+      lowest = std::min(lowest, (chord - s * (1.0 - s) * bow).norm() / d - 1.0);
+    }
+    const double bound = -in[(T - 1) + t];
+    if (bound > lowest + 1e-12) ++above;
+    if (bound < lowest - 0.5 * bow.norm() / d - 1e-9) ++loose;
+    if (on_chords > 0.0 && lowest < 0.0) {
+      ++chord_clear_path_not;
+      if (!(bound < 0.0)) ++missed;
+    }
+  }
+  CHECK(above == 0);
+  CHECK(loose == 0);
+  CHECK(chord_clear_path_not >= 2);  // steps a chord's check would pass
+  CHECK(missed == 0);
+}
+
 TEST_CASE("a transcription without the Newton curvature evaluates the same and refuses the Newton matrix") {
   const LabProblem problem = small_lab(sceto::SafetyConstraint::dcbf, sceto::WorkspaceBound::penalty);
   sceto::detail::TranscribedProblem<Model, Basis> newton(problem);

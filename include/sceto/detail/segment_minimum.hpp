@@ -243,6 +243,33 @@ SegmentMinimum convex_minimum_on_unit_interval(const Function& f, const ValueAcc
   return {bound, best.parameter};
 }
 
+// A local minimiser over tau in [0, 1] of a smooth phi, from its values and slopes at the ends
+// and slope(tau, curvature), which returns phi'(tau) and sets phi''(tau): an end whose slope
+// points outwards (the lower end where both do), else the root of phi' that the ends bracket,
+// by Newton's method safeguarded with bisection. For a convex phi that is its minimiser; the
+// solver's segment rows use it where phi'' has a closed form (superellipses of exponent 4, the
+// bounds along a double integrator's bowed path).
+template <class Slope>
+double bracketed_minimiser(double start_value, double start_slope, double end_value, double end_slope,
+                           Slope&& slope) {
+  const bool start_rises = start_slope >= 0.0, end_falls = end_slope <= 0.0;
+  if (start_rises && end_falls) return start_value <= end_value ? 0.0 : 1.0;
+  if (start_rises) return 0.0;
+  if (end_falls) return 1.0;
+  double lower = 0.0, upper = 1.0, tau = start_slope / (start_slope - end_slope);
+  for (int iteration = 0; iteration < 200; ++iteration) {
+    double curvature = 0.0;
+    const double q = slope(tau, curvature);
+    if (q == 0.0 || !std::isfinite(q)) return tau;
+    (q < 0.0 ? lower : upper) = tau;
+    double next = curvature > 0.0 ? tau - q / curvature : 0.5 * (lower + upper);
+    if (!(next > lower && next < upper)) next = 0.5 * (lower + upper);
+    if (std::abs(next - tau) <= 1e-15 || upper - lower <= 1e-15) return next;
+    tau = next;
+  }
+  return tau;
+}
+
 // The same minimum from slopes, given the values and slopes at both ends; slope_at(s, slope)
 // returns f(s) and sets f'(s). A convex function's minimum sits at an end whose slope points
 // outwards, else at the root of the non-decreasing slope, which the Illinois variant of
