@@ -84,6 +84,32 @@ TEST_CASE("seeded random start and goal pairs in the lab all converge and certif
   }
 }
 
+TEST_CASE("an ergodic weight 1e4 times the paper's converges once the solver scales its objective", "[lab]") {
+  LabProblem problem = cluttered_lab({0.1, 0.0}, {2.0, 3.2}, sceto::SafetyConstraint::dcbf);
+  // At the paper's weight the objective at the initial guess is below the reference: no scaling.
+  CHECK(sceto::solve(problem).report.objective_scale == 1.0);
+  auto weights = problem.weights();
+  weights.ergodic = 5e4;
+  problem.set_weights(weights);
+  // The initial guess has zero controls inside the workspace: f0 is the ergodic term alone.
+  const sceto::SolverSettings settings;
+  const double scale = weights.ergodic * problem.metric().value(problem.initial_guess().states) / settings.reference_objective;
+  REQUIRE(scale > 1000.0);
+  const auto scaled = sceto::solve(problem, settings);
+  INFO(scaled.report.reason);
+  CHECK(scaled.report.objective_scale == Approx(scale).epsilon(1e-12));
+  CHECK(scaled.report.status == sceto::SolverStatus::converged);
+  CHECK(scaled.report.max_violation <= 1e-6);
+  CHECK(scaled.report.stationarity <= scale * settings.stationarity_tolerance);
+  CHECK(sceto::certify(problem, scaled.plan).certified);
+  // Unscaled, the first penalties are negligible beside the objective and the solve stalls.
+  sceto::SolverSettings unscaled_settings;
+  unscaled_settings.reference_objective = std::numeric_limits<double>::infinity();
+  const auto unscaled = sceto::solve(problem, unscaled_settings);
+  CHECK(unscaled.report.objective_scale == 1.0);
+  CHECK(unscaled.report.status != sceto::SolverStatus::converged);
+}
+
 TEST_CASE("a short plan in the cluttered lab converges and certifies") {
   // Fewer, longer steps (T = 40, dt = 0.5 s): the same obstacles at a fifth of the cost.
   const LabProblem problem = cluttered_lab({0.1, 0.0}, {2.0, 3.2}, sceto::SafetyConstraint::dcbf, 40, 0.5);

@@ -24,6 +24,8 @@ TEST_CASE("a setting outside its range is a std::invalid_argument that names it 
        "sample_curvature must be SampleCurvature::automatic, dropped or kept, got the value -1"},
       {[](auto& s) { s.feasibility_tolerance = 0.0; }, "feasibility_tolerance must be positive and finite, got 0"},
       {[&](auto& s) { s.stationarity_tolerance = nan; }, "stationarity_tolerance must be positive and finite, got nan"},
+      {[](auto& s) { s.reference_objective = 0.0; }, "reference_objective must be positive (infinity never scales), got 0"},
+      {[&](auto& s) { s.reference_objective = nan; }, "reference_objective must be positive (infinity never scales), got nan"},
       {[](auto& s) { s.max_outer_iterations = 0; }, "max_outer_iterations must be at least 1, got 0"},
       {[](auto& s) { s.max_inner_iterations = -3; }, "max_inner_iterations must be at least 1, got -3"},
       {[](auto& s) { s.initial_penalty = -1.0; }, "initial_penalty must be positive and finite, got -1"},

@@ -67,11 +67,34 @@ struct SolverSettings {
   InnerMethod inner = InnerMethod::second_order;
 
   // Converged means max constraint violation <= feasibility_tolerance (dynamics, start, goal,
-  // bounds, every barrier condition), max |grad_z L(z, lambda, mu)| <= stationarity_tolerance
-  // and max_j y_j |g_j| <= stationarity_tolerance over the satisfied inequalities g_j <= 0,
-  // with y the final inequality multipliers.
+  // bounds, every barrier condition), max |grad_z L(z, lambda, mu)| <= k stationarity_tolerance
+  // and max_j y_j |g_j| <= k stationarity_tolerance over the satisfied inequalities g_j <= 0,
+  // with y the final inequality multipliers and k the objective's scale (reference_objective;
+  // 1 at the paper's weights).
   double feasibility_tolerance = 1e-6;
   double stationarity_tolerance = 1e-5;
+
+  // The second-order method's penalties, slack barrier and stationarity tolerances are set for
+  // objectives of the size the paper's weights give: f at the initial guess is 1.9 for the
+  // cluttered lab's default pair and 0.98 to 15.1 for 2000 seeded start-goal pairs there (the
+  // Monte-Carlo rule). A much larger objective, from a larger ergodic weight say, outweighs the
+  // first outer iterations' penalties, which then settle far from feasibility, take many steps
+  // or stall. A solve whose objective at its initial guess, f0, exceeds reference_objective
+  // multiplies initial_penalty, initial_slack_barrier, max_penalty, multiplier_bound and the
+  // inner and stationarity tolerances by k = f0 / reference_objective, which is solving for
+  // f / k: the same minimisers, with multipliers k times as large (SolverReport::
+  // objective_scale). The first-order reference method keeps the paper's fixed penalty. On 20
+  // seeded lab pairs (the Monte-Carlo rule; -O3 -march=native), ergodic weights 50, 500, 5e3,
+  // 5e4 and 5e5 converged and certified 18, 8, 2, 0 and 0 plans unscaled (14 337 to 83 091
+  // steps), and 20, 18, 19, 18 and 19 with 16 (10 527 to 15 782 steps), but with a mean E of
+  // 0.0078 to 0.0144, no lower than the paper's weight gives (0.0082): the scaled solves settle
+  // in the first feasible optimum they reach. 4 converged and certified 19, 19, 20, 20 and 20
+  // (7 513 to 11 437 steps) at a mean E of 0.0170, 0.0075, 0.0048, 0.0048 and 0.0042 (the
+  // lab's default pair at 5e4: 0.00039 in 290 steps, against 0.0035 in 317 with 16 and a stall
+  // unscaled), but it scales 35 % of the pairs at the paper's weight too (those 20: 6 505
+  // steps against 6 374, mean E 0.00827 against 0.00820); 16 leaves every plan at that weight
+  // as it was. Infinity never scales.
+  double reference_objective = 16.0;
 
   // Outer (multiplier) iterations of the second-order method, and inner Gauss-Newton steps per
   // outer iteration. The default plan in the cluttered lab takes 8 outer iterations of 41, 25,
@@ -203,6 +226,9 @@ struct SolverReport {
   int outer_iterations = 0;
   int inner_iterations = 0;
   int restarts = 0;  // solves begun again after a stall (both counts above include them)
+  // k of SolverSettings::reference_objective: the second-order solve ran as for its objective
+  // divided by k (1 for objectives of the paper's size and for the first-order method)
+  double objective_scale = 1.0;
   double objective = 0.0;
   double max_violation = 0.0;
   double stationarity = 0.0;
@@ -260,6 +286,10 @@ inline void validate(const SolverSettings& settings) {
   }
   detail::require_positive(settings.feasibility_tolerance, what, "feasibility_tolerance");
   detail::require_positive(settings.stationarity_tolerance, what, "stationarity_tolerance");
+  if (!(settings.reference_objective > 0.0)) {
+    detail::throw_invalid(what, "reference_objective must be positive (infinity never scales), got " +
+                                    detail::format_number(settings.reference_objective));
+  }
   require_at_least(settings.max_outer_iterations, 1, "max_outer_iterations");
   require_at_least(settings.max_inner_iterations, 1, "max_inner_iterations");
   detail::require_positive(settings.initial_penalty, what, "initial_penalty");

@@ -3426,11 +3426,34 @@ struct SolverSettings {
   InnerMethod inner = InnerMethod::second_order;
 
   // Converged means max constraint violation <= feasibility_tolerance (dynamics, start, goal,
-  // bounds, every barrier condition), max |grad_z L(z, lambda, mu)| <= stationarity_tolerance
-  // and max_j y_j |g_j| <= stationarity_tolerance over the satisfied inequalities g_j <= 0,
-  // with y the final inequality multipliers.
+  // bounds, every barrier condition), max |grad_z L(z, lambda, mu)| <= k stationarity_tolerance
+  // and max_j y_j |g_j| <= k stationarity_tolerance over the satisfied inequalities g_j <= 0,
+  // with y the final inequality multipliers and k the objective's scale (reference_objective;
+  // 1 at the paper's weights).
   double feasibility_tolerance = 1e-6;
   double stationarity_tolerance = 1e-5;
+
+  // The second-order method's penalties, slack barrier and stationarity tolerances are set for
+  // objectives of the size the paper's weights give: f at the initial guess is 1.9 for the
+  // cluttered lab's default pair and 0.98 to 15.1 for 2000 seeded start-goal pairs there (the
+  // Monte-Carlo rule). A much larger objective, from a larger ergodic weight say, outweighs the
+  // first outer iterations' penalties, which then settle far from feasibility, take many steps
+  // or stall. A solve whose objective at its initial guess, f0, exceeds reference_objective
+  // multiplies initial_penalty, initial_slack_barrier, max_penalty, multiplier_bound and the
+  // inner and stationarity tolerances by k = f0 / reference_objective, which is solving for
+  // f / k: the same minimisers, with multipliers k times as large (SolverReport::
+  // objective_scale). The first-order reference method keeps the paper's fixed penalty. On 20
+  // seeded lab pairs (the Monte-Carlo rule; -O3 -march=native), ergodic weights 50, 500, 5e3,
+  // 5e4 and 5e5 converged and certified 18, 8, 2, 0 and 0 plans unscaled (14 337 to 83 091
+  // steps), and 20, 18, 19, 18 and 19 with 16 (10 527 to 15 782 steps), but with a mean E of
+  // 0.0078 to 0.0144, no lower than the paper's weight gives (0.0082): the scaled solves settle
+  // in the first feasible optimum they reach. 4 converged and certified 19, 19, 20, 20 and 20
+  // (7 513 to 11 437 steps) at a mean E of 0.0170, 0.0075, 0.0048, 0.0048 and 0.0042 (the
+  // lab's default pair at 5e4: 0.00039 in 290 steps, against 0.0035 in 317 with 16 and a stall
+  // unscaled), but it scales 35 % of the pairs at the paper's weight too (those 20: 6 505
+  // steps against 6 374, mean E 0.00827 against 0.00820); 16 leaves every plan at that weight
+  // as it was. Infinity never scales.
+  double reference_objective = 16.0;
 
   // Outer (multiplier) iterations of the second-order method, and inner Gauss-Newton steps per
   // outer iteration. The default plan in the cluttered lab takes 8 outer iterations of 41, 25,
@@ -3562,6 +3585,9 @@ struct SolverReport {
   int outer_iterations = 0;
   int inner_iterations = 0;
   int restarts = 0;  // solves begun again after a stall (both counts above include them)
+  // k of SolverSettings::reference_objective: the second-order solve ran as for its objective
+  // divided by k (1 for objectives of the paper's size and for the first-order method)
+  double objective_scale = 1.0;
   double objective = 0.0;
   double max_violation = 0.0;
   double stationarity = 0.0;
@@ -3619,6 +3645,10 @@ inline void validate(const SolverSettings& settings) {
   }
   detail::require_positive(settings.feasibility_tolerance, what, "feasibility_tolerance");
   detail::require_positive(settings.stationarity_tolerance, what, "stationarity_tolerance");
+  if (!(settings.reference_objective > 0.0)) {
+    detail::throw_invalid(what, "reference_objective must be positive (infinity never scales), got " +
+                                    detail::format_number(settings.reference_objective));
+  }
   require_at_least(settings.max_outer_iterations, 1, "max_outer_iterations");
   require_at_least(settings.max_inner_iterations, 1, "max_inner_iterations");
   detail::require_positive(settings.initial_penalty, what, "initial_penalty");
@@ -3761,10 +3791,12 @@ class AugmentedLagrangian {
     attempt_ = 0;
     earlier_inner_ = 0;
     SolverReport report;
+    objective_scale_ = 1.0;
     if (settings_.inner == InnerMethod::first_order) {
       report = first_order(z);
     } else {
       guess_ = z;
+      objective_scale_ = scale_of_objective(z);
       int inner = 0, outer = 0;
       std::size_t scales = 0;  // of the attempt under way: 0 for the settings', i for stall_restarts[i - 1]
       for (int attempt = 0;; ++attempt) {
@@ -3787,6 +3819,7 @@ class AugmentedLagrangian {
       report.inner_iterations = inner;
       report.outer_iterations = outer;
     }
+    report.objective_scale = objective_scale_;
     // The reason is written once, at the end: a string built for a stall that a restart then
     // discards would allocate in the middle of the solve.
     report.reason = describe(ending_, ending_value_);
@@ -3802,13 +3835,27 @@ class AugmentedLagrangian {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started_).count();
   }
 
+  // k of SolverSettings::reference_objective: |f| at the initial guess over the reference, at
+  // least 1.
+  double scale_of_objective(const Eigen::VectorXd& z) {
+    const double f = nlp_.evaluate(z, gradient_, eq_, in_);
+    return std::isfinite(f) ? std::max(1.0, std::abs(f) / settings_.reference_objective) : 1.0;
+  }
+
+  // The settings' penalty and multiplier bound, and their tolerances on stationarity, for the
+  // objective as it is: those of the objective divided by objective_scale_.
+  double max_penalty() const { return settings_.max_penalty * objective_scale_; }
+  double multiplier_bound() const { return settings_.multiplier_bound * objective_scale_; }
+  double stationarity_tolerance() const { return settings_.stationarity_tolerance * objective_scale_; }
+
   // The initial penalty and slack barrier of the scales' index: the settings' own for 0, those
   // of stall_restarts[i - 1] for i.
   std::pair<double, double> attempt_scales(std::size_t i) const {
-    if (i == 0) return {settings_.initial_penalty, settings_.initial_slack_barrier};
+    const double penalty = settings_.initial_penalty * objective_scale_;
+    const double barrier = settings_.initial_slack_barrier * objective_scale_;
+    if (i == 0) return {penalty, barrier};
     const StallRestart& restart = settings_.stall_restarts[i - 1];
-    return {std::min(settings_.initial_penalty * restart.penalty_factor, settings_.max_penalty),
-            settings_.initial_slack_barrier * restart.barrier_factor};
+    return {std::min(penalty * restart.penalty_factor, max_penalty()), barrier * restart.barrier_factor};
   }
 
   // Whether the scales of index i repeat those of an earlier index where they act: the penalty
@@ -3951,8 +3998,8 @@ class AugmentedLagrangian {
 
   // The convergence test: feasible, stationary and complementary within the tolerances.
   bool meets_tolerances(double worst_violation, double worst_gradient, double worst_complementarity) const {
-    return worst_violation <= settings_.feasibility_tolerance && worst_gradient <= settings_.stationarity_tolerance &&
-           worst_complementarity <= settings_.stationarity_tolerance;
+    return worst_violation <= settings_.feasibility_tolerance && worst_gradient <= stationarity_tolerance() &&
+           worst_complementarity <= stationarity_tolerance();
   }
 
   // max |grad_z L| at the last evaluation, where it equals the gradient of L_A.
@@ -3985,7 +4032,7 @@ class AugmentedLagrangian {
     // The model's activity serves the active-set refinement alone, which runs without the barrier.
     if (initial_barrier == 0.0) model_activity_.setZero();
     barrier_ = initial_barrier;
-    double inner_tolerance = settings_.initial_inner_tolerance;
+    double inner_tolerance = settings_.initial_inner_tolerance * objective_scale_;
     double f = evaluate_augmented(z);
     previous_eq_ = eq_.cwiseAbs();
     previous_in_ = in_.cwiseMax(0.0);
@@ -4112,8 +4159,8 @@ class AugmentedLagrangian {
 
       // First-order multiplier update, safeguarded; then the convergence test at the new
       // multipliers, where grad L(z, lambda, mu) equals the last grad L_A.
-      lambda_ = y_eq_.cwiseMax(-settings_.multiplier_bound).cwiseMin(settings_.multiplier_bound);
-      mu_ = y_in_.cwiseMin(settings_.multiplier_bound);
+      lambda_ = y_eq_.cwiseMax(-multiplier_bound()).cwiseMin(multiplier_bound());
+      mu_ = y_in_.cwiseMin(multiplier_bound());
       const double worst = violation(eq_, in_);
       if (meets_tolerances(worst, stationarity(), complementarity())) {
         return finish(report, f, SolverStatus::converged, Ending::converged);
@@ -4133,10 +4180,10 @@ class AugmentedLagrangian {
       if (flat_outer_iterations >= settings_.stall_outer_iterations) {
         return finish(report, f, SolverStatus::stalled, Ending::no_progress, worst);
       }
-      if (line_search_failed && inner_tolerance <= settings_.stationarity_tolerance && !penalty_grew) {
+      if (line_search_failed && inner_tolerance <= stationarity_tolerance() && !penalty_grew) {
         return finish(report, f, SolverStatus::stalled, Ending::no_decrease);
       }
-      inner_tolerance = std::max(settings_.stationarity_tolerance, inner_tolerance * settings_.inner_tolerance_decrease);
+      inner_tolerance = std::max(stationarity_tolerance(), inner_tolerance * settings_.inner_tolerance_decrease);
       // The floor keeps the slacks far from underflow, where their logarithm would be infinite;
       // the complementarity it leaves (about beta) is far below any tolerance.
       barrier_ = std::max(barrier_ * settings_.slack_barrier_decrease, std::min(barrier_, minimum_barrier));
@@ -4325,10 +4372,10 @@ class AugmentedLagrangian {
     for (Eigen::Index i = 0; i < rho.size(); ++i) {
       const double v = violations.coeff(i);
       if (v > settings_.feasibility_tolerance && v > settings_.feasibility_decrease * previous[i]) {
-        grew |= rho[i] < settings_.max_penalty;
-        rho[i] = std::min(settings_.max_penalty, rho[i] * settings_.penalty_growth);
+        grew |= rho[i] < max_penalty();
+        rho[i] = std::min(max_penalty(), rho[i] * settings_.penalty_growth);
       }
-      if (v > settings_.feasibility_tolerance && rho[i] < settings_.max_penalty) at_max_penalty = false;
+      if (v > settings_.feasibility_tolerance && rho[i] < max_penalty()) at_max_penalty = false;
       previous[i] = v;
     }
   }
@@ -4375,6 +4422,7 @@ class AugmentedLagrangian {
   Ending ending_ = Ending::converged;
   double ending_value_ = 0.0;
   double barrier_ = 0.0;  // beta of the slack barrier; zero in the first-order method
+  double objective_scale_ = 1.0;  // k of the solve under way (SolverSettings::reference_objective)
   static constexpr double minimum_barrier = 1e-30;
   static constexpr double pressed_step = 1.0 / 16.0;  // a step this short, twice, may be pressed
   Eigen::VectorXd gradient_, trial_gradient_, guess_, lagrangian_gradient_, direction_, rhs_, trial_, rms_;

@@ -120,7 +120,7 @@ def check_plan_files(out_dir, rows, expect_exit):
     with open(os.path.join(out_dir, "summary.json")) as file:
         summary = json.load(file)
     for key in ("status", "reason", "converged", "certified", "iterations", "restarts", "solve_ms", "ergodic_metric",
-                "objective", "max_violation", "stationarity", "complementarity", "min_barrier", "min_dcbf_margin", "min_segment", "failures"):
+                "objective", "max_violation", "stationarity", "complementarity", "objective_scale", "min_barrier", "min_dcbf_margin", "min_segment", "failures"):
         if key not in summary:
             fail("summary.json has no '%s'" % key)
     good = summary["converged"] and summary["certified"]
@@ -131,9 +131,11 @@ def check_plan_files(out_dir, rows, expect_exit):
         fail("summary.json: status '%s' disagrees with converged" % summary["status"])
     if summary["certified"] != (len(summary["failures"]) == 0):
         fail("summary.json: certified disagrees with the list of failures")
-    if summary["converged"] and not summary["complementarity"] <= 1e-5:
-        fail("summary.json: converged with complementarity %r above the default tolerance 1e-5"
-             % summary["complementarity"])
+    if not summary["objective_scale"] >= 1.0:
+        fail("summary.json: objective_scale %r is below 1" % summary["objective_scale"])
+    if summary["converged"] and not summary["complementarity"] <= 1e-5 * summary["objective_scale"]:
+        fail("summary.json: converged with complementarity %r above the default tolerance 1e-5 times objective_scale %r"
+             % (summary["complementarity"], summary["objective_scale"]))
     if not summary["ergodic_metric"] > 0.0:
         fail("summary.json: ergodic_metric %r is not positive" % summary["ergodic_metric"])
     with open(os.path.join(out_dir, "summary.json")) as file:

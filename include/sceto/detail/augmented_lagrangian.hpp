@@ -80,10 +80,12 @@ class AugmentedLagrangian {
     attempt_ = 0;
     earlier_inner_ = 0;
     SolverReport report;
+    objective_scale_ = 1.0;
     if (settings_.inner == InnerMethod::first_order) {
       report = first_order(z);
     } else {
       guess_ = z;
+      objective_scale_ = scale_of_objective(z);
       int inner = 0, outer = 0;
       std::size_t scales = 0;  // of the attempt under way: 0 for the settings', i for stall_restarts[i - 1]
       for (int attempt = 0;; ++attempt) {
@@ -106,6 +108,7 @@ class AugmentedLagrangian {
       report.inner_iterations = inner;
       report.outer_iterations = outer;
     }
+    report.objective_scale = objective_scale_;
     // The reason is written once, at the end: a string built for a stall that a restart then
     // discards would allocate in the middle of the solve.
     report.reason = describe(ending_, ending_value_);
@@ -121,13 +124,27 @@ class AugmentedLagrangian {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started_).count();
   }
 
+  // k of SolverSettings::reference_objective: |f| at the initial guess over the reference, at
+  // least 1.
+  double scale_of_objective(const Eigen::VectorXd& z) {
+    const double f = nlp_.evaluate(z, gradient_, eq_, in_);
+    return std::isfinite(f) ? std::max(1.0, std::abs(f) / settings_.reference_objective) : 1.0;
+  }
+
+  // The settings' penalty and multiplier bound, and their tolerances on stationarity, for the
+  // objective as it is: those of the objective divided by objective_scale_.
+  double max_penalty() const { return settings_.max_penalty * objective_scale_; }
+  double multiplier_bound() const { return settings_.multiplier_bound * objective_scale_; }
+  double stationarity_tolerance() const { return settings_.stationarity_tolerance * objective_scale_; }
+
   // The initial penalty and slack barrier of the scales' index: the settings' own for 0, those
   // of stall_restarts[i - 1] for i.
   std::pair<double, double> attempt_scales(std::size_t i) const {
-    if (i == 0) return {settings_.initial_penalty, settings_.initial_slack_barrier};
+    const double penalty = settings_.initial_penalty * objective_scale_;
+    const double barrier = settings_.initial_slack_barrier * objective_scale_;
+    if (i == 0) return {penalty, barrier};
     const StallRestart& restart = settings_.stall_restarts[i - 1];
-    return {std::min(settings_.initial_penalty * restart.penalty_factor, settings_.max_penalty),
-            settings_.initial_slack_barrier * restart.barrier_factor};
+    return {std::min(penalty * restart.penalty_factor, max_penalty()), barrier * restart.barrier_factor};
   }
 
   // Whether the scales of index i repeat those of an earlier index where they act: the penalty
@@ -270,8 +287,8 @@ class AugmentedLagrangian {
 
   // The convergence test: feasible, stationary and complementary within the tolerances.
   bool meets_tolerances(double worst_violation, double worst_gradient, double worst_complementarity) const {
-    return worst_violation <= settings_.feasibility_tolerance && worst_gradient <= settings_.stationarity_tolerance &&
-           worst_complementarity <= settings_.stationarity_tolerance;
+    return worst_violation <= settings_.feasibility_tolerance && worst_gradient <= stationarity_tolerance() &&
+           worst_complementarity <= stationarity_tolerance();
   }
 
   // max |grad_z L| at the last evaluation, where it equals the gradient of L_A.
@@ -304,7 +321,7 @@ class AugmentedLagrangian {
     // The model's activity serves the active-set refinement alone, which runs without the barrier.
     if (initial_barrier == 0.0) model_activity_.setZero();
     barrier_ = initial_barrier;
-    double inner_tolerance = settings_.initial_inner_tolerance;
+    double inner_tolerance = settings_.initial_inner_tolerance * objective_scale_;
     double f = evaluate_augmented(z);
     previous_eq_ = eq_.cwiseAbs();
     previous_in_ = in_.cwiseMax(0.0);
@@ -431,8 +448,8 @@ class AugmentedLagrangian {
 
       // First-order multiplier update, safeguarded; then the convergence test at the new
       // multipliers, where grad L(z, lambda, mu) equals the last grad L_A.
-      lambda_ = y_eq_.cwiseMax(-settings_.multiplier_bound).cwiseMin(settings_.multiplier_bound);
-      mu_ = y_in_.cwiseMin(settings_.multiplier_bound);
+      lambda_ = y_eq_.cwiseMax(-multiplier_bound()).cwiseMin(multiplier_bound());
+      mu_ = y_in_.cwiseMin(multiplier_bound());
       const double worst = violation(eq_, in_);
       if (meets_tolerances(worst, stationarity(), complementarity())) {
         return finish(report, f, SolverStatus::converged, Ending::converged);
@@ -452,10 +469,10 @@ class AugmentedLagrangian {
       if (flat_outer_iterations >= settings_.stall_outer_iterations) {
         return finish(report, f, SolverStatus::stalled, Ending::no_progress, worst);
       }
-      if (line_search_failed && inner_tolerance <= settings_.stationarity_tolerance && !penalty_grew) {
+      if (line_search_failed && inner_tolerance <= stationarity_tolerance() && !penalty_grew) {
         return finish(report, f, SolverStatus::stalled, Ending::no_decrease);
       }
-      inner_tolerance = std::max(settings_.stationarity_tolerance, inner_tolerance * settings_.inner_tolerance_decrease);
+      inner_tolerance = std::max(stationarity_tolerance(), inner_tolerance * settings_.inner_tolerance_decrease);
       // The floor keeps the slacks far from underflow, where their logarithm would be infinite;
       // the complementarity it leaves (about beta) is far below any tolerance.
       barrier_ = std::max(barrier_ * settings_.slack_barrier_decrease, std::min(barrier_, minimum_barrier));
@@ -644,10 +661,10 @@ class AugmentedLagrangian {
     for (Eigen::Index i = 0; i < rho.size(); ++i) {
       const double v = violations.coeff(i);
       if (v > settings_.feasibility_tolerance && v > settings_.feasibility_decrease * previous[i]) {
-        grew |= rho[i] < settings_.max_penalty;
-        rho[i] = std::min(settings_.max_penalty, rho[i] * settings_.penalty_growth);
+        grew |= rho[i] < max_penalty();
+        rho[i] = std::min(max_penalty(), rho[i] * settings_.penalty_growth);
       }
-      if (v > settings_.feasibility_tolerance && rho[i] < settings_.max_penalty) at_max_penalty = false;
+      if (v > settings_.feasibility_tolerance && rho[i] < max_penalty()) at_max_penalty = false;
       previous[i] = v;
     }
   }
@@ -694,6 +711,7 @@ class AugmentedLagrangian {
   Ending ending_ = Ending::converged;
   double ending_value_ = 0.0;
   double barrier_ = 0.0;  // beta of the slack barrier; zero in the first-order method
+  double objective_scale_ = 1.0;  // k of the solve under way (SolverSettings::reference_objective)
   static constexpr double minimum_barrier = 1e-30;
   static constexpr double pressed_step = 1.0 / 16.0;  // a step this short, twice, may be pressed
   Eigen::VectorXd gradient_, trial_gradient_, guess_, lagrangian_gradient_, direction_, rhs_, trial_, rms_;
