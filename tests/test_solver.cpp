@@ -91,17 +91,24 @@ TEST_CASE("an ergodic weight 1e4 times the paper's converges once the solver sca
   auto weights = problem.weights();
   weights.ergodic = 5e4;
   problem.set_weights(weights);
-  // The initial guess has zero controls inside the workspace: f0 is the ergodic term alone.
+  // The straight line has zero controls inside the workspace: f0 is the ergodic term alone.
   const sceto::SolverSettings settings;
-  const double scale = weights.ergodic * problem.metric().value(problem.initial_guess().states) / settings.reference_objective;
+  const double scale =
+      weights.ergodic * problem.metric().value(problem.straight_line_guess().states) / settings.reference_objective;
   REQUIRE(scale > 1000.0);
-  const auto scaled = sceto::solve(problem, settings);
+  sceto::Solver<Model, Basis> solver(problem, settings);
+  const auto scaled = solver.solve();
   INFO(scaled.report.reason);
   CHECK(scaled.report.objective_scale == Approx(scale).epsilon(1e-12));
   CHECK(scaled.report.status == sceto::SolverStatus::converged);
   CHECK(scaled.report.max_violation <= 1e-6);
   CHECK(scaled.report.stationarity <= scale * settings.stationarity_tolerance);
   CHECK(sceto::certify(problem, scaled.plan).certified);
+  // The scale is the problem's, not the guess's: a warm start from the plan is judged as the plan was.
+  const auto warm = solver.solve(scaled.plan);
+  CHECK(warm.report.objective_scale == scaled.report.objective_scale);
+  CHECK(warm.report.status == sceto::SolverStatus::converged);
+  CHECK(warm.report.inner_iterations < scaled.report.inner_iterations);
   // Unscaled, the first penalties are negligible beside the objective and the solve stalls.
   sceto::SolverSettings unscaled_settings;
   unscaled_settings.reference_objective = std::numeric_limits<double>::infinity();

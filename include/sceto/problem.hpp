@@ -256,16 +256,21 @@ class Problem {
   // The straight line from start to goal (or the start held, with a free end) and zero
   // controls: the paper's initial guess. See also initial_guess().
   PlanType straight_line_guess() const {
-    validate();
     PlanType plan;
+    straight_line_into(plan);
+    return plan;
+  }
+
+  // The same into plan, which keeps its storage when it already has the horizon's size.
+  void straight_line_into(PlanType& plan) const {
+    validate();
     plan.states.resize(state_dim, horizon_);
-    plan.controls = Eigen::Matrix<double, control_dim, Eigen::Dynamic>::Zero(control_dim, horizon_ - 1);
+    plan.controls.setZero(control_dim, horizon_ - 1);
     const State end = goal_ ? *goal_ : *start_;
     for (int t = 0; t < horizon_; ++t) {
       const double s = static_cast<double>(t) / (horizon_ - 1);
       plan.states.col(t) = (1.0 - s) * *start_ + s * end;
     }
-    return plan;
   }
 
   // The guess Solver::solve() starts from: the straight line, unless it runs through an

@@ -1,5 +1,7 @@
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <utility>
 
 #include <Eigen/Core>
@@ -33,8 +35,15 @@ class Solver {
   explicit Solver(const ProblemType& problem, const SolverSettings& settings = {})
       : problem_(problem),
         transcription_(problem, settings.inner == InnerMethod::second_order),
-        core_(transcription_, per_robot(settings)) {
+        core_(transcription_, per_robot(settings)),
+        reference_objective_(settings.reference_objective) {
     z_.resize(transcription_.size());
+    line_z_.resize(transcription_.size());
+    line_gradient_.resize(transcription_.size());
+    line_eq_.resize(transcription_.equalities());
+    line_in_.resize(transcription_.inequalities());
+    line_.states.resize(Model::state_dim, problem.horizon());
+    line_.controls.resize(Model::control_dim, problem.horizon() - 1);
   }
 
   // The core refers to this solver's transcription, and the progress wrapper to the solver.
@@ -76,6 +85,7 @@ class Solver {
   void solve(const Plan<Model>& guess, PlanResult<Model>& result) {
     transcription_.update_from_problem("Solver::solve");
     problem_.check_plan(guess, "Solver::solve");
+    core_.set_objective_scale(objective_scale());
     transcription_.pack(guess, z_);
     result.report = core_.solve(z_);
     transcription_.unpack(z_, result.plan);
@@ -87,6 +97,16 @@ class Solver {
   }
 
  private:
+  // k of SolverSettings::reference_objective: f on the problem's straight line (straight_line_into)
+  // over the reference, at least 1. A property of the problem, not of the guess, so that a warm
+  // start from a plan is judged as the solve that found it was.
+  double objective_scale() {
+    problem_.straight_line_into(line_);
+    transcription_.pack(line_, line_z_);
+    const double scale = transcription_.evaluate(line_z_, line_gradient_, line_eq_, line_in_) / reference_objective_;
+    return std::isfinite(scale) ? std::max(1.0, scale) : 1.0;
+  }
+
   // The slack barrier is set per robot (see SolverSettings::initial_slack_barrier).
   static SolverSettings per_robot(SolverSettings settings) {
     settings.initial_slack_barrier /= ProblemType::robots;
@@ -97,7 +117,10 @@ class Solver {
   detail::TranscribedProblem<Model, Basis> transcription_;
   detail::AugmentedLagrangian<detail::TranscribedProblem<Model, Basis>> core_;
   ProgressCallback progress_;
+  double reference_objective_;
   Eigen::VectorXd z_;
+  Plan<Model> line_;  // the straight line that sizes the objective, and its buffers
+  Eigen::VectorXd line_z_, line_gradient_, line_eq_, line_in_;
 };
 
 // Plans once from the problem's initial_guess().

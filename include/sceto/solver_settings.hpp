@@ -75,25 +75,29 @@ struct SolverSettings {
   double stationarity_tolerance = 1e-5;
 
   // The second-order method's penalties, slack barrier and stationarity tolerances are set for
-  // objectives of the size the paper's weights give: f at the initial guess is 1.9 for the
-  // cluttered lab's default pair and 0.98 to 15.1 for 2000 seeded start-goal pairs there (the
-  // Monte-Carlo rule). A much larger objective, from a larger ergodic weight say, outweighs the
-  // first outer iterations' penalties, which then settle far from feasibility, take many steps
-  // or stall. A solve whose objective at its initial guess, f0, exceeds reference_objective
-  // multiplies initial_penalty, initial_slack_barrier, max_penalty, multiplier_bound and the
-  // inner and stationarity tolerances by k = f0 / reference_objective, which is solving for
-  // f / k: the same minimisers, with multipliers k times as large (SolverReport::
-  // objective_scale). The first-order reference method keeps the paper's fixed penalty. On 20
-  // seeded lab pairs (the Monte-Carlo rule; -O3 -march=native), ergodic weights 50, 500, 5e3,
-  // 5e4 and 5e5 converged and certified 18, 8, 2, 0 and 0 plans unscaled (14 337 to 83 091
-  // steps), and 20, 18, 19, 18 and 19 with 16 (10 527 to 15 782 steps), but with a mean E of
-  // 0.0078 to 0.0144, no lower than the paper's weight gives (0.0082): the scaled solves settle
-  // in the first feasible optimum they reach. 4 converged and certified 19, 19, 20, 20 and 20
-  // (7 513 to 11 437 steps) at a mean E of 0.0170, 0.0075, 0.0048, 0.0048 and 0.0042 (the
-  // lab's default pair at 5e4: 0.00039 in 290 steps, against 0.0035 in 317 with 16 and a stall
-  // unscaled), but it scales 35 % of the pairs at the paper's weight too (those 20: 6 505
-  // steps against 6 374, mean E 0.00827 against 0.00820); 16 leaves every plan at that weight
-  // as it was. Infinity never scales.
+  // objectives of the size the paper's weights give: on the straight line from start to goal
+  // with zero controls, f is 1.9 for the cluttered lab's default pair and 0.98 to 15.1 for 2000
+  // seeded start-goal pairs there (the Monte-Carlo rule). A much larger objective, from a
+  // larger ergodic weight say, outweighs the first outer iterations' penalties, which then
+  // settle far from feasibility, take many steps or stall. A Solver whose problem's objective on
+  // that line, f0, exceeds reference_objective multiplies initial_penalty,
+  // initial_slack_barrier, max_penalty, multiplier_bound, regularization and the inner and
+  // stationarity tolerances by k = f0 / reference_objective, which is solving for f / k: the
+  // same iterates but for rounding, with multipliers k times as large (SolverReport::
+  // objective_scale). k is the
+  // problem's, whatever the guess, so a warm start from a plan is judged as its first solve
+  // was. The first-order reference method keeps the paper's fixed penalty, and a DenseProblem's
+  // solve is never scaled (its objective may carry any offset). On 20 seeded lab pairs (the
+  // Monte-Carlo rule; -O3 -march=native), ergodic weights 50, 500, 5e3, 5e4 and 5e5 converged
+  // and certified 18, 8, 2, 0 and 0 plans unscaled (14 337 to 83 091 steps), and 19, 18, 19, 18
+  // and 19 with 16 (9 554 to 15 391 steps) at a mean E of 0.0188, 0.0091, 0.0048, 0.0072 and
+  // 0.0048, against 0.0082 at the paper's weight; the lab's default pair at 5e4 converged and
+  // certified in 292 steps (E 0.0035), where unscaled it stalls. 4 converged and certified 19,
+  // 20, 20, 20 and 20 (7 349 to 11 747 steps) at a mean E of 0.0136, 0.0076, 0.0044, 0.0037 and
+  // 0.0046 (the default pair at 5e4: E 0.00039 in 243 steps), but the lab's free-end plan from
+  // the default start stalled at weights 50 and 5e3, and it scales 35 % of the pairs at the
+  // paper's weight too (those 20: 6 692 steps against 6 374, mean E 0.00827 against 0.00820);
+  // 16 leaves every plan at that weight as it was. Infinity never scales.
   double reference_objective = 16.0;
 
   // Outer (multiplier) iterations of the second-order method, and inner Gauss-Newton steps per
@@ -227,7 +231,8 @@ struct SolverReport {
   int inner_iterations = 0;
   int restarts = 0;  // solves begun again after a stall (both counts above include them)
   // k of SolverSettings::reference_objective: the second-order solve ran as for its objective
-  // divided by k (1 for objectives of the paper's size and for the first-order method)
+  // divided by k (1 for objectives of the paper's size, the first-order method and a
+  // DenseProblem)
   double objective_scale = 1.0;
   double objective = 0.0;
   double max_violation = 0.0;

@@ -2773,16 +2773,21 @@ class Problem {
   // The straight line from start to goal (or the start held, with a free end) and zero
   // controls: the paper's initial guess. See also initial_guess().
   PlanType straight_line_guess() const {
-    validate();
     PlanType plan;
+    straight_line_into(plan);
+    return plan;
+  }
+
+  // The same into plan, which keeps its storage when it already has the horizon's size.
+  void straight_line_into(PlanType& plan) const {
+    validate();
     plan.states.resize(state_dim, horizon_);
-    plan.controls = Eigen::Matrix<double, control_dim, Eigen::Dynamic>::Zero(control_dim, horizon_ - 1);
+    plan.controls.setZero(control_dim, horizon_ - 1);
     const State end = goal_ ? *goal_ : *start_;
     for (int t = 0; t < horizon_; ++t) {
       const double s = static_cast<double>(t) / (horizon_ - 1);
       plan.states.col(t) = (1.0 - s) * *start_ + s * end;
     }
-    return plan;
   }
 
   // The guess Solver::solve() starts from: the straight line, unless it runs through an
@@ -3434,25 +3439,29 @@ struct SolverSettings {
   double stationarity_tolerance = 1e-5;
 
   // The second-order method's penalties, slack barrier and stationarity tolerances are set for
-  // objectives of the size the paper's weights give: f at the initial guess is 1.9 for the
-  // cluttered lab's default pair and 0.98 to 15.1 for 2000 seeded start-goal pairs there (the
-  // Monte-Carlo rule). A much larger objective, from a larger ergodic weight say, outweighs the
-  // first outer iterations' penalties, which then settle far from feasibility, take many steps
-  // or stall. A solve whose objective at its initial guess, f0, exceeds reference_objective
-  // multiplies initial_penalty, initial_slack_barrier, max_penalty, multiplier_bound and the
-  // inner and stationarity tolerances by k = f0 / reference_objective, which is solving for
-  // f / k: the same minimisers, with multipliers k times as large (SolverReport::
-  // objective_scale). The first-order reference method keeps the paper's fixed penalty. On 20
-  // seeded lab pairs (the Monte-Carlo rule; -O3 -march=native), ergodic weights 50, 500, 5e3,
-  // 5e4 and 5e5 converged and certified 18, 8, 2, 0 and 0 plans unscaled (14 337 to 83 091
-  // steps), and 20, 18, 19, 18 and 19 with 16 (10 527 to 15 782 steps), but with a mean E of
-  // 0.0078 to 0.0144, no lower than the paper's weight gives (0.0082): the scaled solves settle
-  // in the first feasible optimum they reach. 4 converged and certified 19, 19, 20, 20 and 20
-  // (7 513 to 11 437 steps) at a mean E of 0.0170, 0.0075, 0.0048, 0.0048 and 0.0042 (the
-  // lab's default pair at 5e4: 0.00039 in 290 steps, against 0.0035 in 317 with 16 and a stall
-  // unscaled), but it scales 35 % of the pairs at the paper's weight too (those 20: 6 505
-  // steps against 6 374, mean E 0.00827 against 0.00820); 16 leaves every plan at that weight
-  // as it was. Infinity never scales.
+  // objectives of the size the paper's weights give: on the straight line from start to goal
+  // with zero controls, f is 1.9 for the cluttered lab's default pair and 0.98 to 15.1 for 2000
+  // seeded start-goal pairs there (the Monte-Carlo rule). A much larger objective, from a
+  // larger ergodic weight say, outweighs the first outer iterations' penalties, which then
+  // settle far from feasibility, take many steps or stall. A Solver whose problem's objective on
+  // that line, f0, exceeds reference_objective multiplies initial_penalty,
+  // initial_slack_barrier, max_penalty, multiplier_bound, regularization and the inner and
+  // stationarity tolerances by k = f0 / reference_objective, which is solving for f / k: the
+  // same iterates but for rounding, with multipliers k times as large (SolverReport::
+  // objective_scale). k is the
+  // problem's, whatever the guess, so a warm start from a plan is judged as its first solve
+  // was. The first-order reference method keeps the paper's fixed penalty, and a DenseProblem's
+  // solve is never scaled (its objective may carry any offset). On 20 seeded lab pairs (the
+  // Monte-Carlo rule; -O3 -march=native), ergodic weights 50, 500, 5e3, 5e4 and 5e5 converged
+  // and certified 18, 8, 2, 0 and 0 plans unscaled (14 337 to 83 091 steps), and 19, 18, 19, 18
+  // and 19 with 16 (9 554 to 15 391 steps) at a mean E of 0.0188, 0.0091, 0.0048, 0.0072 and
+  // 0.0048, against 0.0082 at the paper's weight; the lab's default pair at 5e4 converged and
+  // certified in 292 steps (E 0.0035), where unscaled it stalls. 4 converged and certified 19,
+  // 20, 20, 20 and 20 (7 349 to 11 747 steps) at a mean E of 0.0136, 0.0076, 0.0044, 0.0037 and
+  // 0.0046 (the default pair at 5e4: E 0.00039 in 243 steps), but the lab's free-end plan from
+  // the default start stalled at weights 50 and 5e3, and it scales 35 % of the pairs at the
+  // paper's weight too (those 20: 6 692 steps against 6 374, mean E 0.00827 against 0.00820);
+  // 16 leaves every plan at that weight as it was. Infinity never scales.
   double reference_objective = 16.0;
 
   // Outer (multiplier) iterations of the second-order method, and inner Gauss-Newton steps per
@@ -3586,7 +3595,8 @@ struct SolverReport {
   int inner_iterations = 0;
   int restarts = 0;  // solves begun again after a stall (both counts above include them)
   // k of SolverSettings::reference_objective: the second-order solve ran as for its objective
-  // divided by k (1 for objectives of the paper's size and for the first-order method)
+  // divided by k (1 for objectives of the paper's size, the first-order method and a
+  // DenseProblem)
   double objective_scale = 1.0;
   double objective = 0.0;
   double max_violation = 0.0;
@@ -3707,6 +3717,8 @@ inline void validate(const SolverSettings& settings) {
 // end file include/sceto/solver_settings.hpp
 // begin file include/sceto/solver.hpp
 
+#include <algorithm>
+#include <cmath>
 #include <utility>
 
 #include <Eigen/Core>
@@ -3791,12 +3803,11 @@ class AugmentedLagrangian {
     attempt_ = 0;
     earlier_inner_ = 0;
     SolverReport report;
-    objective_scale_ = 1.0;
+    objective_scale_ = settings_.inner == InnerMethod::first_order ? 1.0 : requested_objective_scale_;
     if (settings_.inner == InnerMethod::first_order) {
       report = first_order(z);
     } else {
       guess_ = z;
-      objective_scale_ = scale_of_objective(z);
       int inner = 0, outer = 0;
       std::size_t scales = 0;  // of the attempt under way: 0 for the settings', i for stall_restarts[i - 1]
       for (int attempt = 0;; ++attempt) {
@@ -3827,6 +3838,11 @@ class AugmentedLagrangian {
     return report;
   }
 
+  // Every later second-order solve runs as for its objective divided by scale >= 1
+  // (SolverSettings::reference_objective, which the caller applies: only it knows what the
+  // objective's size is); 1 until set.
+  void set_objective_scale(double scale) { requested_objective_scale_ = scale; }
+
   const Eigen::VectorXd& equality_multipliers() const { return lambda_; }
   const Eigen::VectorXd& inequality_multipliers() const { return mu_; }
 
@@ -3835,15 +3851,8 @@ class AugmentedLagrangian {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started_).count();
   }
 
-  // k of SolverSettings::reference_objective: |f| at the initial guess over the reference, at
-  // least 1.
-  double scale_of_objective(const Eigen::VectorXd& z) {
-    const double f = nlp_.evaluate(z, gradient_, eq_, in_);
-    return std::isfinite(f) ? std::max(1.0, std::abs(f) / settings_.reference_objective) : 1.0;
-  }
-
-  // The settings' penalty and multiplier bound, and their tolerances on stationarity, for the
-  // objective as it is: those of the objective divided by objective_scale_.
+  // The settings' penalty, multiplier bound, regularisation and tolerance on stationarity for
+  // the objective as it is: those of the objective divided by objective_scale_.
   double max_penalty() const { return settings_.max_penalty * objective_scale_; }
   double multiplier_bound() const { return settings_.multiplier_bound * objective_scale_; }
   double stationarity_tolerance() const { return settings_.stationarity_tolerance * objective_scale_; }
@@ -4067,7 +4076,7 @@ class AugmentedLagrangian {
         }
         const Eigen::VectorXd& row_weights = barrier_ > 0.0 ? barrier_weight_ : w_in_;
         rhs_ = -lagrangian_gradient_;
-        double delta = settings_.regularization;
+        double delta = settings_.regularization * objective_scale_;
         bool factorised = nlp_.newton_direction(y_in_, rho_eq_, row_weights, delta, rhs_, direction_);
         for (int attempt = 1; attempt < 12 && !factorised; ++attempt) {
           delta *= 10.0;
@@ -4422,7 +4431,8 @@ class AugmentedLagrangian {
   Ending ending_ = Ending::converged;
   double ending_value_ = 0.0;
   double barrier_ = 0.0;  // beta of the slack barrier; zero in the first-order method
-  double objective_scale_ = 1.0;  // k of the solve under way (SolverSettings::reference_objective)
+  double objective_scale_ = 1.0;            // k of the solve under way
+  double requested_objective_scale_ = 1.0;  // k of the second-order solves (set_objective_scale)
   static constexpr double minimum_barrier = 1e-30;
   static constexpr double pressed_step = 1.0 / 16.0;  // a step this short, twice, may be pressed
   Eigen::VectorXd gradient_, trial_gradient_, guess_, lagrangian_gradient_, direction_, rhs_, trial_, rms_;
@@ -6363,8 +6373,15 @@ class Solver {
   explicit Solver(const ProblemType& problem, const SolverSettings& settings = {})
       : problem_(problem),
         transcription_(problem, settings.inner == InnerMethod::second_order),
-        core_(transcription_, per_robot(settings)) {
+        core_(transcription_, per_robot(settings)),
+        reference_objective_(settings.reference_objective) {
     z_.resize(transcription_.size());
+    line_z_.resize(transcription_.size());
+    line_gradient_.resize(transcription_.size());
+    line_eq_.resize(transcription_.equalities());
+    line_in_.resize(transcription_.inequalities());
+    line_.states.resize(Model::state_dim, problem.horizon());
+    line_.controls.resize(Model::control_dim, problem.horizon() - 1);
   }
 
   // The core refers to this solver's transcription, and the progress wrapper to the solver.
@@ -6406,6 +6423,7 @@ class Solver {
   void solve(const Plan<Model>& guess, PlanResult<Model>& result) {
     transcription_.update_from_problem("Solver::solve");
     problem_.check_plan(guess, "Solver::solve");
+    core_.set_objective_scale(objective_scale());
     transcription_.pack(guess, z_);
     result.report = core_.solve(z_);
     transcription_.unpack(z_, result.plan);
@@ -6417,6 +6435,16 @@ class Solver {
   }
 
  private:
+  // k of SolverSettings::reference_objective: f on the problem's straight line (straight_line_into)
+  // over the reference, at least 1. A property of the problem, not of the guess, so that a warm
+  // start from a plan is judged as the solve that found it was.
+  double objective_scale() {
+    problem_.straight_line_into(line_);
+    transcription_.pack(line_, line_z_);
+    const double scale = transcription_.evaluate(line_z_, line_gradient_, line_eq_, line_in_) / reference_objective_;
+    return std::isfinite(scale) ? std::max(1.0, scale) : 1.0;
+  }
+
   // The slack barrier is set per robot (see SolverSettings::initial_slack_barrier).
   static SolverSettings per_robot(SolverSettings settings) {
     settings.initial_slack_barrier /= ProblemType::robots;
@@ -6427,7 +6455,10 @@ class Solver {
   detail::TranscribedProblem<Model, Basis> transcription_;
   detail::AugmentedLagrangian<detail::TranscribedProblem<Model, Basis>> core_;
   ProgressCallback progress_;
+  double reference_objective_;
   Eigen::VectorXd z_;
+  Plan<Model> line_;  // the straight line that sizes the objective, and its buffers
+  Eigen::VectorXd line_z_, line_gradient_, line_eq_, line_in_;
 };
 
 // Plans once from the problem's initial_guess().

@@ -80,12 +80,11 @@ class AugmentedLagrangian {
     attempt_ = 0;
     earlier_inner_ = 0;
     SolverReport report;
-    objective_scale_ = 1.0;
+    objective_scale_ = settings_.inner == InnerMethod::first_order ? 1.0 : requested_objective_scale_;
     if (settings_.inner == InnerMethod::first_order) {
       report = first_order(z);
     } else {
       guess_ = z;
-      objective_scale_ = scale_of_objective(z);
       int inner = 0, outer = 0;
       std::size_t scales = 0;  // of the attempt under way: 0 for the settings', i for stall_restarts[i - 1]
       for (int attempt = 0;; ++attempt) {
@@ -116,6 +115,11 @@ class AugmentedLagrangian {
     return report;
   }
 
+  // Every later second-order solve runs as for its objective divided by scale >= 1
+  // (SolverSettings::reference_objective, which the caller applies: only it knows what the
+  // objective's size is); 1 until set.
+  void set_objective_scale(double scale) { requested_objective_scale_ = scale; }
+
   const Eigen::VectorXd& equality_multipliers() const { return lambda_; }
   const Eigen::VectorXd& inequality_multipliers() const { return mu_; }
 
@@ -124,15 +128,8 @@ class AugmentedLagrangian {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started_).count();
   }
 
-  // k of SolverSettings::reference_objective: |f| at the initial guess over the reference, at
-  // least 1.
-  double scale_of_objective(const Eigen::VectorXd& z) {
-    const double f = nlp_.evaluate(z, gradient_, eq_, in_);
-    return std::isfinite(f) ? std::max(1.0, std::abs(f) / settings_.reference_objective) : 1.0;
-  }
-
-  // The settings' penalty and multiplier bound, and their tolerances on stationarity, for the
-  // objective as it is: those of the objective divided by objective_scale_.
+  // The settings' penalty, multiplier bound, regularisation and tolerance on stationarity for
+  // the objective as it is: those of the objective divided by objective_scale_.
   double max_penalty() const { return settings_.max_penalty * objective_scale_; }
   double multiplier_bound() const { return settings_.multiplier_bound * objective_scale_; }
   double stationarity_tolerance() const { return settings_.stationarity_tolerance * objective_scale_; }
@@ -356,7 +353,7 @@ class AugmentedLagrangian {
         }
         const Eigen::VectorXd& row_weights = barrier_ > 0.0 ? barrier_weight_ : w_in_;
         rhs_ = -lagrangian_gradient_;
-        double delta = settings_.regularization;
+        double delta = settings_.regularization * objective_scale_;
         bool factorised = nlp_.newton_direction(y_in_, rho_eq_, row_weights, delta, rhs_, direction_);
         for (int attempt = 1; attempt < 12 && !factorised; ++attempt) {
           delta *= 10.0;
@@ -711,7 +708,8 @@ class AugmentedLagrangian {
   Ending ending_ = Ending::converged;
   double ending_value_ = 0.0;
   double barrier_ = 0.0;  // beta of the slack barrier; zero in the first-order method
-  double objective_scale_ = 1.0;  // k of the solve under way (SolverSettings::reference_objective)
+  double objective_scale_ = 1.0;            // k of the solve under way
+  double requested_objective_scale_ = 1.0;  // k of the second-order solves (set_objective_scale)
   static constexpr double minimum_barrier = 1e-30;
   static constexpr double pressed_step = 1.0 / 16.0;  // a step this short, twice, may be pressed
   Eigen::VectorXd gradient_, trial_gradient_, guess_, lagrangian_gradient_, direction_, rhs_, trial_, rms_;
