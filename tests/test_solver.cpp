@@ -86,7 +86,7 @@ TEST_CASE("seeded random start and goal pairs in the lab all converge and certif
 
 TEST_CASE("an ergodic weight 1e4 times the paper's converges once the solver scales its objective", "[lab]") {
   LabProblem problem = cluttered_lab({0.1, 0.0}, {2.0, 3.2}, sceto::SafetyConstraint::dcbf);
-  // At the paper's weight the objective at the initial guess is below the reference: no scaling.
+  // At the paper's weight the objective on the straight line is below the reference: no scaling.
   CHECK(sceto::solve(problem).report.objective_scale == 1.0);
   auto weights = problem.weights();
   weights.ergodic = 5e4;
@@ -115,6 +115,11 @@ TEST_CASE("an ergodic weight 1e4 times the paper's converges once the solver sca
   const auto unscaled = sceto::solve(problem, unscaled_settings);
   CHECK(unscaled.report.objective_scale == 1.0);
   CHECK(unscaled.report.status != sceto::SolverStatus::converged);
+  // The first-order reference method keeps the paper's fixed penalty at any weight.
+  sceto::SolverSettings first_order;
+  first_order.inner = sceto::InnerMethod::first_order;
+  first_order.first_order_iterations = 20;
+  CHECK(sceto::solve(problem, first_order).report.objective_scale == 1.0);
 }
 
 TEST_CASE("a short plan in the cluttered lab converges and certifies") {

@@ -5295,6 +5295,13 @@ class TranscribedProblem {
     return f;
   }
 
+  // f at z alone, with its gradient; the next evaluate() linearises afresh.
+  double objective_value(const Eigen::VectorXd& z, Eigen::VectorXd& gradient) {
+    linearisation_current_ = false;
+    gradient.setZero();
+    return objective(z, gradient);
+  }
+
   void add_jacobian_transpose(const Eigen::VectorXd& y_eq, const Eigen::VectorXd& y_in, Eigen::VectorXd& out) const {
     const int T = horizon_;
     Eigen::Index row = 0;
@@ -6374,12 +6381,11 @@ class Solver {
       : problem_(problem),
         transcription_(problem, settings.inner == InnerMethod::second_order),
         core_(transcription_, per_robot(settings)),
-        reference_objective_(settings.reference_objective) {
+        reference_objective_(settings.reference_objective),
+        scales_objective_(settings.inner == InnerMethod::second_order) {
     z_.resize(transcription_.size());
     line_z_.resize(transcription_.size());
     line_gradient_.resize(transcription_.size());
-    line_eq_.resize(transcription_.equalities());
-    line_in_.resize(transcription_.inequalities());
     line_.states.resize(Model::state_dim, problem.horizon());
     line_.controls.resize(Model::control_dim, problem.horizon() - 1);
   }
@@ -6437,11 +6443,13 @@ class Solver {
  private:
   // k of SolverSettings::reference_objective: f on the problem's straight line (straight_line_into)
   // over the reference, at least 1. A property of the problem, not of the guess, so that a warm
-  // start from a plan is judged as the solve that found it was.
+  // start from a plan is judged as the solve that found it was. The first-order method keeps
+  // the paper's fixed penalty and never scales, so its solves skip the evaluation.
   double objective_scale() {
+    if (!scales_objective_) return 1.0;
     problem_.straight_line_into(line_);
     transcription_.pack(line_, line_z_);
-    const double scale = transcription_.evaluate(line_z_, line_gradient_, line_eq_, line_in_) / reference_objective_;
+    const double scale = transcription_.objective_value(line_z_, line_gradient_) / reference_objective_;
     return std::isfinite(scale) ? std::max(1.0, scale) : 1.0;
   }
 
@@ -6456,9 +6464,10 @@ class Solver {
   detail::AugmentedLagrangian<detail::TranscribedProblem<Model, Basis>> core_;
   ProgressCallback progress_;
   double reference_objective_;
+  bool scales_objective_;
   Eigen::VectorXd z_;
   Plan<Model> line_;  // the straight line that sizes the objective, and its buffers
-  Eigen::VectorXd line_z_, line_gradient_, line_eq_, line_in_;
+  Eigen::VectorXd line_z_, line_gradient_;
 };
 
 // Plans once from the problem's initial_guess().

@@ -199,6 +199,13 @@ class TranscribedProblem {
     return f;
   }
 
+  // f at z alone, with its gradient; the next evaluate() linearises afresh.
+  double objective_value(const Eigen::VectorXd& z, Eigen::VectorXd& gradient) {
+    linearisation_current_ = false;
+    gradient.setZero();
+    return objective(z, gradient);
+  }
+
   void add_jacobian_transpose(const Eigen::VectorXd& y_eq, const Eigen::VectorXd& y_in, Eigen::VectorXd& out) const {
     const int T = horizon_;
     Eigen::Index row = 0;
