@@ -5931,18 +5931,36 @@ class TranscribedProblem {
       }
     }
     Eigen::Index row = 0;
+    // Each robot's dynamics rows involve its own state and control alone (a team's A and B are
+    // block diagonal), so J^T W J is assembled robot by robot: N products of a robot's size in
+    // place of one of the team's, N^2 times fewer multiplications.
+    constexpr int robot_block = robot_n + robot_m;
     for (int t = 0; t + 1 < T; ++t, row += n) {
-      const auto w = w_eq.template segment<n>(row).asDiagonal();
-      Eigen::Matrix<double, n, block> jacobian;
-      jacobian << -A_[t], -B_[t];
-      // J^T W J as rank-one updates over whole columns of the block, which vectorise, where
-      // the coefficient-wise product took a reduction for every entry.
-      for (int k = 0; k < n; ++k) {
-        const Eigen::Matrix<double, block, 1> jacobian_row = jacobian.row(k).transpose();
-        matrix_.diagonal[t].noalias() += (w_eq[row + k] * jacobian_row) * jacobian_row.transpose();
+      for (int r = 0; r < robots; ++r) {
+        const Eigen::Index first_row = row + r * robot_n, state = r * robot_n, control = n + r * robot_m;
+        const auto w = w_eq.template segment<robot_n>(first_row).asDiagonal();
+        Eigen::Matrix<double, robot_n, robot_block> jacobian;
+        jacobian << -A_[t].template block<robot_n, robot_n>(state, state),
+            -B_[t].template block<robot_n, robot_m>(state, r * robot_m);
+        // J^T W J as rank-one updates over whole columns, which vectorise, where the
+        // coefficient-wise product took a reduction for every entry.
+        Eigen::Matrix<double, robot_block, robot_block> product = Eigen::Matrix<double, robot_block, robot_block>::Zero();
+        for (int k = 0; k < robot_n; ++k) {
+          const Eigen::Matrix<double, robot_block, 1> jacobian_row = jacobian.row(k).transpose();
+          product.noalias() += (w_eq[first_row + k] * jacobian_row) * jacobian_row.transpose();
+        }
+        Block& d = matrix_.diagonal[t];
+        d.template block<robot_n, robot_n>(state, state) += product.template topLeftCorner<robot_n, robot_n>();
+        d.template block<robot_n, robot_m>(state, control) += product.template topRightCorner<robot_n, robot_m>();
+        d.template block<robot_m, robot_n>(control, state) += product.template bottomLeftCorner<robot_m, robot_n>();
+        d.template block<robot_m, robot_m>(control, control) += product.template bottomRightCorner<robot_m, robot_m>();
+        matrix_.diagonal[t + 1].template block<robot_n, robot_n>(state, state) += Eigen::Matrix<double, robot_n, robot_n>(w);
+        // The step's rows of block (t + 1, t): W J on the robot's state and control columns.
+        const Eigen::Matrix<double, robot_n, robot_block> weighted = w * jacobian;
+        auto across = matrix_.sub_diagonal[t].template middleRows<robot_n>(state);
+        across.template middleCols<robot_n>(state) += weighted.template leftCols<robot_n>();
+        across.template middleCols<robot_m>(control) += weighted.template rightCols<robot_m>();
       }
-      matrix_.diagonal[t + 1].template topLeftCorner<n, n>() += Eigen::Matrix<double, n, n>(w);
-      matrix_.sub_diagonal[t].template topRows<n>().noalias() += w * jacobian;
     }
     matrix_.diagonal[0].template topLeftCorner<n, n>() += Eigen::Matrix<double, n, n>(w_eq.template segment<n>(row).asDiagonal());
     row += n;
