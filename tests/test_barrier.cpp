@@ -163,12 +163,12 @@ void check_batch(const sceto::ObstacleBarrier<V>& barrier, const Eigen::Matrix<d
   const Eigen::Index count = points.cols();
   Eigen::RowVectorXd values(count), values_only(count);
   Eigen::Matrix<double, V, Eigen::Dynamic> gradients(V, count);
-  Eigen::Matrix<double, V * V, Eigen::Dynamic> hessians(V * V, count);
+  Eigen::Matrix<double, Eigen::Dynamic, V * V> hessians(count, V * V);
   barrier.values(points, values, gradients, hessians);
-  barrier.values(points, values_only, gradients.leftCols(0), hessians.leftCols(0));
+  barrier.values(points, values_only, gradients.leftCols(0), hessians.topRows(0));
   Eigen::Matrix<double, V, Eigen::Dynamic> gradients_only(V, count);
   Eigen::RowVectorXd values_with_gradients(count);
-  barrier.values(points, values_with_gradients, gradients_only, hessians.leftCols(0));
+  barrier.values(points, values_with_gradients, gradients_only, hessians.topRows(0));
   for (Eigen::Index c = 0; c < count; ++c) {
     CAPTURE(c);
     typename sceto::ObstacleBarrier<V>::Point gradient;
@@ -179,7 +179,9 @@ void check_batch(const sceto::ObstacleBarrier<V>& barrier, const Eigen::Matrix<d
     CHECK(values_with_gradients[c] == Approx(h).epsilon(1e-14).margin(1e-14));
     CHECK((gradients.col(c) - gradient).cwiseAbs().maxCoeff() <= 1e-13 * (1.0 + gradient.cwiseAbs().maxCoeff()));
     CHECK((gradients_only.col(c) - gradient).cwiseAbs().maxCoeff() <= 1e-13 * (1.0 + gradient.cwiseAbs().maxCoeff()));
-    const Eigen::Matrix<double, V, V> batch_hessian = Eigen::Map<const Eigen::Matrix<double, V, V>>(hessians.col(c).data());
+    // Row c holds the point's Hessian, column-major.
+    const Eigen::Matrix<double, V * V, 1> entries = hessians.row(c).transpose();
+    const Eigen::Matrix<double, V, V> batch_hessian = Eigen::Map<const Eigen::Matrix<double, V, V>>(entries.data());
     CHECK((batch_hessian - hessian).cwiseAbs().maxCoeff() <= 1e-13 * (1.0 + hessian.cwiseAbs().maxCoeff()));
   }
 }

@@ -58,10 +58,12 @@ inline double root(double x, double p, bool integer_exponent) {
   return std::pow(x, 1.0 / p);
 }
 
-// The batch form of value(): h at every column of points into values and, unless they have no
-// columns, dh/dx into the columns of gradients and d2h/dx2 (column-major V x V) into those of
-// hessians. A solver evaluates every obstacle at every sample of a plan at once, so the
-// shapes evaluate runs of batch_run columns as arrays, which vectorise; run(first, ...)
+// The batch form of value(): h at every column of points into values and, unless they are
+// empty, dh/dx into the columns of gradients and d2h/dx2 into the rows of hessians, one row per
+// point with its entries column-major V x V. Each of the V^2 entries then has a contiguous
+// column over the points, which a run writes whole, where a column per point took a strided
+// store per point and entry. A solver evaluates every obstacle at every sample of a plan at
+// once, so the shapes evaluate runs of batch_run columns as arrays, which vectorise; run(first, ...)
 // evaluates the run of columns from first and returns false where it cannot (a point at the
 // centre, say), and those columns and any left over are evaluated one by one.
 template <int V>
@@ -69,7 +71,7 @@ using BatchPoints = Eigen::Ref<const Eigen::Matrix<double, V, Eigen::Dynamic>>;
 template <int V>
 using BatchGradients = Eigen::Ref<Eigen::Matrix<double, V, Eigen::Dynamic>>;
 template <int V>
-using BatchHessians = Eigen::Ref<Eigen::Matrix<double, V * V, Eigen::Dynamic>>;
+using BatchHessians = Eigen::Ref<Eigen::Matrix<double, Eigen::Dynamic, V * V>>;
 constexpr int batch_run = 8;
 using BatchRun = Eigen::Array<double, 1, batch_run>;
 
@@ -78,7 +80,7 @@ void evaluate_batch(const Barrier& barrier, const BatchPoints<V>& points, Eigen:
                     BatchGradients<V> gradients, BatchHessians<V> hessians, const Run& run) {
   using Point = Eigen::Matrix<double, V, 1>;
   using Hessian = Eigen::Matrix<double, V, V>;
-  const bool with_gradients = gradients.cols() > 0, with_hessians = hessians.cols() > 0;
+  const bool with_gradients = gradients.cols() > 0, with_hessians = hessians.rows() > 0;
   const Eigen::Index count = points.cols();
   const auto one = [&](Eigen::Index c) {
     const Point x = points.col(c);
@@ -90,7 +92,7 @@ void evaluate_batch(const Barrier& barrier, const BatchPoints<V>& points, Eigen:
     if (with_hessians) {
       Hessian h;
       values[c] = barrier.value(x, g, h);
-      hessians.col(c) = Eigen::Map<const Eigen::Matrix<double, V * V, 1>>(h.data());
+      hessians.row(c) = Eigen::Map<const Eigen::Matrix<double, 1, V * V>>(h.data());
     } else {
       values[c] = barrier.value(x, g);
     }
@@ -262,20 +264,23 @@ class SuperellipseBarrier {
     const Point z = local(x);
     const double n = norm(z);
     // d2||z||_p / dz_i dz_j = (p - 1) / ||z||_p [delta_ij a_i^(p-2) - d_i d_j], with
-    // a_i = |z_i| / ||z||_p and d = grad ||z||_p; mapped back by R diag(1/(l+b)).
-    Point dz = Point::Zero();
-    Hessian local_hessian = Hessian::Zero();
+    // a_i = |z_i| / ||z||_p and d = grad ||z||_p; mapped back by S = R diag(1/(l+b)), which
+    // takes d to the gradient: (p - 1) / ||z||_p [S diag(a^(p-2)) S^T - grad h grad h^T].
+    Point dz = Point::Zero(), curvature = Point::Zero();
     if (n > 0.0) {
       const Point unit = z / n;
       for (int i = 0; i < V; ++i) {
         dz[i] = detail::signed_power(unit[i], exponent_ - 1.0, integer_exponent_);
-        local_hessian(i, i) = detail::power(std::abs(unit[i]), exponent_ - 2.0, integer_exponent_);
+        curvature[i] = detail::power(std::abs(unit[i]), exponent_ - 2.0, integer_exponent_);
       }
-      local_hessian -= dz * dz.transpose();
-      local_hessian *= (exponent_ - 1.0) / n;
     }
     gradient = scaled_rotation_ * dz;
-    hessian = scaled_rotation_ * local_hessian * local_map_;
+    hessian.setZero();
+    if (n > 0.0) {
+      hessian.noalias() = scaled_rotation_ * curvature.asDiagonal() * local_map_;
+      hessian.noalias() -= gradient * gradient.transpose();
+      hessian *= (exponent_ - 1.0) / n;
+    }
     return n - 1.0;
   }
 
@@ -312,31 +317,25 @@ class SuperellipseBarrier {
         unit[i] = z[i] / n;
         dz[i] = square ? unit[i] : unit[i] * unit[i] * unit[i];
       }
+      BatchRun g[V];
       for (int a = 0; a < V; ++a) {
-        BatchRun g = scaled_rotation_(a, 0) * dz[0];
-        for (int i = 1; i < V; ++i) g += scaled_rotation_(a, i) * dz[i];
-        grad.row(a).template segment<detail::batch_run>(first) = g.matrix();
+        g[a] = scaled_rotation_(a, 0) * dz[0];
+        for (int i = 1; i < V; ++i) g[a] += scaled_rotation_(a, i) * dz[i];
+        grad.row(a).template segment<detail::batch_run>(first) = g[a].matrix();
       }
-      if (hess.cols() == 0) return true;
-      // d2||z||_p = (p - 1) / ||z||_p [diag(a^(p-2)) - d d^T], mapped back as in value().
+      if (hess.rows() == 0) return true;
+      // (p - 1) / ||z||_p [S diag(a^(p-2)) S^T - g g^T], as in value(), each entry once.
       const BatchRun scale = (exponent_ - 1.0) / n;
-      BatchRun local[V][V];
-      for (int i = 0; i < V; ++i) {
-        for (int j = 0; j < V; ++j) {
-          local[i][j] = -dz[i] * dz[j];
-          if (i == j) local[i][j] += square ? BatchRun::Ones() : BatchRun(unit[i].square());
-          local[i][j] *= scale;
-        }
-      }
       for (int a = 0; a < V; ++a) {
-        for (int b = 0; b < V; ++b) {
-          BatchRun entry = BatchRun::Zero();
+        for (int b = 0; b <= a; ++b) {
+          BatchRun entry = -g[a] * g[b];
           for (int i = 0; i < V; ++i) {
-            BatchRun row = local[i][0] * local_map_(0, b);
-            for (int j = 1; j < V; ++j) row += local[i][j] * local_map_(j, b);
-            entry += scaled_rotation_(a, i) * row;
+            const double product = scaled_rotation_(a, i) * scaled_rotation_(b, i);
+            entry += square ? BatchRun::Constant(product) : BatchRun(product * unit[i].square());
           }
-          hess.row(a + V * b).template segment<detail::batch_run>(first) = entry.matrix();
+          entry *= scale;
+          hess.col(a + V * b).template segment<detail::batch_run>(first) = entry.matrix().transpose();
+          if (b != a) hess.col(b + V * a).template segment<detail::batch_run>(first) = entry.matrix().transpose();
         }
       }
       return true;
@@ -460,11 +459,11 @@ class DiskBarrier {
         grad.row(i).template segment<detail::batch_run>(first) = g.matrix();
         direction[i] = g / inverse_size_;
       }
-      if (hess.cols() == 0) return true;
+      if (hess.rows() == 0) return true;
       for (int a = 0; a < V; ++a) {
         for (int b = 0; b < V; ++b) {
           const BatchRun entry = ((a == b ? 1.0 : 0.0) - direction[a] * direction[b]) * scale;
-          hess.row(a + V * b).template segment<detail::batch_run>(first) = entry.matrix();
+          hess.col(a + V * b).template segment<detail::batch_run>(first) = entry.matrix().transpose();
         }
       }
       return true;

@@ -118,7 +118,7 @@ class TranscribedProblem {
     coefficient_jacobian_.resize(modes, P * samples);
     barrier_values_.resize(barriers_, T);
     barrier_gradients_.resize(P, barriers_ * T);
-    barrier_hessians_.resize(P * P, barrier_rows_ > 0 && newton_curvature_ ? barriers_ * T : 0);
+    barrier_hessians_.resize(barrier_rows_ > 0 && newton_curvature_ ? barriers_ * T : 0, P * P);
     segment_from_.resize(P, barriers_ * (T - 1));
     segment_to_.resize(P, barriers_ * (T - 1));
     if constexpr (bowed) {
@@ -553,7 +553,7 @@ class TranscribedProblem {
         const int o = k % obstacles_, r = k / obstacles_;
         obstacles[o].values(robot_positions(r), barrier_values_.row(k),
                             barrier_gradients_.middleCols(k * T, T),
-                            barrier_hessians_.middleCols(hessians ? k * T : 0, hessians ? T : 0));
+                            barrier_hessians_.middleRows(hessians ? k * T : 0, hessians ? T : 0));
       }
     }
     if (barrier_rows_ > 0) {
@@ -1187,14 +1187,15 @@ class TranscribedProblem {
         // -y_{t-1} (distance), with no y_{-1} or y_{T-1}. Over whole runs of steps, through
         // pointers that do not overlap, the loop vectorises across steps.
         const double* __restrict y = y_in.data() + barrier_row(k, 0);
-        const double* __restrict hessians = barrier_hessians_.col(static_cast<Eigen::Index>(k) * T).data();
         double* __restrict curvature = curvature_.col(k / obstacles_).data();  // sample (t, r) at t robots + r
-        for (int e = 0; e < entries; ++e) curvature[e] += keep * y[0] * hessians[e];
+        const double* __restrict hessians[entries];
+        for (int e = 0; e < entries; ++e) hessians[e] = barrier_hessians_.col(e).data() + static_cast<Eigen::Index>(k) * T;
+        for (int e = 0; e < entries; ++e) curvature[e] += keep * y[0] * hessians[e][0];
         for (int t = 1; t + 1 < T; ++t) {
           const double weight = keep * y[t] - y[t - 1];
-          for (int e = 0; e < entries; ++e) curvature[t * stride + e] += weight * hessians[t * entries + e];
+          for (int e = 0; e < entries; ++e) curvature[t * stride + e] += weight * hessians[e][t];
         }
-        for (int e = 0; e < entries; ++e) curvature[(T - 1) * stride + e] -= y[T - 2] * hessians[(T - 1) * entries + e];
+        for (int e = 0; e < entries; ++e) curvature[(T - 1) * stride + e] -= y[T - 2] * hessians[e][T - 1];
       }
     }
     projection_changes_ = false;
@@ -1239,7 +1240,8 @@ class TranscribedProblem {
   typename Basis::Coefficients mode_scale_;  // sqrt(2 w_E Lambda_k)
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> barrier_values_;  // (barrier, step)
   Eigen::Matrix<double, P, Eigen::Dynamic> barrier_gradients_;
-  Eigen::Matrix<double, P * P, Eigen::Dynamic> barrier_hessians_;  // column-major P x P, at the last evaluate()
+  // Per sample (row k T + t) the entries of its P x P Hessian, column-major, at the last evaluate().
+  Eigen::Matrix<double, Eigen::Dynamic, P * P> barrier_hessians_;
   // dg/dp_t and dg/dp_{t+1} of each segment constraint.
   Eigen::Matrix<double, P, Eigen::Dynamic> segment_from_, segment_to_;
   // With bowed paths: d bow / du of a robot, each robot's bow per step (column r (T - 1) + t),
