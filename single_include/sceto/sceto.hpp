@@ -5682,48 +5682,10 @@ class TranscribedProblem {
         }
       }
       for (int k = 0; k < barriers_; ++k) {
-        const int o = k % obstacles_, r = k / obstacles_;
-        const double half_lipschitz = 0.5 * obstacles[o].lipschitz_constant();
-        for (int t = 0; t + 1 < T; ++t) {
-          if constexpr (bowed) {
-            bowed_segment_row(k, t, z, in);
-            continue;
-          }
-          // h is Lipschitz, so the segment's minimum is at least the lower endpoint value less
-          // L |step| / 2. Far from the obstacle (that bound above 1) the constraint is inactive
-          // by a wide margin, and the bound, with its own gradient, stands in for the exact
-          // minimum, which would cost a line search per segment.
-          const double length = segment_lengths_[r * (T - 1) + t];
-          const bool start_lower = barrier_values_(k, t) <= barrier_values_(k, t + 1);
-          const double bound = (start_lower ? barrier_values_(k, t) : barrier_values_(k, t + 1)) - half_lipschitz * length;
-          const Eigen::Index column = obstacle_column(k, t);
-          if (bound > 1.0) {
-            in[segment_row(k, t)] = -bound;
-            far_segment_gradient(k, t, half_lipschitz, start_lower);
-            continue;
-          }
-          const Position from = z.template segment<P>(position_index(t, r));
-          const Position step = z.template segment<P>(position_index(t + 1, r)) - from;
-          // g = -h(q*) at the minimiser q* = p_t + s* (p_{t+1} - p_t) (envelope theorem). A
-          // convex function is least at an end whose slope points outwards, where the samples'
-          // values and gradients serve.
-          if (barrier_gradients_.col(k * T + t).dot(step) >= 0.0) {
-            in[segment_row(k, t)] = -barrier_values_(k, t);
-            segment_from_.col(column) = -barrier_gradients_.col(k * T + t);
-            segment_to_.col(column).setZero();
-            continue;
-          }
-          if (barrier_gradients_.col(k * T + t + 1).dot(step) <= 0.0) {
-            in[segment_row(k, t)] = -barrier_values_(k, t + 1);
-            segment_from_.col(column).setZero();
-            segment_to_.col(column) = -barrier_gradients_.col(k * T + t + 1);
-            continue;
-          }
-          const double s = obstacles[o].segment_minimiser(from, step);
-          Position lowest_gradient;
-          in[segment_row(k, t)] = -obstacles[o].value(Position(from + s * step), lowest_gradient);
-          segment_from_.col(column) = -(1.0 - s) * lowest_gradient;
-          segment_to_.col(column) = -s * lowest_gradient;
+        if constexpr (bowed) {
+          for (int t = 0; t + 1 < T; ++t) bowed_segment_row(k, t, z, in);
+        } else {
+          straight_segment_rows(k, z, in);
         }
       }
     }
@@ -5788,6 +5750,63 @@ class TranscribedProblem {
         pair_now_.col(column) = -(1.0 - s) * g;
         pair_next_.col(column) = -s * g;
       }
+    }
+  }
+
+  // Obstacle k's segment rows for straight segments. h is Lipschitz, so a segment's minimum is
+  // at least the lower endpoint value less L |step| / 2. Far from the obstacle (that bound above
+  // 1) the constraint is inactive by a wide margin, and the bound, with its own gradient, stands
+  // in for the exact minimum, which would cost a line search per segment. Every row is first
+  // taken as far, in one pass without branches that vectorises; the rows near the obstacle are
+  // then replaced by their exact minimum.
+  void straight_segment_rows(int k, const Eigen::VectorXd& z, Eigen::VectorXd& in) {
+    const int T = horizon_, r = k / obstacles_;
+    const auto& obstacle = problem_.obstacles()[static_cast<std::size_t>(k % obstacles_)];
+    const double half_lipschitz = 0.5 * obstacle.lipschitz_constant();
+    const Eigen::Index step_column = static_cast<Eigen::Index>(r) * (T - 1);
+    const double* __restrict values = barrier_values_.row(k).data();
+    const double* __restrict lengths = segment_lengths_.data() + step_column;
+    const double* __restrict directions = segment_directions_.col(step_column).data();
+    const double* __restrict gradients = barrier_gradients_.col(static_cast<Eigen::Index>(k) * T).data();
+    double* __restrict from = segment_from_.col(obstacle_column(k, 0)).data();
+    double* __restrict to = segment_to_.col(obstacle_column(k, 0)).data();
+    double* __restrict rows = in.data() + segment_row(k, 0);
+    for (int t = 0; t + 1 < T; ++t) {
+      // The bound's gradient: the lower sample's, less L/2 times the step's direction.
+      const bool start_lower = values[t] <= values[t + 1];
+      rows[t] = -((start_lower ? values[t] : values[t + 1]) - half_lipschitz * lengths[t]);
+      const double start_weight = start_lower ? 1.0 : 0.0;
+      for (int c = 0; c < P; ++c) {
+        const double stretch = half_lipschitz * directions[t * P + c];
+        from[t * P + c] = -stretch - start_weight * gradients[t * P + c];
+        to[t * P + c] = stretch - (1.0 - start_weight) * gradients[(t + 1) * P + c];
+      }
+    }
+    for (int t = 0; t + 1 < T; ++t) {
+      if (-rows[t] > 1.0) continue;
+      const Eigen::Index column = obstacle_column(k, t);
+      const Position start = z.template segment<P>(position_index(t, r));
+      const Position step = z.template segment<P>(position_index(t + 1, r)) - start;
+      // g = -h(q*) at the minimiser q* = p_t + s* (p_{t+1} - p_t) (envelope theorem). A
+      // convex function is least at an end whose slope points outwards, where the samples'
+      // values and gradients serve.
+      if (barrier_gradients_.col(k * T + t).dot(step) >= 0.0) {
+        rows[t] = -barrier_values_(k, t);
+        segment_from_.col(column) = -barrier_gradients_.col(k * T + t);
+        segment_to_.col(column).setZero();
+        continue;
+      }
+      if (barrier_gradients_.col(k * T + t + 1).dot(step) <= 0.0) {
+        rows[t] = -barrier_values_(k, t + 1);
+        segment_from_.col(column).setZero();
+        segment_to_.col(column) = -barrier_gradients_.col(k * T + t + 1);
+        continue;
+      }
+      const double s = obstacle.segment_minimiser(start, step);
+      Position lowest_gradient;
+      rows[t] = -obstacle.value(Position(start + s * step), lowest_gradient);
+      segment_from_.col(column) = -(1.0 - s) * lowest_gradient;
+      segment_to_.col(column) = -s * lowest_gradient;
     }
   }
 
