@@ -3787,6 +3787,7 @@ class AugmentedLagrangian {
       v->resize(mi);
     }
     switching_rows_.resize(mi);
+    slack_products_.resize(mi / 4);
   }
 
   // Called with the solve's progress (see ProgressCallback); empty for none.
@@ -3932,10 +3933,23 @@ class AugmentedLagrangian {
       // log of the slack itself: recovered as gap - g_j it can round to zero on a violated row.
       barrier_slacks(in, slack_);
       const auto gap = in.array() + slack_.array();
-      return value + (mu * gap + 0.5 * rho * gap.square()).sum() - barrier_ * slack_.array().log().sum();
+      return value + (mu * gap + 0.5 * rho * gap.square()).sum() - barrier_ * slack_log_sum();
     }
     const auto shifted = (mu + rho * in.array()).cwiseMax(0.0);
     return value + ((shifted.square() - mu.square()) / (2.0 * rho)).sum();
+  }
+
+  // sum_j log s_j over slack_, as the logarithms of products of four slacks where no product
+  // leaves [1e-300, 1e300] (a logarithm is the dearest operation of a line-search trial's
+  // value, one per row), and slack by slack otherwise.
+  double slack_log_sum() {
+    const Eigen::Index quarter = slack_.size() / 4, rest = slack_.size() - 4 * quarter;
+    const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 4>> columns(slack_.data(), quarter, 4);
+    slack_products_.array() = columns.col(0).array() * columns.col(1).array() * columns.col(2).array() * columns.col(3).array();
+    if (quarter > 0 && !(slack_products_.minCoeff() >= 1e-300 && slack_products_.maxCoeff() <= 1e300)) {
+      return slack_.array().log().sum();
+    }
+    return slack_products_.array().log().sum() + slack_.tail(rest).array().log().sum();
   }
 
   // Evaluates at z: f, and into lagrangian_gradient_ the gradient of L_A; y_eq_, y_in_ hold
@@ -4440,6 +4454,7 @@ class AugmentedLagrangian {
   Eigen::VectorXd in_, in_trial_, mu_, rho_in_, y_in_, w_in_, previous_in_;
   Eigen::VectorXd linearised_, w_active_, y_model_, jacobian_change_, weighted_, activity_change_, model_activity_;
   Eigen::VectorXd barrier_weight_, slack_;  // psi_j's curvature, and the slacks of the last barrier_slacks()
+  Eigen::VectorXd slack_products_;          // slack_log_sum()'s products of four
   Eigen::VectorXd cg_residual_, cg_preconditioned_, cg_direction_, cg_product_, cg_factorised_product_;
   Eigen::Matrix<Eigen::Index, Eigen::Dynamic, 1> switching_rows_;
 };
