@@ -131,6 +131,7 @@ class TranscribedProblem {
     gram_next_.resize(P * P, (robots + pairs) * (T - 1));
     gram_across_.resize(P * P, (robots + pairs) * (T - 1));
     segment_lengths_.resize(segment_rows_ > 0 ? robots * (T - 1) : 0);
+    start_weights_.resize(segment_rows_ > 0 ? T - 1 : 0);
     segment_directions_.resize(P, segment_rows_ > 0 ? robots * (T - 1) : 0);
     separation_values_.resize(pairs, T);
     separation_gradients_.resize(P, pairs * T);
@@ -676,15 +677,18 @@ class TranscribedProblem {
     double* __restrict from = segment_from_.col(obstacle_column(k, 0)).data();
     double* __restrict to = segment_to_.col(obstacle_column(k, 0)).data();
     double* __restrict rows = in.data() + segment_row(k, 0);
+    double* __restrict start_weights = start_weights_.data();
     for (int t = 0; t + 1 < T; ++t) {
-      // The bound's gradient: the lower sample's, less L/2 times the step's direction.
       const bool start_lower = values[t] <= values[t + 1];
       rows[t] = -((start_lower ? values[t] : values[t + 1]) - half_lipschitz * lengths[t]);
-      const double start_weight = start_lower ? 1.0 : 0.0;
+      start_weights[t] = start_lower ? 1.0 : 0.0;
+    }
+    // The bound's gradient: the lower sample's, less L/2 times the step's direction.
+    for (int t = 0; t + 1 < T; ++t) {
       for (int c = 0; c < P; ++c) {
         const double stretch = half_lipschitz * directions[t * P + c];
-        from[t * P + c] = -stretch - start_weight * gradients[t * P + c];
-        to[t * P + c] = stretch - (1.0 - start_weight) * gradients[(t + 1) * P + c];
+        from[t * P + c] = -stretch - start_weights[t] * gradients[t * P + c];
+        to[t * P + c] = stretch - (1.0 - start_weights[t]) * gradients[(t + 1) * P + c];
       }
     }
     for (int t = 0; t + 1 < T; ++t) {
@@ -1274,6 +1278,7 @@ class TranscribedProblem {
   // r (T - 1) + t, then per pair and step, (robots + q) (T - 1) + t.
   Eigen::Matrix<double, P * P, Eigen::Dynamic> gram_now_, gram_next_, gram_across_;
   Eigen::VectorXd segment_lengths_;  // |p_{t+1} - p_t| per robot and step
+  Eigen::VectorXd start_weights_;    // 1 where a segment's start is its lower end (straight_segment_rows)
   Eigen::Matrix<double, P, Eigen::Dynamic> segment_directions_;  // (p_{t+1} - p_t) / |p_{t+1} - p_t|, or zero
   // h_ij per pair and sample, dh_ij/dp_i, and each separation row's gradient in p_i at t and t + 1.
   Eigen::MatrixXd separation_values_;
