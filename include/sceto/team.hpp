@@ -77,7 +77,9 @@ class Team {
 };
 
 // How many robots a model moves (1 for every single-robot model), the model of one of them,
-// and where robot r's state begins within the model's state.
+// and where robot r's state begins within the model's state. A model that names a RobotModel
+// is taken to move its robots independently, as Team does: the solver assembles its Newton
+// matrix with A and B block diagonal by robot.
 template <class Model, class = void>
 struct RobotsOf {
   static constexpr int count = 1;
