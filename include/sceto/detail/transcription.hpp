@@ -670,29 +670,33 @@ class TranscribedProblem {
     const auto& obstacle = problem_.obstacles()[static_cast<std::size_t>(k % obstacles_)];
     const double half_lipschitz = 0.5 * obstacle.lipschitz_constant();
     const Eigen::Index step_column = static_cast<Eigen::Index>(r) * (T - 1);
-    const double* __restrict values = barrier_values_.row(k).data();
-    const double* __restrict lengths = segment_lengths_.data() + step_column;
-    const double* __restrict directions = segment_directions_.col(step_column).data();
-    const double* __restrict gradients = barrier_gradients_.col(static_cast<Eigen::Index>(k) * T).data();
-    double* __restrict from = segment_from_.col(obstacle_column(k, 0)).data();
-    double* __restrict to = segment_to_.col(obstacle_column(k, 0)).data();
-    double* __restrict rows = in.data() + segment_row(k, 0);
-    double* __restrict start_weights = start_weights_.data();
-    for (int t = 0; t + 1 < T; ++t) {
-      const bool start_lower = values[t] <= values[t + 1];
-      rows[t] = -((start_lower ? values[t] : values[t + 1]) - half_lipschitz * lengths[t]);
-      start_weights[t] = start_lower ? 1.0 : 0.0;
-    }
-    // The bound's gradient: the lower sample's, less L/2 times the step's direction.
-    for (int t = 0; t + 1 < T; ++t) {
-      for (int c = 0; c < P; ++c) {
-        const double stretch = half_lipschitz * directions[t * P + c];
-        from[t * P + c] = -stretch - start_weights[t] * gradients[t * P + c];
-        to[t * P + c] = stretch - (1.0 - start_weights[t]) * gradients[(t + 1) * P + c];
+    {
+      // The far pass's restricted pointers end with it, before the near pass writes the same
+      // arrays through others.
+      const double* __restrict values = barrier_values_.row(k).data();
+      const double* __restrict lengths = segment_lengths_.data() + step_column;
+      const double* __restrict directions = segment_directions_.col(step_column).data();
+      const double* __restrict gradients = barrier_gradients_.col(static_cast<Eigen::Index>(k) * T).data();
+      double* __restrict from = segment_from_.col(obstacle_column(k, 0)).data();
+      double* __restrict to = segment_to_.col(obstacle_column(k, 0)).data();
+      double* __restrict rows = in.data() + segment_row(k, 0);
+      double* __restrict start_weights = start_weights_.data();
+      for (int t = 0; t + 1 < T; ++t) {
+        const bool start_lower = values[t] <= values[t + 1];
+        rows[t] = -((start_lower ? values[t] : values[t + 1]) - half_lipschitz * lengths[t]);
+        start_weights[t] = start_lower ? 1.0 : 0.0;
+      }
+      // The bound's gradient: the lower sample's, less L/2 times the step's direction.
+      for (int t = 0; t + 1 < T; ++t) {
+        for (int c = 0; c < P; ++c) {
+          const double stretch = half_lipschitz * directions[t * P + c];
+          from[t * P + c] = -stretch - start_weights[t] * gradients[t * P + c];
+          to[t * P + c] = stretch - (1.0 - start_weights[t]) * gradients[(t + 1) * P + c];
+        }
       }
     }
     for (int t = 0; t + 1 < T; ++t) {
-      if (-rows[t] > 1.0) continue;
+      if (-in[segment_row(k, t)] > 1.0) continue;
       const Eigen::Index column = obstacle_column(k, t);
       const Position start = z.template segment<P>(position_index(t, r));
       const Position step = z.template segment<P>(position_index(t + 1, r)) - start;
@@ -700,20 +704,20 @@ class TranscribedProblem {
       // convex function is least at an end whose slope points outwards, where the samples'
       // values and gradients serve.
       if (barrier_gradients_.col(k * T + t).dot(step) >= 0.0) {
-        rows[t] = -barrier_values_(k, t);
+        in[segment_row(k, t)] = -barrier_values_(k, t);
         segment_from_.col(column) = -barrier_gradients_.col(k * T + t);
         segment_to_.col(column).setZero();
         continue;
       }
       if (barrier_gradients_.col(k * T + t + 1).dot(step) <= 0.0) {
-        rows[t] = -barrier_values_(k, t + 1);
+        in[segment_row(k, t)] = -barrier_values_(k, t + 1);
         segment_from_.col(column).setZero();
         segment_to_.col(column) = -barrier_gradients_.col(k * T + t + 1);
         continue;
       }
       const double s = obstacle.segment_minimiser(start, step);
       Position lowest_gradient;
-      rows[t] = -obstacle.value(Position(start + s * step), lowest_gradient);
+      in[segment_row(k, t)] = -obstacle.value(Position(start + s * step), lowest_gradient);
       segment_from_.col(column) = -(1.0 - s) * lowest_gradient;
       segment_to_.col(column) = -s * lowest_gradient;
     }
