@@ -148,6 +148,21 @@ TEST_CASE("contradictory constraints end in a non-converged status") {
   CHECK(plain.report.restarts == 2);
 }
 
+TEST_CASE("slacks whose product leaves the floating-point range still give the barrier's value") {
+  // min (x - 2)^2 / 2  s.t.  x <= 0.5 and four rows x <= 1e80, far from active: their slacks are
+  // about 1e80, and the product of four of them, 1e320, overflows. The barrier's sum of logarithms
+  // must then be taken slack by slack, or L_A is infinite from the start (a numerical failure).
+  Eigen::MatrixXd G = Eigen::MatrixXd::Ones(5, 1);
+  Eigen::VectorXd h(5);
+  h << 1e80, 1e80, 1e80, 1e80, 0.5;
+  const auto problem = quadratic(Eigen::MatrixXd::Identity(1, 1), Eigen::VectorXd::Constant(1, -2.0),
+                                 Eigen::MatrixXd::Zero(0, 1), Eigen::VectorXd::Zero(0), G, h);
+  const auto result = sceto::solve(problem, Eigen::VectorXd::Zero(1));
+  CHECK(result.report.status == sceto::SolverStatus::converged);
+  CHECK(result.x[0] == Approx(0.5).margin(1e-6));
+  CHECK(result.inequality_multipliers[4] == Approx(1.5).margin(1e-5));
+}
+
 TEST_CASE("a solve pressed against a jump of its objective ends in a few steps") {
   // f = 1e-4 (x - 3)^2, plus 0.01 from x = 1 on: a jump the derivatives do not show. From x = 0
   // the gradient, about -4e-4, stays above the final tolerances while every step across x = 1
