@@ -5808,7 +5808,8 @@ class TranscribedProblem {
       }
     }
     for (int t = 0; t + 1 < T; ++t) {
-      if (-in[segment_row(k, t)] > 1.0) continue;
+      double& row = in[segment_row(k, t)];
+      if (-row > 1.0) continue;
       const Eigen::Index column = obstacle_column(k, t);
       const Position start = z.template segment<P>(position_index(t, r));
       const Position step = z.template segment<P>(position_index(t + 1, r)) - start;
@@ -5816,20 +5817,20 @@ class TranscribedProblem {
       // convex function is least at an end whose slope points outwards, where the samples'
       // values and gradients serve.
       if (barrier_gradients_.col(k * T + t).dot(step) >= 0.0) {
-        in[segment_row(k, t)] = -barrier_values_(k, t);
+        row = -barrier_values_(k, t);
         segment_from_.col(column) = -barrier_gradients_.col(k * T + t);
         segment_to_.col(column).setZero();
         continue;
       }
       if (barrier_gradients_.col(k * T + t + 1).dot(step) <= 0.0) {
-        in[segment_row(k, t)] = -barrier_values_(k, t + 1);
+        row = -barrier_values_(k, t + 1);
         segment_from_.col(column).setZero();
         segment_to_.col(column) = -barrier_gradients_.col(k * T + t + 1);
         continue;
       }
       const double s = obstacle.segment_minimiser(start, step);
       Position lowest_gradient;
-      in[segment_row(k, t)] = -obstacle.value(Position(start + s * step), lowest_gradient);
+      row = -obstacle.value(Position(start + s * step), lowest_gradient);
       segment_from_.col(column) = -(1.0 - s) * lowest_gradient;
       segment_to_.col(column) = -s * lowest_gradient;
     }
