@@ -185,7 +185,13 @@ inline RobotSpec read_robot(const JsonValue& value) {
     if (robot.dynamics != DynamicsKind::double_integrator) value.at(key).fail("applies to the double integrator only");
     (std::string(key) == "start_velocity" ? robot.start_velocity : robot.goal_velocity) = read_vec2(value.at(key));
   }
-  if (value.has("control_bound")) robot.control_bound = read_positive(value.at("control_bound"));
+  if (value.has("control_bound")) {
+    robot.control_bound = read_positive(value.at("control_bound"));
+    if (robot.control_bound > sceto::max_finite_control_bound) {
+      value.at("control_bound").fail("must be at most " + format(sceto::max_finite_control_bound) + ", got " +
+                                     format(robot.control_bound));
+    }
+  }
   return robot;
 }
 

@@ -94,6 +94,28 @@ TEST_CASE("bad problems are rejected with a message naming the problem") {
     problem.set_start({-0.5, 0.0});
     CHECK_THROWS_WITH(problem.validate(), Contains("start position (-0.5, 0)") && Contains("outside the workspace"));
   }
+  SECTION("an obstacle so far away that its barrier would overflow the solver") {
+    LabProblem problem = cluttered_lab();
+    problem.add_obstacle(sceto::SuperellipseBarrier<2>({1e155, 0.0}, {0.1, 0.1}, Eigen::Matrix2d::Identity(), 2.0,
+                                                       0.0, "far"));
+    CHECK_THROWS_WITH(problem.validate(), Contains("obstacle 'far' lies too far from the workspace") &&
+                                              Contains("h = 1e+156") && Contains("beyond 1e+100"));
+    // Ignored obstacles are not checked; a far obstacle within the range is no error.
+    problem.set_safety(sceto::SafetyConstraint::none);
+    CHECK_NOTHROW(problem.validate());
+    LabProblem near = cluttered_lab();
+    near.add_obstacle(sceto::SuperellipseBarrier<2>({1e90, 0.0}, {0.1, 0.1}, Eigen::Matrix2d::Identity(), 2.0, 0.0));
+    CHECK_NOTHROW(near.validate());
+  }
+  SECTION("enum values that no enumerator has") {
+    LabProblem problem = cluttered_lab();
+    CHECK_THROWS_WITH(problem.set_safety(static_cast<sceto::SafetyConstraint>(7)),
+                      Contains("safety must be SafetyConstraint::dcbf, distance or none, got the value 7"));
+    CHECK(problem.safety() == sceto::SafetyConstraint::dcbf);
+    CHECK_THROWS_WITH(problem.set_workspace_bound(static_cast<sceto::WorkspaceBound>(9)),
+                      Contains("workspace bound must be WorkspaceBound::penalty, constraint or none, got the value 9"));
+    CHECK(problem.workspace_bound() == sceto::WorkspaceBound::penalty);
+  }
   SECTION("gamma outside (0, 1]") {
     LabProblem problem = cluttered_lab();
     CHECK_THROWS_WITH(problem.set_safety(sceto::SafetyConstraint::dcbf, 0.0), Contains("gamma"));
@@ -112,7 +134,9 @@ TEST_CASE("bad problems are rejected with a message naming the problem") {
     LabProblem problem = cluttered_lab();
     CHECK_THROWS_WITH(problem.set_control_bounds({1.0, -1.0}, {2.0, -2.0}), Contains("entry 1"));
     CHECK_THROWS_WITH(problem.set_control_bound(-1.0), Contains("control bound"));
-    CHECK_THROWS_WITH(problem.set_control_bound(1e160), Contains("control bound -1e+160 of entry 0 is finite but beyond 1e+100"));
+    CHECK_THROWS_WITH(problem.set_control_bound(1e160), Contains("control bound 1e+160 is beyond 1e+100"));
+    CHECK_THROWS_WITH(problem.set_control_bounds({-1e160, -1.0}, {1.0, 1.0}),
+                      Contains("control bound -1e+160 of entry 0 is finite but beyond 1e+100"));
     const double infinity = std::numeric_limits<double>::infinity();
     CHECK_NOTHROW(problem.set_control_bounds({-infinity, -1e100}, {infinity, 1e100}));
     LabProblem::Weights weights;

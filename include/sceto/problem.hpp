@@ -21,6 +21,15 @@
 
 namespace sceto {
 
+// The largest finite control bound: the solver's penalty squares a bound's distance to the
+// control and multiplies it by the penalty, which overflows far beyond this.
+inline constexpr double max_finite_control_bound = 1e100;
+
+// The largest value an obstacle's barrier may take in the workspace: its constraint rows are
+// squared in the solver's penalty terms too. An obstacle this many of its sizes away from the
+// workspace is none that a plan could meet.
+inline constexpr double max_obstacle_barrier_value = 1e100;
+
 // How obstacles constrain a plan.
 enum class SafetyConstraint {
   dcbf,      // h(x_{t+1}) >= (1 - gamma) h(x_t): SC-ETO
@@ -114,10 +123,8 @@ class Problem {
     return *this;
   }
 
-  // lower <= u_t <= upper entry-wise; infinite bounds leave an entry unbounded. A finite bound
-  // is at most max_finite_control_bound in magnitude: the solver's penalty squares its distance
-  // to the control times the penalty, which overflows far beyond that.
-  static constexpr double max_finite_control_bound = 1e100;
+  // lower <= u_t <= upper entry-wise; infinite bounds leave an entry unbounded, and a finite
+  // one is at most max_finite_control_bound in magnitude.
   Problem& set_control_bounds(const Control& lower, const Control& upper) {
     for (int i = 0; i < control_dim; ++i) {
       if (std::isnan(lower[i]) || std::isnan(upper[i]) || !(lower[i] <= upper[i]) ||
@@ -143,6 +150,10 @@ class Problem {
   // |u_i| <= bound for every entry.
   Problem& set_control_bound(double bound) {
     detail::require_positive(bound, "Problem", "control bound");
+    if (std::isfinite(bound) && bound > max_finite_control_bound) {
+      detail::throw_invalid("Problem", "control bound " + detail::format_number(bound) + " is beyond " +
+                                           detail::format_number(max_finite_control_bound));
+    }
     return set_control_bounds(Control::Constant(-bound), Control::Constant(bound));
   }
 
@@ -162,6 +173,11 @@ class Problem {
   // Also sets the default for segment safety: on for DCBF mode, off otherwise (the paper's
   // ETO baseline constrains samples only). Call set_segment_safety afterwards to override.
   Problem& set_safety(SafetyConstraint safety, double gamma = 0.2) {
+    // An enum set from an integer may hold a value no enumerator has.
+    if (safety != SafetyConstraint::dcbf && safety != SafetyConstraint::distance && safety != SafetyConstraint::none) {
+      detail::throw_invalid("Problem", "safety must be SafetyConstraint::dcbf, distance or none, got the value " +
+                                           std::to_string(static_cast<int>(safety)));
+    }
     dcbf_ = Dcbf(gamma);
     safety_ = safety;
     segment_safety_ = safety == SafetyConstraint::dcbf;
@@ -179,6 +195,11 @@ class Problem {
   }
 
   Problem& set_workspace_bound(WorkspaceBound bound) {
+    if (bound != WorkspaceBound::penalty && bound != WorkspaceBound::constraint && bound != WorkspaceBound::none) {
+      detail::throw_invalid("Problem",
+                            "workspace bound must be WorkspaceBound::penalty, constraint or none, got the value " +
+                                std::to_string(static_cast<int>(bound)));
+    }
     workspace_bound_ = bound;
     return *this;
   }
@@ -236,12 +257,14 @@ class Problem {
   // The label of robot r in messages: empty for a single robot.
   static std::string robot_label(int robot) { return robots > 1 ? " of robot " + std::to_string(robot) : ""; }
 
-  // Checks that the parts fit together: a start is set, and start and goal lie in the
-  // workspace and outside every obstacle (naming the obstacle and its h).
+  // Checks that the parts fit together: a start is set, start and goal lie in the workspace
+  // and outside every obstacle (naming the obstacle and its h), and no obstacle's barrier
+  // exceeds max_obstacle_barrier_value in the workspace.
   void validate() const {
     if (!start_) detail::throw_invalid("Problem", "no start state is set");
     check_endpoint(*start_, "start");
     if (goal_) check_endpoint(*goal_, "goal");
+    if (safety_ != SafetyConstraint::none) check_obstacle_range();
   }
 
   // The robot pairs (i, j), i < j.
@@ -352,9 +375,7 @@ class Problem {
       const Position p = position(x, r);
       const auto what = [&]() { return std::string(which) + robot_label(r); };
       if (!workspace_.contains(p)) {
-        detail::throw_invalid("Problem", what() + " position (" + detail::format_number(p[0]) +
-                                             (position_dim > 1 ? ", " + detail::format_number(p[1]) : std::string()) +
-                                             (position_dim > 2 ? ", ..." : "") + ") lies outside the workspace");
+        detail::throw_invalid("Problem", what() + " position " + format_point(p) + " lies outside the workspace");
       }
       if (safety_ == SafetyConstraint::none) continue;
       for (const auto& obstacle : obstacles_) {
@@ -377,6 +398,31 @@ class Problem {
         }
       }
     }
+  }
+
+  // h is convex, so its largest value over the workspace box is at a corner.
+  void check_obstacle_range() const {
+    for (const auto& obstacle : obstacles_) {
+      for (int corner = 0; corner < (1 << position_dim); ++corner) {
+        Position p;
+        for (int i = 0; i < position_dim; ++i) {
+          p[i] = (corner >> i) & 1 ? workspace_.upper()[i] : workspace_.lower()[i];
+        }
+        const double h = obstacle.value(p);
+        if (!(h <= max_obstacle_barrier_value)) {
+          detail::throw_invalid("Problem", "obstacle '" + obstacle.name() + "' lies too far from the workspace: h = " +
+                                               detail::format_number(h) + " at its corner " + format_point(p) +
+                                               ", beyond " + detail::format_number(max_obstacle_barrier_value) +
+                                               "; move it nearer or leave it out");
+        }
+      }
+    }
+  }
+
+  static std::string format_point(const Position& p) {
+    std::string text = "(";
+    for (int i = 0; i < position_dim; ++i) text += (i > 0 ? ", " : "") + detail::format_number(p[i]);
+    return text + ")";
   }
 
   Model model_;
