@@ -225,6 +225,20 @@ TEST_CASE("a position so far out that h overflows certifies nothing") {
   CHECK_THAT(certificate.failures[2], Contains("h along a segment is not finite"));
 }
 
+TEST_CASE("an obstacle whose centre's coordinates square beyond the doubles' range still bounds its segments") {
+  // A round obstacle of radius 1e150 centred at 1e155: |c|^2 overflows, h in the workspace
+  // (about 1e5) does not. The rounding allowance is sized by |c|, which must stay finite.
+  OpenProblem problem = one_disk(21);
+  problem.add_obstacle(sceto::SuperellipseBarrier<2>({1e155, 0.0}, {1e150, 1e150}, Eigen::Matrix2d::Identity(), 2.0,
+                                                     0.0, "far"));
+  problem.set_start({0.5, 1.0}).set_goal({3.5, 1.0});
+  const sceto::Certificate certificate = sceto::certify(problem, through(line({0.5, 1.0}, {3.5, 1.0}, 21)));
+  CHECK(certificate.certified);
+  CHECK(certificate.failures.empty());
+  CHECK(certificate.segment_minima.row(1).minCoeff() == Approx(1e5 - 1.0).epsilon(1e-6));
+  CHECK(certificate.min_segment.name == "post");
+}
+
 TEST_CASE("DCBF margins count in DCBF mode only") {
   // Approaching the post fast: h falls from 2.75 to 0.25 in one step, below (1 - 0.2) * 2.75.
   Eigen::Matrix2Xd x(2, 3);
@@ -331,6 +345,20 @@ TEST_CASE("robots that swap through each other between samples are caught on the
   CHECK(certificate.min_separation.step == 9);
   REQUIRE_FALSE(certificate.failures.empty());
   CHECK_THAT(certificate.failures.back(), Contains("robots 0 and 1") || Contains("separation"));
+}
+
+TEST_CASE("a team's separation is checked whatever the safety mode, as the obstacles are") {
+  const Pair::State start(0.5, 2.0, 3.5, 2.0), goal(3.5, 2.0, 0.5, 2.0);
+  const auto plan = team_through(line({0.5, 2.0}, {3.5, 2.0}, 20), line({3.5, 2.0}, {0.5, 2.0}, 20));
+  for (const auto safety : {sceto::SafetyConstraint::distance, sceto::SafetyConstraint::none}) {
+    PairProblem problem = swap(20, start, goal, 0.1);
+    problem.set_safety(safety);
+    const auto certificate = sceto::certify(problem, plan);
+    CHECK_FALSE(certificate.certified);
+    CHECK(certificate.min_separation.value == Approx(0.0).margin(1e-9));
+    REQUIRE(certificate.failures.size() == 1);
+    CHECK_THAT(certificate.failures[0], Contains("closer than the separation 0.1") && Contains("robots 0 and 1"));
+  }
 }
 
 TEST_CASE("each robot of a team is checked against every obstacle") {

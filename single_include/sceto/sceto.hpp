@@ -3077,8 +3077,8 @@ struct CertificateEntry {
 //     (convex along segments, so the same search is exact to its tolerance; the difference of
 //     two parabolas is bounded like one), searched in units of h_ij.
 // certified is true only when every check holds within its tolerance. Samples must clear the
-// obstacles whatever the safety mode, and so must the segments; the DCBF margins count only
-// for problems in DCBF mode.
+// obstacles and keep a team's separation whatever the safety mode, and so must the segments;
+// the DCBF margins count only for problems in DCBF mode.
 struct Certificate {
   bool certified = false;
   CertificateTolerances tolerances;
@@ -3136,16 +3136,18 @@ inline double at_least(double floor, double value) { return std::isnan(value) ? 
 // How closely h(from + s (to - from)) is computed, for the segment search's bound: the point
 // carries a few roundings of the coordinates' size, and h a few of (its position relative
 // to the centre) times its Lipschitz constant, in each of V dimensions, and of its value.
+// The sizes are stable norms: a plain one overflows for coordinates beyond about 1e154, and
+// an infinite allowance leaves no bound at all.
 template <int V>
 ValueAccuracy obstacle_accuracy(const ObstacleBarrier<V>& obstacle, const Eigen::Matrix<double, V, 1>& from,
                                 const Eigen::Matrix<double, V, 1>& to) {
   constexpr double eps = std::numeric_limits<double>::epsilon();
   const double lipschitz = obstacle.lipschitz_constant();
-  const double size = from.norm() + to.norm() + obstacle.center().norm();
+  const double size = from.stableNorm() + to.stableNorm() + obstacle.center().stableNorm();
   ValueAccuracy accuracy;
   accuracy.absolute = 4.0 * (V + 1) * (V + 1) * eps * (lipschitz * size + 1.0);
   accuracy.relative = 4.0 * (V + 2) * eps;
-  accuracy.lipschitz = lipschitz * (to - from).norm() * (1.0 + 4.0 * V * eps);
+  accuracy.lipschitz = lipschitz * (to - from).stableNorm() * (1.0 + 4.0 * V * eps);
   return accuracy;
 }
 
@@ -3158,9 +3160,10 @@ ValueAccuracy separation_accuracy(const Position& from, const Position& to, doub
   constexpr int V = Position::RowsAtCompileTime;
   constexpr double eps = std::numeric_limits<double>::epsilon();
   ValueAccuracy accuracy;
-  accuracy.absolute = 4.0 * (V + 1) * (V + 1) * eps * (from.norm() + to.norm() + positions) / d + 8.0 * (V + 2) * eps;
+  accuracy.absolute =
+      4.0 * (V + 1) * (V + 1) * eps * (from.stableNorm() + to.stableNorm() + positions) / d + 8.0 * (V + 2) * eps;
   accuracy.relative = 8.0 * (V + 2) * eps;
-  accuracy.lipschitz = (to - from).norm() / d * (1.0 + 4.0 * V * eps);
+  accuracy.lipschitz = (to - from).stableNorm() / d * (1.0 + 4.0 * V * eps);
   return accuracy;
 }
 
@@ -3182,7 +3185,7 @@ double bowed_segment_minimum(const G& g, double lipschitz, const Point& from, co
                                            segment_search_tolerance)
         .value;
   };
-  const double bow_size = bow.norm();
+  const double bow_size = bow.stableNorm();
   if (!(bow_size > 0.0)) return chord_minimum(from, to);
   const auto path = [&](double tau) {
     if (tau == 0.0) return from;
@@ -3192,7 +3195,7 @@ double bowed_segment_minimum(const G& g, double lipschitz, const Point& from, co
   // The piece ends are rounded at the size of from, to and bow, which the chord's accuracy,
   // sized from the ends themselves, does not see where the obstacle lies near the origin.
   const double end_rounding = lipschitz * 8.0 * std::numeric_limits<double>::epsilon() *
-                              (from.norm() + to.norm() + bow_size);
+                              (from.stableNorm() + to.stableNorm() + bow_size);
   constexpr int stack_size = 64, piece_budget = 4096;
   std::array<std::pair<double, double>, stack_size> stack;
   int depth = 0, pieces = 0;
@@ -3310,8 +3313,7 @@ Certificate certify(const Problem<Model, Basis>& problem, const Plan<Model>& pla
   }
 
   const auto pairs = ProblemType::robot_pairs();
-  const bool separated = problem.separation().has_value() && problem.safety() != SafetyConstraint::none;
-  if (separated) {
+  if (problem.separation()) {
     const double d = problem.separation()->minimum_distance();
     const int pair_count = static_cast<int>(pairs.size());
     certificate.separation_values.resize(pair_count, horizon);
@@ -3326,7 +3328,8 @@ Certificate certify(const Problem<Model, Basis>& problem, const Plan<Model>& pla
         return Position(ProblemType::position(plan.states.col(t), a) - ProblemType::position(plan.states.col(t), b));
       };
       const auto positions = [&](int t) {
-        return ProblemType::position(plan.states.col(t), a).norm() + ProblemType::position(plan.states.col(t), b).norm();
+        return ProblemType::position(plan.states.col(t), a).stableNorm() +
+               ProblemType::position(plan.states.col(t), b).stableNorm();
       };
       for (int t = 0; t < horizon; ++t) {
         const double distance = offset(t).norm();
@@ -3395,7 +3398,7 @@ Certificate certify(const Problem<Model, Basis>& problem, const Plan<Model>& pla
     report_minimum(certificate.min_segment, -tolerances.barrier, "h along a segment",
                    "the segment after a sample crosses obstacle ");
   }
-  if (separated) {
+  if (problem.separation()) {
     const double d = problem.separation()->minimum_distance();
     report_minimum(certificate.min_separation, d * (1.0 - tolerances.barrier), "the distance",
                    "two robots come closer than the separation " + detail::format_number(d) + ": ");
