@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <type_traits>
 #include <vector>
 
 #include <catch2/catch.hpp>
@@ -434,6 +435,14 @@ TEST_CASE("bad solver input is a clear std::invalid_argument") {
   }
 }
 
+TEST_CASE("a solver is built from a problem that outlives it, never from a temporary") {
+  using LabSolver = sceto::Solver<Model, Basis>;
+  STATIC_REQUIRE(std::is_constructible_v<LabSolver, LabProblem&>);
+  STATIC_REQUIRE(std::is_constructible_v<LabSolver, const LabProblem&, const sceto::SolverSettings&>);
+  STATIC_REQUIRE_FALSE(std::is_constructible_v<LabSolver, LabProblem&&>);
+  STATIC_REQUIRE_FALSE(std::is_constructible_v<LabSolver, LabProblem, const sceto::SolverSettings&>);
+}
+
 TEST_CASE("a solver takes up the problem's new values at each solve and refuses a new layout") {
   LabProblem problem = cluttered_lab({0.1, 0.0}, {2.0, 3.2}, sceto::SafetyConstraint::dcbf, 40, 0.5);
   sceto::Solver<Model, Basis> solver(problem);
@@ -474,6 +483,12 @@ TEST_CASE("a solver takes up the problem's new values at each solve and refuses 
     SECTION("the workspace a constraint") {
       problem.set_workspace_bound(sceto::WorkspaceBound::constraint);
       refused("workspace became constrained");
+    }
+    SECTION("another horizon, shorter or longer, by assigning a new problem") {
+      for (const int horizon : {20, 60}) {
+        problem = cluttered_lab({0.1, 0.0}, {2.0, 3.2}, sceto::SafetyConstraint::dcbf, horizon, 0.5);
+        refused(horizon == 20 ? "horizon changed from 40 to 20" : "horizon changed from 40 to 60");
+      }
     }
   }
 }

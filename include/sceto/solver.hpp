@@ -45,6 +45,9 @@ class Solver {
     line_.controls.resize(Model::control_dim, problem.horizon() - 1);
   }
 
+  // A solver refers to its problem, which must outlive it: a temporary would not.
+  explicit Solver(const ProblemType&& problem, const SolverSettings& settings = {}) = delete;
+
   // The core refers to this solver's transcription, and the progress wrapper to the solver.
   Solver(const Solver&) = delete;
   Solver& operator=(const Solver&) = delete;

@@ -5317,7 +5317,7 @@ class TranscribedProblem {
 
   // Before each solve, as a Solver refers to its problem, which may have changed since this
   // transcription was built: checks the problem (Problem::validate) and that what fixes the
-  // rows is as it was (goal or free end, the obstacle count, which of obstacles, segments,
+  // rows is as it was (the horizon, goal or free end, the obstacle count, which of obstacles, segments,
   // separation and workspace are constraints, which control bounds are finite), throwing
   // std::invalid_argument otherwise, and takes up the values copied here (the control bounds'
   // values and the ergodic weight); the rest is read where it is used.
@@ -5545,13 +5545,14 @@ class TranscribedProblem {
 
   // What of the problem fixes the rows and the sizes.
   struct Layout {
+    int horizon = 0;
     bool goal = false;
     std::size_t obstacles = 0;
     bool barriers = false, segments = false, separation = false, workspace = false;
     std::array<bool, 2 * m> finite_bounds{};  // upper, lower of each control
 
     bool operator==(const Layout& other) const {
-      return goal == other.goal && obstacles == other.obstacles && barriers == other.barriers &&
+      return horizon == other.horizon && goal == other.goal && obstacles == other.obstacles && barriers == other.barriers &&
              segments == other.segments && separation == other.separation && workspace == other.workspace &&
              finite_bounds == other.finite_bounds;
     }
@@ -5559,6 +5560,9 @@ class TranscribedProblem {
     // What differs from now, for the message.
     std::string change_to(const Layout& now) const {
       const auto which = [](bool constrained) { return std::string(constrained ? "constrained" : "not constrained"); };
+      if (horizon != now.horizon) {
+        return "the problem's horizon changed from " + std::to_string(horizon) + " to " + std::to_string(now.horizon);
+      }
       if (goal != now.goal) return std::string("the problem's end changed to ") + (now.goal ? "a goal" : "free");
       if (obstacles != now.obstacles) {
         return "the problem's obstacles changed from " + std::to_string(obstacles) + " to " + std::to_string(now.obstacles);
@@ -5573,6 +5577,7 @@ class TranscribedProblem {
 
   Layout layout() const {
     Layout now;
+    now.horizon = problem_.horizon();
     now.goal = problem_.goal().has_value();
     now.obstacles = problem_.obstacles().size();
     now.barriers = problem_.safety() != SafetyConstraint::none;
@@ -6503,6 +6508,9 @@ class Solver {
     line_.states.resize(Model::state_dim, problem.horizon());
     line_.controls.resize(Model::control_dim, problem.horizon() - 1);
   }
+
+  // A solver refers to its problem, which must outlive it: a temporary would not.
+  explicit Solver(const ProblemType&& problem, const SolverSettings& settings = {}) = delete;
 
   // The core refers to this solver's transcription, and the progress wrapper to the solver.
   Solver(const Solver&) = delete;
