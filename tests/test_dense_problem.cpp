@@ -274,3 +274,37 @@ TEST_CASE("bad dense problems are rejected") {
   CHECK_THROWS_WITH(sceto::solve(problem, Eigen::VectorXd::Zero(3)), Contains("3 entries for 2 variables"));
   CHECK_THROWS_WITH(sceto::solve(problem, Eigen::VectorXd::Zero(2)), Contains("callbacks"));
 }
+
+TEST_CASE("a callback that returns outputs of the wrong size is named with the sizes") {
+  // The toy problem with one inequality row declared more than its callback fills, and then
+  // with each output of the objective and the constraints cut or grown by one.
+  sceto::DenseProblem problem = toy_problem();
+  problem.inequalities = 2;
+  CHECK_THROWS_WITH(sceto::solve(problem, Eigen::VectorXd::Zero(2)),
+                    Contains("the inequality callback gave its values the size 1, expected 2"));
+  problem = toy_problem();
+  const auto objective = problem.objective;
+  problem.objective = [objective](const Eigen::VectorXd& x, Eigen::VectorXd* gradient, Eigen::MatrixXd* hessian) {
+    const double f = objective(x, gradient, hessian);
+    if (gradient) gradient->conservativeResize(3);
+    return f;
+  };
+  CHECK_THROWS_WITH(sceto::solve(problem, Eigen::VectorXd::Zero(2)),
+                    Contains("the objective callback gave its gradient the size 3, expected 2"));
+  problem = toy_problem();
+  problem.objective = [objective](const Eigen::VectorXd& x, Eigen::VectorXd* gradient, Eigen::MatrixXd* hessian) {
+    const double f = objective(x, gradient, hessian);
+    if (hessian) hessian->conservativeResize(2, 1);
+    return f;
+  };
+  CHECK_THROWS_WITH(sceto::solve(problem, Eigen::VectorXd::Zero(2)),
+                    Contains("the objective callback gave its Hessian the size 2 x 1, expected 2 x 2"));
+  problem = toy_problem();
+  const auto equality = problem.equality;
+  problem.equality = [equality](const Eigen::VectorXd& x, Eigen::VectorXd& values, Eigen::MatrixXd* jacobian) {
+    equality(x, values, jacobian);
+    if (jacobian) jacobian->conservativeResize(1, 3);
+  };
+  CHECK_THROWS_WITH(sceto::solve(problem, Eigen::VectorXd::Zero(2)),
+                    Contains("the equality callback gave its Jacobian the size 1 x 3, expected 1 x 2"));
+}

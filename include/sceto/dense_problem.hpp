@@ -47,10 +47,23 @@ class DenseNlp {
   Eigen::Index equalities() const { return problem_.equalities; }
   Eigen::Index inequalities() const { return problem_.inequalities; }
 
+  // Throws std::invalid_argument when a callback returns an output of another size than the
+  // problem's counts give, which the solver's products would otherwise run past.
   double evaluate(const Eigen::VectorXd& z, Eigen::VectorXd& gradient, Eigen::VectorXd& eq, Eigen::VectorXd& in) {
+    const Eigen::Index n = problem_.variables;
     const double f = problem_.objective(z, &gradient, &hessian_);
-    if (problem_.equalities) problem_.equality(z, eq, &eq_jacobian_);
-    if (problem_.inequalities) problem_.inequality(z, in, &in_jacobian_);
+    check_size("objective", "gradient", gradient.size(), n);
+    check_size("objective", "Hessian", hessian_, n, n);
+    if (problem_.equalities) {
+      problem_.equality(z, eq, &eq_jacobian_);
+      check_size("equality", "values", eq.size(), problem_.equalities);
+      check_size("equality", "Jacobian", eq_jacobian_, problem_.equalities, n);
+    }
+    if (problem_.inequalities) {
+      problem_.inequality(z, in, &in_jacobian_);
+      check_size("inequality", "values", in.size(), problem_.inequalities);
+      check_size("inequality", "Jacobian", in_jacobian_, problem_.inequalities, n);
+    }
     return f;
   }
 
@@ -94,6 +107,19 @@ class DenseNlp {
   bool has_nonlinear_inequalities() const { return problem_.inequalities > 0; }
 
  private:
+  static void check_size(const char* callback, const char* output, Eigen::Index size, Eigen::Index expected) {
+    if (size == expected) return;
+    throw_invalid("solve", std::string("the ") + callback + " callback gave its " + output + " the size " +
+                               std::to_string(size) + ", expected " + std::to_string(expected));
+  }
+  static void check_size(const char* callback, const char* output, const Eigen::MatrixXd& matrix, Eigen::Index rows,
+                         Eigen::Index cols) {
+    if (matrix.rows() == rows && matrix.cols() == cols) return;
+    throw_invalid("solve", std::string("the ") + callback + " callback gave its " + output + " the size " +
+                               std::to_string(matrix.rows()) + " x " + std::to_string(matrix.cols()) + ", expected " +
+                               std::to_string(rows) + " x " + std::to_string(cols));
+  }
+
   const DenseProblem& problem_;
   Eigen::MatrixXd hessian_, matrix_, eq_jacobian_, in_jacobian_;
   Eigen::LLT<Eigen::MatrixXd> factor_;
