@@ -218,10 +218,19 @@ TEST_CASE("bad measures are rejected with a message naming the problem") {
     CHECK(mixture.components().empty());
     mixture.add_axis_aligned(1.0, Eigen::Vector2d(0.5, 0.5), Eigen::Vector2d(1e-6, 1e-6));
     CHECK_THROWS_WITH(Measure::gaussian_mixture(mixture, workspace), Contains("too narrow"));
-    sceto::GaussianMixture<2> heavy;
-    heavy.add_axis_aligned(1e308, Eigen::Vector2d(0.5, 0.5), Eigen::Vector2d(0.1, 0.1));
-    heavy.add_axis_aligned(1e308, Eigen::Vector2d(0.6, 0.5), Eigen::Vector2d(0.1, 0.1));
-    CHECK_THROWS_WITH(Measure::gaussian_mixture(heavy, workspace), Contains("weights' sum overflows"));
+    // Only the weights' ratios matter, at any scale a double holds: their sum neither
+    // overflows nor underflows.
+    const auto two_bumps = [&](double first, double second) {
+      sceto::GaussianMixture<2> bumps;
+      bumps.add_axis_aligned(first, Eigen::Vector2d(0.5, 0.5), Eigen::Vector2d(0.1, 0.1));
+      bumps.add_axis_aligned(second, Eigen::Vector2d(0.6, 0.5), Eigen::Vector2d(0.1, 0.1));
+      return Measure::gaussian_mixture(bumps, workspace).coefficients();
+    };
+    const Measure::Coefficients even = two_bumps(1.0, 1.0), lopsided = two_bumps(2.0, 1.0);
+    CHECK((two_bumps(1e308, 1e308) - even).cwiseAbs().maxCoeff() < 1e-12);
+    CHECK((two_bumps(1e-315, 1e-315) - even).cwiseAbs().maxCoeff() < 1e-12);
+    CHECK((two_bumps(2e300, 1e300) - lopsided).cwiseAbs().maxCoeff() < 1e-12);
+    CHECK((lopsided - even).cwiseAbs().maxCoeff() > 1e-3);
     sceto::GaussianMixture<2> outside;
     outside.add_axis_aligned(1.0, Eigen::Vector2d(5.0, 5.0), Eigen::Vector2d(0.1, 0.1));
     CHECK_THROWS_WITH(Measure::gaussian_mixture(outside, workspace), Contains("no mass inside the workspace"));

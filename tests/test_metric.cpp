@@ -1,6 +1,7 @@
 #include "eigen_malloc_guard.hpp"
 
 #include <cmath>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -317,5 +318,8 @@ TEST_CASE("mismatched sizes, an unevaluated cache and non-finite positions are e
 #ifndef __FAST_MATH__
   x(1, 7) = std::nan("");
   CHECK_THROWS_WITH(metric.evaluate(x, cache), Contains("positions(1, 7)") && Contains("finite"));
+  CHECK_THROWS_WITH(metric.value(x), Contains("ErgodicMetric::coefficients") && Contains("positions(1, 7)"));
+  x(1, 7) = std::numeric_limits<double>::infinity();
+  CHECK_THROWS_WITH(metric.coefficients(x), Contains("positions(1, 7) must be finite, got inf"));
 #endif
 }

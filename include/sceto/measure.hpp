@@ -139,14 +139,17 @@ class TargetMeasure {
     constexpr int nodes_per_panel = 16;
     const double max_points = std::ldexp(1.0, 24);
     double narrowest = std::numeric_limits<double>::infinity();
+    // Only the weights' ratios matter: taken relative to the largest, their sum neither
+    // overflows nor underflows, whatever their scale.
+    double largest_weight = 0.0;
+    for (const auto& component : mixture.components()) largest_weight = std::max(largest_weight, component.weight);
     double total_weight = 0.0;
     for (const auto& component : mixture.components()) {
       const Eigen::Matrix<double, dim, dim> scaling = workspace.inverse_extent().asDiagonal();
       const Eigen::Matrix<double, dim, dim> scaled = scaling * component.covariance * scaling;
       narrowest = std::min(narrowest, std::sqrt(std::max(detail::smallest_eigenvalue<dim>(scaled), 0.0)));
-      total_weight += component.weight;
+      total_weight += component.weight / largest_weight;
     }
-    if (!std::isfinite(total_weight)) detail::throw_invalid(what, "the weights' sum overflows; scale them down");
     int panels = 2;
     while (panels < 0.25 / narrowest && panels < (1 << 24)) panels *= 2;
     Coefficients previous = Coefficients::Constant(std::numeric_limits<double>::quiet_NaN());
@@ -157,8 +160,8 @@ class TargetMeasure {
                                         detail::format_number(quadrature_tolerance) +
                                         " within 2^24 points; widen its covariance or use a DensityGrid");
       }
-      const Eigen::VectorXd raw = integrate_mixture(mixture, workspace, panels, nodes_per_panel);
-      // Each component integrates to weight (2 pi)^(V/2) over all of space (integrate_mixture
+      const Eigen::VectorXd raw = integrate_mixture(mixture, largest_weight, workspace, panels, nodes_per_panel);
+      // Each component integrates to its relative weight times (2 pi)^(V/2) over all of space (integrate_mixture
       // drops the Gaussian normalising constants, which the normalisation cancels).
       const double mass_inside = raw[0] / (total_weight * std::pow(2.0 * pi, 0.5 * dim));
       if (!(mass_inside > 1e-12)) {
@@ -246,10 +249,10 @@ class TargetMeasure {
     return name;
   }
 
-  // Raw integrals of the mixture density times prod_a cos(k_a pi w_a), unnormalised.
-  static Eigen::VectorXd integrate_mixture(const GaussianMixture<dim>& mixture,
-                                        const Workspace<dim>& workspace, int panels,
-                                        int nodes_per_panel) {
+  // Raw integrals of the mixture density, with weights relative to weight_unit, times
+  // prod_a cos(k_a pi w_a), unnormalised.
+  static Eigen::VectorXd integrate_mixture(const GaussianMixture<dim>& mixture, double weight_unit,
+                                           const Workspace<dim>& workspace, int panels, int nodes_per_panel) {
     std::vector<double> rule_nodes, rule_weights;
     detail::gauss_legendre(nodes_per_panel, rule_nodes, rule_weights);
     const int n = panels * nodes_per_panel;
@@ -280,7 +283,7 @@ class TargetMeasure {
       unit_components.push_back(UnitComponent{
           workspace.to_unit(component.mean),
           lower.template triangularView<Eigen::Lower>().solve(Matrix::Identity()),
-          component.weight / lower.diagonal().prod()});
+          component.weight / weight_unit / lower.diagonal().prod()});
     }
 
     long total = 1;

@@ -114,6 +114,7 @@ class ErgodicMetric {
     static_assert(Derived::RowsAtCompileTime == dim || Derived::RowsAtCompileTime == Eigen::Dynamic,
                   "positions need one row per workspace dimension");
     check_samples(positions.rows(), positions.cols(), "coefficients");
+    check_finite(positions, "coefficients");
     Coefficients sum = Coefficients::Zero();
     typename Basis::AxisValues cosines;
     Coefficients product;
