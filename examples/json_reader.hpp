@@ -74,10 +74,24 @@ class CountingIterator {
   std::size_t* read_;
 };
 
+// The start (0-based) of the number literal that ends at or just before offset: the parser has
+// read one character past a number when it reports it.
+inline std::size_t number_start_before(const std::string& text, std::size_t offset) {
+  const auto in_number = [](char c) {
+    return (c >= '0' && c <= '9') || c == '.' || c == 'e' || c == 'E' || c == '+' || c == '-';
+  };
+  std::size_t end = std::min(offset, text.size());
+  while (end > 0 && !in_number(text[end - 1])) --end;
+  std::size_t start = end;
+  while (start > 0 && in_number(text[start - 1])) --start;
+  return start;
+}
+
 }  // namespace detail
 
 // Parses text as JSON, strictly: a key given twice in one object is an error (nlohmann would
-// keep the last silently), and so is a NUL character, at which nlohmann would stop reading and
+// keep the last silently), so is a number too large or too small for a double (nlohmann reads
+// the small ones as 0), and so is a NUL character, at which nlohmann would stop reading and
 // ignore the rest. Every error names its line and column.
 inline nlohmann::json parse_json(const std::string& text) {
   const std::size_t nul = text.find('\0');
@@ -101,6 +115,15 @@ inline nlohmann::json parse_json(const std::string& text) {
         }
       }
       open_objects.back().emplace_back(key, where);
+    } else if (event == nlohmann::json::parse_event_t::value && parsed.is_number_float() && parsed.get<double>() == 0.0) {
+      // A literal below the smallest double reads as 0, which its author did not write.
+      const std::size_t start = detail::number_start_before(text, read);
+      std::string literal = text.substr(start, read - start);
+      literal = literal.substr(0, literal.find_first_not_of("0123456789.eE+-"));
+      if (literal.find_first_of("123456789") < literal.find_first_of("eE")) {
+        throw InputError(detail::text_position(text, start + 1) + ": the number " + literal +
+                         " is too small for a double (it would read as 0)");
+      }
     }
     return true;
   };

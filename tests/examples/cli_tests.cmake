@@ -69,6 +69,9 @@ sceto_cli_bad_input(duplicate_key
   duplicate_key.json)
 sceto_cli_bad_input(number_overflow "number_overflow\\.json: line 7, column 104: the number 6e400 is too large for a double"
   number_overflow.json)
+sceto_cli_bad_input(number_underflow
+  "number_underflow\\.json: line 5, column 130: the number 1e-400 is too small for a double \\(it would read as 0\\)"
+  number_underflow.json)
 sceto_cli_bad_input(nul_character "nul_character\\.json: line 12, column 1: a NUL character" nul_character.json)
 sceto_cli_bad_input(workspace_bound "workspace_bound\\.json: workspace\\.bound: must be one of 'penalty', 'constraint', got 'wall'"
   workspace_bound.json)
@@ -93,6 +96,12 @@ sceto_cli_bad_input(start_outside_workspace
   start_outside_workspace.json)
 sceto_cli_bad_input(start_inside_obstacle "start_inside_obstacle\\.json: .*start lies inside obstacle 'block'"
   start_inside_obstacle.json)
+sceto_cli_bad_input(control_bound_too_large
+  "control_bound_too_large\\.json: robot\\.control_bound: must be at most 1e\\+100, got 1e\\+101"
+  control_bound_too_large.json)
+sceto_cli_bad_input(obstacle_too_far
+  "obstacle_too_far\\.json: .*obstacle 'far' lies too far from the workspace: h = [0-9.e+]+ at its corner \\(0, 0\\)"
+  obstacle_too_far.json)
 sceto_cli_bad_input(team_without_separation
   "team_without_separation\\.json: the document: a team of 2 robots needs 'separation'" team_without_separation.json)
 sceto_cli_bad_input(separation_single_robot
