@@ -146,28 +146,33 @@ int main(int argc, char** argv) {
   CLI::App app{"Flies a plan.csv written by sceto-plan on a Crazyflie wired to a serial port (CPX or syslink over\n"
                "UART2): take-off, the plan as position setpoints, landing. The whole plan is checked first."};
   auto* plan_option = app.add_option("--plan", options.plan, "plan.csv written by sceto-plan");
-  app.add_option("--device", options.device, "Serial device wired to the Crazyflie's UART2")->capture_default_str();
+  auto* device_option = app.add_option("--device", options.device, "Serial device wired to the Crazyflie's UART2")->capture_default_str();
   auto* baud_option = app.add_option("--baud", options.baud, "Baud rate; default 576000 for cpx, 512000 for syslink");
   auto* framing_option = app.add_option("--framing", options.framing, "cpx (current firmware) or syslink (before 2022.09)")
                              ->capture_default_str()
                              ->check(CLI::IsMember({"cpx", "syslink"}));
-  app.add_option("--altitude", options.altitude, "Flight height in m")->capture_default_str();
-  app.add_option("--robot", options.robot, "Which robot of a multi-robot plan to fly")->capture_default_str();
+  auto* altitude_option = app.add_option("--altitude", options.altitude, "Flight height in m")->capture_default_str();
+  auto* robot_option = app.add_option("--robot", options.robot, "Which robot of a multi-robot plan to fly")->capture_default_str();
   auto* geofence_option = app.add_option("--geofence", options.geofence,
                  "xmin,xmax,ymin,ymax in m: every sample must lie inside; default 0,3.5,-1,3.5, the workspace "
                  "of the default scenario (examples/data/cluttered_lab.json)");
-  app.add_option("--max-speed", options.max_speed, "Fastest allowed move between samples as flown (at --time-scale), m/s")
-      ->capture_default_str();
+  auto* max_speed_option =
+      app.add_option("--max-speed", options.max_speed, "Fastest allowed move between samples as flown (at --time-scale), m/s")
+          ->capture_default_str();
   auto* dry_run_option =
       app.add_option("--dry-run", options.dry_run, "Write the bytes the device would receive to FILE; open no device");
   auto* force_option = app.add_flag("--force", options.force, "Overwrite an existing --dry-run FILE");
   auto* decode_option = app.add_option("--decode", options.decode, "Print a recorded stream (e.g. a --dry-run FILE) frame by frame");
-  app.add_option("--time-scale", options.time_scale,
-                 "Multiply every wait by this factor in (0, 1], for tests; the speed check divides by it")
-      ->capture_default_str();
+  auto* time_scale_option =
+      app.add_option("--time-scale", options.time_scale,
+                     "Multiply every wait by this factor in (0, 1], for tests; the speed check divides by it")
+          ->capture_default_str();
   decode_option->excludes(plan_option)->excludes(dry_run_option);
   // Options that do nothing with --decode would otherwise be ignored without a word.
-  for (auto* flight_option : {baud_option, geofence_option, force_option}) decode_option->excludes(flight_option);
+  for (auto* flight_option : {device_option, baud_option, altitude_option, robot_option, geofence_option, max_speed_option,
+                              force_option, time_scale_option}) {
+    decode_option->excludes(flight_option);
+  }
   // --force overwrites a dry run's file alone; without --dry-run, the program would fly.
   force_option->needs(dry_run_option);
   try {
@@ -215,8 +220,15 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "sceto-crazyflie: --dry-run %s: %s\n", options.dry_run.c_str(), error.message().c_str());
       return exit_bad_input;
     }
+    std::filesystem::path parent = std::filesystem::path(options.dry_run).parent_path();
+    if (parent.empty()) parent = ".";
     if (std::filesystem::is_directory(options.dry_run, error)) {
       problem = "is a directory";
+    } else if (!std::filesystem::is_directory(parent, error)) {
+      problem = "is in no directory: its parent does not exist or is not a directory";
+    } else if (type != std::filesystem::file_type::not_found &&
+               std::filesystem::equivalent(options.dry_run, options.plan, error)) {
+      problem = "is the --plan file; the stream would overwrite the plan";
     } else if (!options.force && type != std::filesystem::file_type::not_found) {
       problem = "already exists; pass --force to overwrite it";
     }

@@ -19,6 +19,15 @@
               a CPX stream with a CRTP frame of 31 payload bytes and a CRTP frame without a
               CRTP header byte decodes with an error for each at its byte offset, goes on with
               the next frame, and exits with 2
+  decode-excludes
+              every option that only a flight uses is refused beside --decode (exit code 2,
+              naming both), where it would be ignored without a word
+  dry-run-onto-plan
+              --dry-run naming the --plan file is refused with exit code 2, even with --force,
+              and the plan is left byte for byte
+  dry-run-no-directory
+              a --dry-run FILE whose directory does not exist is refused with exit code 2 before
+              anything is flown or printed on stdout
 
 The checks below fly to a pseudo-terminal whose other end plays the Crazyflie: it sends its
 first clear-to-send once the program has opened the device (the program discards what arrived
@@ -272,6 +281,49 @@ def command_decode_bad_crtp(options):
         fail("the listing is %r, expected %r" % (decoded.stdout.splitlines(), expected))
     if "2 framing errors in %d bytes" % len(stream) not in decoded.stderr:
         fail("stderr does not count the two errors")
+
+
+def command_decode_excludes(options):
+    fresh_directory(options.work_dir)
+    flight_options = [["--device", "/dev/null"], ["--baud", "9600"], ["--altitude", "1"], ["--robot", "1"],
+                      ["--geofence", "0,1,0,1"], ["--max-speed", "1"], ["--time-scale", "0.5"]]
+    for option in flight_options:
+        result = run(options.program, ["--decode", os.path.join(options.work_dir, "stream.bin")] + option)
+        if result.returncode != 2:
+            fail("--decode with %s: exit code %d, expected 2" % (option[0], result.returncode))
+        if not re.search(r"--decode excludes %s|%s excludes --decode" % (option[0], option[0]), result.stderr):
+            fail("--decode with %s: stderr %r does not name both" % (option[0], result.stderr))
+
+
+def command_dry_run_onto_plan(options):
+    fresh_directory(options.work_dir)
+    plan = os.path.join(options.work_dir, "plan.csv")
+    shutil.copyfile(options.plan, plan)
+    with open(plan, "rb") as file:
+        before = file.read()
+    for target in (plan, os.path.join(options.work_dir, ".", "plan.csv")):
+        result = run(options.program, ["--plan", plan, "--dry-run", target, "--force"])
+        if result.returncode != 2:
+            fail("--dry-run %s: exit code %d, expected 2" % (target, result.returncode))
+        if "is the --plan file" not in result.stderr:
+            fail("stderr %r does not say the --dry-run file is the plan" % result.stderr)
+    with open(plan, "rb") as file:
+        if file.read() != before:
+            fail("the plan was changed")
+
+
+def command_dry_run_no_directory(options):
+    fresh_directory(options.work_dir)
+    stream = os.path.join(options.work_dir, "missing", "flight.bin")
+    result = run(options.program, ["--plan", options.plan, "--dry-run", stream])
+    if result.returncode != 2:
+        fail("exit code %d, expected 2" % result.returncode)
+    if "is in no directory" not in result.stderr:
+        fail("stderr %r does not name the missing directory" % result.stderr)
+    if result.stdout:
+        fail("a refused dry run should print nothing on stdout, got %r" % result.stdout)
+    if os.path.exists(os.path.dirname(stream)):
+        fail("the directory was created")
 
 
 def open_pty():
@@ -542,6 +594,9 @@ def main():
         "no-device": command_no_device,
         "refused-before-open": command_refused_before_open,
         "decode-bad-crtp": command_decode_bad_crtp,
+        "decode-excludes": command_decode_excludes,
+        "dry-run-onto-plan": command_dry_run_onto_plan,
+        "dry-run-no-directory": command_dry_run_no_directory,
         "interrupt": command_interrupt,
         "paced": command_paced,
         "handshake-interrupt": command_handshake_interrupt,
@@ -551,7 +606,8 @@ def main():
     parser.add_argument("check", choices=sorted(checks))
     parser.add_argument("--program", required=True)
     parser.add_argument("--work-dir", required=True)
-    parser.add_argument("--plan", help="dry-run: the plan the arguments fly, to compare positions with")
+    parser.add_argument("--plan", help="dry-run: the plan the arguments fly, to compare positions with; "
+                        "dry-run-onto-plan, dry-run-no-directory: the plan to fly")
     parser.add_argument("--robot", type=int, default=0, help="dry-run: the robot the arguments fly")
     parser.add_argument("--altitude", type=float, default=0.4, help="dry-run: the altitude the arguments fly at")
     parser.add_argument("--framing", default="cpx", choices=("cpx", "syslink"))

@@ -32,6 +32,9 @@ sceto_crazyflie_test(dry_run_byte_order_mark dry-run --plan "${sceto_crazyflie_p
   -- --plan "${sceto_crazyflie_plans}/byte_order_mark.csv")
 sceto_crazyflie_test(corrupt_stream corrupt -- --plan "${sceto_crazyflie_plans}/short_plan.csv")
 sceto_crazyflie_test(decode_bad_crtp decode-bad-crtp)
+sceto_crazyflie_test(decode_excludes decode-excludes)
+sceto_crazyflie_test(dry_run_onto_plan dry-run-onto-plan --plan "${sceto_crazyflie_plans}/short_plan.csv")
+sceto_crazyflie_test(dry_run_no_directory dry-run-no-directory --plan "${sceto_crazyflie_plans}/short_plan.csv")
 sceto_crazyflie_test(no_device no-device -- --plan "${sceto_crazyflie_plans}/short_plan.csv")
 
 # Refused plans: exit code 2, one message naming the line, no --dry-run file. The patterns
