@@ -44,6 +44,13 @@ struct PreparedOutput {
   std::vector<std::filesystem::path> created;
 };
 
+// Takes away the directories that preparing output created, innermost first and each only
+// while empty: for a run that ends without writing its files.
+inline void discard_prepared_output(const PreparedOutput& output) {
+  std::error_code ignored;
+  for (auto it = output.created.rbegin(); it != output.created.rend(); ++it) std::filesystem::remove(*it, ignored);
+}
+
 // Prepares directory for files before the work that produces them. Throws InputError when the
 // path is empty or exists as something else than a directory; when any of the files exists and
 // overwrite is false (a symbolic link counts, even one to nothing: writing through it would
@@ -87,7 +94,7 @@ inline PreparedOutput prepare_output_directory(const std::filesystem::path& dire
   std::FILE* file = detail::create_partial_file(directory / ".write-check", probe);
   if (file == nullptr) {
     const std::string reason = std::strerror(errno);
-    for (auto it = prepared.created.rbegin(); it != prepared.created.rend(); ++it) fs::remove(*it, error);
+    discard_prepared_output(prepared);
     throw InputError("cannot write into " + directory.string() + ": " + reason);
   }
   std::fclose(file);
@@ -139,15 +146,13 @@ inline void write_output_files(const std::filesystem::path& directory,
 }
 
 // The same into a prepared directory; when the files cannot be written, the directories that
-// preparing it created are removed again (each only while empty), so a failed run leaves
-// nothing behind.
+// preparing it created are removed again, so a failed run leaves nothing behind.
 inline void write_output_files(const PreparedOutput& output,
                                const std::vector<std::pair<std::string, std::string>>& files) {
   try {
     write_output_files(output.directory, files);
   } catch (...) {
-    std::error_code ignored;
-    for (auto it = output.created.rbegin(); it != output.created.rend(); ++it) std::filesystem::remove(*it, ignored);
+    discard_prepared_output(output);
     throw;
   }
 }

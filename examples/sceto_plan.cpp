@@ -4,8 +4,9 @@
 // Without --scenario it plans the SC-ETO paper's cluttered lab (Lerch, Dong, Abraham,
 // ICRA 2023), compiled in from examples/data/cluttered_lab.json.
 //
-// Exit codes: 0 converged and certified; 2 bad input, nothing written; 3 not converged or not
-// certified (the files are written and say so); 1 a file could not be written.
+// Exit codes: 0 converged and certified; 2 bad input (or a scenario too large for the memory),
+// nothing written; 3 not converged or not certified (the files are written and say so); 1 a
+// file could not be written.
 
 #include <cmath>
 #include <cstdio>
@@ -13,6 +14,7 @@
 #include <filesystem>
 #include <limits>
 #include <memory>
+#include <new>
 #include <stdexcept>
 #include <string>
 
@@ -93,7 +95,7 @@ int main(int argc, char** argv) {
   app.add_flag("--force", options.force, "Overwrite existing output files");
   app.add_flag("--quiet", options.quiet, "Print nothing but errors");
   auto* time_limit_option = app.add_option("--time-limit", options.time_limit_s,
-                                           "Stop the solve after this many seconds and write the point reached");
+                                           "Stop the solve after this many seconds (checked after each step) and write the point reached");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
@@ -114,6 +116,15 @@ int main(int argc, char** argv) {
     return exit_bad_input;
   }
 
+  if (options.gamma_given) {
+    try {
+      sceto_examples::check_gamma(options.gamma, "--gamma");
+    } catch (const std::exception& error) {
+      std::fprintf(stderr, "sceto-plan: %s (see --help)\n", error.what());
+      return exit_bad_input;
+    }
+  }
+
   const bool built_in = options.scenario_path.empty();
   const std::string scenario_name = built_in ? "cluttered_lab.json (built in)" : options.scenario_path;
   const std::filesystem::path out(options.out);
@@ -127,10 +138,7 @@ int main(int argc, char** argv) {
     const std::string text = built_in ? std::string(sceto_examples::embedded_scenarios::cluttered_lab_json)
                                       : sceto_examples::read_text_file(options.scenario_path);
     request.scenario = sceto_examples::parse_scenario(text);
-    if (options.gamma_given) {
-      sceto_examples::check_gamma(options.gamma, "--gamma");
-      request.scenario.gamma = options.gamma;
-    }
+    if (options.gamma_given) request.scenario.gamma = options.gamma;
     if (!options.method.empty()) {
       request.scenario.method =
           options.method == "eto" ? sceto_examples::SafetyMethod::eto : sceto_examples::SafetyMethod::sc_eto;
@@ -164,7 +172,16 @@ int main(int argc, char** argv) {
 
   sceto::SolverSettings settings;
   settings.inner = request.inner;
-  sceto_examples::PlanOutcome outcome = planner->plan(settings, options.time_limit_s);
+  sceto_examples::PlanOutcome outcome;
+  try {
+    outcome = planner->plan(settings, options.time_limit_s);
+  } catch (const std::bad_alloc&) {
+    sceto_examples::discard_prepared_output(prepared);
+    std::fprintf(stderr, "%s: not enough memory to plan %d steps for %zu robot%s; nothing written\n",
+                 scenario_name.c_str(), scenario.horizon, scenario.robots.size(),
+                 scenario.robots.size() == 1 ? "" : "s");
+    return exit_bad_input;
+  }
   // Only the time limit's callback stops a solve here.
   if (outcome.report.status == sceto::SolverStatus::stopped) {
     outcome.report.reason = "--time-limit " + sceto::detail::format_number(options.time_limit_s) + " s reached";
