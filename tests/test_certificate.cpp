@@ -239,6 +239,19 @@ TEST_CASE("an obstacle whose centre's coordinates square beyond the doubles' ran
   CHECK(certificate.min_segment.name == "post");
 }
 
+TEST_CASE("the allowances' norm is exact where squares overflow or underflow") {
+  using sceto::detail::finite_norm;
+  CHECK(finite_norm(Eigen::Vector2d(3.0, 4.0)) == 5.0);
+  CHECK(finite_norm(Eigen::Vector2d(3e200, -4e200)) == Approx(5e200).epsilon(1e-15));
+  CHECK(finite_norm(Eigen::Vector2d(-3e-200, 4e-200)) == Approx(5e-200).epsilon(1e-15));
+  CHECK(finite_norm(Eigen::Vector3d(0.0, 1e-320, 0.0)) == Approx(1e-320).epsilon(1e-3));
+  CHECK(finite_norm(Eigen::Vector2d::Zero()) == 0.0);
+  CHECK(std::isinf(finite_norm(Eigen::Vector2d(std::numeric_limits<double>::infinity(), 1.0))));
+  CHECK(std::isnan(finite_norm(Eigen::Vector2d(std::numeric_limits<double>::quiet_NaN(), 1.0))));
+  const Eigen::Matrix<double, 4, 1> stacked(1e300, 1e-300, -2.0, 1e300);
+  CHECK(finite_norm(stacked.head<2>()) == Approx(1e300).epsilon(1e-15));
+}
+
 TEST_CASE("DCBF margins count in DCBF mode only") {
   // Approaching the post fast: h falls from 2.75 to 0.25 in one step, below (1 - 0.2) * 2.75.
   Eigen::Matrix2Xd x(2, 3);

@@ -111,21 +111,31 @@ inline constexpr double segment_search_tolerance = 1e-10;
 // max(floor, value) that keeps a NaN, which std::max would turn into the floor.
 inline double at_least(double floor, double value) { return std::isnan(value) ? value : std::max(floor, value); }
 
+// The Euclidean norm from the plain sum of squares where that neither overflows (coordinates
+// beyond about 1e150) nor underflows, else Eigen's stable norm, which is exact over the whole
+// range but costs several times as much: the certificate's allowances are sized by norms, and
+// an infinite allowance leaves no bound at all.
+template <class Vector>
+double finite_norm(const Vector& v) {
+  const double squares = v.squaredNorm();
+  if (squares > 1e-300 && squares < 1e300) return std::sqrt(squares);
+  if (squares == 0.0 && (v.array() == 0.0).all()) return 0.0;
+  return v.stableNorm();
+}
+
 // How closely h(from + s (to - from)) is computed, for the segment search's bound: the point
 // carries a few roundings of the coordinates' size, and h a few of (its position relative
 // to the centre) times its Lipschitz constant, in each of V dimensions, and of its value.
-// The sizes are stable norms: a plain one overflows for coordinates beyond about 1e154, and
-// an infinite allowance leaves no bound at all.
 template <int V>
 ValueAccuracy obstacle_accuracy(const ObstacleBarrier<V>& obstacle, const Eigen::Matrix<double, V, 1>& from,
                                 const Eigen::Matrix<double, V, 1>& to) {
   constexpr double eps = std::numeric_limits<double>::epsilon();
   const double lipschitz = obstacle.lipschitz_constant();
-  const double size = from.stableNorm() + to.stableNorm() + obstacle.center().stableNorm();
+  const double size = finite_norm(from) + finite_norm(to) + finite_norm(obstacle.center());
   ValueAccuracy accuracy;
   accuracy.absolute = 4.0 * (V + 1) * (V + 1) * eps * (lipschitz * size + 1.0);
   accuracy.relative = 4.0 * (V + 2) * eps;
-  accuracy.lipschitz = lipschitz * (to - from).stableNorm() * (1.0 + 4.0 * V * eps);
+  accuracy.lipschitz = lipschitz * finite_norm(Eigen::Matrix<double, V, 1>(to - from)) * (1.0 + 4.0 * V * eps);
   return accuracy;
 }
 
@@ -139,9 +149,9 @@ ValueAccuracy separation_accuracy(const Position& from, const Position& to, doub
   constexpr double eps = std::numeric_limits<double>::epsilon();
   ValueAccuracy accuracy;
   accuracy.absolute =
-      4.0 * (V + 1) * (V + 1) * eps * (from.stableNorm() + to.stableNorm() + positions) / d + 8.0 * (V + 2) * eps;
+      4.0 * (V + 1) * (V + 1) * eps * (finite_norm(from) + finite_norm(to) + positions) / d + 8.0 * (V + 2) * eps;
   accuracy.relative = 8.0 * (V + 2) * eps;
-  accuracy.lipschitz = (to - from).stableNorm() / d * (1.0 + 4.0 * V * eps);
+  accuracy.lipschitz = finite_norm(Position(to - from)) / d * (1.0 + 4.0 * V * eps);
   return accuracy;
 }
 
@@ -163,7 +173,7 @@ double bowed_segment_minimum(const G& g, double lipschitz, const Point& from, co
                                            segment_search_tolerance)
         .value;
   };
-  const double bow_size = bow.stableNorm();
+  const double bow_size = finite_norm(bow);
   if (!(bow_size > 0.0)) return chord_minimum(from, to);
   const auto path = [&](double tau) {
     if (tau == 0.0) return from;
@@ -173,7 +183,7 @@ double bowed_segment_minimum(const G& g, double lipschitz, const Point& from, co
   // The piece ends are rounded at the size of from, to and bow, which the chord's accuracy,
   // sized from the ends themselves, does not see where the obstacle lies near the origin.
   const double end_rounding = lipschitz * 8.0 * std::numeric_limits<double>::epsilon() *
-                              (from.stableNorm() + to.stableNorm() + bow_size);
+                              (finite_norm(from) + finite_norm(to) + bow_size);
   constexpr int stack_size = 64, piece_budget = 4096;
   std::array<std::pair<double, double>, stack_size> stack;
   int depth = 0, pieces = 0;
@@ -306,8 +316,8 @@ Certificate certify(const Problem<Model, Basis>& problem, const Plan<Model>& pla
         return Position(ProblemType::position(plan.states.col(t), a) - ProblemType::position(plan.states.col(t), b));
       };
       const auto positions = [&](int t) {
-        return ProblemType::position(plan.states.col(t), a).stableNorm() +
-               ProblemType::position(plan.states.col(t), b).stableNorm();
+        return detail::finite_norm(ProblemType::position(plan.states.col(t), a)) +
+               detail::finite_norm(ProblemType::position(plan.states.col(t), b));
       };
       for (int t = 0; t < horizon; ++t) {
         const double distance = offset(t).norm();
