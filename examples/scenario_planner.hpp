@@ -3,6 +3,7 @@
 // Plans and certifies a Scenario behind one run-time interface, although sceto's problem types
 // fix the dynamics model and the number of cosine modes per axis at compile time.
 
+#include <csignal>
 #include <limits>
 #include <memory>
 #include <vector>
@@ -38,15 +39,19 @@ struct PlanOutcome {
   Eigen::Matrix2Xd robot_controls(int robot) const { return controls.middleRows<2>(2 * robot); }
 };
 
+// When a solve stops early (SolverStatus::stopped, with the point reached), checked after each
+// of its steps.
+struct StopConditions {
+  double time_limit_s = std::numeric_limits<double>::infinity();
+  // Nonzero once a signal handler has asked the solve to stop; none when null.
+  const volatile std::sig_atomic_t* interrupted = nullptr;
+};
+
 class ScenarioPlanner {
  public:
   virtual ~ScenarioPlanner() = default;
-  // Stops the solve (SolverStatus::stopped, with the point reached) once it has run for
-  // time_limit_s seconds; infinity for no limit.
-  virtual PlanOutcome plan(const sceto::SolverSettings& settings, double time_limit_s) const = 0;
-  PlanOutcome plan(const sceto::SolverSettings& settings) const {
-    return plan(settings, std::numeric_limits<double>::infinity());
-  }
+  virtual PlanOutcome plan(const sceto::SolverSettings& settings, const StopConditions& stop) const = 0;
+  PlanOutcome plan(const sceto::SolverSettings& settings) const { return plan(settings, StopConditions{}); }
 };
 
 // Builds and validates the scenario's problem with the model and basis it names. Throws

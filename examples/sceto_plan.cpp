@@ -6,9 +6,11 @@
 //
 // Exit codes: 0 converged and certified; 2 bad input (or a scenario too large for the memory),
 // nothing written; 3 not converged or not certified (the files are written and say so); 1 a
-// file could not be written.
+// file could not be written; 130 interrupted (Ctrl-C or SIGTERM) during the solve, nothing
+// written.
 
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
@@ -33,7 +35,17 @@
 
 namespace {
 
+volatile std::sig_atomic_t interrupted = 0;
+
+// The first Ctrl-C (or SIGTERM) asks the solve to stop after its step, so that the program can
+// take back the directories it made; a second one ends the program at once.
+extern "C" void note_interrupt(int signal_number) {
+  interrupted = 1;
+  std::signal(signal_number, SIG_DFL);
+}
+
 using sceto_examples::exit_bad_input;
+using sceto_examples::exit_interrupted;
 using sceto_examples::exit_not_certified;
 using sceto_examples::exit_success;
 using sceto_examples::exit_write_failure;
@@ -149,6 +161,8 @@ int main(int argc, char** argv) {
     return exit_bad_input;
   }
 
+  std::signal(SIGINT, note_interrupt);
+  std::signal(SIGTERM, note_interrupt);
   sceto_examples::PreparedOutput prepared;
   try {
     prepared = sceto_examples::prepare_output_directory(out, {std::begin(output_files), std::end(output_files)},
@@ -174,7 +188,7 @@ int main(int argc, char** argv) {
   settings.inner = request.inner;
   sceto_examples::PlanOutcome outcome;
   try {
-    outcome = planner->plan(settings, options.time_limit_s);
+    outcome = planner->plan(settings, sceto_examples::StopConditions{options.time_limit_s, &interrupted});
   } catch (const std::bad_alloc&) {
     sceto_examples::discard_prepared_output(prepared);
     std::fprintf(stderr, "%s: not enough memory to plan %d steps for %zu robot%s; nothing written\n",
@@ -182,7 +196,12 @@ int main(int argc, char** argv) {
                  scenario.robots.size() == 1 ? "" : "s");
     return exit_bad_input;
   }
-  // Only the time limit's callback stops a solve here.
+  if (interrupted) {
+    sceto_examples::discard_prepared_output(prepared);
+    std::fprintf(stderr, "sceto-plan: interrupted after %d steps; nothing written\n", outcome.report.inner_iterations);
+    return exit_interrupted;
+  }
+  // Only the time limit stops a solve now.
   if (outcome.report.status == sceto::SolverStatus::stopped) {
     outcome.report.reason = "--time-limit " + sceto::detail::format_number(options.time_limit_s) + " s reached";
   }

@@ -58,12 +58,12 @@ class TypedPlanner final : public ScenarioPlanner {
 
   using ScenarioPlanner::plan;
 
-  PlanOutcome plan(const sceto::SolverSettings& settings, double time_limit_s) const override {
+  PlanOutcome plan(const sceto::SolverSettings& settings, const StopConditions& stop) const override {
     PlanOutcome outcome;
     sceto::Solver<Model, Basis> solver(problem_, settings);
-    solver.set_progress_callback([&outcome, time_limit_s](const sceto::SolverProgress& progress) {
+    solver.set_progress_callback([&outcome, &stop](const sceto::SolverProgress& progress) {
       outcome.progress.push_back(progress);
-      return progress.elapsed_ms <= 1e3 * time_limit_s;
+      return progress.elapsed_ms <= 1e3 * stop.time_limit_s && !(stop.interrupted && *stop.interrupted);
     });
     const sceto::PlanResult<Model> result = solver.solve();
     outcome.report = result.report;

@@ -12,6 +12,10 @@
                 write its files: it exits with 1, names the file and the reason, and leaves the
                 files that were there (given with --existing, overwritten by --force) byte for
                 byte, with no partial files beside them
+  interrupt     SIGINT (or --signal TERM) once the program says what it plans stops the solve:
+                exit 130, one message on stderr, and nothing written: the directories the run
+                made for --out (two levels, new) are gone, or the files there (--existing) are
+                left byte for byte
   no-overwrite  a second run into the same directory without --force exits with 2 and leaves
                 the first run's files byte for byte; with --force it writes them again
   quickstart    scripts/quickstart.sh (given as --program) builds sceto-plan for the paper's
@@ -344,6 +348,41 @@ def command_write_failure(options):
         fail("the output directory changed: %s -> %s" % (before, after))
 
 
+def command_interrupt(options):
+    made = os.path.join(fresh_directory(options.work_dir), "made")
+    out_dir = os.path.join(made, "out") if not options.existing else os.path.join(options.work_dir, "out")
+    if options.existing:
+        existing_files(out_dir, options.existing)
+    before = checksums(out_dir) if options.existing else None
+    command = [options.program] + options.arguments + ["--out", out_dir]
+    print("running: " + " ".join(command))
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    first_line = process.stdout.readline()
+    print("stdout, first line: " + first_line)
+    if not first_line.startswith("sceto-plan: "):
+        process.kill()
+        fail("the program did not say what it plans before it solved")
+    process.send_signal(signal.SIGTERM if options.signal == "TERM" else signal.SIGINT)
+    try:
+        rest, errors = process.communicate(timeout=120)
+    except subprocess.TimeoutExpired:
+        process.kill()
+        fail("the program went on for 120 s after the signal")
+    print("exit code: %d" % process.returncode)
+    print("stdout, the rest:\n" + rest)
+    print("stderr:\n" + errors)
+    if process.returncode != 130:
+        fail("exit code %d, expected 130" % process.returncode)
+    one_message(subprocess.CompletedProcess(command, process.returncode, rest, errors),
+                r"^sceto-plan: interrupted after \d+ steps; nothing written$")
+    if options.existing:
+        after = checksums(out_dir)
+        if after != before:
+            fail("the output directory changed: %s -> %s" % (before, after))
+    elif os.path.lexists(made):
+        fail("the directories the run made are still there: %s" % made)
+
+
 def command_no_overwrite(options):
     out_dir = fresh_directory(options.work_dir)
     first = run(options.program, options.arguments, out_dir)
@@ -465,8 +504,8 @@ def command_monte_carlo(options):
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("check", choices=("plan", "team-plan", "bad-input", "write-failure", "no-overwrite", "quickstart",
-                                          "monte-carlo"))
+    parser.add_argument("check", choices=("plan", "team-plan", "bad-input", "write-failure", "interrupt", "no-overwrite",
+                                          "quickstart", "monte-carlo"))
     parser.add_argument("--program", required=True)
     parser.add_argument("--work-dir", required=True)
     parser.add_argument("--rows", type=int, help="plan, team-plan: samples expected in plan.csv (per robot)")
@@ -479,7 +518,9 @@ def main():
                         help="plan: some sample must lie outside this box by more than 1e-6 of its extent")
     parser.add_argument("--trials", type=int, help="monte-carlo: the number of trials asked for")
     parser.add_argument("--expect", help="bad-input, quickstart: a pattern the message must match")
-    parser.add_argument("--existing", action="append", help="bad-input, write-failure: a file to create in out/ beforehand")
+    parser.add_argument("--existing", action="append",
+                        help="bad-input, write-failure, interrupt: a file to create in out/ beforehand")
+    parser.add_argument("--signal", choices=("INT", "TERM"), default="INT", help="interrupt: the signal to send")
     parser.add_argument("--existing-link", action="append", help="bad-input: a symbolic link to nothing to create in out/")
     parser.add_argument("--out-under-file", action="store_true", help="bad-input: --out names a directory inside a file")
     parser.add_argument("--file-size-limit", type=int, default=4096, help="write-failure: the largest file in bytes")
@@ -489,7 +530,7 @@ def main():
     options = parser.parse_args(argv[:split])
     options.arguments = ["" if word == "<empty>" else word for word in argv[split + 1:]]
     commands = {"plan": command_plan, "team-plan": command_team_plan, "bad-input": command_bad_input,
-                "write-failure": command_write_failure, "no-overwrite": command_no_overwrite,
+                "write-failure": command_write_failure, "interrupt": command_interrupt, "no-overwrite": command_no_overwrite,
                 "quickstart": command_quickstart, "monte-carlo": command_monte_carlo}
     commands[options.check](options)
     print("PASS")

@@ -50,6 +50,12 @@ if(NOT SCETO_SANITIZE)
             -- --scenario "${sceto_cli_scenarios}/double_integrator_gaussian.json")
   set_tests_properties(scripts.quickstart PROPERTIES LABELS cli)
 endif()
+# Ctrl-C during a solve of 20 000 samples (some 20 s in an optimised build) stops it after its step:
+# nothing written, and the directories made for --out taken away.
+sceto_cli_test(sceto-plan.interrupt interrupt sceto-plan
+  -- --scenario "${sceto_cli_scenarios}/long_room.json" --inner first-order)
+sceto_cli_test(sceto-plan.interrupt_existing interrupt sceto-plan --existing plan.csv --signal TERM
+  -- --scenario "${sceto_cli_scenarios}/long_room.json" --inner first-order --force)
 sceto_cli_test(sceto-plan.no_overwrite no-overwrite sceto-plan
   -- --scenario "${sceto_cli_scenarios}/short_room.json" --quiet)
 
