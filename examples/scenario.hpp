@@ -8,14 +8,11 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <filesystem>
-#include <fstream>
 #include <set>
-#include <sstream>
 #include <string>
-#include <system_error>
 #include <vector>
 
+#include "input_file.hpp"
 #include "json_reader.hpp"
 
 namespace sceto_examples {
@@ -351,16 +348,10 @@ inline Scenario parse_scenario(const std::string& text) {
   return scenario;
 }
 
-// The text of a file; throws InputError when it cannot be read.
+// The text of a scenario file; throws InputError when it cannot be read or is far larger than
+// any scenario (64 MiB holds hundreds of thousands of obstacles).
 inline std::string read_text_file(const std::string& path) {
-  std::error_code error;
-  if (std::filesystem::is_directory(path, error)) throw InputError("is a directory, not a scenario file");
-  std::ifstream file(path, std::ios::binary);
-  if (!file) throw InputError("cannot open the file");
-  std::ostringstream text;
-  text << file.rdbuf();
-  if (file.bad()) throw InputError("cannot read the file");
-  return text.str();
+  return read_input_file(path, std::size_t{64} << 20, "a scenario file");
 }
 
 }  // namespace sceto_examples

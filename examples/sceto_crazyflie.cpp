@@ -12,13 +12,9 @@
 #include <chrono>
 #include <cmath>
 #include <csignal>
-#include <cerrno>
 #include <cstdio>
-#include <cstring>
 #include <exception>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <memory>
 #include <string>
 #include <system_error>
@@ -33,6 +29,7 @@
 #include "crazyflie_stream.hpp"
 #include "exit_codes.hpp"
 #include "flight_plan.hpp"
+#include "input_file.hpp"
 #include "json_reader.hpp"
 #include "output_directory.hpp"
 #include "serial_port.hpp"
@@ -69,15 +66,9 @@ class InterruptCounter {
   struct sigaction previous_ {};
 };
 
-std::vector<std::uint8_t> read_file(const std::string& path) {
-  std::error_code error;
-  if (std::filesystem::is_directory(path, error)) throw InputError("is a directory");
-  std::ifstream file(path, std::ios::binary);
-  if (!file) throw InputError(std::string("cannot open the file: ") + std::strerror(errno));
-  std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
-  if (file.bad()) throw InputError("cannot read the file");
-  return bytes;
-}
+// A plan of 100 000 samples, the longest a scenario has, takes some 10 MB as CSV, and its stream
+// less: 256 MiB is far beyond either.
+constexpr std::size_t max_input_bytes = std::size_t{256} << 20;
 
 // Whole or not at all (write_output_files), so that a failed write keeps what was there.
 void write_file(const std::string& path, const std::vector<std::uint8_t>& bytes) {
@@ -104,7 +95,8 @@ struct Options {
 int decode(const Options& options, bool framing_given) {
   std::vector<std::uint8_t> stream;
   try {
-    stream = read_file(options.decode);
+    const std::string bytes = read_input_file(options.decode, max_input_bytes, "a stream");
+    stream.assign(bytes.begin(), bytes.end());
   } catch (const std::exception& error) {
     std::fprintf(stderr, "sceto-crazyflie: %s: %s\n", options.decode.c_str(), error.what());
     return exit_bad_input;
@@ -203,8 +195,7 @@ int main(int argc, char** argv) {
     return exit_bad_input;
   }
   try {
-    const std::vector<std::uint8_t> text = read_file(options.plan);
-    plan = read_flight_plan(std::string(text.begin(), text.end()), options.robot);
+    plan = read_flight_plan(read_input_file(options.plan, max_input_bytes, "a plan"), options.robot);
     check_flight_plan(plan, limits);
   } catch (const std::exception& error) {
     std::fprintf(stderr, "sceto-crazyflie: %s: %s\n", options.plan.c_str(), error.what());

@@ -66,7 +66,12 @@ function(sceto_cli_bad_input case pattern scenario)
   sceto_cli_test(sceto-plan.bad_input.${case} bad-input sceto-plan "--expect=${pattern}"
     -- --scenario "${sceto_cli_scenarios}/${scenario}" ${ARGN})
 endfunction()
-sceto_cli_bad_input(missing_file "no_such_file\\.json: cannot open the file" no_such_file.json)
+sceto_cli_bad_input(missing_file "no_such_file\\.json: cannot open the file: No such file" no_such_file.json)
+# A file that never ends is refused once it holds more than any scenario could.
+if(EXISTS /dev/zero)
+  sceto_cli_test(sceto-plan.bad_input.endless_file bad-input sceto-plan
+    "--expect=^/dev/zero: holds more than 64 MiB, more than a scenario file could need$" -- --scenario /dev/zero)
+endif()
 sceto_cli_bad_input(time_limit_not_positive "--time-limit: must be a positive number of seconds, got 0" short_room.json
   --time-limit 0)
 sceto_cli_bad_input(syntax_error "syntax_error\\.json: line 9, column 10: JSON syntax error" syntax_error.json)

@@ -64,6 +64,10 @@ sceto_crazyflie_bad_plan(missing_field "missing_field\\.csv: line 3: expected 6 
 sceto_crazyflie_bad_plan(uneven_time "uneven_time\\.csv: line 4: the time step 0\\.15 s differs from the plan's first, 0\\.1 s"
   uneven_time.csv)
 sceto_crazyflie_bad_plan(missing_file "no_such_plan\\.csv: cannot open the file" no_such_plan.csv)
+if(EXISTS /dev/zero)
+  sceto_crazyflie_test(bad_plan.endless_file bad-plan "--expect=/dev/zero: holds more than 256 MiB, more than a plan could need"
+    -- --plan /dev/zero)
+endif()
 sceto_crazyflie_bad_plan(robot_not_in_plan "two_robots\\.csv: --robot 2: the plan has no rows for robot 2 .its robots are 0, 1."
   two_robots.csv --robot 2)
 sceto_crazyflie_bad_plan(robot_without_column "short_plan\\.csv: --robot 1: the plan has no robot column"
