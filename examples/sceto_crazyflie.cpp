@@ -24,6 +24,7 @@
 
 #include <sceto/sceto.hpp>
 
+#include "cli_options.hpp"
 #include "crazyflie_flight.hpp"
 #include "crazyflie_link.hpp"
 #include "crazyflie_stream.hpp"
@@ -139,18 +140,24 @@ int main(int argc, char** argv) {
                "UART2): take-off, the plan as position setpoints, landing. The whole plan is checked first."};
   auto* plan_option = app.add_option("--plan", options.plan, "plan.csv written by sceto-plan");
   auto* device_option = app.add_option("--device", options.device, "Serial device wired to the Crazyflie's UART2")->capture_default_str();
-  auto* baud_option = app.add_option("--baud", options.baud, "Baud rate; default 576000 for cpx, 512000 for syslink");
+  auto* baud_option = app.add_option("--baud", options.baud, "Baud rate; default 576000 for cpx, 512000 for syslink")
+                          ->check(sceto_examples::non_empty_value());
   auto* framing_option = app.add_option("--framing", options.framing, "cpx (current firmware) or syslink (before 2022.09)")
                              ->capture_default_str()
                              ->check(CLI::IsMember({"cpx", "syslink"}));
-  auto* altitude_option = app.add_option("--altitude", options.altitude, "Flight height in m")->capture_default_str();
-  auto* robot_option = app.add_option("--robot", options.robot, "Which robot of a multi-robot plan to fly")->capture_default_str();
+  auto* altitude_option = app.add_option("--altitude", options.altitude, "Flight height in m")
+                              ->capture_default_str()
+                              ->check(sceto_examples::non_empty_value());
+  auto* robot_option = app.add_option("--robot", options.robot, "Which robot of a multi-robot plan to fly")
+                           ->capture_default_str()
+                           ->check(sceto_examples::non_empty_value());
   auto* geofence_option = app.add_option("--geofence", options.geofence,
                  "xmin,xmax,ymin,ymax in m: every sample must lie inside; default 0,3.5,-1,3.5, the workspace "
                  "of the default scenario (examples/data/cluttered_lab.json)");
   auto* max_speed_option =
       app.add_option("--max-speed", options.max_speed, "Fastest allowed move between samples as flown (at --time-scale), m/s")
-          ->capture_default_str();
+          ->capture_default_str()
+          ->check(sceto_examples::non_empty_value());
   auto* dry_run_option =
       app.add_option("--dry-run", options.dry_run, "Write the bytes the device would receive to FILE; open no device");
   auto* force_option = app.add_flag("--force", options.force, "Overwrite an existing --dry-run FILE");
@@ -158,7 +165,8 @@ int main(int argc, char** argv) {
   auto* time_scale_option =
       app.add_option("--time-scale", options.time_scale,
                      "Multiply every wait by this factor in (0, 1], for tests; the speed check divides by it")
-          ->capture_default_str();
+          ->capture_default_str()
+          ->check(sceto_examples::non_empty_value());
   decode_option->excludes(plan_option)->excludes(dry_run_option);
   // Options that do nothing with --decode would otherwise be ignored without a word.
   for (auto* flight_option : {device_option, baud_option, altitude_option, robot_option, geofence_option, max_speed_option,

@@ -23,6 +23,7 @@
 
 #include <sceto/sceto.hpp>
 
+#include "cli_options.hpp"
 #include "embedded_scenarios.hpp"
 #include "exit_codes.hpp"
 #include "monte_carlo_report.hpp"
@@ -117,9 +118,9 @@ int main(int argc, char** argv) {
   CLI::App app{"The SC-ETO paper's Monte-Carlo tracking study: random start/goal pairs in the cluttered lab, planned\n"
                "with SC-ETO and with ETO (distance constraints), certified, and flown by a simulated Crazyflie in\n"
                "MuJoCo. Writes results.csv, summary.json, table.md and flights.svg."};
-  app.add_option("--trials", trials, "Number of start/goal pairs")->capture_default_str();
-  app.add_option("--seed", seed, "Seed of the pair sampler (std::mt19937)")->capture_default_str();
-  app.add_option("--gamma", gamma, "DCBF rate of the SC-ETO plans, in (0, 1]")->capture_default_str();
+  app.add_option("--trials", trials, "Number of start/goal pairs")->capture_default_str()->check(sceto_examples::non_empty_value());
+  app.add_option("--seed", seed, "Seed of the pair sampler (std::mt19937)")->capture_default_str()->check(sceto_examples::non_empty_value());
+  app.add_option("--gamma", gamma, "DCBF rate of the SC-ETO plans, in (0, 1]")->capture_default_str()->check(sceto_examples::non_empty_value());
   app.add_option("--out", out_option, "Directory for the output files")->capture_default_str();
   app.add_flag("--velocity-feedforward", velocity_feedforward,
                "Send the plan's velocity with each position setpoint (default: positions only)");
@@ -128,7 +129,8 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"second-order", "first-order"}));
   app.add_option("--time-scale", time_scale,
                  "Fly each plan this many times slower than planned, in [1, 100] (a diagnostic of tracking lag)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(sceto_examples::non_empty_value());
   app.add_flag("--workspace-constraint", workspace_constraint,
                "Keep the plans inside the workspace by a constraint (default: the paper's penalty)");
   app.add_flag("--force", force, "Overwrite existing output files");

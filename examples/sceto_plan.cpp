@@ -24,6 +24,7 @@
 
 #include <sceto/sceto.hpp>
 
+#include "cli_options.hpp"
 #include "closest_approach.hpp"
 #include "embedded_scenarios.hpp"
 #include "exit_codes.hpp"
@@ -97,7 +98,8 @@ int main(int argc, char** argv) {
                "certifies it, and writes plan.csv, summary.json, plan.svg and convergence.csv."};
   auto* scenario_option = app.add_option("--scenario", options.scenario_path,
                  "Scenario JSON file (docs/scenario-format.md); default: the paper's cluttered lab, built in");
-  auto* gamma_option = app.add_option("--gamma", options.gamma, "DCBF rate gamma in (0, 1], overrides the scenario's");
+  auto* gamma_option = app.add_option("--gamma", options.gamma, "DCBF rate gamma in (0, 1], overrides the scenario's")
+                           ->check(sceto_examples::non_empty_value());
   app.add_option("--method", options.method, "sc-eto (DCBF) or eto (distance constraints), overrides the scenario's")
       ->check(CLI::IsMember({"sc-eto", "eto"}));
   app.add_option("--inner", options.inner, "Inner solver of the augmented Lagrangian")
@@ -107,7 +109,8 @@ int main(int argc, char** argv) {
   app.add_flag("--force", options.force, "Overwrite existing output files");
   app.add_flag("--quiet", options.quiet, "Print nothing but errors");
   auto* time_limit_option = app.add_option("--time-limit", options.time_limit_s,
-                                           "Stop the solve after this many seconds (checked after each step) and write the point reached");
+                                           "Stop the solve after this many seconds (checked after each step) and write the point reached")
+                               ->check(sceto_examples::non_empty_value());
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {

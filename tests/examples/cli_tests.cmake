@@ -142,6 +142,9 @@ sceto_cli_test(sceto-plan.bad_input.out_under_file bad-input sceto-plan --out-un
 # An empty path (an unset shell variable) is not a request for the built-in lab.
 sceto_cli_test(sceto-plan.bad_input.empty_scenario bad-input sceto-plan "--expect=--scenario: the path is empty"
   -- --scenario <empty>)
+# Nor is an empty number a 0.
+sceto_cli_test(sceto-plan.bad_input.empty_gamma bad-input sceto-plan "--expect=^sceto-plan: --gamma: the value is empty"
+  -- --gamma <empty>)
 # All files or none: plan.svg, written last, exceeds the limit, and the three before it stay
 # unwritten too.
 sceto_cli_test(sceto-plan.write_failure write-failure sceto-plan --existing plan.csv --existing summary.json
@@ -170,6 +173,8 @@ if(TARGET sceto-monte-carlo)
     "--expect=--gamma: gamma must lie in \\(0, 1., got 0" -- --gamma 0)
   sceto_cli_test(sceto-monte-carlo.bad_input.time_scale bad-input sceto-monte-carlo
     "--expect=--time-scale: must lie in \\[1, 100\\], got 0.5" -- --time-scale 0.5)
+  sceto_cli_test(sceto-monte-carlo.bad_input.empty_trials bad-input sceto-monte-carlo
+    "--expect=--trials: the value is empty" -- --trials <empty>)
   sceto_cli_test(sceto-monte-carlo.bad_input.existing_outputs bad-input sceto-monte-carlo --existing table.md
     "--expect=table\\.md already exists.*pass --force" -- --trials 1)
 endif()

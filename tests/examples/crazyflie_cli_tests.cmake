@@ -79,6 +79,7 @@ sceto_crazyflie_bad_plan(no_final_newline "no_final_newline\\.csv: line 5: the f
   no_final_newline.csv)
 # An empty --geofence (an unset shell variable) is not the default workspace.
 sceto_crazyflie_bad_plan(empty_geofence "--geofence: expected xmin,xmax,ymin,ymax, got ''" short_plan.csv --geofence <empty>)
+sceto_crazyflie_bad_plan(empty_altitude "--altitude: the value is empty" short_plan.csv --altitude <empty>)
 sceto_crazyflie_bad_plan(bad_geofence "--geofence: expected xmin < xmax and ymin < ymax" short_plan.csv --geofence 1,0,0,1)
 sceto_crazyflie_bad_plan(bad_altitude "--altitude: must lie in .0\\.01, 2. m, got -0\\.4" short_plan.csv --altitude -0.4)
 # A height that a 32-bit float rounds to the floor.
