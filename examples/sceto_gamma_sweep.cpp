@@ -59,10 +59,12 @@ std::string sweep_csv(const std::vector<SweepRow>& rows) {
 int main(int argc, char** argv) {
   std::string out_option = "out";
   bool force = false;
+  bool quiet = false;
   CLI::App app{"Plans the SC-ETO paper's gamma ablation environment for gamma = 0.1, 0.2, ..., 1.0 and writes\n"
                "gamma_sweep.csv, gamma_sweep.svg and gamma_metric.svg."};
   app.add_option("--out", out_option, "Directory for the output files")->capture_default_str();
   app.add_flag("--force", force, "Overwrite existing output files");
+  app.add_flag("--quiet", quiet, "Print nothing but errors");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
@@ -97,6 +99,7 @@ int main(int argc, char** argv) {
     scenario.gamma = k / 10.0;
     rows.push_back({scenario.gamma, sceto_examples::make_planner(scenario)->plan(sceto::SolverSettings{})});
     const auto& outcome = rows.back().outcome;
+    if (quiet) continue;
     std::fprintf(stderr, "[%2d/%d] gamma %.1f: %s, %s, E = %.6g, min clearance %.4g, %d iterations, %.0f ms\n", k,
                  values, scenario.gamma, sceto::to_string(outcome.report.status),
                  outcome.certified() ? "certified" : "NOT certified", outcome.ergodic_metric,
@@ -121,7 +124,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "sceto-gamma-sweep: %s\n", error.what());
     return exit_write_failure;
   }
-  std::printf("sceto-gamma-sweep: wrote %s, %s, %s\n", (out / "gamma_sweep.csv").string().c_str(),
-              (out / "gamma_sweep.svg").string().c_str(), (out / "gamma_metric.svg").string().c_str());
+  if (!quiet) {
+    std::printf("sceto-gamma-sweep: wrote %s, %s, %s\n", (out / "gamma_sweep.csv").string().c_str(),
+                (out / "gamma_sweep.svg").string().c_str(), (out / "gamma_metric.svg").string().c_str());
+  }
   return all_good ? exit_success : exit_not_certified;
 }

@@ -12,6 +12,9 @@
                 write its files: it exits with 1, names the file and the reason, and leaves the
                 files that were there (given with --existing, overwritten by --force) byte for
                 byte, with no partial files beside them
+  gamma-sweep   sceto-gamma-sweep --quiet exits with 0 and prints nothing, and writes
+                gamma_sweep.csv (gamma 0.1, 0.2, ..., 1.0, every plan converged and certified with a
+                clearance of at least -1e-6) and its two figures (well formed XML)
   interrupt     SIGINT (or --signal TERM) once the program says what it plans stops the solve:
                 exit 130, one message on stderr, and nothing written: the directories the run
                 made for --out (two levels, new) are gone, or the files there (--existing) are
@@ -348,6 +351,29 @@ def command_write_failure(options):
         fail("the output directory changed: %s -> %s" % (before, after))
 
 
+def command_gamma_sweep(options):
+    out_dir = fresh_directory(options.work_dir)
+    result = run(options.program, options.arguments, out_dir)
+    if result.returncode != 0:
+        fail("exit code %d, expected 0" % result.returncode)
+    if result.stdout or result.stderr:
+        fail("--quiet should print nothing")
+    with open(os.path.join(out_dir, "gamma_sweep.csv"), newline="") as file:
+        rows = list(csv.DictReader(file))
+    gammas = [float(row["gamma"]) for row in rows]
+    if gammas != [k / 10.0 for k in range(1, 11)]:
+        fail("gamma_sweep.csv holds gamma %s, expected 0.1, 0.2, ..., 1.0" % gammas)
+    for row in rows:
+        if row["converged"] != "true" or row["certified"] != "true":
+            fail("gamma %s: converged %s, certified %s" % (row["gamma"], row["converged"], row["certified"]))
+        if not float(row["min_clearance"]) >= -1e-6:
+            fail("gamma %s: min_clearance %s, below -1e-6" % (row["gamma"], row["min_clearance"]))
+        if not (math.isfinite(float(row["ergodic_metric"])) and float(row["ergodic_metric"]) > 0.0):
+            fail("gamma %s: ergodic_metric %s" % (row["gamma"], row["ergodic_metric"]))
+    for name in ("gamma_sweep.svg", "gamma_metric.svg"):
+        ElementTree.parse(os.path.join(out_dir, name))
+
+
 def command_interrupt(options):
     made = os.path.join(fresh_directory(options.work_dir), "made")
     out_dir = os.path.join(made, "out") if not options.existing else os.path.join(options.work_dir, "out")
@@ -504,8 +530,8 @@ def command_monte_carlo(options):
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("check", choices=("plan", "team-plan", "bad-input", "write-failure", "interrupt", "no-overwrite",
-                                          "quickstart", "monte-carlo"))
+    parser.add_argument("check", choices=("plan", "team-plan", "bad-input", "write-failure", "gamma-sweep", "interrupt",
+                                          "no-overwrite", "quickstart", "monte-carlo"))
     parser.add_argument("--program", required=True)
     parser.add_argument("--work-dir", required=True)
     parser.add_argument("--rows", type=int, help="plan, team-plan: samples expected in plan.csv (per robot)")
@@ -530,8 +556,8 @@ def main():
     options = parser.parse_args(argv[:split])
     options.arguments = ["" if word == "<empty>" else word for word in argv[split + 1:]]
     commands = {"plan": command_plan, "team-plan": command_team_plan, "bad-input": command_bad_input,
-                "write-failure": command_write_failure, "interrupt": command_interrupt, "no-overwrite": command_no_overwrite,
-                "quickstart": command_quickstart, "monte-carlo": command_monte_carlo}
+                "write-failure": command_write_failure, "gamma-sweep": command_gamma_sweep, "interrupt": command_interrupt,
+                "no-overwrite": command_no_overwrite, "quickstart": command_quickstart, "monte-carlo": command_monte_carlo}
     commands[options.check](options)
     print("PASS")
 

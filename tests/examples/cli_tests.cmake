@@ -154,6 +154,7 @@ sceto_cli_test(sceto-plan.write_failure write-failure sceto-plan --existing plan
 sceto_cli_test(sceto-plan.write_failure_new_directory write-failure sceto-plan
   --file-size-limit 8192 "--expect=cannot write .*plan\\.svg: File too large"
   -- --scenario "${sceto_cli_scenarios}/short_room.json" --quiet)
+sceto_cli_test(sceto-gamma-sweep.quiet gamma-sweep sceto-gamma-sweep -- --quiet)
 sceto_cli_test(sceto-gamma-sweep.bad_input.existing_outputs bad-input sceto-gamma-sweep --existing gamma_sweep.csv
   --existing gamma_metric.svg "--expect=gamma_sweep\\.csv and .*gamma_metric\\.svg already exist.*pass --force")
 
