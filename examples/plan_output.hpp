@@ -13,6 +13,7 @@
 #include "json_writer.hpp"
 #include "scenario.hpp"
 #include "scenario_planner.hpp"
+#include "workspace_excursion.hpp"
 
 namespace sceto_examples {
 
@@ -153,6 +154,15 @@ inline std::string summary_json(const PlanRequest& request, const PlanOutcome& o
   detail::write_entry(json, "max_control_violation", certificate.max_control_violation);
   json.key("start_residual").value(certificate.start_residual);
   json.key("goal_residual").value(certificate.goal_residual);
+  json.key("workspace_bound").value(scenario.workspace_constraint ? "constraint" : "penalty");
+  json.key("max_workspace_excursion");
+  const WorkspaceExcursion excursion = farthest_excursion(scenario, outcome);
+  if (excursion.step < 0) {
+    json.null();  // every sample inside
+  } else {
+    json.begin_object().key("robot").value(excursion.robot).key("step").value(excursion.step);
+    json.key("distance").value(excursion.distance).end_object();
+  }
   if (outcome.robots > 1) {
     json.key("separation").value(scenario.separation);
     detail::write_entry(json, "min_separation", certificate.min_separation);

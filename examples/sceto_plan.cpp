@@ -9,6 +9,7 @@
 // file could not be written; 130 interrupted (Ctrl-C or SIGTERM) during the solve, nothing
 // written.
 
+#include <algorithm>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -33,6 +34,7 @@
 #include "plan_output.hpp"
 #include "scenario.hpp"
 #include "scenario_planner.hpp"
+#include "workspace_excursion.hpp"
 
 namespace {
 
@@ -63,7 +65,9 @@ struct Options {
   double time_limit_s = std::numeric_limits<double>::infinity();
 };
 
-void print_summary(const sceto_examples::PlanOutcome& outcome, double dt, const std::filesystem::path& out) {
+void print_summary(const sceto_examples::Scenario& scenario, const sceto_examples::PlanOutcome& outcome,
+                   const std::filesystem::path& out) {
+  const double dt = scenario.dt;
   const auto& report = outcome.report;
   std::printf("  status          %s", sceto::to_string(report.status));
   if (report.reason != sceto::to_string(report.status)) std::printf(": %s", report.reason.c_str());
@@ -78,6 +82,19 @@ void print_summary(const sceto_examples::PlanOutcome& outcome, double dt, const 
       std::printf("  robots %d and %d  closest approach %.4f m at %.1f s\n", closest.robot_a, closest.robot_b,
                   closest.distance, closest.step * dt);
     }
+  }
+  // Within the solver's feasibility tolerance (1e-6 of the workspace's extent) a sample counts
+  // as inside.
+  const double extent = std::max(scenario.workspace_upper[0] - scenario.workspace_lower[0],
+                                 scenario.workspace_upper[1] - scenario.workspace_lower[1]);
+  const sceto_examples::WorkspaceExcursion excursion = sceto_examples::farthest_excursion(scenario, outcome);
+  if (excursion.distance > 1e-6 * extent) {
+    const std::string robot = outcome.robots > 1 ? "robot " + std::to_string(excursion.robot) + " " : "";
+    std::printf("  workspace       left by up to %.4g m (%sat %.1f s)%s\n", excursion.distance, robot.c_str(),
+                excursion.step * dt,
+                scenario.workspace_constraint ? ""
+                                              : ": the workspace is a penalty in the cost, and "
+                                                "\"bound\": \"constraint\" in the scenario's workspace keeps a plan in");
   }
   if (outcome.certified()) {
     std::printf("  certificate     certified (smallest h along a segment %.6g)\n", outcome.certificate.min_segment.value);
@@ -230,6 +247,6 @@ int main(int argc, char** argv) {
     return exit_write_failure;
   }
 
-  if (!options.quiet) print_summary(outcome, scenario.dt, out);
+  if (!options.quiet) print_summary(scenario, outcome, out);
   return outcome.converged() && outcome.certified() ? exit_success : exit_not_certified;
 }

@@ -200,6 +200,22 @@ def command_plan(options):
             fail("plan.csv: a sample lies %.3g m outside the workspace" % excess)
         if options.leaves and excess <= tolerance:
             fail("plan.csv: every sample lies inside the workspace, expected the plan to leave it")
+        # summary.json and the printed summary report the farthest excursion, by its distance to the box.
+        distances = [math.hypot(max(lower_x - x, x - upper_x, 0.0), max(lower_y - y, y - upper_y, 0.0))
+                     for x, y in samples]
+        farthest = max(distances)
+        with open(os.path.join(out_dir, "summary.json")) as file:
+            reported = json.load(file)["max_workspace_excursion"]
+        if farthest == 0.0:
+            if reported is not None:
+                fail("summary.json: max_workspace_excursion %r, but every sample lies inside" % reported)
+        elif reported is None or reported["step"] != distances.index(farthest) or \
+                not math.isclose(reported["distance"], farthest, rel_tol=1e-12):
+            fail("summary.json: max_workspace_excursion %r, expected %.17g at step %d"
+                 % (reported, farthest, distances.index(farthest)))
+        printed = "workspace       left by up to" in result.stdout
+        if printed != (farthest > tolerance):
+            fail("the printed summary %s the excursion of %.3g m" % ("reports" if printed else "omits", farthest))
 
 
 def pair_distances(paths):

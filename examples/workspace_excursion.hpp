@@ -1,0 +1,43 @@
+#pragma once
+
+// How far a plan leaves its workspace: the paper's workspace penalty lets a plan trade an
+// excursion outside the box against coverage, which a user flying it in a real room must know.
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Core>
+
+#include "scenario.hpp"
+#include "scenario_planner.hpp"
+
+namespace sceto_examples {
+
+// The sample farthest outside the workspace box, by its Euclidean distance to the box; step -1
+// when every sample lies inside. Between samples a single integrator flies straight, and the
+// distance to a box is convex, so no point of a segment lies farther out than its ends.
+struct WorkspaceExcursion {
+  int robot = 0;
+  int step = -1;
+  double distance = 0.0;
+};
+
+inline WorkspaceExcursion farthest_excursion(const Scenario& scenario, const PlanOutcome& outcome) {
+  WorkspaceExcursion farthest;
+  for (int r = 0; r < outcome.robots; ++r) {
+    const Eigen::Matrix2Xd positions = outcome.positions(r);
+    for (Eigen::Index t = 0; t < positions.cols(); ++t) {
+      double squares = 0.0;
+      for (int i = 0; i < 2; ++i) {
+        const double p = positions(i, t);
+        const double outside = std::max({scenario.workspace_lower[i] - p, p - scenario.workspace_upper[i], 0.0});
+        squares += outside * outside;
+      }
+      const double distance = std::sqrt(squares);
+      if (distance > farthest.distance) farthest = {r, static_cast<int>(t), distance};
+    }
+  }
+  return farthest;
+}
+
+}  // namespace sceto_examples
