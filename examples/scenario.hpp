@@ -216,9 +216,14 @@ inline TargetSpec read_target(const JsonValue& value) {
 
 inline WeightsSpec read_weights(const JsonValue& value, WeightsSpec weights) {
   value.expect_object({"ergodic", "control", "workspace_penalty"});
-  if (value.has("ergodic")) weights.ergodic = read_non_negative(value.at("ergodic"));
-  if (value.has("control")) weights.control = read_non_negative(value.at("control"));
-  if (value.has("workspace_penalty")) weights.workspace_penalty = read_non_negative(value.at("workspace_penalty"));
+  const auto read_weight = [](const JsonValue& weight) {
+    const double read = read_non_negative(weight);
+    if (read > sceto::max_weight) weight.fail("must be at most " + format(sceto::max_weight) + ", got " + format(read));
+    return read;
+  };
+  if (value.has("ergodic")) weights.ergodic = read_weight(value.at("ergodic"));
+  if (value.has("control")) weights.control = read_weight(value.at("control"));
+  if (value.has("workspace_penalty")) weights.workspace_penalty = read_weight(value.at("workspace_penalty"));
   return weights;
 }
 

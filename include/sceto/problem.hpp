@@ -25,6 +25,11 @@ namespace sceto {
 // control and multiplies it by the penalty, which overflows far beyond this.
 inline constexpr double max_finite_control_bound = 1e100;
 
+// The largest weight of an objective term (ergodic, workspace penalty, an entry of the control
+// weight): the objective's gradient and curvature carry the weight times squared terms, which
+// overflow beyond this for a plan's ordinary sizes.
+inline constexpr double max_weight = 1e100;
+
 // The largest value an obstacle's barrier may take in the workspace: its constraint rows are
 // squared in the solver's penalty terms too. An obstacle this many of its sizes away from the
 // workspace is none that a plan could meet.
@@ -211,6 +216,15 @@ class Problem {
     if (weights.ergodic < 0.0 || weights.workspace_penalty < 0.0) {
       detail::throw_invalid("Problem", "weights must be non-negative");
     }
+    const auto require_at_most_max = [](double weight, const char* name) {
+      if (std::abs(weight) > max_weight) {
+        detail::throw_invalid("Problem", std::string(name) + " " + detail::format_number(weight) + " is beyond " +
+                                             detail::format_number(max_weight));
+      }
+    };
+    require_at_most_max(weights.ergodic, "weights.ergodic");
+    require_at_most_max(weights.workspace_penalty, "weights.workspace_penalty");
+    require_at_most_max(weights.control.cwiseAbs().maxCoeff(), "weights.control's largest entry");
     const ControlWeight symmetric = 0.5 * (weights.control + weights.control.transpose());
     if ((weights.control - symmetric).cwiseAbs().maxCoeff() > 1e-12 * (1.0 + weights.control.cwiseAbs().maxCoeff()) ||
         detail::smallest_eigenvalue<control_dim>(symmetric) < 0.0) {

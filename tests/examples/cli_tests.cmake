@@ -110,6 +110,9 @@ sceto_cli_bad_input(start_inside_obstacle "start_inside_obstacle\\.json: .*start
 sceto_cli_bad_input(control_bound_too_large
   "control_bound_too_large\\.json: robot\\.control_bound: must be at most 1e\\+100, got 1e\\+101"
   control_bound_too_large.json)
+sceto_cli_bad_input(weight_too_large
+  "weight_too_large\\.json: weights\\.ergodic: must be at most 1e\\+100, got 1e\\+200"
+  weight_too_large.json)
 sceto_cli_bad_input(obstacle_too_far
   "obstacle_too_far\\.json: .*obstacle 'far' lies too far from the workspace: h = [0-9.e+]+ at its corner \\(0, 0\\)"
   obstacle_too_far.json)
