@@ -7,13 +7,15 @@
 // and flights.svg.
 //
 // Exit codes: 0 every SC-ETO plan converged, certified and flew collision-free; 3 one did not
-// (the files are written); 2 bad input, nothing written; 1 a file could not be written.
+// (the files are written); 2 bad input, nothing written; 1 a file could not be written; 130
+// interrupted (Ctrl-C or SIGTERM), nothing written.
 
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -32,10 +34,12 @@
 #include "scenario.hpp"
 #include "scenario_planner.hpp"
 #include "simulation/flight_simulator.hpp"
+#include "stop_request.hpp"
 
 namespace {
 
 using sceto_examples::exit_bad_input;
+using sceto_examples::exit_interrupted;
 using sceto_examples::exit_not_certified;
 using sceto_examples::exit_success;
 using sceto_examples::exit_write_failure;
@@ -58,6 +62,9 @@ class ProgressBar {
     std::fflush(stderr);
   }
 
+  // What ends a bar left mid-line on a terminal, before another message.
+  const char* line_break() const { return terminal_ && !quiet_ ? "\n" : ""; }
+
  private:
   int total_;
   bool quiet_;
@@ -66,12 +73,12 @@ class ProgressBar {
 
 sceto_examples::TrialRecord run_trial(const sceto_examples::Scenario& lab, const sceto_examples::FlightSimulator& simulator,
                                       const sceto::SolverSettings& solver, int trial, const sceto_examples::StartGoalPair& pair,
-                                      SafetyMethod method) {
+                                      SafetyMethod method, const sceto_examples::StopConditions& stop) {
   sceto_examples::Scenario scenario = lab;
   scenario.robots.front().start = pair.start;
   scenario.robots.front().goal = pair.goal;
   scenario.method = method;
-  const auto outcome = sceto_examples::make_planner(scenario)->plan(solver);
+  const auto outcome = sceto_examples::make_planner(scenario)->plan(solver, stop);
   sceto_examples::TrialRecord record;
   record.trial = trial;
   record.method = method;
@@ -167,6 +174,7 @@ int main(int argc, char** argv) {
                                                                   lab.obstacles, sceto_examples::CrazyflieParameters{},
                                                                   flight);
     pairs = sceto_examples::random_start_goal_pairs(lab, trials, seed);
+    sceto_examples::install_stop_request_handlers();
     prepared = sceto_examples::prepare_output_directory(out, files, force);
   } catch (const std::exception& error) {
     std::fprintf(stderr, "sceto-monte-carlo: %s\n", error.what());
@@ -181,9 +189,16 @@ int main(int argc, char** argv) {
   std::vector<sceto_examples::TrialRecord> records;
   int sc_eto_free = 0, eto_free = 0;
   bool sc_eto_all_good = true;
+  const sceto_examples::StopConditions stop{std::numeric_limits<double>::infinity(), &sceto_examples::stop_requested};
   for (int trial = 0; trial < trials; ++trial) {
     for (SafetyMethod method : {SafetyMethod::sc_eto, SafetyMethod::eto}) {
-      records.push_back(run_trial(lab, *simulator, solver, trial, pairs[static_cast<std::size_t>(trial)], method));
+      records.push_back(run_trial(lab, *simulator, solver, trial, pairs[static_cast<std::size_t>(trial)], method, stop));
+      if (sceto_examples::stop_requested) {
+        sceto_examples::discard_prepared_output(prepared);
+        std::fprintf(stderr, "%ssceto-monte-carlo: interrupted in trial %d of %d; nothing written\n",
+                     progress.line_break(), trial + 1, trials);
+        return exit_interrupted;
+      }
       const auto& r = records.back();
       if (method == SafetyMethod::sc_eto) {
         sc_eto_free += !r.flight.collision;

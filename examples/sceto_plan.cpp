@@ -11,7 +11,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <csignal>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
@@ -34,18 +33,10 @@
 #include "plan_output.hpp"
 #include "scenario.hpp"
 #include "scenario_planner.hpp"
+#include "stop_request.hpp"
 #include "workspace_excursion.hpp"
 
 namespace {
-
-volatile std::sig_atomic_t interrupted = 0;
-
-// The first Ctrl-C (or SIGTERM) asks the solve to stop after its step, so that the program can
-// take back the directories it made; a second one ends the program at once.
-extern "C" void note_interrupt(int signal_number) {
-  interrupted = 1;
-  std::signal(signal_number, SIG_DFL);
-}
 
 using sceto_examples::exit_bad_input;
 using sceto_examples::exit_interrupted;
@@ -181,8 +172,7 @@ int main(int argc, char** argv) {
     return exit_bad_input;
   }
 
-  std::signal(SIGINT, note_interrupt);
-  std::signal(SIGTERM, note_interrupt);
+  sceto_examples::install_stop_request_handlers();
   sceto_examples::PreparedOutput prepared;
   try {
     prepared = sceto_examples::prepare_output_directory(out, {std::begin(output_files), std::end(output_files)},
@@ -208,7 +198,7 @@ int main(int argc, char** argv) {
   settings.inner = request.inner;
   sceto_examples::PlanOutcome outcome;
   try {
-    outcome = planner->plan(settings, sceto_examples::StopConditions{options.time_limit_s, &interrupted});
+    outcome = planner->plan(settings, sceto_examples::StopConditions{options.time_limit_s, &sceto_examples::stop_requested});
   } catch (const std::bad_alloc&) {
     sceto_examples::discard_prepared_output(prepared);
     std::fprintf(stderr, "%s: not enough memory to plan %d steps for %zu robot%s; nothing written\n",
@@ -216,7 +206,7 @@ int main(int argc, char** argv) {
                  scenario.robots.size() == 1 ? "" : "s");
     return exit_bad_input;
   }
-  if (interrupted) {
+  if (sceto_examples::stop_requested) {
     sceto_examples::discard_prepared_output(prepared);
     std::fprintf(stderr, "sceto-plan: interrupted after %d steps; nothing written\n", outcome.report.inner_iterations);
     return exit_interrupted;

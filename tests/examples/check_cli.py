@@ -15,10 +15,11 @@
   gamma-sweep   sceto-gamma-sweep --quiet exits with 0 and prints nothing, and writes
                 gamma_sweep.csv (gamma 0.1, 0.2, ..., 1.0, every plan converged and certified with a
                 clearance of at least -1e-6) and its two figures (well formed XML)
-  interrupt     SIGINT (or --signal TERM) once the program says what it plans stops the solve:
-                exit 130, one message on stderr, and nothing written: the directories the run
-                made for --out (two levels, new) are gone, or the files there (--existing) are
-                left byte for byte
+  interrupt     SIGINT (or --signal TERM) once the program's first line, matching --ready (on
+                stdout, or with --ready-on-stderr its first progress line), is out stops the run:
+                exit 130, one message matching --expect on stderr, and nothing written: the
+                directories the run made for --out (two levels, new) are gone, or the files
+                there (--existing) are left byte for byte
   no-overwrite  a second run into the same directory without --force exits with 2 and leaves
                 the first run's files byte for byte; with --force it writes them again
   quickstart    scripts/quickstart.sh (given as --program) builds sceto-plan for the paper's
@@ -399,11 +400,12 @@ def command_interrupt(options):
     command = [options.program] + options.arguments + ["--out", out_dir]
     print("running: " + " ".join(command))
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    first_line = process.stdout.readline()
-    print("stdout, first line: " + first_line)
-    if not first_line.startswith("sceto-plan: "):
+    ready_stream = process.stderr if options.ready_on_stderr else process.stdout
+    first_line = ready_stream.readline()
+    print("first line: " + first_line)
+    if not re.search(options.ready, first_line):
         process.kill()
-        fail("the program did not say what it plans before it solved")
+        fail("the program's first line does not match %r" % options.ready)
     process.send_signal(signal.SIGTERM if options.signal == "TERM" else signal.SIGINT)
     try:
         rest, errors = process.communicate(timeout=120)
@@ -412,11 +414,16 @@ def command_interrupt(options):
         fail("the program went on for 120 s after the signal")
     print("exit code: %d" % process.returncode)
     print("stdout, the rest:\n" + rest)
-    print("stderr:\n" + errors)
+    print("stderr, the rest:\n" + errors)
     if process.returncode != 130:
         fail("exit code %d, expected 130" % process.returncode)
-    one_message(subprocess.CompletedProcess(command, process.returncode, rest, errors),
-                r"^sceto-plan: interrupted after \d+ steps; nothing written$")
+    lines = errors.strip().splitlines()
+    # A progress line on stderr may still come between the first and the signal's effect.
+    others = [line for line in lines[:-1] if not (options.ready_on_stderr and re.search(options.ready, line))]
+    if not lines or others:
+        fail("expected the message alone on stderr, got %d lines" % len(lines))
+    if not re.search(options.expect, lines[-1]):
+        fail("stderr does not end with a line matching %r" % options.expect)
     if options.existing:
         after = checksums(out_dir)
         if after != before:
@@ -559,10 +566,12 @@ def main():
     parser.add_argument("--leaves", type=float, nargs=4, metavar=("LX", "LY", "UX", "UY"),
                         help="plan: some sample must lie outside this box by more than 1e-6 of its extent")
     parser.add_argument("--trials", type=int, help="monte-carlo: the number of trials asked for")
-    parser.add_argument("--expect", help="bad-input, quickstart: a pattern the message must match")
+    parser.add_argument("--expect", help="bad-input, quickstart, interrupt: a pattern the message must match")
     parser.add_argument("--existing", action="append",
                         help="bad-input, write-failure, interrupt: a file to create in out/ beforehand")
     parser.add_argument("--signal", choices=("INT", "TERM"), default="INT", help="interrupt: the signal to send")
+    parser.add_argument("--ready", help="interrupt: a pattern the line after which the signal is sent must match")
+    parser.add_argument("--ready-on-stderr", action="store_true", help="interrupt: that line comes on stderr")
     parser.add_argument("--existing-link", action="append", help="bad-input: a symbolic link to nothing to create in out/")
     parser.add_argument("--out-under-file", action="store_true", help="bad-input: --out names a directory inside a file")
     parser.add_argument("--file-size-limit", type=int, default=4096, help="write-failure: the largest file in bytes")

@@ -52,10 +52,11 @@ if(NOT SCETO_SANITIZE)
 endif()
 # Ctrl-C during a solve of 20 000 samples (some 20 s in an optimised build) stops it after its step:
 # nothing written, and the directories made for --out taken away.
-sceto_cli_test(sceto-plan.interrupt interrupt sceto-plan
+set(sceto_plan_interrupted "--expect=^sceto-plan: interrupted after [0-9]+ steps. nothing written$")
+sceto_cli_test(sceto-plan.interrupt interrupt sceto-plan "--ready=^sceto-plan: " "${sceto_plan_interrupted}"
   -- --scenario "${sceto_cli_scenarios}/long_room.json" --inner first-order)
-sceto_cli_test(sceto-plan.interrupt_existing interrupt sceto-plan --existing plan.csv --signal TERM
-  -- --scenario "${sceto_cli_scenarios}/long_room.json" --inner first-order --force)
+sceto_cli_test(sceto-plan.interrupt_existing interrupt sceto-plan "--ready=^sceto-plan: " "${sceto_plan_interrupted}"
+  --existing plan.csv --signal TERM -- --scenario "${sceto_cli_scenarios}/long_room.json" --inner first-order --force)
 sceto_cli_test(sceto-plan.no_overwrite no-overwrite sceto-plan
   -- --scenario "${sceto_cli_scenarios}/short_room.json" --quiet)
 
@@ -170,6 +171,11 @@ if(TARGET sceto-monte-carlo)
     # and the workspace as a constraint.
     sceto_cli_test(sceto-monte-carlo.diagnostics monte-carlo sceto-monte-carlo --trials 1
       -- --trials 1 --inner first-order --time-scale 4 --workspace-constraint --quiet)
+  endif()
+  # Ctrl-C once the first trial's progress line is out: the study stops in the next.
+  if(NOT SCETO_SANITIZE)
+    sceto_cli_test(sceto-monte-carlo.interrupt interrupt sceto-monte-carlo "--ready= trials +collision-free" --ready-on-stderr
+      "--expect=^sceto-monte-carlo: interrupted in trial [0-9]+ of 50. nothing written$")
   endif()
   sceto_cli_test(sceto-monte-carlo.bad_input.trials bad-input sceto-monte-carlo
     "--expect=--trials: must lie in \\[1, 100000\\], got 0" -- --trials 0)
