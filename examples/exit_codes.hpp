@@ -8,6 +8,6 @@ constexpr int exit_write_failure = 1;  // an output file could not be written
 constexpr int exit_bad_input = 2;      // nothing written
 constexpr int exit_not_certified = 3;  // files written, labelled as not converged or not certified
 constexpr int exit_link_lost = 4;      // sceto-crazyflie: the link failed, at the handshake or in flight
-constexpr int exit_interrupted = 130;  // Ctrl-C (128 + SIGINT, as shells report it): sceto-crazyflie in flight or before take-off, sceto-plan while it solves
+constexpr int exit_interrupted = 130;  // sceto-crazyflie: Ctrl-C, in flight or before take-off (128 + SIGINT, as shells report it)
 
 }  // namespace sceto_examples

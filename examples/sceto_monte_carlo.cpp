@@ -7,8 +7,9 @@
 // and flights.svg.
 //
 // Exit codes: 0 every SC-ETO plan converged, certified and flew collision-free; 3 one did not
-// (the files are written); 2 bad input, nothing written; 1 a file could not be written; 130
-// interrupted (Ctrl-C or SIGTERM), nothing written.
+// (the files are written); 2 bad input, nothing written; 1 a file could not be written. Ctrl-C
+// (or SIGTERM) stops the study in the trial under way, writes nothing, and ends the program by
+// that signal (a shell reports 130 for Ctrl-C).
 
 #include <algorithm>
 #include <chrono>
@@ -39,7 +40,6 @@
 namespace {
 
 using sceto_examples::exit_bad_input;
-using sceto_examples::exit_interrupted;
 using sceto_examples::exit_not_certified;
 using sceto_examples::exit_success;
 using sceto_examples::exit_write_failure;
@@ -197,7 +197,7 @@ int main(int argc, char** argv) {
         sceto_examples::discard_prepared_output(prepared);
         std::fprintf(stderr, "%ssceto-monte-carlo: interrupted in trial %d of %d; nothing written\n",
                      progress.line_break(), trial + 1, trials);
-        return exit_interrupted;
+        return sceto_examples::end_by_stop_request();
       }
       const auto& r = records.back();
       if (method == SafetyMethod::sc_eto) {

@@ -6,8 +6,8 @@
 //
 // Exit codes: 0 converged and certified; 2 bad input (or a scenario too large for the memory),
 // nothing written; 3 not converged or not certified (the files are written and say so); 1 a
-// file could not be written; 130 interrupted (Ctrl-C or SIGTERM) during the solve, nothing
-// written.
+// file could not be written. Ctrl-C (or SIGTERM) during the solve stops it, writes nothing, and
+// ends the program by that signal (a shell reports 130 for Ctrl-C).
 
 #include <algorithm>
 #include <cmath>
@@ -39,7 +39,6 @@
 namespace {
 
 using sceto_examples::exit_bad_input;
-using sceto_examples::exit_interrupted;
 using sceto_examples::exit_not_certified;
 using sceto_examples::exit_success;
 using sceto_examples::exit_write_failure;
@@ -209,7 +208,7 @@ int main(int argc, char** argv) {
   if (sceto_examples::stop_requested) {
     sceto_examples::discard_prepared_output(prepared);
     std::fprintf(stderr, "sceto-plan: interrupted after %d steps; nothing written\n", outcome.report.inner_iterations);
-    return exit_interrupted;
+    return sceto_examples::end_by_stop_request();
   }
   // Only the time limit stops a solve now.
   if (outcome.report.status == sceto::SolverStatus::stopped) {
@@ -237,6 +236,11 @@ int main(int argc, char** argv) {
     return exit_write_failure;
   }
 
+  // A stop asked for while the files were written comes too late to keep them out.
+  if (sceto_examples::stop_requested) {
+    std::fprintf(stderr, "sceto-plan: interrupted once the files were written\n");
+    return sceto_examples::end_by_stop_request();
+  }
   if (!options.quiet) print_summary(scenario, outcome, out);
   return outcome.converged() && outcome.certified() ? exit_success : exit_not_certified;
 }

@@ -2,22 +2,36 @@
 
 // Ctrl-C (or SIGTERM) during a long run of sceto-plan or sceto-monte-carlo: the first asks the
 // run to stop at its next check, so that it can take back the directories it made for its
-// output; a second ends the program at once, as the signal's default would.
+// output; a second ends the program at once, as the signal's default would. Once it has
+// cleaned up, the run ends by the same signal (end_by_stop_request), so that a shell loop or
+// script that started it stops too, as it would for a program the signal killed.
 
 #include <csignal>
 
 namespace sceto_examples {
 
+// The signal that asked to stop, or 0.
 inline volatile std::sig_atomic_t stop_requested = 0;
 
 extern "C" inline void request_stop(int signal_number) {
-  stop_requested = 1;
+  stop_requested = signal_number;
   std::signal(signal_number, SIG_DFL);
 }
 
+// A signal ignored when the program started (a command run with nohup, say) stays ignored.
 inline void install_stop_request_handlers() {
-  std::signal(SIGINT, request_stop);
-  std::signal(SIGTERM, request_stop);
+  for (const int signal_number : {SIGINT, SIGTERM}) {
+    if (std::signal(signal_number, request_stop) == SIG_IGN) std::signal(signal_number, SIG_IGN);
+  }
+}
+
+// Ends the program by the signal that asked to stop; returns only if that signal is caught or
+// ignored after all, with the exit code a shell reports for it.
+inline int end_by_stop_request() {
+  const int signal_number = stop_requested;
+  std::signal(signal_number, SIG_DFL);
+  std::raise(signal_number);
+  return 128 + signal_number;
 }
 
 }  // namespace sceto_examples

@@ -14,8 +14,9 @@
 namespace sceto_examples {
 
 // The sample farthest outside the workspace box, by its Euclidean distance to the box; step -1
-// when every sample lies inside. Between samples a single integrator flies straight, and the
-// distance to a box is convex, so no point of a segment lies farther out than its ends.
+// when every sample lies inside. The samples only, as the workspace penalty and constraint
+// see them: a single integrator's straight segments lie no farther out than their ends (the
+// distance to a box is convex), a double integrator's arcs may.
 struct WorkspaceExcursion {
   int robot = 0;
   int step = -1;

@@ -156,7 +156,7 @@ TEST_CASE("bad problems are rejected with a message naming the problem") {
     CHECK_THROWS_WITH(problem.set_weights(weights), Contains("weights.workspace_penalty 1e+300 is beyond 1e+100"));
     weights = LabProblem::Weights{};
     weights.control = 2e100 * Eigen::Matrix2d::Identity();
-    CHECK_THROWS_WITH(problem.set_weights(weights), Contains("weights.control's largest entry 2e+100 is beyond 1e+100"));
+    CHECK_THROWS_WITH(problem.set_weights(weights), Contains("weights.control's largest entry in magnitude 2e+100 is beyond 1e+100"));
   }
   SECTION("no start, and a plan of the wrong size") {
     LabProblem problem(Model(0.1), sceto::Workspace<2>({0.0, 0.0}, {1.0, 1.0}), sceto::TargetMeasure<Basis>::uniform(), 10);

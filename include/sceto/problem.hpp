@@ -224,7 +224,7 @@ class Problem {
     };
     require_at_most_max(weights.ergodic, "weights.ergodic");
     require_at_most_max(weights.workspace_penalty, "weights.workspace_penalty");
-    require_at_most_max(weights.control.cwiseAbs().maxCoeff(), "weights.control's largest entry");
+    require_at_most_max(weights.control.cwiseAbs().maxCoeff(), "weights.control's largest entry in magnitude");
     const ControlWeight symmetric = 0.5 * (weights.control + weights.control.transpose());
     if ((weights.control - symmetric).cwiseAbs().maxCoeff() > 1e-12 * (1.0 + weights.control.cwiseAbs().maxCoeff()) ||
         detail::smallest_eigenvalue<control_dim>(symmetric) < 0.0) {

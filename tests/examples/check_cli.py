@@ -16,8 +16,9 @@
                 gamma_sweep.csv (gamma 0.1, 0.2, ..., 1.0, every plan converged and certified with a
                 clearance of at least -1e-6) and its two figures (well formed XML)
   interrupt     SIGINT (or --signal TERM) once the program's first line, matching --ready (on
-                stdout, or with --ready-on-stderr its first progress line), is out stops the run:
-                exit 130, one message matching --expect on stderr, and nothing written: the
+                stdout, or with --ready-on-stderr its first progress line), is out stops the run
+                within --stops-within seconds, far less than it would take: it ends by that
+                signal, with one message matching --expect on stderr, and nothing written: the
                 directories the run made for --out (two levels, new) are gone, or the files
                 there (--existing) are left byte for byte
   no-overwrite  a second run into the same directory without --force exits with 2 and leaves
@@ -47,6 +48,7 @@ import shutil
 import signal
 import subprocess
 import sys
+import time
 import xml.etree.ElementTree as ElementTree
 
 PLAN_FILES = ("plan.csv", "summary.json", "plan.svg", "convergence.csv")
@@ -406,17 +408,20 @@ def command_interrupt(options):
     if not re.search(options.ready, first_line):
         process.kill()
         fail("the program's first line does not match %r" % options.ready)
-    process.send_signal(signal.SIGTERM if options.signal == "TERM" else signal.SIGINT)
+    sent = signal.SIGTERM if options.signal == "TERM" else signal.SIGINT
+    process.send_signal(sent)
+    signalled = time.monotonic()
     try:
-        rest, errors = process.communicate(timeout=120)
+        rest, errors = process.communicate(timeout=options.stops_within)
     except subprocess.TimeoutExpired:
         process.kill()
-        fail("the program went on for 120 s after the signal")
-    print("exit code: %d" % process.returncode)
+        fail("the program went on for %g s after the signal" % options.stops_within)
+    print("ended %.2f s after the signal, exit code %d" % (time.monotonic() - signalled, process.returncode))
     print("stdout, the rest:\n" + rest)
     print("stderr, the rest:\n" + errors)
-    if process.returncode != 130:
-        fail("exit code %d, expected 130" % process.returncode)
+    # Ended by the signal itself (a negative return code here), as a shell loop needs to stop.
+    if process.returncode != -sent:
+        fail("exit code %d, expected the end by signal %d" % (process.returncode, sent))
     lines = errors.strip().splitlines()
     # A progress line on stderr may still come between the first and the signal's effect.
     others = [line for line in lines[:-1] if not (options.ready_on_stderr and re.search(options.ready, line))]
@@ -572,6 +577,8 @@ def main():
     parser.add_argument("--signal", choices=("INT", "TERM"), default="INT", help="interrupt: the signal to send")
     parser.add_argument("--ready", help="interrupt: a pattern the line after which the signal is sent must match")
     parser.add_argument("--ready-on-stderr", action="store_true", help="interrupt: that line comes on stderr")
+    parser.add_argument("--stops-within", type=float, default=20.0,
+                        help="interrupt: the longest the program may go on after the signal, in seconds")
     parser.add_argument("--existing-link", action="append", help="bad-input: a symbolic link to nothing to create in out/")
     parser.add_argument("--out-under-file", action="store_true", help="bad-input: --out names a directory inside a file")
     parser.add_argument("--file-size-limit", type=int, default=4096, help="write-failure: the largest file in bytes")

@@ -50,8 +50,9 @@ if(NOT SCETO_SANITIZE)
             -- --scenario "${sceto_cli_scenarios}/double_integrator_gaussian.json")
   set_tests_properties(scripts.quickstart PROPERTIES LABELS cli)
 endif()
-# Ctrl-C during a solve of 20 000 samples (some 20 s in an optimised build) stops it after its step:
-# nothing written, and the directories made for --out taken away.
+# Ctrl-C during a solve of 100 000 samples (10 000 first-order steps, 128 s in an optimised build)
+# stops it after its step, within the check's 20 s: nothing written, and the directories made
+# for --out taken away.
 set(sceto_plan_interrupted "--expect=^sceto-plan: interrupted after [0-9]+ steps. nothing written$")
 sceto_cli_test(sceto-plan.interrupt interrupt sceto-plan "--ready=^sceto-plan: " "${sceto_plan_interrupted}"
   -- --scenario "${sceto_cli_scenarios}/long_room.json" --inner first-order)
