@@ -401,7 +401,13 @@ def command_interrupt(options):
     before = checksums(out_dir) if options.existing else None
     command = [options.program] + options.arguments + ["--out", out_dir]
     print("running: " + " ".join(command))
-    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    # A program started in the background inherits SIGINT ignored, and rightly keeps it so: the
+    # check gives it the default, as a terminal's foreground job has.
+    def default_signals():
+        signal.signal(signal.SIGINT, signal.SIG_DFL)
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                               preexec_fn=default_signals)
     ready_stream = process.stderr if options.ready_on_stderr else process.stdout
     first_line = ready_stream.readline()
     print("first line: " + first_line)
