@@ -31,11 +31,12 @@ struct TrialRecord {
   bool segments_clear = false;  // every segment outside the buffered obstacles, within the certificate's tolerance
   // What perfect tracking would keep: the plan's own clearance from the obstacle solids for the
   // drone's sphere along its segments, and how far the plan goes outside the workspace (the
-  // paper's workspace term is a penalty, so a plan may). A plan leaves the workspace when it
-  // goes farther out than the solver's feasibility tolerance, which applies to positions
-  // scaled to the unit box.
+  // paper's workspace term is a penalty, so a plan may): the distance of its farthest sample
+  // from the box, as sceto-plan's summary reports it. A plan leaves the workspace when it goes
+  // farther out than the solver's feasibility tolerance, which applies to positions scaled to
+  // the unit box.
   double plan_clearance = 0.0;
-  double plan_workspace_excess = 0.0;
+  double plan_workspace_excursion = 0.0;
   bool plan_leaves_workspace = false;
   // The plan's speed between samples, mean and largest (m/s): how fast the drone must follow.
   double plan_mean_speed = 0.0;
@@ -107,7 +108,7 @@ inline MethodTally tally(const std::vector<TrialRecord>& records, SafetyMethod m
 inline std::string results_csv(const std::vector<TrialRecord>& records) {
   std::string csv =
       "trial,method,start_x,start_y,goal_x,goal_y,converged,certified,collision,collision_with,min_clearance,"
-      "max_tracking_error,solve_ms,iterations,ergodic_metric,min_segment_barrier,plan_clearance,plan_workspace_excess,"
+      "max_tracking_error,solve_ms,iterations,ergodic_metric,min_segment_barrier,plan_clearance,plan_workspace_excursion,"
       "plan_leaves_workspace,plan_mean_speed,plan_max_speed\n";
   for (const auto& r : records) {
     char line[512];
@@ -115,7 +116,7 @@ inline std::string results_csv(const std::vector<TrialRecord>& records) {
                   r.trial, to_string(r.method), r.pair.start[0], r.pair.start[1], r.pair.goal[0], r.pair.goal[1],
                   r.converged ? "true" : "false", r.certified ? "true" : "false", r.flight.collision ? "true" : "false",
                   r.flight.collision_with.c_str(), r.flight.min_clearance, r.flight.max_tracking_error, r.solve_ms,
-                  r.iterations, r.ergodic_metric, r.min_segment, r.plan_clearance, r.plan_workspace_excess,
+                  r.iterations, r.ergodic_metric, r.min_segment, r.plan_clearance, r.plan_workspace_excursion,
                   r.plan_leaves_workspace ? "true" : "false", r.plan_mean_speed, r.plan_max_speed);
     csv += line;
   }

@@ -36,6 +36,7 @@
 #include "scenario_planner.hpp"
 #include "simulation/flight_simulator.hpp"
 #include "stop_request.hpp"
+#include "workspace_excursion.hpp"
 
 namespace {
 
@@ -94,10 +95,10 @@ sceto_examples::TrialRecord run_trial(const sceto_examples::Scenario& lab, const
   const Eigen::Matrix2Xd positions = outcome.positions();
   record.plan_clearance = sceto_examples::path_clearance(simulator.solids(), simulator.drone().collision_radius(),
                                                         positions, simulator.settings().altitude);
-  record.plan_workspace_excess = sceto_examples::workspace_excess(scenario.workspace_lower, scenario.workspace_upper, positions);
+  record.plan_workspace_excursion = sceto_examples::farthest_excursion(scenario, outcome).distance;
   const double extent = std::max(scenario.workspace_upper[0] - scenario.workspace_lower[0],
                                  scenario.workspace_upper[1] - scenario.workspace_lower[1]);
-  record.plan_leaves_workspace = record.plan_workspace_excess > solver.feasibility_tolerance * extent;
+  record.plan_leaves_workspace = record.plan_workspace_excursion > solver.feasibility_tolerance * extent;
   if (positions.cols() > 1) {
     const Eigen::VectorXd speeds =
         (positions.rightCols(positions.cols() - 1) - positions.leftCols(positions.cols() - 1)).colwise().norm() /

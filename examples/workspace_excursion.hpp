@@ -23,20 +23,29 @@ struct WorkspaceExcursion {
   double distance = 0.0;
 };
 
+// The sample of positions (2 x T) farthest outside the box [lower, upper].
+inline WorkspaceExcursion farthest_excursion(const Vec2& lower, const Vec2& upper, const Eigen::Matrix2Xd& positions) {
+  WorkspaceExcursion farthest;
+  for (Eigen::Index t = 0; t < positions.cols(); ++t) {
+    double squares = 0.0;
+    for (int i = 0; i < 2; ++i) {
+      const double p = positions(i, t);
+      const double outside = std::max({lower[i] - p, p - upper[i], 0.0});
+      squares += outside * outside;
+    }
+    const double distance = std::sqrt(squares);
+    if (distance > farthest.distance) farthest = {0, static_cast<int>(t), distance};
+  }
+  return farthest;
+}
+
+// The same over every robot of a plan, in its scenario's workspace.
 inline WorkspaceExcursion farthest_excursion(const Scenario& scenario, const PlanOutcome& outcome) {
   WorkspaceExcursion farthest;
   for (int r = 0; r < outcome.robots; ++r) {
-    const Eigen::Matrix2Xd positions = outcome.positions(r);
-    for (Eigen::Index t = 0; t < positions.cols(); ++t) {
-      double squares = 0.0;
-      for (int i = 0; i < 2; ++i) {
-        const double p = positions(i, t);
-        const double outside = std::max({scenario.workspace_lower[i] - p, p - scenario.workspace_upper[i], 0.0});
-        squares += outside * outside;
-      }
-      const double distance = std::sqrt(squares);
-      if (distance > farthest.distance) farthest = {r, static_cast<int>(t), distance};
-    }
+    WorkspaceExcursion robot = farthest_excursion(scenario.workspace_lower, scenario.workspace_upper, outcome.positions(r));
+    robot.robot = r;
+    if (robot.distance > farthest.distance) farthest = robot;
   }
   return farthest;
 }

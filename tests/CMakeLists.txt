@@ -72,6 +72,12 @@ sceto_add_test(test_segment_minimum detail/test_segment_minimum.cpp)
 sceto_add_test(test_step_path detail/test_step_path.cpp)
 sceto_add_test(test_validation detail/test_validation.cpp)
 
+# The examples' own headers where a number they report needs a check of its own.
+if(SCETO_BUILD_EXAMPLES)
+  sceto_add_test(test_workspace_excursion examples/test_workspace_excursion.cpp)
+  target_include_directories(test_workspace_excursion PRIVATE "${PROJECT_SOURCE_DIR}/examples")
+endif()
+
 # The MuJoCo flight simulation of the examples.
 if(SCETO_BUILD_EXAMPLES AND SCETO_BUILD_SIMULATION)
   foreach(name IN ITEMS crazyflie_parameters dsl_pid_controller crazyflie_world flight_simulator)

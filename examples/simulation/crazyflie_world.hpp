@@ -108,17 +108,6 @@ inline double path_clearance(const std::vector<ObstacleSolid>& solids, double ra
   return clearance;
 }
 
-// How far the path through positions (2 x T) goes outside the workspace box: the largest
-// distance of a sample beyond a face, 0 when every sample is inside. The box is convex, so the
-// segments between samples leave it only where a sample does.
-inline double workspace_excess(const Vec2& lower, const Vec2& upper, const Eigen::Matrix2Xd& positions) {
-  double excess = 0.0;
-  for (Eigen::Index t = 0; t < positions.cols(); ++t) {
-    for (int i = 0; i < 2; ++i) excess = std::max({excess, lower[i] - positions(i, t), positions(i, t) - upper[i]});
-  }
-  return excess;
-}
-
 namespace detail {
 
 inline std::string mjcf_number(double value) {

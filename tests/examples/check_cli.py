@@ -534,9 +534,9 @@ def command_monte_carlo(options):
                 fail("%s: summary.json's %s disagrees with results.csv" % (method, key))
         perfect = sum(float(row["plan_clearance"]) >= 0 and row["plan_leaves_workspace"] == "false" for row in mine)
         exits = sum(row["plan_leaves_workspace"] == "true" for row in mine)
-        if any((row["plan_leaves_workspace"] == "true") != (float(row["plan_workspace_excess"]) > 4.5e-6)
+        if any((row["plan_leaves_workspace"] == "true") != (float(row["plan_workspace_excursion"]) > 4.5e-6)
                for row in mine):
-            fail("%s: plan_leaves_workspace disagrees with plan_workspace_excess (the lab's tolerance 1e-6 x 4.5 m)"
+            fail("%s: plan_leaves_workspace disagrees with plan_workspace_excursion (the lab's tolerance 1e-6 x 4.5 m)"
                  % method)
         if counts["plan_collision_free"] != perfect or counts["plan_workspace_exits"] != exits:
             fail("%s: summary.json's plan_collision_free or plan_workspace_exits disagrees with results.csv" % method)

@@ -94,14 +94,3 @@ TEST_CASE("a path's clearance is the nearest approach of the sphere along its se
     CHECK(solids[0].distance(sample.x(), sample.y(), 0.4) > 0.05);  // every sample is clear
   }
 }
-
-TEST_CASE("a path's workspace excess is how far its farthest sample lies beyond a face") {
-  const sceto_examples::Vec2 lower{0.0, -1.0}, upper{3.5, 3.5};
-  Eigen::Matrix2Xd inside(2, 3), beyond(2, 3);
-  inside << 0.0, 1.0, 3.5, -1.0, 0.0, 3.5;  // touching two faces is still inside
-  beyond << 1.0, 3.56, 2.0, 0.0, 0.0, -1.02;
-  CHECK(sceto_examples::workspace_excess(lower, upper, inside) == 0.0);
-  CHECK(sceto_examples::workspace_excess(lower, upper, beyond) == Approx(0.06).margin(1e-12));
-  beyond(1, 2) = -1.2;
-  CHECK(sceto_examples::workspace_excess(lower, upper, beyond) == Approx(0.2).margin(1e-12));
-}
