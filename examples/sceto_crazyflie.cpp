@@ -6,9 +6,11 @@
 // decoded without errors); 2 bad input (an unreadable or unsafe plan, a bad option, a --dry-run
 // FILE that exists, a stream with framing errors), nothing sent or written; 1 the device could
 // not be opened or configured, or the --dry-run FILE not written; 4 the link failed (no
-// clear-to-send at the handshake, or in flight) and streaming stopped; 130 Ctrl-C, after
-// landing (or, on a second Ctrl-C, stopping the motors), or before take-off with nothing sent.
+// clear-to-send at the handshake, or in flight) and streaming stopped. Ctrl-C, SIGTERM or a
+// hang-up lands the Crazyflie (a second one stops the motors), or before take-off sends
+// nothing; the program then ends by that signal (a shell reports 130 for Ctrl-C).
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -36,6 +38,7 @@
 #include "json_reader.hpp"
 #include "output_directory.hpp"
 #include "serial_port.hpp"
+#include "stop_request.hpp"
 
 namespace {
 
@@ -49,25 +52,47 @@ constexpr unsigned cpx_baud = 576000;
 constexpr unsigned syslink_baud = 512000;
 
 volatile std::sig_atomic_t interrupt_count = 0;
+// The first signal counted, which the program ends by once the Crazyflie is down.
+volatile std::sig_atomic_t interrupting_signal = 0;
 
-extern "C" void count_interrupt(int) { interrupt_count = interrupt_count + 1; }
+extern "C" void count_interrupt(int signal_number) {
+  if (interrupting_signal == 0) interrupting_signal = signal_number;
+  interrupt_count = interrupt_count + 1;
+}
 
-// Counts Ctrl-C presses while it lives; without SA_RESTART, so that a blocked read returns.
+// Counts Ctrl-C, SIGTERM and hang-ups while it lives. Each of them lands the Crazyflie: a
+// terminal that closes or a kill would otherwise end the program in flight, and the firmware's
+// watchdog stops the motors in the air 2 s after the last setpoint. Without SA_RESTART, so that
+// a blocked read returns. A signal ignored when the program started (run with nohup, say) stays
+// ignored.
 class InterruptCounter {
  public:
   InterruptCounter() {
     struct sigaction action {};
     action.sa_handler = count_interrupt;
     sigemptyset(&action.sa_mask);
-    sigaction(SIGINT, &action, &previous_);
+    for (std::size_t i = 0; i < signals.size(); ++i) {
+      sigaction(signals[i], nullptr, &previous_[i]);
+      if (previous_[i].sa_handler != SIG_IGN) sigaction(signals[i], &action, nullptr);
+    }
   }
-  ~InterruptCounter() { sigaction(SIGINT, &previous_, nullptr); }
+  ~InterruptCounter() {
+    for (std::size_t i = 0; i < signals.size(); ++i) sigaction(signals[i], &previous_[i], nullptr);
+  }
   InterruptCounter(const InterruptCounter&) = delete;
   InterruptCounter& operator=(const InterruptCounter&) = delete;
 
  private:
-  struct sigaction previous_ {};
+  static constexpr std::array<int, 3> signals{SIGINT, SIGTERM, SIGHUP};
+  std::array<struct sigaction, 3> previous_{};
 };
+
+// How the output names what stopped the flight.
+std::string interruption(int signal_number) {
+  if (signal_number == SIGTERM) return "SIGTERM";
+  if (signal_number == SIGHUP) return "a hang-up";
+  return "Ctrl-C";
+}
 
 // A plan of 100 000 samples, the longest a scenario has, takes some 10 MB as CSV, and its stream
 // less: 256 MiB is far beyond either.
@@ -295,10 +320,13 @@ int main(int argc, char** argv) {
       return exit_write_failure;
     }
   }
-  const char* const endings[] = {"flown", "landed early on Ctrl-C", "motors stopped on a second Ctrl-C",
-                                 "not started, Ctrl-C before take-off"};
+  const std::string cause = interruption(interrupting_signal);
+  const std::string endings[] = {"flown", "landed early on " + cause, "motors stopped on a second signal after " + cause,
+                                 "not started, " + cause + " before take-off"};
   std::printf("sceto-crazyflie: %s: %d take-off, %d position and %d landing setpoints%s\n",
-              endings[static_cast<int>(report.end)], report.takeoff_setpoints, report.plan_setpoints,
+              endings[static_cast<int>(report.end)].c_str(), report.takeoff_setpoints, report.plan_setpoints,
               report.landing_setpoints, report.end == FlightEnd::not_started ? "" : ", stop, notify-setpoint-stop");
-  return report.end == FlightEnd::completed ? exit_success : exit_interrupted;
+  if (report.end == FlightEnd::completed) return exit_success;
+  // Ended by the signal itself, so that a script or loop that started the flight stops too.
+  return end_by_signal(interrupting_signal);
 }

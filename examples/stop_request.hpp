@@ -7,6 +7,7 @@
 // script that started it stops too, as it would for a program the signal killed.
 
 #include <csignal>
+#include <cstdio>
 
 namespace sceto_examples {
 
@@ -25,13 +26,17 @@ inline void install_stop_request_handlers() {
   }
 }
 
-// Ends the program by the signal that asked to stop; returns only if that signal is caught or
-// ignored after all, with the exit code a shell reports for it.
-inline int end_by_stop_request() {
-  const int signal_number = stop_requested;
+// Ends the program by signal_number, as the signal's default action would have, once what it
+// printed is out; returns only if that signal is caught or ignored after all, with the exit code
+// a shell reports for it.
+inline int end_by_signal(int signal_number) {
+  std::fflush(nullptr);
   std::signal(signal_number, SIG_DFL);
   std::raise(signal_number);
   return 128 + signal_number;
 }
+
+// Ends the program by the signal that asked to stop (see end_by_signal).
+inline int end_by_stop_request() { return end_by_signal(stop_requested); }
 
 }  // namespace sceto_examples

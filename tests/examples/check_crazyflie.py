@@ -33,15 +33,18 @@ The checks below fly to a pseudo-terminal whose other end plays the Crazyflie: i
 first clear-to-send once the program has opened the device (the program discards what arrived
 before) and announced the flight on stdout, and one after every frame.
 
-  interrupt   Ctrl-C (SIGINT) during the plan lands at once: hover setpoints sinking, stop,
-              notify-setpoint-stop, exit code 130; --presses 2 sends a second Ctrl-C after the
-              first landing setpoint, which stops the motors at once
+  interrupt   Ctrl-C (SIGINT; --signal TERM or HUP for the others that land) during the plan
+              lands at once: hover setpoints sinking, stop, notify-setpoint-stop, and the
+              program ends by that signal; --presses 2 sends a second one after the first
+              landing setpoint, which stops the motors at once; --ignored starts the program
+              with the signal ignored, which then changes nothing: the whole plan is flown and
+              the program exits with 0
   paced       the first clear-to-send comes --delay seconds late, longer than the whole flight
               takes; the setpoints are still spread over the flight's schedule, not sent in a
               burst to catch up
   handshake-interrupt
-              no clear-to-send ever comes; Ctrl-C during the wait ends the program at once with
-              exit code 130, and no byte arrives
+              no clear-to-send ever comes; Ctrl-C during the wait ends the program at once, by
+              SIGINT, and no byte arrives
   handshake-timeout
               no clear-to-send ever comes; the program gives up after the handshake's 3 s with
               exit code 4 and a message (--expect), and no byte arrives
@@ -369,7 +372,14 @@ def start_on_pty(options):
     master, slave = open_pty()
     command = [options.program] + options.arguments + ["--device", os.ttyname(slave)]
     print("running: " + " ".join(command))
-    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    # A program started in the background inherits SIGINT ignored, and keeps what it inherits
+    # ignored: the check gives it the defaults a terminal's foreground job has, but for the
+    # signal a check asks to be ignored.
+    def start_signals():
+        for number in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+            signal.signal(number, signal.SIG_IGN if number == ignored_signal else signal.SIG_DFL)
+    ignored_signal = stop_signal(options) if getattr(options, "ignored", False) else None
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, preexec_fn=start_signals)
     first = b""
     deadline = time.monotonic() + 10
     while b"\n" not in first and time.monotonic() < deadline and process.poll() is None:
@@ -446,34 +456,55 @@ def read_cpx_frames(master, process, on_frame, seconds, answered=None):
                 return
 
 
+def stop_signal(options):
+    return {"INT": signal.SIGINT, "TERM": signal.SIGTERM, "HUP": signal.SIGHUP}[options.signal]
+
+
+def expect_end_by(process, number):
+    """The program ended by signal number itself (Popen's returncode is then -number)."""
+    if process.returncode != -number:
+        fail("exit status %d, expected the end by %s (%d)" % (process.returncode, signal.Signals(number).name, -number))
+
+
 def command_interrupt(options):
     master, slave, process, first = start_on_pty(options)
+    number = stop_signal(options)
     packets = []
-    # Two SYSTEM frames, 15 take-off setpoints, then Ctrl-C after the second plan sample.
+    # Two SYSTEM frames, 15 take-off setpoints, then the signal after the second plan sample.
     press_at = [2 + 15 + 2]
 
     def on_frame(index, payload):
         packets.append(bytes(payload[2:]))  # the CRTP header and payload, after the CPX header
         if index + 1 == press_at[0]:
-            process.send_signal(signal.SIGINT)
+            process.send_signal(number)
             if options.presses == 2:
                 press_at[0] = -1
         elif options.presses == 2 and press_at[0] == -1 and payload[3:4] == b"\x0a" and payload[2] == 0x7C \
                 and len(packets) > 2 + 15 + 2:
-            process.send_signal(signal.SIGINT)
+            process.send_signal(number)
             press_at[0] = -2
 
     try:
         read_cpx_frames(master, process, on_frame, 20)
     finally:
-        finish(process, master, slave, first)
-    if process.returncode != 130:
-        fail("exit code %d, expected 130" % process.returncode)
+        stdout, _ = finish(process, master, slave, first)
     crtp = packets[2:]
     kinds = ["stop" if p == b"\x7c\x00" else "notify" if p[:2] == b"\x7d\x00" else
              "position" if p[:2] == b"\x7c\x07" else "hover" if p[:2] == b"\x7c\x0a" else "other" for p in crtp]
     print("received: " + " ".join(kinds))
     positions = kinds.count("position")
+    if options.ignored:
+        if process.returncode != 0:
+            fail("exit code %d with %s ignored, expected 0" % (process.returncode, signal.Signals(number).name))
+        expected = ["hover"] * 15 + ["position"] * options.plan_samples + ["hover"] * 5 + ["stop", "notify"]
+        if kinds != expected:
+            fail("with %s ignored, expected the whole flight: %s" % (signal.Signals(number).name, " ".join(expected)))
+        return
+    expect_end_by(process, number)
+    cause = {"INT": "Ctrl-C", "TERM": "SIGTERM", "HUP": "a hang-up"}[options.signal]
+    said = ("landed early on " if options.presses == 1 else "motors stopped on a second signal after ") + cause
+    if said not in stdout:
+        fail("stdout does not say '%s'" % said)
     if not 2 <= positions < options.plan_samples:
         fail("%d position setpoints: Ctrl-C after the second should have ended the plan early" % positions)
     after = kinds[15 + positions:]
@@ -537,8 +568,7 @@ def command_handshake_interrupt(options):
         received = drain(master, 0.2)
     finally:
         stdout, _ = finish(process, master, slave, first)
-    if process.returncode != 130:
-        fail("exit code %d, expected 130" % process.returncode)
+    expect_end_by(process, signal.SIGINT)
     print("ended %.3f s after Ctrl-C" % (ended - pressed))
     if ended - pressed > 1.5:
         fail("the program took %.3f s after Ctrl-C to end; the handshake wait should end at once" % (ended - pressed))
@@ -613,7 +643,9 @@ def main():
     parser.add_argument("--framing", default="cpx", choices=("cpx", "syslink"))
     parser.add_argument("--expect", help="bad-plan, refused-before-open, handshake-timeout, lost-link: a pattern "
                         "stderr must match")
-    parser.add_argument("--presses", type=int, default=1, choices=(1, 2), help="interrupt: Ctrl-C presses")
+    parser.add_argument("--presses", type=int, default=1, choices=(1, 2), help="interrupt: signals sent")
+    parser.add_argument("--signal", default="INT", choices=("INT", "TERM", "HUP"), help="interrupt: the signal sent")
+    parser.add_argument("--ignored", action="store_true", help="interrupt: start the program with --signal ignored")
     parser.add_argument("--plan-samples", type=int, default=4, help="interrupt, paced: samples in the flown plan")
     parser.add_argument("--time-scale", type=float, default=1.0, help="paced: the --time-scale the arguments fly")
     parser.add_argument("--delay", type=float, default=1.5, help="paced: seconds before the first clear-to-send")

@@ -98,6 +98,14 @@ sceto_crazyflie_test(interrupt_lands interrupt
   -- --plan "${sceto_crazyflie_plans}/short_plan.csv")
 sceto_crazyflie_test(second_interrupt_stops interrupt --presses 2
   -- --plan "${sceto_crazyflie_plans}/short_plan.csv")
+# A kill or a closed terminal lands the Crazyflie too, where it would otherwise end the program
+# in flight; a signal ignored from the start (nohup) stays ignored.
+sceto_crazyflie_test(sigterm_lands interrupt --signal TERM
+  -- --plan "${sceto_crazyflie_plans}/short_plan.csv")
+sceto_crazyflie_test(hangup_lands interrupt --signal HUP
+  -- --plan "${sceto_crazyflie_plans}/short_plan.csv")
+sceto_crazyflie_test(ignored_hangup_flies_on interrupt --signal HUP --ignored
+  -- --plan "${sceto_crazyflie_plans}/short_plan.csv")
 # The first clear-to-send comes 1.5 s late, longer than the whole flight at --time-scale 0.5.
 sceto_crazyflie_test(paced_after_slow_handshake paced --delay 1.5 --time-scale 0.5
   -- --plan "${sceto_crazyflie_plans}/short_plan.csv" --time-scale 0.5 --max-speed 3)
