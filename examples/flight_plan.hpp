@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <map>
 #include <set>
@@ -61,6 +62,26 @@ namespace detail {
 // The shortest text that reads back to the same double, so that a message never rounds a value
 // onto the limit it breaks.
 inline std::string format_number(double value) { return sceto::detail::format_number(value); }
+
+// A measured value above a limit, in the fewest significant digits from 4 up that still read
+// above it: 5 m/s, not the 4.999999999999999 that a division left, yet never the limit itself.
+inline std::string format_above(double value, double limit) {
+  char text[40];
+  for (int digits = 4; digits < 17; ++digits) {
+    std::snprintf(text, sizeof text, "%.*g", digits, value);
+    if (std::strtod(text, nullptr) > limit) return text;
+  }
+  return format_number(value);
+}
+
+// A single integrator's speed is the norm of its control, so a scenario's per-axis
+// robot.control_bound of at most --max-speed / sqrt(2) keeps every move of its plans below the
+// limit (the paper's 6 m/s lets them reach some 3 m/s). Rounded down to centimetres per second.
+inline std::string speed_advice(const FlightLimits& limits) {
+  const double bound = std::floor(limits.max_speed * limits.time_scale / std::sqrt(2.0) * 100.0) / 100.0;
+  if (!(bound > 0.0)) return "";
+  return "; plan with robot.control_bound " + format_number(bound) + " or less, or pass a higher --max-speed";
+}
 
 inline std::vector<std::string> split_fields(const std::string& line) {
   std::vector<std::string> fields(1);
@@ -264,10 +285,11 @@ inline void check_flight_plan(const FlightPlan& plan, const FlightLimits& limits
       const double speed =
           std::hypot(s.x - previous.x, s.y - previous.y) / ((s.t - previous.t) * limits.time_scale);
       if (speed > limits.max_speed) {
-        throw InputError(at_line(s.line) + "the move from the previous sample takes " + format_number(speed) +
+        throw InputError(at_line(s.line) + "the move from the previous sample takes " + detail::format_above(speed, limits.max_speed) +
                          " m/s" +
                          (limits.time_scale != 1.0 ? " at --time-scale " + format_number(limits.time_scale) : "") +
-                         ", faster than --max-speed " + format_number(limits.max_speed) + " m/s");
+                         ", faster than --max-speed " + format_number(limits.max_speed) + " m/s" +
+                         detail::speed_advice(limits));
       }
     }
   }

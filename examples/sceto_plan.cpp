@@ -86,7 +86,9 @@ void print_summary(const sceto_examples::Scenario& scenario, const sceto_example
                                               : ": the workspace is a penalty in the cost, and "
                                                 "\"bound\": \"constraint\" in the scenario's workspace keeps a plan in");
   }
-  if (outcome.certified()) {
+  if (outcome.certified() && outcome.certificate.min_segment.step < 0) {
+    std::printf("  certificate     certified (no obstacles)\n");
+  } else if (outcome.certified()) {
     std::printf("  certificate     certified (smallest h along a segment %.6g)\n", outcome.certificate.min_segment.value);
   } else {
     std::printf("  certificate     NOT certified\n");

@@ -187,6 +187,13 @@ def command_plan(options):
     if result.returncode != options.expect_exit:
         fail("exit code %d, expected %d" % (result.returncode, options.expect_exit))
     check_plan_files(out_dir, options.rows, options.expect_exit)
+    with open(os.path.join(out_dir, "summary.json")) as file:
+        summary = json.load(file)
+    # The printed verdict quotes the smallest h along a segment only where there are obstacles.
+    if summary["certified"]:
+        line = "certified (no obstacles)" if summary["min_segment"] is None else "certified (smallest h along a segment"
+        if line not in result.stdout:
+            fail("the printed summary does not say '%s'" % line)
     if options.expect_status:
         with open(os.path.join(out_dir, "summary.json")) as file:
             status = json.load(file)["status"]

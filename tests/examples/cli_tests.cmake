@@ -21,6 +21,8 @@ if(NOT SCETO_SANITIZE)
 endif()
 sceto_cli_test(sceto-plan.short_room plan sceto-plan --rows 40 --expect-exit 0
   -- --scenario "${sceto_cli_scenarios}/short_room.json")
+sceto_cli_test(sceto-plan.open_room plan sceto-plan --rows 40 --expect-exit 0
+  -- --scenario "${sceto_cli_scenarios}/open_room.json")
 # A pillar near a wall: the paper's workspace penalty lets the plan pass outside the room, the
 # workspace constraint keeps it in.
 sceto_cli_test(sceto-plan.wall_gap_penalty plan sceto-plan --rows 40 --expect-exit 0 --leaves 0 0 4 3

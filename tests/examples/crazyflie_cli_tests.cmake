@@ -51,13 +51,20 @@ sceto_crazyflie_bad_plan(outside_geofence
 sceto_crazyflie_bad_plan(outside_default_workspace
   "outside_geofence\\.csv: line 5: .x, y. = .3\\.6, 1. lies outside the default workspace x in .0, 3\\.5., y in .-1, 3\\.5.. pass --geofence for another"
   outside_geofence.csv)
-sceto_crazyflie_bad_plan(too_fast "too_fast\\.csv: line 4: the move from the previous sample takes (5|4\\.99999[0-9]*) m/s, faster than --max-speed 2 m/s"
+# Speeds are quoted in four digits, or in as many more as keep them above the limit; the message
+# names the control bound that would plan below it (a "." stands for its ";", which would split
+# the CMake argument).
+sceto_crazyflie_bad_plan(too_fast
+  "too_fast\\.csv: line 4: the move from the previous sample takes 5 m/s, faster than --max-speed 2 m/s. plan with robot\\.control_bound 1\\.41 or less, or pass a higher --max-speed$"
   too_fast.csv)
-sceto_crazyflie_bad_plan(speed_limit_option "short_plan\\.csv: line 5: .* takes 1\\.41421[0-9]* m/s, faster than --max-speed 1\\.2 m/s"
+sceto_crazyflie_bad_plan(barely_too_fast
+  "barely_too_fast\\.csv: line 3: the move from the previous sample takes 2\\.000001 m/s, faster than --max-speed 2 m/s"
+  barely_too_fast.csv)
+sceto_crazyflie_bad_plan(speed_limit_option "short_plan\\.csv: line 5: .* takes 1\\.414 m/s, faster than --max-speed 1\\.2 m/s"
   short_plan.csv --max-speed 1.2)
 # short_plan.csv moves at most 1.41 m/s at its own pace; at --time-scale 0.5 it flies twice as fast.
 sceto_crazyflie_bad_plan(speed_at_time_scale
-  "short_plan\\.csv: line 3: .* takes 2\\.2360[67][0-9]* m/s at --time-scale 0\\.5, faster than --max-speed 2 m/s"
+  "short_plan\\.csv: line 3: .* takes 2\\.236 m/s at --time-scale 0\\.5, faster than --max-speed 2 m/s. plan with robot\\.control_bound 0\\.7 or less"
   short_plan.csv --time-scale 0.5)
 sceto_crazyflie_bad_plan(wrong_header "wrong_header\\.csv: line 1: expected the header step,t,x,y,ux,uy" wrong_header.csv)
 sceto_crazyflie_bad_plan(missing_field "missing_field\\.csv: line 3: expected 6 fields, got 5" missing_field.csv)
