@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <iterator>
 #include <limits>
+#include <map>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -87,6 +88,58 @@ inline std::size_t number_start_before(const std::string& text, std::size_t offs
   return start;
 }
 
+// What parse_json checks beyond nlohmann, from the events of its SAX parser, without building a
+// document: nlohmann's document parser with a callback looks through the enclosing array at the
+// end of every object, which takes time in the square of the array's length (3.11).
+class StrictJsonChecker {
+ public:
+  using json = nlohmann::json;
+
+  StrictJsonChecker(const std::string& text, const std::size_t& read) : text_(text), read_(read) {}
+
+  bool null() { return true; }
+  bool boolean(bool) { return true; }
+  bool number_integer(json::number_integer_t) { return true; }
+  bool number_unsigned(json::number_unsigned_t) { return true; }
+  bool number_float(json::number_float_t value, const json::string_t& literal) {
+    // A literal below the smallest double reads as 0, which its author did not write.
+    if (value == 0.0 && literal.find_first_of("123456789") < literal.find_first_of("eE")) {
+      throw InputError(text_position(text_, number_start_before(text_, read_) + 1) + ": the number " + literal +
+                       " is too small for a double (it would read as 0)");
+    }
+    return true;
+  }
+  bool string(json::string_t&) { return true; }
+  bool binary(json::binary_t&) { return true; }
+  bool start_object(std::size_t) {
+    open_objects_.emplace_back();
+    return true;
+  }
+  bool key(json::string_t& key) {
+    const auto [earlier, first_time] = open_objects_.back().emplace(key, read_);
+    if (!first_time) {
+      throw InputError(text_position(text_, read_) + ": the key '" + key + "' is given twice in one object (first at " +
+                       text_position(text_, earlier->second) + ")");
+    }
+    return true;
+  }
+  bool end_object() {
+    open_objects_.pop_back();
+    return true;
+  }
+  bool start_array(std::size_t) { return true; }
+  bool end_array() { return true; }
+  // The document parse that follows reports it, with nlohmann's description.
+  bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception&) { return false; }
+
+ private:
+  const std::string& text_;
+  const std::size_t& read_;
+  // The keys of each object being read, with the offset where each ended; a line and column
+  // only for a message, as working one out reads the text from its start.
+  std::vector<std::map<std::string, std::size_t>> open_objects_;
+};
+
 }  // namespace detail
 
 // Parses text as JSON, strictly: a key given twice in one object is an error (nlohmann would
@@ -99,37 +152,13 @@ inline nlohmann::json parse_json(const std::string& text) {
     throw InputError(detail::text_position(text, nul + 1) + ": a NUL character, which JSON text cannot hold");
   }
   std::size_t read = 0;
-  // The keys of each object being read, with the line and column where each ended.
-  std::vector<std::vector<std::pair<std::string, std::string>>> open_objects;
-  const auto check_keys = [&](int, nlohmann::json::parse_event_t event, nlohmann::json& parsed) {
-    if (event == nlohmann::json::parse_event_t::object_start) {
-      open_objects.emplace_back();
-    } else if (event == nlohmann::json::parse_event_t::object_end && !open_objects.empty()) {
-      open_objects.pop_back();
-    } else if (event == nlohmann::json::parse_event_t::key && !open_objects.empty()) {
-      const std::string key = parsed.get<std::string>();
-      const std::string where = detail::text_position(text, read);
-      for (const auto& [earlier, earlier_where] : open_objects.back()) {
-        if (earlier == key) {
-          throw InputError(where + ": the key '" + key + "' is given twice in one object (first at " + earlier_where + ")");
-        }
-      }
-      open_objects.back().emplace_back(key, where);
-    } else if (event == nlohmann::json::parse_event_t::value && parsed.is_number_float() && parsed.get<double>() == 0.0) {
-      // A literal below the smallest double reads as 0, which its author did not write.
-      const std::size_t start = detail::number_start_before(text, read);
-      std::string literal = text.substr(start, read - start);
-      literal = literal.substr(0, literal.find_first_not_of("0123456789.eE+-"));
-      if (literal.find_first_of("123456789") < literal.find_first_of("eE")) {
-        throw InputError(detail::text_position(text, start + 1) + ": the number " + literal +
-                         " is too small for a double (it would read as 0)");
-      }
-    }
-    return true;
-  };
+  detail::StrictJsonChecker checker(text, read);
+  nlohmann::json::sax_parse(detail::CountingIterator(text.data(), &read),
+                            detail::CountingIterator(text.data() + text.size(), &read), &checker);
+  read = 0;
   const detail::CountingIterator first(text.data(), &read), last(text.data() + text.size(), &read);
   try {
-    return nlohmann::json::parse(first, last, check_keys);
+    return nlohmann::json::parse(first, last);
   } catch (const nlohmann::json::parse_error& error) {
     // nlohmann's own text starts with its exception id and position; keep only the description.
     std::string description = error.what();

@@ -7,7 +7,8 @@
   bad-input     the program exits with 2, prints one message matching a pattern on stderr,
                 and writes nothing (files that existed before are left byte for byte)
                 (--existing-link: a symbolic link to nothing there counts as a file; --out-under-file:
-                --out names a directory inside a regular file)
+                --out names a directory inside a regular file; --many-keys: a generated scenario
+                of that many objects under an unknown key; --within-seconds: a bound on the run)
   write-failure with a file size limit (and SIGXFSZ at its default action) the program cannot
                 write its files: it exits with 1, names the file and the reason, and leaves the
                 files that were there (given with --existing, overwritten by --force) byte for
@@ -333,8 +334,20 @@ def command_bad_input(options):
         target = os.path.join(options.work_dir, name + ".link_target")
         os.symlink(target, os.path.join(out_dir, name))
         link_targets.append(target)
+    arguments = list(options.arguments)
+    if options.many_keys:
+        # A large document with a key in every one of its many objects: reading it takes time in
+        # proportion to its size, where placing every key by reading the text from its start
+        # took time in proportion to its square (13 s for 100 000 keys, hours for this one).
+        scenario = os.path.join(options.work_dir, "many_keys.json")
+        with open(scenario, "w") as file:
+            file.write('{"junk": [' + ",".join(['{"a": 1}'] * options.many_keys) + "]}\n")
+        arguments += ["--scenario", scenario]
     before = checksums(out_dir) if os.path.isdir(out_dir) else None
-    result = run(options.program, options.arguments, out_dir)
+    started = time.monotonic()
+    result = run(options.program, arguments, out_dir)
+    if options.within_seconds and time.monotonic() - started > options.within_seconds:
+        fail("the program took %.1f s, more than %g s" % (time.monotonic() - started, options.within_seconds))
     if result.returncode != 2:
         fail("exit code %d, expected 2" % result.returncode)
     one_message(result, options.expect)
@@ -594,6 +607,9 @@ def main():
                         help="interrupt: the longest the program may go on after the signal, in seconds")
     parser.add_argument("--existing-link", action="append", help="bad-input: a symbolic link to nothing to create in out/")
     parser.add_argument("--out-under-file", action="store_true", help="bad-input: --out names a directory inside a file")
+    parser.add_argument("--many-keys", type=int, default=0,
+                        help="bad-input: plan from a generated scenario with this many objects under an unknown key")
+    parser.add_argument("--within-seconds", type=float, default=0.0, help="bad-input: the most the run may take")
     parser.add_argument("--file-size-limit", type=int, default=4096, help="write-failure: the largest file in bytes")
     # argparse cannot take a second positional list after --, so the program's arguments are split off here.
     argv = sys.argv[1:]

@@ -133,6 +133,10 @@ sceto_cli_bad_input(team_starts_too_close
   team_starts_too_close.json)
 sceto_cli_bad_input(robot_and_robots "robot_and_robots\\.json: the document: give either 'robot' or 'robots', not both"
   robot_and_robots.json)
+# 400 000 keys, once some three minutes' reading: now well under a second, refused by the key
+# above them.
+sceto_cli_test(sceto-plan.bad_input.many_keys bad-input sceto-plan "--expect=many_keys\\.json: .*unknown key 'junk'"
+  --many-keys 400000 --within-seconds 60)
 sceto_cli_test(sceto-plan.bad_input.unknown_method bad-input sceto-plan "--expect=--method"
   -- --method dcbf)
 sceto_cli_test(sceto-plan.bad_input.existing_outputs bad-input sceto-plan --existing summary.json
