@@ -17,7 +17,13 @@
 
 namespace sceto {
 
-// Tolerances of the certificate's checks; every default is the solver's feasibility target.
+// The largest dynamics or boundary tolerance a certificate accepts, as a fraction of the
+// workspace's narrowest extent: the defaults suit workspaces from 1 mm across up.
+inline constexpr double max_tolerance_fraction = 1e-3;
+
+// Tolerances of the certificate's checks; every default is the solver's feasibility target. The
+// dynamics and boundary tolerances are in the state's units and must be small against the
+// workspace (max_tolerance_fraction), or nothing is certified.
 struct CertificateTolerances {
   double dynamics = 1e-6;   // max |x_{t+1} - f(x_t, u_t)| entry-wise
   double boundary = 1e-6;   // max |x_0 - start| and |x_{T-1} - goal| entry-wise
@@ -394,6 +400,16 @@ Certificate certify(const Problem<Model, Basis>& problem, const Plan<Model>& pla
       report_minimum(certificate.min_separation_margin, -tolerances.barrier, "the DCBF margin",
                      "DCBF condition violated for the separation of ");
     }
+  }
+  // The residuals are absolute: in a workspace not much larger than their tolerances a plan could
+  // cross it against its dynamics within them, and nothing would be vouched for.
+  const double narrowest = problem.workspace().extent().minCoeff();
+  const double positional = std::max(tolerances.dynamics, tolerances.boundary);
+  if (!(positional <= max_tolerance_fraction * narrowest)) {
+    failures.push_back("the dynamics and boundary tolerances (up to " + detail::format_number(positional) +
+                       ") are not small against the workspace's narrowest extent " + detail::format_number(narrowest) +
+                       ": pass CertificateTolerances of at most " + detail::format_number(max_tolerance_fraction) +
+                       " of it");
   }
   certificate.certified = failures.empty();
   return certificate;
