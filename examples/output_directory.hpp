@@ -16,6 +16,8 @@
 #include <utility>
 #include <vector>
 
+#include <unistd.h>
+
 #include "json_reader.hpp"
 
 namespace sceto_examples {
@@ -35,6 +37,27 @@ inline std::FILE* create_partial_file(const std::filesystem::path& path, std::fi
   return nullptr;
 }
 
+// Moves partial onto target. Without replace, target must not exist: a hard link fails where a
+// file has appeared there since the run checked, where a rename would replace it; a file
+// system without hard links gets the check and the rename.
+inline void place_file(const std::filesystem::path& partial, const std::filesystem::path& target, bool replace,
+                       std::error_code& error) {
+  namespace fs = std::filesystem;
+  error.clear();
+  if (!replace) {
+    if (::link(partial.c_str(), target.c_str()) == 0) {
+      std::error_code ignored;
+      fs::remove(partial, ignored);
+      return;
+    }
+    if (errno == EEXIST || fs::symlink_status(target, error).type() != fs::file_type::not_found) {
+      error = std::make_error_code(std::errc::file_exists);
+      return;
+    }
+  }
+  fs::rename(partial, target, error);
+}
+
 }  // namespace detail
 
 // An output directory made ready for its files, and the directories that preparing it created
@@ -42,6 +65,7 @@ inline std::FILE* create_partial_file(const std::filesystem::path& path, std::fi
 struct PreparedOutput {
   std::filesystem::path directory;
   std::vector<std::filesystem::path> created;
+  bool overwrite = false;  // files there may be replaced (--force)
 };
 
 // Takes away the directories that preparing output created, innermost first and each only
@@ -82,7 +106,7 @@ inline PreparedOutput prepare_output_directory(const std::filesystem::path& dire
     throw InputError(list + (existing.size() == 1 ? " already exists" : " already exist") +
                      "; pass --force to overwrite, or choose another --out directory");
   }
-  PreparedOutput prepared{directory, {}};
+  PreparedOutput prepared{directory, {}, overwrite};
   for (fs::path missing = directory; !missing.empty() && fs::symlink_status(missing, error).type() == fs::file_type::not_found;
        missing = missing.parent_path()) {
     prepared.created.insert(prepared.created.begin(), missing);
@@ -104,10 +128,11 @@ inline PreparedOutput prepare_output_directory(const std::filesystem::path& dire
 
 // Writes each (name, text) into directory, all or none: every text goes to a new partial file
 // beside its name first, and only once all are complete are they renamed over their names, so
-// that a failed write (a full disk, a file size limit) leaves the directory as it was. Throws
-// std::runtime_error naming the file and the system's reason.
+// that a failed write (a full disk, a file size limit) leaves the directory as it was. Without
+// replace, a file that has appeared under one of the names since the run checked is kept, and
+// none is written. Throws std::runtime_error naming the file and the reason.
 inline void write_output_files(const std::filesystem::path& directory,
-                               const std::vector<std::pair<std::string, std::string>>& files) {
+                               const std::vector<std::pair<std::string, std::string>>& files, bool replace) {
 #ifdef SIGXFSZ
   // Beyond a file size limit, a write then fails (EFBIG), where the signal would end the program
   // with the partial files left behind.
@@ -136,11 +161,20 @@ inline void write_output_files(const std::filesystem::path& directory,
   }
   for (std::size_t i = 0; i < files.size(); ++i) {
     std::error_code error;
-    std::filesystem::rename(partials[i], directory / files[i].first, error);
+    const std::filesystem::path target = directory / files[i].first;
+    detail::place_file(partials[i], target, replace, error);
     if (error) {
       partials.erase(partials.begin(), partials.begin() + static_cast<std::ptrdiff_t>(i));
       discard_partials();
-      throw std::runtime_error("cannot write " + (directory / files[i].first).string() + ": " + error.message());
+      if (error == std::errc::file_exists) {
+        // The files placed before it were new: taking them back leaves none written.
+        std::error_code ignored;
+        for (std::size_t j = 0; j < i; ++j) std::filesystem::remove(directory / files[j].first, ignored);
+        throw std::runtime_error("cannot write " + target.string() +
+                                 ": a file of that name appeared while the run was under way and is kept; pass --force "
+                                 "to replace it");
+      }
+      throw std::runtime_error("cannot write " + target.string() + ": " + error.message());
     }
   }
 }
@@ -150,7 +184,7 @@ inline void write_output_files(const std::filesystem::path& directory,
 inline void write_output_files(const PreparedOutput& output,
                                const std::vector<std::pair<std::string, std::string>>& files) {
   try {
-    write_output_files(output.directory, files);
+    write_output_files(output.directory, files, output.overwrite);
   } catch (...) {
     discard_prepared_output(output);
     throw;

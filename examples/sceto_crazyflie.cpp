@@ -98,11 +98,13 @@ std::string interruption(int signal_number) {
 // less: 256 MiB is far beyond either.
 constexpr std::size_t max_input_bytes = std::size_t{256} << 20;
 
-// Whole or not at all (write_output_files), so that a failed write keeps what was there.
-void write_file(const std::string& path, const std::vector<std::uint8_t>& bytes) {
+// Whole or not at all (write_output_files), so that a failed write keeps what was there, and
+// without replace so does a file that appeared during the flight.
+void write_file(const std::string& path, const std::vector<std::uint8_t>& bytes, bool replace) {
   const std::filesystem::path file(path);
   const std::filesystem::path directory = file.has_parent_path() ? file.parent_path() : std::filesystem::path(".");
-  sceto_examples::write_output_files(directory, {{file.filename().string(), std::string(bytes.begin(), bytes.end())}});
+  sceto_examples::write_output_files(directory, {{file.filename().string(), std::string(bytes.begin(), bytes.end())}},
+                                     replace);
 }
 
 struct Options {
@@ -314,7 +316,7 @@ int main(int argc, char** argv) {
 
   if (dry_run) {
     try {
-      write_file(options.dry_run, static_cast<const RecordingLink&>(*bytes).bytes());
+      write_file(options.dry_run, static_cast<const RecordingLink&>(*bytes).bytes(), options.force);
     } catch (const std::exception& error) {
       std::fprintf(stderr, "sceto-crazyflie: %s\n", error.what());
       return exit_write_failure;

@@ -24,6 +24,9 @@
                 there (--existing) are left byte for byte
   no-overwrite  a second run into the same directory without --force exits with 2 and leaves
                 the first run's files byte for byte; with --force it writes them again
+  appear        a file that appears in --out once the run is under way (--appear NAME, after
+                the first line on stdout matches --ready) is kept byte for byte, and nothing else
+                is written: exit 1, with a message matching --expect on stderr
   quickstart    scripts/quickstart.sh (given as --program) builds sceto-plan for the paper's
                 model into its own directory and plans the default lab; run again into the
                 same directory it refuses and leaves the files as they were; the program refuses
@@ -463,6 +466,31 @@ def command_interrupt(options):
         fail("the directories the run made are still there: %s" % made)
 
 
+def command_appear(options):
+    out_dir = os.path.join(fresh_directory(options.work_dir), "out")
+    command = [options.program] + options.arguments + ["--out", out_dir]
+    print("running: " + " ".join(command))
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    first_line = process.stdout.readline()
+    print("first line: " + first_line)
+    if not re.search(options.ready, first_line):
+        process.kill()
+        fail("the program's first line does not match %r" % options.ready)
+    appeared = os.path.join(out_dir, options.appear)
+    with open(appeared, "w") as file:
+        file.write("the user's own file\n")
+    before = checksums(out_dir)
+    rest, errors = process.communicate(timeout=120)
+    print("stdout, the rest:\n" + rest)
+    print("stderr:\n" + errors)
+    if process.returncode != 1:
+        fail("exit code %d, expected 1" % process.returncode)
+    if not re.search(options.expect, errors):
+        fail("stderr does not match %r" % options.expect)
+    if checksums(out_dir) != before:
+        fail("the output directory changed: %s -> %s" % (before, checksums(out_dir)))
+
+
 def command_no_overwrite(options):
     out_dir = fresh_directory(options.work_dir)
     first = run(options.program, options.arguments, out_dir)
@@ -585,7 +613,7 @@ def command_monte_carlo(options):
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("check", choices=("plan", "team-plan", "bad-input", "write-failure", "gamma-sweep", "interrupt",
-                                          "no-overwrite", "quickstart", "monte-carlo"))
+                                          "no-overwrite", "quickstart", "monte-carlo", "appear"))
     parser.add_argument("--program", required=True)
     parser.add_argument("--work-dir", required=True)
     parser.add_argument("--rows", type=int, help="plan, team-plan: samples expected in plan.csv (per robot)")
@@ -601,7 +629,9 @@ def main():
     parser.add_argument("--existing", action="append",
                         help="bad-input, write-failure, interrupt: a file to create in out/ beforehand")
     parser.add_argument("--signal", choices=("INT", "TERM"), default="INT", help="interrupt: the signal to send")
-    parser.add_argument("--ready", help="interrupt: a pattern the line after which the signal is sent must match")
+    parser.add_argument("--ready", help="interrupt, appear: a pattern the line after which the signal is sent (the "
+                        "file made) must match")
+    parser.add_argument("--appear", help="appear: the file made in --out while the run is under way")
     parser.add_argument("--ready-on-stderr", action="store_true", help="interrupt: that line comes on stderr")
     parser.add_argument("--stops-within", type=float, default=20.0,
                         help="interrupt: the longest the program may go on after the signal, in seconds")
@@ -618,7 +648,8 @@ def main():
     options.arguments = ["" if word == "<empty>" else word for word in argv[split + 1:]]
     commands = {"plan": command_plan, "team-plan": command_team_plan, "bad-input": command_bad_input,
                 "write-failure": command_write_failure, "gamma-sweep": command_gamma_sweep, "interrupt": command_interrupt,
-                "no-overwrite": command_no_overwrite, "quickstart": command_quickstart, "monte-carlo": command_monte_carlo}
+                "no-overwrite": command_no_overwrite, "quickstart": command_quickstart, "monte-carlo": command_monte_carlo,
+                "appear": command_appear}
     commands[options.check](options)
     print("PASS")
 

@@ -55,6 +55,10 @@ endif()
 # Ctrl-C during a solve of 100 000 samples (10 000 first-order steps, 128 s in an optimised build)
 # stops it after its step, within the check's 20 s: nothing written, and the directories made
 # for --out taken away.
+# A file the user makes in --out while the solve runs (stopped by its time limit) is kept.
+sceto_cli_test(sceto-plan.file_appears appear sceto-plan "--ready=^sceto-plan: " --appear plan.csv
+  "--expect=cannot write .*plan\\.csv: a file of that name appeared while the run was under way and is kept. pass --force"
+  -- --scenario "${sceto_cli_scenarios}/long_room.json" --time-limit 2)
 set(sceto_plan_interrupted "--expect=^sceto-plan: interrupted after [0-9]+ steps. nothing written$")
 sceto_cli_test(sceto-plan.interrupt interrupt sceto-plan "--ready=^sceto-plan: " "${sceto_plan_interrupted}"
   -- --scenario "${sceto_cli_scenarios}/long_room.json" --inner first-order)
