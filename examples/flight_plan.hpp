@@ -136,6 +136,9 @@ inline FlightPlan read_flight_plan(const std::string& text, int robot) {
     if (c == '\n') {
       lines.push_back(current);
       current.clear();
+    } else if (c == '\0') {
+      // A message quoting the field would end at it.
+      throw InputError(detail::at_line(static_cast<int>(lines.size()) + 1) + "a NUL character, which a plan cannot hold");
     } else if (c != '\r') {
       current += c;
     }

@@ -109,13 +109,14 @@ class StrictJsonChecker {
     }
     return true;
   }
-  bool string(json::string_t&) { return true; }
+  bool string(json::string_t& value) { return no_nul(value, "string"); }
   bool binary(json::binary_t&) { return true; }
   bool start_object(std::size_t) {
     open_objects_.emplace_back();
     return true;
   }
   bool key(json::string_t& key) {
+    no_nul(key, "key");
     const auto [earlier, first_time] = open_objects_.back().emplace(key, read_);
     if (!first_time) {
       throw InputError(text_position(text_, read_) + ": the key '" + key + "' is given twice in one object (first at " +
@@ -129,6 +130,13 @@ class StrictJsonChecker {
   }
   bool start_array(std::size_t) { return true; }
   bool end_array() { return true; }
+  // A NUL (\u0000) in a string would cut short every message that quotes it.
+  bool no_nul(const json::string_t& value, const char* what) const {
+    if (value.find('\0') != json::string_t::npos) {
+      throw InputError(text_position(text_, read_) + ": a " + what + " that holds a NUL character (\\u0000)");
+    }
+    return true;
+  }
   // The document parse that follows reports it, with nlohmann's description.
   bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception&) { return false; }
 
@@ -144,8 +152,9 @@ class StrictJsonChecker {
 
 // Parses text as JSON, strictly: a key given twice in one object is an error (nlohmann would
 // keep the last silently), so is a number too large or too small for a double (nlohmann reads
-// the small ones as 0), and so is a NUL character, at which nlohmann would stop reading and
-// ignore the rest. Every error names its line and column.
+// the small ones as 0), and so is a NUL character: in the text, where nlohmann would stop
+// reading and ignore the rest, or escaped in a string (\u0000), which would cut short every
+// message quoting it. Every error names its line and column.
 inline nlohmann::json parse_json(const std::string& text) {
   const std::size_t nul = text.find('\0');
   if (nul != std::string::npos) {

@@ -126,7 +126,7 @@ int main(int argc, char** argv) {
   CLI::App app{"The SC-ETO paper's Monte-Carlo tracking study: random start/goal pairs in the cluttered lab, planned\n"
                "with SC-ETO and with ETO (distance constraints), certified, and flown by a simulated Crazyflie in\n"
                "MuJoCo. Writes results.csv, summary.json, table.md and flights.svg."};
-  app.add_option("--trials", trials, "Number of start/goal pairs")->capture_default_str()->check(sceto_examples::non_empty_value());
+  app.add_option("--trials", trials, "Number of start/goal pairs, 1 to 100000")->capture_default_str()->check(sceto_examples::non_empty_value());
   app.add_option("--seed", seed, "Seed of the pair sampler (std::mt19937)")->capture_default_str()->check(sceto_examples::non_empty_value());
   app.add_option("--gamma", gamma, "DCBF rate of the SC-ETO plans, in (0, 1]")->capture_default_str()->check(sceto_examples::non_empty_value());
   app.add_option("--out", out_option, "Directory for the output files")->capture_default_str();

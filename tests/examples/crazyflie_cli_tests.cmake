@@ -45,6 +45,7 @@ function(sceto_crazyflie_bad_plan case pattern plan)
     -- --plan "${sceto_crazyflie_plans}/${plan}" ${ARGN})
 endfunction()
 sceto_crazyflie_bad_plan(nan "nan\\.csv: line 3: x is nan, not a finite number" nan.csv)
+sceto_crazyflie_bad_plan(nul_byte "nul_byte\\.csv: line 3: a NUL character, which a plan cannot hold$" nul_byte.csv)
 sceto_crazyflie_bad_plan(outside_geofence
   "outside_geofence\\.csv: line 5: .x, y. = .3\\.6, 1. lies outside the geofence x in .0, 3\\.5., y in .-1, 3\\.5.$"
   outside_geofence.csv --geofence 0,3.5,-1,3.5)
