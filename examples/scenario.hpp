@@ -9,6 +9,7 @@
 #include <array>
 #include <cmath>
 #include <set>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -202,6 +203,8 @@ inline TargetSpec read_target(const JsonValue& value) {
   }
   const auto components = value.at("components").elements();
   if (components.empty()) value.at("components").fail("must hold at least one component");
+  // Checked as the mixture will take it, so that a covariance it refuses is named by its path.
+  sceto::GaussianMixture<2> mixture;
   for (const auto& component : components) {
     component.expect_object({"weight", "mean", "covariance"});
     GaussianComponentSpec spec;
@@ -209,6 +212,15 @@ inline TargetSpec read_target(const JsonValue& value) {
     spec.mean = read_vec2(component.at("mean"));
     const auto rows = component.at("covariance").elements(2);
     spec.covariance = {read_vec2(rows[0]), read_vec2(rows[1])};
+    Eigen::Matrix2d covariance;
+    covariance << spec.covariance[0][0], spec.covariance[0][1], spec.covariance[1][0], spec.covariance[1][1];
+    try {
+      mixture.add(spec.weight, Eigen::Vector2d(spec.mean[0], spec.mean[1]), covariance);
+    } catch (const std::invalid_argument& error) {
+      const std::string message = error.what();
+      const std::size_t reason = message.find(": ");
+      component.at("covariance").fail(reason == std::string::npos ? message : message.substr(reason + 2));
+    }
     target.components.push_back(spec);
   }
   return target;

@@ -92,6 +92,8 @@ sceto_cli_bad_input(number_underflow
   "number_underflow\\.json: line 5, column 130: the number 1e-400 is too small for a double \\(it would read as 0\\)"
   number_underflow.json)
 sceto_cli_bad_input(nul_character "nul_character\\.json: line 12, column 1: a NUL character" nul_character.json)
+sceto_cli_bad_input(covariance_not_symmetric
+  "covariance_not_symmetric\\.json: target\\.components\\[1\\]\\.covariance: covariance must be symmetric$" covariance_not_symmetric.json)
 sceto_cli_bad_input(nul_escaped "nul_escaped\\.json: line 5, column [0-9]+: a string that holds a NUL character" nul_escaped.json)
 sceto_cli_bad_input(workspace_bound "workspace_bound\\.json: workspace\\.bound: must be one of 'penalty', 'constraint', got 'wall'"
   workspace_bound.json)
