@@ -61,7 +61,7 @@ class NoPacing : public Pacer {
 enum class FlightEnd {
   completed,               // took off, flew every sample, landed
   landed_on_interrupt,     // Ctrl-C (or another stop signal): landed early
-  stopped_on_interrupt,    // a second one: motors stopped where the Crazyflie was
+  stopped_on_interrupt,    // a second Ctrl-C: motors stopped where the Crazyflie was
   not_started,             // one before the first setpoint: nothing sent
 };
 
@@ -79,9 +79,8 @@ struct PlanPosition {
 
 // Flies positions, one every dt seconds, on a schedule that starts with the first take-off
 // setpoint (pacer.start()), so that the time the link took to come up is not made up for by a
-// burst of setpoints. interrupts counts Ctrl-C presses and other stop signals (a signal
-// handler increments it), looked at just before each setpoint goes out: one lands at once, two
-// stop the motors at once. Setpoints and samples are counted from 1 in messages. Throws
+// burst of setpoints. interrupts is set by a signal handler, and looked at just before each
+// setpoint goes out: 1 lands at once, 2 (a second Ctrl-C) stops the motors at once. Setpoints and samples are counted from 1 in messages. Throws
 // LinkLost, saying where the flight was, when the link fails; nothing more is sent then.
 inline FlightReport fly_plan(CrtpLink& link, const std::vector<PlanPosition>& positions, double dt,
                              const FlightSettings& settings, Pacer& pacer, const volatile std::sig_atomic_t& interrupts) {

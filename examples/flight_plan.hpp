@@ -31,6 +31,8 @@ struct FlightSample {
 struct FlightPlan {
   std::vector<FlightSample> samples;
   double dt = 0.0;  // the spacing of t, checked to be even
+  bool single_integrator = true;  // controls are velocities (no vx, vy columns)
+  bool team = false;              // the file has a robot column
 };
 
 // The workspace the positions must stay in (m).
@@ -74,13 +76,15 @@ inline std::string format_above(double value, double limit) {
   return format_number(value);
 }
 
-// A single integrator's speed is the norm of its control, so a scenario's per-axis
-// robot.control_bound of at most --max-speed / sqrt(2) keeps every move of its plans below the
-// limit (the paper's 6 m/s lets them reach some 3 m/s). Rounded down to centimetres per second.
-inline std::string speed_advice(const FlightLimits& limits) {
+// A single integrator's speed is the norm of its control, so a scenario's per-axis control
+// bound of at most --max-speed / sqrt(2) keeps every move of its plans below the limit (the
+// paper's 6 m/s lets them reach some 3 m/s). Rounded down to centimetres per second. A double
+// integrator's bound limits its acceleration, which says nothing of the speed.
+inline std::string speed_advice(const FlightPlan& plan, const FlightLimits& limits) {
   const double bound = std::floor(limits.max_speed * limits.time_scale / std::sqrt(2.0) * 100.0) / 100.0;
-  if (!(bound > 0.0)) return "";
-  return "; plan with robot.control_bound " + format_number(bound) + " or less, or pass a higher --max-speed";
+  if (!plan.single_integrator || !(bound > 0.0)) return "";
+  return std::string("; plan with ") + (plan.team ? "robots[i].control_bound " : "robot.control_bound ") +
+         format_number(bound) + " or less, or pass a higher --max-speed";
 }
 
 inline std::vector<std::string> split_fields(const std::string& line) {
@@ -233,6 +237,8 @@ inline FlightPlan read_flight_plan(const std::string& text, int robot) {
                      " has a single sample; a flight needs at least two");
   }
   FlightPlan plan;
+  plan.single_integrator = names == single;
+  plan.team = robot_column >= 0;
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const Row& row = rows[i];
     if (i > 0 && row.step != rows[i - 1].step + 1) {
@@ -292,7 +298,7 @@ inline void check_flight_plan(const FlightPlan& plan, const FlightLimits& limits
                          " m/s" +
                          (limits.time_scale != 1.0 ? " at --time-scale " + format_number(limits.time_scale) : "") +
                          ", faster than --max-speed " + format_number(limits.max_speed) + " m/s" +
-                         detail::speed_advice(limits));
+                         detail::speed_advice(plan, limits));
       }
     }
   }

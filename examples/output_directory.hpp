@@ -50,10 +50,25 @@ inline void place_file(const std::filesystem::path& partial, const std::filesyst
       fs::remove(partial, ignored);
       return;
     }
-    if (errno == EEXIST || fs::symlink_status(target, error).type() != fs::file_type::not_found) {
-      error = std::make_error_code(std::errc::file_exists);
+    const int reason = errno;
+    if (reason == EEXIST) {
+      // A link that took effect and was retried (NFS) reports EEXIST too: the target is then the
+      // partial itself.
+      error = fs::equivalent(partial, target, error) ? std::error_code() : std::make_error_code(std::errc::file_exists);
+      std::error_code ignored;
+      if (!error) fs::remove(partial, ignored);
       return;
     }
+    if (reason != EPERM && reason != EOPNOTSUPP && reason != ENOTSUP && reason != ENOSYS) {
+      error = std::error_code(reason, std::generic_category());
+      return;
+    }
+    const fs::file_type type = fs::symlink_status(target, error).type();
+    if (type != fs::file_type::not_found) {
+      if (!error) error = std::make_error_code(std::errc::file_exists);
+      return;
+    }
+    error.clear();
   }
   fs::rename(partial, target, error);
 }

@@ -7,8 +7,9 @@
 // FILE that exists, a stream with framing errors), nothing sent or written; 1 the device could
 // not be opened or configured, or the --dry-run FILE not written; 4 the link failed (no
 // clear-to-send at the handshake, or in flight) and streaming stopped. Ctrl-C, SIGTERM or a
-// hang-up lands the Crazyflie (a second one stops the motors), or before take-off sends
-// nothing; the program then ends by that signal (a shell reports 130 for Ctrl-C).
+// hang-up lands the Crazyflie (a second Ctrl-C stops the motors), or before take-off sends
+// nothing; the program then ends by that signal (a shell reports 130 for Ctrl-C), whatever
+// else its run met.
 
 #include <array>
 #include <chrono>
@@ -55,9 +56,15 @@ volatile std::sig_atomic_t interrupt_count = 0;
 // The first signal counted, which the program ends by once the Crazyflie is down.
 volatile std::sig_atomic_t interrupting_signal = 0;
 
+// The first signal lands; only a second Ctrl-C stops the motors, since a closed terminal or an
+// ssh session that drops sends its hang-up more than once, and a kill may be repeated.
 extern "C" void count_interrupt(int signal_number) {
-  if (interrupting_signal == 0) interrupting_signal = signal_number;
-  interrupt_count = interrupt_count + 1;
+  if (interrupting_signal == 0) {
+    interrupting_signal = signal_number;
+    interrupt_count = 1;
+  } else if (signal_number == SIGINT) {
+    interrupt_count = 2;
+  }
 }
 
 // Counts Ctrl-C, SIGTERM and hang-ups while it lives. Each of them lands the Crazyflie: a
@@ -71,6 +78,7 @@ class InterruptCounter {
     struct sigaction action {};
     action.sa_handler = count_interrupt;
     sigemptyset(&action.sa_mask);
+    for (const int signal_number : signals) sigaddset(&action.sa_mask, signal_number);
     for (std::size_t i = 0; i < signals.size(); ++i) {
       sigaction(signals[i], nullptr, &previous_[i]);
       if (previous_[i].sa_handler != SIG_IGN) sigaction(signals[i], &action, nullptr);
@@ -310,7 +318,7 @@ int main(int argc, char** argv) {
       }
     } catch (const LinkLost& error) {
       std::fprintf(stderr, "sceto-crazyflie: link lost: %s\n", error.what());
-      return exit_link_lost;
+      return interrupting_signal != 0 ? end_by_signal(interrupting_signal) : exit_link_lost;
     }
   }
 
@@ -319,16 +327,16 @@ int main(int argc, char** argv) {
       write_file(options.dry_run, static_cast<const RecordingLink&>(*bytes).bytes(), options.force);
     } catch (const std::exception& error) {
       std::fprintf(stderr, "sceto-crazyflie: %s\n", error.what());
-      return exit_write_failure;
+      return interrupting_signal != 0 ? end_by_signal(interrupting_signal) : exit_write_failure;
     }
   }
   const std::string cause = interruption(interrupting_signal);
-  const std::string endings[] = {"flown", "landed early on " + cause, "motors stopped on a second signal after " + cause,
+  const std::string endings[] = {"flown", "landed early on " + cause, "motors stopped on a second Ctrl-C after " + cause,
                                  "not started, " + cause + " before take-off"};
   std::printf("sceto-crazyflie: %s: %d take-off, %d position and %d landing setpoints%s\n",
               endings[static_cast<int>(report.end)].c_str(), report.takeoff_setpoints, report.plan_setpoints,
               report.landing_setpoints, report.end == FlightEnd::not_started ? "" : ", stop, notify-setpoint-stop");
-  if (report.end == FlightEnd::completed) return exit_success;
-  // Ended by the signal itself, so that a script or loop that started the flight stops too.
-  return end_by_signal(interrupting_signal);
+  // Ended by the signal itself, so that a script or loop that started the flight stops too, also
+  // where the signal came after the last setpoint or while the link failed.
+  return interrupting_signal != 0 ? end_by_signal(interrupting_signal) : exit_success;
 }

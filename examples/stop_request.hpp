@@ -30,6 +30,8 @@ inline void install_stop_request_handlers() {
 // printed is out; returns only if that signal is caught or ignored after all, with the exit code
 // a shell reports for it.
 inline int end_by_signal(int signal_number) {
+  // A pipe whose reader is gone (a closed terminal's) would end the program by SIGPIPE instead.
+  std::signal(SIGPIPE, SIG_IGN);
   std::fflush(nullptr);
   std::signal(signal_number, SIG_DFL);
   std::raise(signal_number);

@@ -75,7 +75,7 @@ sceto_add_test(test_validation detail/test_validation.cpp)
 # The examples' own headers where a number they report needs a check of its own.
 if(SCETO_BUILD_EXAMPLES)
   sceto_add_test(test_workspace_excursion examples/test_workspace_excursion.cpp)
-  target_include_directories(test_workspace_excursion PRIVATE "${PROJECT_SOURCE_DIR}/examples")
+  target_link_libraries(test_workspace_excursion PRIVATE sceto_scenario_planner)
 endif()
 
 # The MuJoCo flight simulation of the examples.

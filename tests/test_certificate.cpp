@@ -74,31 +74,30 @@ TEST_CASE("a plan that keeps clear of the obstacle and obeys the dynamics is cer
   CHECK(certificate.segment_minima.cols() == 20);
 }
 
-TEST_CASE("tolerances that are not small against the workspace certify nothing") {
+TEST_CASE("the dynamics and boundary tolerances apply at most a thousandth of the workspace") {
   // A workspace a nanometre across: the straight line with zero controls crosses it against its
-  // dynamics by far less than the default tolerance of 1e-6.
+  // dynamics by far less than the default tolerance of 1e-6, but by more than 1e-12.
   OpenProblem problem(Model(0.1), sceto::Workspace<2>({0.0, 0.0}, {1e-9, 1e-9}), sceto::TargetMeasure<Basis>::uniform(), 100);
   problem.set_start({1e-10, 1e-10}).set_goal({9e-10, 9e-10});
   const sceto::Plan<Model> drifting = problem.straight_line_guess();
   sceto::Certificate certificate = sceto::certify(problem, drifting);
   CHECK(certificate.max_dynamics_residual.value < 1e-6);
+  CHECK(certificate.tolerances.dynamics == Approx(1e-12));
+  CHECK(certificate.tolerances.boundary == Approx(1e-12));
+  CHECK(certificate.tolerances.controls == 1e-6);  // not a length: as given
   CHECK_FALSE(certificate.certified);
   REQUIRE(certificate.failures.size() == 1);
-  CHECK_THAT(certificate.failures[0], Contains("narrowest extent 1e-09") && Contains("at most 0.001 of it"));
+  CHECK_THAT(certificate.failures[0], Contains("dynamics residual exceeds 1.0000000000000002e-12"));
 
-  // Tolerances scaled to the workspace judge the same plan by its dynamics, and a plan that
-  // obeys them passes.
-  sceto::CertificateTolerances scaled;
-  scaled.dynamics = scaled.boundary = 1e-6 * 1e-9;
-  certificate = sceto::certify(problem, drifting, scaled);
-  CHECK_FALSE(certificate.certified);
-  CHECK_THAT(certificate.failures[0], Contains("dynamics residual exceeds"));
-  CHECK(sceto::certify(problem, through(line({1e-10, 1e-10}, {9e-10, 9e-10}, 100)), scaled).certified);
+  // The plan that obeys the dynamics there passes with the defaults.
+  CHECK(sceto::certify(problem, through(line({1e-10, 1e-10}, {9e-10, 9e-10}, 100))).certified);
 
-  // A millimetre across is the smallest the defaults accept.
-  OpenProblem millimetre(Model(0.1), sceto::Workspace<2>({0.0, 0.0}, {1e-3, 1e-3}), sceto::TargetMeasure<Basis>::uniform(), 20);
+  // From a millimetre across, the defaults apply as they are.
+  OpenProblem millimetre(Model(0.1), sceto::Workspace<2>({0.0, 0.0}, {1e-3, 2e-3}), sceto::TargetMeasure<Basis>::uniform(), 20);
   millimetre.set_start({1e-4, 1e-4}).set_goal({9e-4, 9e-4});
-  CHECK(sceto::certify(millimetre, through(line({1e-4, 1e-4}, {9e-4, 9e-4}, 20))).certified);
+  const sceto::Certificate wide = sceto::certify(millimetre, through(line({1e-4, 1e-4}, {9e-4, 9e-4}, 20)));
+  CHECK(wide.certified);
+  CHECK(wide.tolerances.dynamics == 1e-6);
 }
 
 TEST_CASE("samples that straddle an obstacle are caught on the segment between them") {

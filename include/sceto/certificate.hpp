@@ -17,13 +17,15 @@
 
 namespace sceto {
 
-// The largest dynamics or boundary tolerance a certificate accepts, as a fraction of the
-// workspace's narrowest extent: the defaults suit workspaces from 1 mm across up.
+// The largest dynamics or boundary tolerance a certificate applies, as a fraction of the
+// workspace's narrowest extent: the defaults hold as they are for workspaces from 1 mm across.
 inline constexpr double max_tolerance_fraction = 1e-3;
 
 // Tolerances of the certificate's checks; every default is the solver's feasibility target. The
-// dynamics and boundary tolerances are in the state's units and must be small against the
-// workspace (max_tolerance_fraction), or nothing is certified.
+// dynamics and boundary tolerances are in the state's units; each applies at most
+// max_tolerance_fraction of the workspace's narrowest extent (Certificate::tolerances holds the
+// ones applied), as in a workspace not much larger than them a plan could cross it against its
+// dynamics within them.
 struct CertificateTolerances {
   double dynamics = 1e-6;   // max |x_{t+1} - f(x_t, u_t)| entry-wise
   double boundary = 1e-6;   // max |x_0 - start| and |x_{T-1} - goal| entry-wise
@@ -65,7 +67,7 @@ struct CertificateEntry {
 // the DCBF margins count only for problems in DCBF mode.
 struct Certificate {
   bool certified = false;
-  CertificateTolerances tolerances;
+  CertificateTolerances tolerances;  // those applied: the given ones, dynamics and boundary capped (see there)
 
   Eigen::MatrixXd barrier_values;   // (robots obstacles) x T: h(x_t), robot after robot
   Eigen::MatrixXd dcbf_margins;     // (robots obstacles) x (T-1)
@@ -246,6 +248,9 @@ Certificate certify(const Problem<Model, Basis>& problem, const Plan<Model>& pla
 
   Certificate certificate;
   certificate.tolerances = tolerances;
+  const double narrowest = problem.workspace().extent().minCoeff();
+  certificate.tolerances.dynamics = std::min(tolerances.dynamics, max_tolerance_fraction * narrowest);
+  certificate.tolerances.boundary = std::min(tolerances.boundary, max_tolerance_fraction * narrowest);
   certificate.dynamics_residuals.resize(horizon - 1);
   certificate.control_violations.resize(horizon - 1);
 
@@ -365,14 +370,14 @@ Certificate certify(const Problem<Model, Basis>& problem, const Plan<Model>& pla
       failures.push_back(failure + entry_text(e));
     }
   };
-  if (above(certificate.max_dynamics_residual.value, tolerances.dynamics)) {
-    failures.push_back("dynamics residual exceeds " + detail::format_number(tolerances.dynamics) + ": " +
+  if (above(certificate.max_dynamics_residual.value, certificate.tolerances.dynamics)) {
+    failures.push_back("dynamics residual exceeds " + detail::format_number(certificate.tolerances.dynamics) + ": " +
                        entry_text(certificate.max_dynamics_residual));
   }
-  if (above(certificate.start_residual, tolerances.boundary)) {
+  if (above(certificate.start_residual, certificate.tolerances.boundary)) {
     failures.push_back("x_0 misses the start by " + detail::format_number(certificate.start_residual));
   }
-  if (above(certificate.goal_residual, tolerances.boundary)) {
+  if (above(certificate.goal_residual, certificate.tolerances.boundary)) {
     failures.push_back("x_{T-1} misses the goal by " + detail::format_number(certificate.goal_residual));
   }
   if (above(certificate.max_control_violation.value, tolerances.controls)) {
@@ -400,16 +405,6 @@ Certificate certify(const Problem<Model, Basis>& problem, const Plan<Model>& pla
       report_minimum(certificate.min_separation_margin, -tolerances.barrier, "the DCBF margin",
                      "DCBF condition violated for the separation of ");
     }
-  }
-  // The residuals are absolute: in a workspace not much larger than their tolerances a plan could
-  // cross it against its dynamics within them, and nothing would be vouched for.
-  const double narrowest = problem.workspace().extent().minCoeff();
-  const double positional = std::max(tolerances.dynamics, tolerances.boundary);
-  if (!(positional <= max_tolerance_fraction * narrowest)) {
-    failures.push_back("the dynamics and boundary tolerances (up to " + detail::format_number(positional) +
-                       ") are not small against the workspace's narrowest extent " + detail::format_number(narrowest) +
-                       ": pass CertificateTolerances of at most " + detail::format_number(max_tolerance_fraction) +
-                       " of it");
   }
   certificate.certified = failures.empty();
   return certificate;

@@ -341,7 +341,7 @@ def command_bad_input(options):
     if options.many_keys:
         # A large document with a key in every one of its many objects: reading it takes time in
         # proportion to its size, where placing every key by reading the text from its start
-        # took time in proportion to its square (13 s for 100 000 keys, hours for this one).
+        # took time in proportion to its square (13 s for 100 000 keys).
         scenario = os.path.join(options.work_dir, "many_keys.json")
         with open(scenario, "w") as file:
             file.write('{"junk": [' + ",".join(['{"a": 1}'] * options.many_keys) + "]}\n")

@@ -36,7 +36,8 @@ before) and announced the flight on stdout, and one after every frame.
   interrupt   Ctrl-C (SIGINT; --signal TERM or HUP for the others that land) during the plan
               lands at once: hover setpoints sinking, stop, notify-setpoint-stop, and the
               program ends by that signal; --presses 2 sends a second one after the first
-              landing setpoint, which stops the motors at once; --ignored starts the program
+              landing setpoint, which stops the motors at once if it is Ctrl-C and otherwise
+              changes nothing (a closed terminal hangs up twice); --ignored starts the program
               with the signal ignored, which then changes nothing: the whole plan is flown and
               the program exits with 0
   paced       the first clear-to-send comes --delay seconds late, longer than the whole flight
@@ -502,7 +503,9 @@ def command_interrupt(options):
         return
     expect_end_by(process, number)
     cause = {"INT": "Ctrl-C", "TERM": "SIGTERM", "HUP": "a hang-up"}[options.signal]
-    said = ("landed early on " if options.presses == 1 else "motors stopped on a second signal after ") + cause
+    # Only a second Ctrl-C stops the motors; a repeated SIGTERM or hang-up still lands.
+    stops = options.presses == 2 and number == signal.SIGINT
+    said = ("motors stopped on a second Ctrl-C after " if stops else "landed early on ") + cause
     if said not in stdout:
         fail("stdout does not say '%s'" % said)
     if not 2 <= positions < options.plan_samples:
@@ -511,7 +514,7 @@ def command_interrupt(options):
     landing = len(after) - 2
     # The second Ctrl-C goes out when the first landing setpoint arrives; the program sees it
     # before the next setpoint unless this script was slow to send it.
-    expected_landing = [5] if options.presses == 1 else range(1, 5)
+    expected_landing = range(1, 5) if stops else [5]
     if landing not in expected_landing or after != ["hover"] * landing + ["stop", "notify"]:
         fail("after Ctrl-C: %s, expected %s landing hover setpoints, stop, notify" % (after, list(expected_landing)))
     heights = [struct.unpack("<f", p[14:18])[0] for p in crtp[15 + positions:15 + positions + landing]]

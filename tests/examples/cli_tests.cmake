@@ -55,9 +55,10 @@ endif()
 # Ctrl-C during a solve of 100 000 samples (10 000 first-order steps, 128 s in an optimised build)
 # stops it after its step, within the check's 20 s: nothing written, and the directories made
 # for --out taken away.
-# A file the user makes in --out while the solve runs (stopped by its time limit) is kept.
-sceto_cli_test(sceto-plan.file_appears appear sceto-plan "--ready=^sceto-plan: " --appear plan.csv
-  "--expect=cannot write .*plan\\.csv: a file of that name appeared while the run was under way and is kept. pass --force"
+# A file the user makes in --out while the solve runs (stopped by its time limit) is kept, and the
+# files placed before it (plan.svg is the last) are taken back.
+sceto_cli_test(sceto-plan.file_appears appear sceto-plan "--ready=^sceto-plan: " --appear plan.svg
+  "--expect=cannot write .*plan\\.svg: a file of that name appeared while the run was under way and is kept. pass --force"
   -- --scenario "${sceto_cli_scenarios}/long_room.json" --time-limit 2)
 set(sceto_plan_interrupted "--expect=^sceto-plan: interrupted after [0-9]+ steps. nothing written$")
 sceto_cli_test(sceto-plan.interrupt interrupt sceto-plan "--ready=^sceto-plan: " "${sceto_plan_interrupted}"
@@ -141,9 +142,9 @@ sceto_cli_bad_input(team_starts_too_close
 sceto_cli_bad_input(robot_and_robots "robot_and_robots\\.json: the document: give either 'robot' or 'robots', not both"
   robot_and_robots.json)
 # 400 000 keys, once some three minutes' reading: now well under a second, refused by the key
-# above them.
+# above them (the bound leaves room for the sanitizers).
 sceto_cli_test(sceto-plan.bad_input.many_keys bad-input sceto-plan "--expect=many_keys\\.json: .*unknown key 'junk'"
-  --many-keys 400000 --within-seconds 60)
+  --many-keys 400000 --within-seconds 20)
 sceto_cli_test(sceto-plan.bad_input.unknown_method bad-input sceto-plan "--expect=--method"
   -- --method dcbf)
 sceto_cli_test(sceto-plan.bad_input.existing_outputs bad-input sceto-plan --existing summary.json

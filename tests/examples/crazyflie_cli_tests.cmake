@@ -58,6 +58,14 @@ sceto_crazyflie_bad_plan(outside_default_workspace
 sceto_crazyflie_bad_plan(too_fast
   "too_fast\\.csv: line 4: the move from the previous sample takes 5 m/s, faster than --max-speed 2 m/s. plan with robot\\.control_bound 1\\.41 or less, or pass a higher --max-speed$"
   too_fast.csv)
+# A double integrator's control bound limits its acceleration, not its speed: no advice. A team's
+# bound is under robots.
+sceto_crazyflie_bad_plan(too_fast_double_integrator
+  "too_fast_double_integrator\\.csv: line 3: the move from the previous sample takes 5 m/s, faster than --max-speed 2 m/s$"
+  too_fast_double_integrator.csv)
+sceto_crazyflie_bad_plan(too_fast_team
+  "too_fast_team\\.csv: line 3: .* faster than --max-speed 2 m/s. plan with robots\\[i\\]\\.control_bound 1\\.41 or less"
+  too_fast_team.csv)
 sceto_crazyflie_bad_plan(barely_too_fast
   "barely_too_fast\\.csv: line 3: the move from the previous sample takes 2\\.000001 m/s, faster than --max-speed 2 m/s"
   barely_too_fast.csv)
@@ -111,6 +119,8 @@ sceto_crazyflie_test(second_interrupt_stops interrupt --presses 2
 sceto_crazyflie_test(sigterm_lands interrupt --signal TERM
   -- --plan "${sceto_crazyflie_plans}/short_plan.csv")
 sceto_crazyflie_test(hangup_lands interrupt --signal HUP
+  -- --plan "${sceto_crazyflie_plans}/short_plan.csv")
+sceto_crazyflie_test(hangup_twice_lands interrupt --signal HUP --presses 2
   -- --plan "${sceto_crazyflie_plans}/short_plan.csv")
 sceto_crazyflie_test(ignored_hangup_flies_on interrupt --signal HUP --ignored
   -- --plan "${sceto_crazyflie_plans}/short_plan.csv")
