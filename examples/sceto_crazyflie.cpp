@@ -92,8 +92,12 @@ class InterruptCounter {
 
  private:
   static constexpr std::array<int, 3> signals{SIGINT, SIGTERM, SIGHUP};
-  std::array<struct sigaction, 3> previous_{};
+  std::array<struct sigaction, signals.size()> previous_{};
 };
+
+// The program's end: by the signal that stopped the flight, once one has, whatever else the run
+// met, so that a script or loop that started it stops too; with code otherwise.
+int end_with(int code) { return interrupting_signal != 0 ? end_by_signal(interrupting_signal) : code; }
 
 // How the output names what stopped the flight.
 std::string interruption(int signal_number) {
@@ -318,7 +322,7 @@ int main(int argc, char** argv) {
       }
     } catch (const LinkLost& error) {
       std::fprintf(stderr, "sceto-crazyflie: link lost: %s\n", error.what());
-      return interrupting_signal != 0 ? end_by_signal(interrupting_signal) : exit_link_lost;
+      return end_with(exit_link_lost);
     }
   }
 
@@ -327,7 +331,7 @@ int main(int argc, char** argv) {
       write_file(options.dry_run, static_cast<const RecordingLink&>(*bytes).bytes(), options.force);
     } catch (const std::exception& error) {
       std::fprintf(stderr, "sceto-crazyflie: %s\n", error.what());
-      return interrupting_signal != 0 ? end_by_signal(interrupting_signal) : exit_write_failure;
+      return end_with(exit_write_failure);
     }
   }
   const std::string cause = interruption(interrupting_signal);
@@ -336,7 +340,5 @@ int main(int argc, char** argv) {
   std::printf("sceto-crazyflie: %s: %d take-off, %d position and %d landing setpoints%s\n",
               endings[static_cast<int>(report.end)].c_str(), report.takeoff_setpoints, report.plan_setpoints,
               report.landing_setpoints, report.end == FlightEnd::not_started ? "" : ", stop, notify-setpoint-stop");
-  // Ended by the signal itself, so that a script or loop that started the flight stops too, also
-  // where the signal came after the last setpoint or while the link failed.
-  return interrupting_signal != 0 ? end_by_signal(interrupting_signal) : exit_success;
+  return end_with(exit_success);
 }
