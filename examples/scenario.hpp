@@ -305,6 +305,13 @@ inline Scenario parse_scenario(const std::string& text) {
     const JsonValue separation = root.at("separation");
     if (team_size < 2) separation.fail("applies to a team of at least two robots");
     scenario.separation = detail::read_positive(separation);
+    const double narrowest = std::min(scenario.workspace_upper[0] - scenario.workspace_lower[0],
+                                      scenario.workspace_upper[1] - scenario.workspace_lower[1]);
+    const double least = sceto::least_separation(narrowest);
+    if (scenario.separation < least) {
+      separation.fail("must be at least " + detail::format(least) + ", " + detail::format(sceto::min_separation_fraction) +
+                      " of the workspace's narrowest extent, got " + detail::format(scenario.separation));
+    }
   } else if (team_size >= 2) {
     root.fail("a team of " + std::to_string(team_size) +
               " robots needs 'separation', the least distance in metres between two robots' centres");

@@ -220,4 +220,12 @@ TEST_CASE("bad teams are rejected with a message naming the robots") {
   blocked.add_obstacle(sceto::DiskBarrier<2>({0.8, 0.0}, 0.1, 0.1, "post"));
   CHECK_THROWS_WITH(blocked.validate(), Contains("start of robot 1 lies inside obstacle 'post'"));
   CHECK_THROWS_WITH(cluttered_lab().set_separation(0.1), Contains("a separation needs a team of at least two robots"));
+  // The workspace is 2 m across at its narrowest: separations below 2e-8 are refused.
+  PairProblem close = open_pair({-0.8, 0.0, 0.8, 0.0}, {0.8, 0.0, -0.8, 0.0});
+  CHECK_THROWS_WITH(close.set_separation(1e-8), Contains("separation 1e-08 is below 2e-08, 1e-08 of the workspace's "
+                                                         "narrowest extent"));
+  CHECK(close.separation()->minimum_distance() == 0.1);
+  CHECK_NOTHROW(close.set_separation(2e-8));
+  CHECK(close.separation()->minimum_distance() == 2e-8);
+  CHECK_THROWS_WITH(close.set_separation(std::nan("")), Contains("minimum_distance"));
 }

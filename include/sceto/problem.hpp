@@ -35,6 +35,17 @@ inline constexpr double max_weight = 1e100;
 // workspace is none that a plan could meet.
 inline constexpr double max_obstacle_barrier_value = 1e100;
 
+// The least separation, as a fraction of the workspace's narrowest extent. h_ij's slope is one
+// over the separation, and far below the workspace's size its curvature swamps the solver's
+// Newton matrix: the four drones in the cluttered lab (narrowest extent 3.5 m) converged at
+// separations down to 1e-7 m, though with restarts below 1e-5 m, and failed to factorise at
+// 1e-8 m and below. A team that need not keep apart has no separation.
+inline constexpr double min_separation_fraction = 1e-8;
+
+// min_separation_fraction of the narrowest extent, divided rather than multiplied so that round
+// extents give round limits.
+inline double least_separation(double narrowest_extent) { return narrowest_extent / (1.0 / min_separation_fraction); }
+
 // How obstacles constrain a plan.
 enum class SafetyConstraint {
   dcbf,      // h(x_{t+1}) >= (1 - gamma) h(x_t): SC-ETO
@@ -168,10 +179,20 @@ class Problem {
   }
 
   // Every pair of robots stays minimum_distance apart (centre to centre), by the safety mode's
-  // condition on h_ij; only for a Team of at least two robots.
+  // condition on h_ij; only for a Team of at least two robots, and at least
+  // min_separation_fraction of the workspace's narrowest extent.
   Problem& set_separation(double minimum_distance) {
     if (robots < 2) detail::throw_invalid("Problem", "a separation needs a team of at least two robots");
-    separation_ = Separation(minimum_distance);
+    const Separation separation(minimum_distance);
+    const double least = least_separation(workspace_.extent().minCoeff());
+    if (minimum_distance < least) {
+      detail::throw_invalid("Problem", "separation " + detail::format_number(minimum_distance) + " is below " +
+                                           detail::format_number(least) + ", " +
+                                           detail::format_number(min_separation_fraction) +
+                                           " of the workspace's narrowest extent; a team that need not keep apart "
+                                           "has no separation");
+    }
+    separation_ = separation;
     return *this;
   }
 

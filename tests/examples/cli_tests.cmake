@@ -132,6 +132,9 @@ sceto_cli_bad_input(team_without_separation
   "team_without_separation\\.json: the document: a team of 2 robots needs 'separation'" team_without_separation.json)
 sceto_cli_bad_input(separation_single_robot
   "separation_single_robot\\.json: separation: applies to a team of at least two robots" separation_single_robot.json)
+sceto_cli_bad_input(separation_too_small
+  "separation_too_small\\.json: separation: must be at least 3e-08, 1e-08 of the workspace's narrowest extent, got 1e-09"
+  separation_too_small.json)
 sceto_cli_bad_input(team_mixed_dynamics
   "team_mixed_dynamics\\.json: robots\\[1\\]: dynamics double_integrator differs from robots\\[0\\]'s single_integrator"
   team_mixed_dynamics.json)
