@@ -147,6 +147,7 @@ inline std::string summary_json(const PlanRequest& request, const PlanOutcome& o
   json.key("stationarity").value(report.stationarity);
   json.key("complementarity").value(report.complementarity);
   json.key("objective_scale").value(report.objective_scale);
+  json.key("length_scale").value(report.length_scale);
   detail::write_entry(json, "min_barrier", certificate.min_barrier);
   detail::write_entry(json, "min_dcbf_margin", certificate.min_dcbf_margin);
   detail::write_entry(json, "min_segment", certificate.min_segment);

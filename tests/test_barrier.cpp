@@ -432,3 +432,38 @@ TEST_CASE("pairwise separation DCBF and its gradients for both robots") {
     CHECK(sceto_test::relative_error(Eigen::VectorXd(guj), sceto_test::numeric_gradient([&](const Eigen::VectorXd& v) { return f(xi, ui, xj, Control(v)); }, uj)) <= 1e-6);
   }
 }
+
+TEST_CASE("a rescaled barrier takes the same values at the rescaled points") {
+  // Lengths in millimetres (unit 1e-3) and in units of 250 m.
+  const sceto::SuperellipseBarrier<2> box({1.2, -0.4}, {0.3, 0.1}, 0.7, 4.0, 0.1, "box");
+  const sceto::DiskBarrier<2> post({0.5, 0.5}, 0.2, 0.05, "post");
+  const sceto::SeparationBarrier<2> apart(0.1);
+  std::mt19937 random(4);
+  std::uniform_real_distribution<double> coordinate(-2.0, 2.0);
+  for (const double unit : {1e-3, 250.0}) {
+    const auto box_scaled = box.rescaled(unit);
+    const sceto::ObstacleBarrier<2> post_scaled = sceto::ObstacleBarrier<2>(post).rescaled(unit);
+    const auto apart_scaled = apart.rescaled(unit);
+    CHECK(box_scaled.name() == "box");
+    CHECK(box_scaled.lipschitz_constant() == Approx(unit * box.lipschitz_constant()).epsilon(1e-14));
+    CHECK(apart_scaled.minimum_distance() == Approx(0.1 / unit).epsilon(1e-15));
+    for (int i = 0; i < 20; ++i) {
+      const Eigen::Vector2d x(coordinate(random), coordinate(random)), y(coordinate(random), coordinate(random));
+      Eigen::Vector2d gradient, scaled_gradient;
+      const double h = box.value(x, gradient);
+      CHECK(box_scaled.value(Eigen::Vector2d(x / unit), scaled_gradient) == Approx(h).epsilon(1e-12).margin(1e-13));
+      CHECK((scaled_gradient - unit * gradient).norm() <= 1e-12 * unit * gradient.norm());
+      CHECK(post_scaled.value(Eigen::Vector2d(x / unit)) == Approx(post.value(x)).epsilon(1e-12).margin(1e-13));
+      Eigen::Vector4d pair;
+      pair << x, y;
+      CHECK(apart_scaled.value(Eigen::Vector4d(pair / unit)) == Approx(apart.value(pair)).epsilon(1e-12).margin(1e-13));
+    }
+  }
+  // In place, the same.
+  sceto::SuperellipseBarrier<2> in_place = box;
+  in_place.rescale(1e-3);
+  CHECK(in_place.center() == box.rescaled(1e-3).center());
+  CHECK(in_place.value(Eigen::Vector2d(1000.0, 0.0)) == box.rescaled(1e-3).value(Eigen::Vector2d(1000.0, 0.0)));
+  CHECK_THROWS_WITH(box.rescaled(0.0), Contains("length_unit must be positive and finite, got 0"));
+  CHECK_THROWS_WITH(post.rescaled(std::numeric_limits<double>::infinity()), Contains("length_unit"));
+}

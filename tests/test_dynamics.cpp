@@ -31,7 +31,39 @@ void check_jacobians(const Model& model, std::mt19937& rng) {
   }
 }
 
+// A model's length entries are those its step commutes with scaling: f(S x, S u) = S f(x, u)
+// with S the length unit on those entries and 1 on the rest (see dynamics.hpp).
+template <class Model>
+void check_length_entries(const Model& model, std::mt19937& rng) {
+  using State = typename Model::State;
+  using Control = typename Model::Control;
+  const State state_entries = Model::length_state_entries();
+  const Control control_entries = Model::length_control_entries();
+  CHECK(state_entries.template head<Model::position_dim>() == Eigen::Matrix<double, Model::position_dim, 1>::Ones());
+  for (const double unit : {1e-3, 7.0}) {
+    const State state_unit = (state_entries.array() * (unit - 1.0) + 1.0).matrix();
+    const Control control_unit = (control_entries.array() * (unit - 1.0) + 1.0).matrix();
+    const State x = sceto_test::random_vector(rng, Model::state_dim, -2.0, 2.0);
+    const Control u = sceto_test::random_vector(rng, Model::control_dim, -3.0, 3.0);
+    const State scaled = model.step(State(x.cwiseProduct(state_unit)), Control(u.cwiseProduct(control_unit)));
+    const State expected = model.step(x, u).cwiseProduct(state_unit);
+    CHECK((scaled - expected).cwiseAbs().maxCoeff() <= 1e-13 * (1.0 + expected.cwiseAbs().maxCoeff()));
+  }
+}
+
 }  // namespace
+
+TEST_CASE("each model names its length entries, which its step scales with") {
+  std::mt19937 rng(8);
+  CHECK(sceto::SingleIntegrator<3>::length_state_entries() == Eigen::Vector3d::Ones());
+  check_length_entries(sceto::SingleIntegrator<3>(0.1), rng);
+  CHECK(sceto::DoubleIntegrator<2>::length_control_entries() == Eigen::Vector2d::Ones());
+  check_length_entries(sceto::DoubleIntegrator<2>(0.1), rng);
+  // The heading and the turn rate are angles.
+  CHECK(sceto::Unicycle::length_state_entries() == Eigen::Vector3d(1.0, 1.0, 0.0));
+  CHECK(sceto::Unicycle::length_control_entries() == Eigen::Vector2d(1.0, 0.0));
+  check_length_entries(sceto::Unicycle(0.1), rng);
+}
 
 TEST_CASE("single integrator: x+ = x + dt u") {
   const sceto::SingleIntegrator<2> model(0.1);

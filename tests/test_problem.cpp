@@ -229,3 +229,48 @@ TEST_CASE("bad teams are rejected with a message naming the robots") {
   CHECK(close.separation()->minimum_distance() == 2e-8);
   CHECK_THROWS_WITH(close.set_separation(std::nan("")), Contains("minimum_distance"));
 }
+
+TEST_CASE("a rescaled problem is the same problem in another unit of length") {
+  const LabProblem metres = cluttered_lab();
+  STATIC_REQUIRE(LabProblem::rescalable);
+  const LabProblem millimetres = metres.rescaled(1e-3);
+  CHECK(millimetres.workspace().lower().isApprox(Eigen::Vector2d(0.0, -1000.0)));
+  CHECK(millimetres.workspace().upper().isApprox(Eigen::Vector2d(3500.0, 3500.0)));
+  CHECK(millimetres.start()->isApprox(Eigen::Vector2d(100.0, 0.0)));
+  CHECK(millimetres.goal()->isApprox(Eigen::Vector2d(2000.0, 3200.0)));
+  CHECK(millimetres.control_upper().isApprox(Eigen::Vector2d(6000.0, 6000.0)));
+  // u^T R u is unchanged: R in (m/s)^-2 becomes 1e-6 R in (mm/s)^-2.
+  CHECK(millimetres.weights().control.isApprox(1e-6 * metres.weights().control));
+  CHECK(millimetres.weights().ergodic == metres.weights().ergodic);
+  CHECK(millimetres.safety() == metres.safety());
+  CHECK(millimetres.dcbf().gamma() == metres.dcbf().gamma());
+  REQUIRE(millimetres.obstacles().size() == 13);
+  const auto line = metres.straight_line_guess();
+  const Eigen::Matrix2Xd line_mm = 1e3 * line.states;
+  CHECK(millimetres.metric().value(line_mm) == Approx(metres.metric().value(line.states)).epsilon(1e-12));
+  for (std::size_t k = 0; k < 13; ++k) {
+    CHECK(millimetres.obstacles()[k].name() == metres.obstacles()[k].name());
+    for (int t = 0; t < 200; t += 7) {
+      CHECK(millimetres.obstacles()[k].value(Eigen::Vector2d(line_mm.col(t))) ==
+            Approx(metres.obstacles()[k].value(Eigen::Vector2d(line.states.col(t)))).epsilon(1e-12).margin(1e-12));
+    }
+  }
+  CHECK_NOTHROW(millimetres.validate());
+  CHECK_THROWS_WITH(metres.rescaled(-1.0), Contains("length_unit must be positive and finite, got -1"));
+}
+
+TEST_CASE("rescaling a unicycle's problem leaves its heading and turn rate alone") {
+  using Car = sceto::Problem<sceto::Unicycle, Basis>;
+  Car problem(sceto::Unicycle(0.1), sceto::Workspace<2>({0.0, 0.0}, {4.0, 3.0}), sceto::TargetMeasure<Basis>::uniform(), 50);
+  problem.set_start({1.0, 2.0, 0.5}).set_goal({3.0, 1.0, -0.25}).set_control_bound(2.0);
+  Car::Weights weights;
+  weights.control << 0.2, 0.01, 0.01, 0.3;
+  problem.set_weights(weights);
+  const Car halves = problem.rescaled(0.5);
+  CHECK(halves.start()->isApprox(Eigen::Vector3d(2.0, 4.0, 0.5)));
+  CHECK(halves.goal()->isApprox(Eigen::Vector3d(6.0, 2.0, -0.25)));
+  CHECK(halves.control_upper().isApprox(Eigen::Vector2d(4.0, 2.0)));
+  Eigen::Matrix2d expected;
+  expected << 0.05, 0.005, 0.005, 0.3;
+  CHECK(halves.weights().control.isApprox(expected));
+}

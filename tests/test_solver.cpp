@@ -321,6 +321,91 @@ TEST_CASE("a warm start from a solution converges at once, without allocating", 
   CHECK(again.report.inner_iterations < first.report.inner_iterations);
 }
 
+TEST_CASE("the lab in millimetres or centimetres takes the steps it takes in metres", "[lab]") {
+  const LabProblem metres = cluttered_lab({0.1, 0.0}, {2.0, 3.2}, sceto::SafetyConstraint::dcbf);
+  const auto in_metres = sceto::solve(metres);
+  REQUIRE(in_metres.report.status == sceto::SolverStatus::converged);
+  CHECK(in_metres.report.length_scale == 1.0);
+  for (const double unit : {1e-3, 1e-2, 100.0}) {
+    INFO("unit " << unit << " m");
+    const LabProblem problem = metres.rescaled(unit);
+    sceto::Solver<Model, Basis> solver(problem);
+    const auto result = solver.solve();
+    INFO(result.report.reason);
+    CHECK(result.report.status == sceto::SolverStatus::converged);
+    CHECK(result.report.length_scale == Approx(1.0 / unit).epsilon(1e-12));
+    // At most as far off in the problem's own units as in metres.
+    CHECK(result.report.max_violation <= 1e-6);
+    const auto certificate = sceto::certify(problem, result.plan);
+    for (const auto& failure : certificate.failures) INFO(failure);
+    CHECK(certificate.certified);
+    // A smaller unit solves as in metres but for rounding; a larger one meets the tolerance on
+    // the dynamics in its own units, finer than in metres, in a few more steps.
+    if (unit > 1.0) {
+      CHECK(std::abs(result.report.inner_iterations - in_metres.report.inner_iterations) <= 3);
+    } else {
+      CHECK(result.report.inner_iterations >= in_metres.report.inner_iterations - 3);
+      CHECK(result.report.inner_iterations <= 1.2 * in_metres.report.inner_iterations);
+    }
+    CHECK(result.ergodic_metric == Approx(in_metres.ergodic_metric).epsilon(1e-3));
+    CHECK((unit * result.plan.states - in_metres.plan.states).cwiseAbs().maxCoeff() <= 0.05);
+    // A warm start from its own plan allocates nothing, as in metres.
+    sceto::PlanResult<Model> again = result;
+    CHECK(allocations_in_solve(solver, result.plan, again) == 0);
+    CHECK(again.report.status == sceto::SolverStatus::converged);
+  }
+  // Complaints are in the problem's own units, at construction and at a solve.
+  LabProblem outside = metres.rescaled(1e-3);
+  outside.set_start({-500.0, 0.0});
+  using LabSolver = sceto::Solver<Model, Basis>;
+  CHECK_THROWS_WITH(LabSolver(outside), Contains("start position (-500, 0) lies outside the workspace"));
+  LabProblem moved = metres.rescaled(1e-3);
+  LabSolver kept(moved);
+  moved.set_start({100.0, -2000.0});
+  CHECK_THROWS_WITH(kept.solve(), Contains("start position (100, -2000) lies outside the workspace"));
+  // Without the rescaling, centimetres take more steps than metres.
+  sceto::SolverSettings as_given;
+  as_given.reference_length = 0.0;
+  const auto unscaled = sceto::solve(metres.rescaled(1e-2), as_given);
+  CHECK(unscaled.report.length_scale == 1.0);
+  CHECK(unscaled.report.inner_iterations > in_metres.report.inner_iterations + 20);
+  sceto::SolverSettings negative;
+  negative.reference_length = -1.0;
+  CHECK_THROWS_WITH(LabSolver(metres, negative), Contains("settings.reference_length must be finite and non-negative, got -1"));
+}
+
+namespace {
+
+// A single integrator that does not say which of its entries are lengths.
+struct PlainIntegrator {
+  static constexpr int state_dim = 2, control_dim = 2, position_dim = 2;
+  using State = Eigen::Vector2d;
+  using Control = Eigen::Vector2d;
+  using StateJacobian = Eigen::Matrix2d;
+  using ControlJacobian = Eigen::Matrix2d;
+  State step(const State& x, const Control& u) const { return x + 0.1 * u; }
+  State step(const State& x, const Control& u, StateJacobian& A, ControlJacobian& B) const {
+    A.setIdentity();
+    B = 0.1 * Eigen::Matrix2d::Identity();
+    return step(x, u);
+  }
+};
+
+}  // namespace
+
+TEST_CASE("a model that does not name its length entries is solved in its own units") {
+  using PlainProblem = sceto::Problem<PlainIntegrator, Basis>;
+  STATIC_REQUIRE_FALSE(PlainProblem::rescalable);
+  PlainProblem problem(PlainIntegrator{}, sceto::Workspace<2>({0.0, 0.0}, {4.0, 3.0}), sceto::TargetMeasure<Basis>::uniform(), 60);
+  problem.set_start({0.5, 0.5}).set_goal({3.5, 2.5}).set_control_bound(6.0);
+  problem.add_obstacle(sceto::DiskBarrier<2>({2.0, 1.4}, 0.3, 0.1, "post"));
+  const auto result = sceto::solve(problem);
+  INFO(result.report.reason);
+  CHECK(result.report.status == sceto::SolverStatus::converged);
+  CHECK(result.report.length_scale == 1.0);
+  CHECK(sceto::certify(problem, result.plan).certified);
+}
+
 TEST_CASE("a progress callback sees the start and every step, and can stop the solve", "[lab]") {
   const LabProblem problem = cluttered_lab({0.1, 0.0}, {2.0, 3.2}, sceto::SafetyConstraint::dcbf);
   sceto::Solver<Model, Basis> solver(problem);

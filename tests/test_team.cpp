@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 
 #include <random>
+#include <type_traits>
 
 #include <sceto/dynamics.hpp>
 #include <sceto/team.hpp>
@@ -23,6 +24,35 @@ TEST_CASE("a team stacks its robots' sizes") {
   STATIC_REQUIRE(sceto::robot_count<Robot> == 1);
   STATIC_REQUIRE(sceto::robot_state_offset<Trio>(2) == 8);
   STATIC_REQUIRE(sceto::robot_state_offset<Robot>(0) == 0);
+}
+
+namespace {
+
+// A model that says nothing of its units.
+struct Unitless {
+  static constexpr int state_dim = 2, control_dim = 2, position_dim = 2;
+  using State = Eigen::Vector2d;
+  using Control = Eigen::Vector2d;
+  using StateJacobian = Eigen::Matrix2d;
+  using ControlJacobian = Eigen::Matrix2d;
+};
+
+template <class Model, class = void>
+struct names_length_entries : std::false_type {};
+template <class Model>
+struct names_length_entries<Model, std::void_t<decltype(Model::length_state_entries())>> : std::true_type {};
+
+}  // namespace
+
+TEST_CASE("a team's length entries are its robots', where they name them") {
+  using Pair = sceto::Team<sceto::Unicycle, 2>;
+  Eigen::Matrix<double, 6, 1> states;
+  states << 1.0, 1.0, 0.0, 1.0, 1.0, 0.0;
+  CHECK(Pair::length_state_entries() == states);
+  CHECK(Pair::length_control_entries() == Eigen::Vector4d(1.0, 0.0, 1.0, 0.0));
+  CHECK(Trio::length_state_entries() == Trio::State::Ones());
+  STATIC_REQUIRE(names_length_entries<Trio>::value);
+  STATIC_REQUIRE(!names_length_entries<sceto::Team<Unitless, 2>>::value);
 }
 
 TEST_CASE("each robot of a team moves by its own dynamics") {

@@ -36,6 +36,14 @@ inline constexpr double minimum_obstacle_size = 1e-9;
 
 namespace detail {
 
+// A unit of length to rescale by: positive and finite. Builds no string unless it throws, so
+// that a solver's rescaled copy of its problem takes up the problem's values without allocating.
+inline void require_length_unit(double length_unit, const char* what) {
+  if (!(length_unit > 0.0 && std::isfinite(length_unit))) {
+    throw_invalid(what, "length_unit must be positive and finite, got " + format_number(length_unit));
+  }
+}
+
 // x^p for p >= 2: repeated multiplication for the integer exponents used in practice (2 and 4
 // above all), pow otherwise.
 inline double power(double x, double p, bool integer_exponent) {
@@ -197,6 +205,23 @@ class SuperellipseBarrier {
   double exponent() const { return exponent_; }
   double buffer() const { return buffer_; }
   const std::string& name() const { return name_; }
+
+  // The same obstacle with lengths measured in units of length_unit (> 0): h is unchanged at
+  // each point so measured. rescale() does it in place, keeping the name's storage.
+  SuperellipseBarrier rescaled(double length_unit) const {
+    SuperellipseBarrier scaled = *this;
+    scaled.rescale(length_unit);
+    return scaled;
+  }
+  void rescale(double length_unit) {
+    detail::require_length_unit(length_unit, "SuperellipseBarrier::rescale");
+    center_ /= length_unit;
+    half_extents_ /= length_unit;
+    buffer_ /= length_unit;
+    inverse_size_ *= length_unit;
+    scaled_rotation_ = rotation_ * inverse_size_.asDiagonal();
+    local_map_ = scaled_rotation_.transpose();
+  }
 
   // A bound on |grad h|: grad h = R diag(1/(l+b)) grad ||z||_p, and for p >= 2 the 2-norm of
   // grad ||z||_p is at most its dual q-norm, which is 1.
@@ -407,6 +432,20 @@ class DiskBarrier {
   double buffer() const { return buffer_; }
   const std::string& name() const { return name_; }
 
+  // The same obstacle with lengths measured in units of length_unit (> 0); rescale() in place.
+  DiskBarrier rescaled(double length_unit) const {
+    DiskBarrier scaled = *this;
+    scaled.rescale(length_unit);
+    return scaled;
+  }
+  void rescale(double length_unit) {
+    detail::require_length_unit(length_unit, "DiskBarrier::rescale");
+    center_ /= length_unit;
+    radius_ /= length_unit;
+    buffer_ /= length_unit;
+    inverse_size_ *= length_unit;
+  }
+
   // |grad h| = 1 / (r + b) away from the centre.
   double lipschitz_constant() const { return inverse_size_; }
 
@@ -495,6 +534,18 @@ class SeparationBarrier {
   double minimum_distance() const { return minimum_distance_; }
   const std::string& name() const { return name_; }
 
+  // The same separation with lengths measured in units of length_unit (> 0); rescale() in
+  // place.
+  SeparationBarrier rescaled(double length_unit) const {
+    SeparationBarrier scaled = *this;
+    scaled.rescale(length_unit);
+    return scaled;
+  }
+  void rescale(double length_unit) {
+    detail::require_length_unit(length_unit, "SeparationBarrier::rescale");
+    minimum_distance_ /= length_unit;
+  }
+
   double value(const Point& stacked) const {
     return (stacked.template head<V>() - stacked.template tail<V>()).norm() / minimum_distance_ - 1.0;
   }
@@ -537,6 +588,15 @@ class ObstacleBarrier {
   }
   const Point& center() const {
     return std::visit([](const auto& b) -> const Point& { return b.center(); }, shape_);
+  }
+  // The same obstacle with lengths measured in units of length_unit (> 0); rescale() in place.
+  ObstacleBarrier rescaled(double length_unit) const {
+    ObstacleBarrier scaled = *this;
+    scaled.rescale(length_unit);
+    return scaled;
+  }
+  void rescale(double length_unit) {
+    std::visit([&](auto& b) { b.rescale(length_unit); }, shape_);
   }
   double lipschitz_constant() const {
     return std::visit([](const auto& b) { return b.lipschitz_constant(); }, shape_);

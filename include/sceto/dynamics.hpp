@@ -11,7 +11,11 @@ namespace sceto {
 // Discrete-time models x+ = f(x, u) with a fixed step dt. Every model exposes its sizes as
 // static constexpr members, keeps the position in the first position_dim entries of the
 // state, and gives the Jacobians A = df/dx and B = df/du on request (as in Sophus and manif,
-// Jacobians are optional outputs of the same call).
+// Jacobians are optional outputs of the same call). A model may also say which entries of its
+// state and control are lengths, or lengths per time (1), and which are not (0, angles say):
+// static length_state_entries() and length_control_entries(), which let the solver work in
+// another length unit (SolverSettings::reference_length); f must then commute with scaling
+// those entries, as it does for the models here.
 
 namespace detail {
 
@@ -37,6 +41,9 @@ class SingleIntegrator {
   explicit SingleIntegrator(double dt) : dt_(detail::checked_time_step(dt, "SingleIntegrator")) {}
 
   double dt() const { return dt_; }
+
+  static State length_state_entries() { return State::Ones(); }
+  static Control length_control_entries() { return Control::Ones(); }
 
   State step(const State& x, const Control& u) const { return x + dt_ * u; }
 
@@ -66,6 +73,9 @@ class DoubleIntegrator {
   explicit DoubleIntegrator(double dt) : dt_(detail::checked_time_step(dt, "DoubleIntegrator")) {}
 
   double dt() const { return dt_; }
+
+  static State length_state_entries() { return State::Ones(); }
+  static Control length_control_entries() { return Control::Ones(); }
 
   State step(const State& x, const Control& u) const {
     State next;
@@ -109,6 +119,10 @@ class Unicycle {
   explicit Unicycle(double dt) : dt_(detail::checked_time_step(dt, "Unicycle")) {}
 
   double dt() const { return dt_; }
+
+  // The heading and the turn rate are angles, the rest lengths.
+  static State length_state_entries() { return State(1.0, 1.0, 0.0); }
+  static Control length_control_entries() { return Control(1.0, 0.0); }
 
   State step(const State& x, const Control& u) const {
     return State(x[0] + dt_ * u[0] * std::cos(x[2]), x[1] + dt_ * u[0] * std::sin(x[2]),

@@ -5,6 +5,7 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -45,6 +46,28 @@ inline constexpr double min_separation_fraction = 1e-8;
 // min_separation_fraction of the narrowest extent, divided rather than multiplied so that round
 // extents give round limits.
 inline double least_separation(double narrowest_extent) { return narrowest_extent / (1.0 / min_separation_fraction); }
+
+namespace detail {
+
+// Whether a model says which of its entries are lengths (see dynamics.hpp).
+template <class Model, class = void>
+struct HasLengthEntries : std::false_type {};
+
+template <class Model>
+struct HasLengthEntries<Model, std::void_t<decltype(Model::length_state_entries()), decltype(Model::length_control_entries())>>
+    : std::true_type {};
+
+// Per entry, the size of the length unit in the entry's unit: length_unit for lengths, 1 for
+// the rest.
+template <class Vector>
+Vector length_unit_of_entries(const Vector& length_entries, double length_unit) {
+  return (length_entries.array() * (length_unit - 1.0) + 1.0).matrix();
+}
+
+}  // namespace detail
+
+template <class Model, class Basis>
+class Solver;
 
 // How obstacles constrain a plan.
 enum class SafetyConstraint {
@@ -255,6 +278,25 @@ class Problem {
     return *this;
   }
 
+  // Whether the model says which entries of its state and control are lengths, as rescaled()
+  // needs (see dynamics.hpp).
+  static constexpr bool rescalable = detail::HasLengthEntries<Model>::value;
+
+  // The same problem with lengths measured in units of length_unit (> 0): the workspace, the
+  // obstacles, the separation and the length entries of the start, goal and control bounds
+  // divided by it, the control weight multiplied by it where it weighs length entries, so that
+  // the objective, every barrier and every condition take the same values at a plan whose
+  // length entries are divided likewise. The solver works in such a unit
+  // (SolverSettings::reference_length).
+  template <bool Rescalable = rescalable, std::enable_if_t<Rescalable, int> = 0>
+  Problem rescaled(double length_unit) const {
+    detail::require_length_unit(length_unit, "Problem::rescaled");
+    Problem scaled(model_, Workspace<position_dim>(workspace_.lower() / length_unit, workspace_.upper() / length_unit),
+                   target_, horizon_);
+    scaled.take_rescaled(*this, length_unit);
+    return scaled;
+  }
+
   const Model& model() const { return model_; }
   const Workspace<position_dim>& workspace() const { return workspace_; }
   const TargetMeasure<Basis>& target() const { return target_; }
@@ -433,6 +475,32 @@ class Problem {
         }
       }
     }
+  }
+
+  // Everything of from that a Solver's solve takes up, in lengths divided by length_unit, into
+  // this problem, which is from rescaled once (its workspace, target and horizon, which no
+  // setter changes, are already those of from rescaled); unlike rescaled() it keeps the storage.
+  friend class Solver<Model, Basis>;
+  void take_rescaled(const Problem& from, double length_unit) {
+    const State state_unit = detail::length_unit_of_entries(State(Model::length_state_entries()), length_unit);
+    const Control control_unit = detail::length_unit_of_entries(Control(Model::length_control_entries()), length_unit);
+    start_.reset();
+    if (from.start_) start_ = from.start_->cwiseQuotient(state_unit);
+    goal_.reset();
+    if (from.goal_) goal_ = from.goal_->cwiseQuotient(state_unit);
+    control_lower_ = from.control_lower_.cwiseQuotient(control_unit);
+    control_upper_ = from.control_upper_.cwiseQuotient(control_unit);
+    // Assigned over the obstacles already here, which keeps their storage.
+    obstacles_ = from.obstacles_;
+    for (auto& obstacle : obstacles_) obstacle.rescale(length_unit);
+    safety_ = from.safety_;
+    segment_safety_ = from.segment_safety_;
+    dcbf_ = from.dcbf_;
+    workspace_bound_ = from.workspace_bound_;
+    weights_ = from.weights_;
+    weights_.control = control_unit.asDiagonal() * from.weights_.control * control_unit.asDiagonal();
+    separation_ = from.separation_;
+    if (separation_) separation_->rescale(length_unit);
   }
 
   // h is convex, so its largest value over the workspace box is at a corner.

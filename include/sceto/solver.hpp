@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <utility>
 
 #include <Eigen/Core>
@@ -34,7 +35,9 @@ class Solver {
 
   explicit Solver(const ProblemType& problem, const SolverSettings& settings = {})
       : problem_(problem),
-        transcription_(problem, settings.inner == InnerMethod::second_order),
+        length_scale_(length_scale(problem, settings)),
+        working_(rescaled_copy(problem, length_scale_)),
+        transcription_(working_problem(), settings.inner == InnerMethod::second_order),
         core_(transcription_, per_robot(settings)),
         reference_objective_(settings.reference_objective),
         scales_objective_(settings.inner == InnerMethod::second_order) {
@@ -43,6 +46,17 @@ class Solver {
     line_gradient_.resize(transcription_.size());
     line_.states.resize(Model::state_dim, problem.horizon());
     line_.controls.resize(Model::control_dim, problem.horizon() - 1);
+    if (working_) {
+      working_guess_.states.resize(Model::state_dim, problem.horizon());
+      working_guess_.controls.resize(Model::control_dim, problem.horizon() - 1);
+    }
+    // In a larger unit the length rows meet the feasibility tolerance in the problem's units; in
+    // a smaller one they meet it in the solve's, and so in the problem's within it.
+    if (length_scale_ > 1.0) {
+      Eigen::VectorXd equality_units, inequality_units;
+      transcription_.violation_units(state_unit_, control_unit_, equality_units, inequality_units);
+      core_.set_violation_units(equality_units, inequality_units);
+    }
   }
 
   // A solver refers to its problem, which must outlive it: a temporary would not.
@@ -85,12 +99,28 @@ class Solver {
 
   // Solves into result, whose plan keeps its storage when it already has the horizon's size.
   void solve(const Plan<Model>& guess, PlanResult<Model>& result) {
+    if constexpr (ProblemType::rescalable) {
+      if (working_) {
+        // The problem's own check first, so that its complaints are in the problem's units.
+        problem_.validate();
+        working_->take_rescaled(problem_, length_scale_);
+      }
+    }
     transcription_.update_from_problem("Solver::solve");
     problem_.check_plan(guess, "Solver::solve");
     core_.set_objective_scale(objective_scale());
-    transcription_.pack(guess, z_);
+    if (working_) {
+      working_guess_.states = guess.states.cwiseQuotient(state_unit_.replicate(1, guess.states.cols()));
+      working_guess_.controls = guess.controls.cwiseQuotient(control_unit_.replicate(1, guess.controls.cols()));
+    }
+    transcription_.pack(working_ ? working_guess_ : guess, z_);
     result.report = core_.solve(z_);
+    result.report.length_scale = length_scale_;
     transcription_.unpack(z_, result.plan);
+    if (working_) {
+      result.plan.states.array().colwise() *= state_unit_.array();
+      result.plan.controls.array().colwise() *= control_unit_.array();
+    }
     if constexpr (ProblemType::robots == 1) {
       result.ergodic_metric = problem_.metric().value(result.plan.states.template topRows<Model::position_dim>());
     } else {
@@ -105,11 +135,40 @@ class Solver {
   // the paper's fixed penalty and never scales, so its solves skip the evaluation.
   double objective_scale() {
     if (!scales_objective_) return 1.0;
-    problem_.straight_line_into(line_);
+    working_problem().straight_line_into(line_);
     transcription_.pack(line_, line_z_);
     const double scale = transcription_.objective_value(line_z_, line_gradient_) / reference_objective_;
     return std::isfinite(scale) ? std::max(1.0, scale) : 1.0;
   }
+
+  // The factor by which the second-order method divides lengths (SolverSettings::
+  // reference_length): 1 for the first-order method, for models that do not say which of their
+  // entries are lengths, and for a reference length of 0.
+  static double length_scale(const ProblemType& problem, const SolverSettings& settings) {
+    if (!(settings.reference_length >= 0.0 && std::isfinite(settings.reference_length))) {
+      detail::throw_invalid("Solver", "settings.reference_length must be finite and non-negative, got " +
+                                          detail::format_number(settings.reference_length));
+    }
+    if (!ProblemType::rescalable || settings.inner != InnerMethod::second_order || settings.reference_length == 0.0) {
+      return 1.0;
+    }
+    const double scale = problem.workspace().extent().minCoeff() / settings.reference_length;
+    return std::isfinite(scale) && scale > 0.0 ? scale : 1.0;
+  }
+
+  // Checked first, as the transcription checks the copy, so that complaints are in the
+  // problem's units.
+  static std::optional<ProblemType> rescaled_copy(const ProblemType& problem, double length_scale) {
+    if constexpr (ProblemType::rescalable) {
+      if (length_scale != 1.0) {
+        problem.validate();
+        return problem.rescaled(length_scale);
+      }
+    }
+    return std::nullopt;
+  }
+
+  const ProblemType& working_problem() const { return working_ ? *working_ : problem_; }
 
   // The slack barrier is set per robot (see SolverSettings::initial_slack_barrier).
   static SolverSettings per_robot(SolverSettings settings) {
@@ -117,7 +176,30 @@ class Solver {
     return settings;
   }
 
+  static typename ProblemType::State state_unit(double length_scale) {
+    if constexpr (ProblemType::rescalable) {
+      return detail::length_unit_of_entries(typename ProblemType::State(Model::length_state_entries()), length_scale);
+    } else {
+      return ProblemType::State::Ones();
+    }
+  }
+
+  static typename ProblemType::Control control_unit(double length_scale) {
+    if constexpr (ProblemType::rescalable) {
+      return detail::length_unit_of_entries(typename ProblemType::Control(Model::length_control_entries()), length_scale);
+    } else {
+      return ProblemType::Control::Ones();
+    }
+  }
+
   const ProblemType& problem_;
+  double length_scale_;
+  // The problem in lengths divided by length_scale_, which the solve works on; none at a scale
+  // of 1.
+  std::optional<ProblemType> working_;
+  typename ProblemType::State state_unit_ = state_unit(length_scale_);
+  typename ProblemType::Control control_unit_ = control_unit(length_scale_);
+  Plan<Model> working_guess_;
   detail::TranscribedProblem<Model, Basis> transcription_;
   detail::AugmentedLagrangian<detail::TranscribedProblem<Model, Basis>> core_;
   ProgressCallback progress_;

@@ -100,6 +100,21 @@ struct SolverSettings {
   // 16 leaves every plan at that weight as it was. Infinity never scales.
   double reference_objective = 16.0;
 
+  // The second-order method's penalties, barrier, regularisation and tolerances are absolute,
+  // and so set for lengths of the size the cluttered lab's have (narrowest extent 3.5 m). Its
+  // solve works in lengths divided by l = the workspace's narrowest extent / reference_length,
+  // which is solving the problem rescaled to the lab's size (Problem::rescaled), so that the same
+  // problem in another unit of length takes the same steps (SolverReport::length_scale). Where l
+  // exceeds 1, the dynamics, boundary and control-bound rows meet the feasibility tolerance in
+  // the problem's units, l times finer than in the solve's. Measured on the lab with every length
+  // multiplied by s (the workspace, obstacles and buffers, start, goal and control bound; the
+  // control weight divided by s^2, which leaves the same problem; sceto-plan, -O2): s = 0.01, 0.1,
+  // 1, 10, 100 and 1000 took 99, 99, 99, 99, 102 and 103 steps (all at E = 0.004538 within 1e-6),
+  // unscaled 6252, 581, 99, 178, 165 and 1319 (E from 0.0037 to 0.0061). 0 leaves lengths
+  // as they are; so do the first-order method (the paper's) and models that do not say which of
+  // their entries are lengths (see dynamics.hpp).
+  double reference_length = 3.5;
+
   // Outer (multiplier) iterations of the second-order method, and inner Gauss-Newton steps per
   // outer iteration. The default plan in the cluttered lab takes 8 outer iterations of 41, 25,
   // 11, 10, 5, 3, 2 and 2 steps (in the benchmarks' build; builds that round differently may
@@ -234,6 +249,11 @@ struct SolverReport {
   // divided by k (1 for objectives of the paper's size, the first-order method and a
   // DenseProblem)
   double objective_scale = 1.0;
+  // l of SolverSettings::reference_length: the solve worked in lengths divided by it (1 for
+  // the lab's size, the first-order method and a DenseProblem). The stationarity and
+  // complementarity below, and SolverProgress's, are in those units; the violation is in the
+  // problem's where l > 1, and bounds it where l < 1
+  double length_scale = 1.0;
   double objective = 0.0;
   double max_violation = 0.0;
   double stationarity = 0.0;

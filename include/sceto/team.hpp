@@ -39,6 +39,16 @@ class Team {
 
   const Robot& robot() const { return robot_; }
 
+  // Those of every robot, where the robot's model gives them (see dynamics.hpp).
+  template <class R = Robot, class = decltype(R::length_state_entries())>
+  static State length_state_entries() {
+    return Robot::length_state_entries().replicate(N, 1);
+  }
+  template <class R = Robot, class = decltype(R::length_control_entries())>
+  static Control length_control_entries() {
+    return Robot::length_control_entries().replicate(N, 1);
+  }
+
   State step(const State& x, const Control& u) const {
     State next;
     for (int r = 0; r < N; ++r) {

@@ -1269,7 +1269,11 @@ namespace sceto {
 // Discrete-time models x+ = f(x, u) with a fixed step dt. Every model exposes its sizes as
 // static constexpr members, keeps the position in the first position_dim entries of the
 // state, and gives the Jacobians A = df/dx and B = df/du on request (as in Sophus and manif,
-// Jacobians are optional outputs of the same call).
+// Jacobians are optional outputs of the same call). A model may also say which entries of its
+// state and control are lengths, or lengths per time (1), and which are not (0, angles say):
+// static length_state_entries() and length_control_entries(), which let the solver work in
+// another length unit (SolverSettings::reference_length); f must then commute with scaling
+// those entries, as it does for the models here.
 
 namespace detail {
 
@@ -1295,6 +1299,9 @@ class SingleIntegrator {
   explicit SingleIntegrator(double dt) : dt_(detail::checked_time_step(dt, "SingleIntegrator")) {}
 
   double dt() const { return dt_; }
+
+  static State length_state_entries() { return State::Ones(); }
+  static Control length_control_entries() { return Control::Ones(); }
 
   State step(const State& x, const Control& u) const { return x + dt_ * u; }
 
@@ -1324,6 +1331,9 @@ class DoubleIntegrator {
   explicit DoubleIntegrator(double dt) : dt_(detail::checked_time_step(dt, "DoubleIntegrator")) {}
 
   double dt() const { return dt_; }
+
+  static State length_state_entries() { return State::Ones(); }
+  static Control length_control_entries() { return Control::Ones(); }
 
   State step(const State& x, const Control& u) const {
     State next;
@@ -1367,6 +1377,10 @@ class Unicycle {
   explicit Unicycle(double dt) : dt_(detail::checked_time_step(dt, "Unicycle")) {}
 
   double dt() const { return dt_; }
+
+  // The heading and the turn rate are angles, the rest lengths.
+  static State length_state_entries() { return State(1.0, 1.0, 0.0); }
+  static Control length_control_entries() { return Control(1.0, 0.0); }
 
   State step(const State& x, const Control& u) const {
     return State(x[0] + dt_ * u[0] * std::cos(x[2]), x[1] + dt_ * u[0] * std::sin(x[2]),
@@ -1434,6 +1448,16 @@ class Team {
   explicit Team(const Robot& robot) : robot_(robot) {}
 
   const Robot& robot() const { return robot_; }
+
+  // Those of every robot, where the robot's model gives them (see dynamics.hpp).
+  template <class R = Robot, class = decltype(R::length_state_entries())>
+  static State length_state_entries() {
+    return Robot::length_state_entries().replicate(N, 1);
+  }
+  template <class R = Robot, class = decltype(R::length_control_entries())>
+  static Control length_control_entries() {
+    return Robot::length_control_entries().replicate(N, 1);
+  }
 
   State step(const State& x, const Control& u) const {
     State next;
@@ -1848,6 +1872,14 @@ inline constexpr double minimum_obstacle_size = 1e-9;
 
 namespace detail {
 
+// A unit of length to rescale by: positive and finite. Builds no string unless it throws, so
+// that a solver's rescaled copy of its problem takes up the problem's values without allocating.
+inline void require_length_unit(double length_unit, const char* what) {
+  if (!(length_unit > 0.0 && std::isfinite(length_unit))) {
+    throw_invalid(what, "length_unit must be positive and finite, got " + format_number(length_unit));
+  }
+}
+
 // x^p for p >= 2: repeated multiplication for the integer exponents used in practice (2 and 4
 // above all), pow otherwise.
 inline double power(double x, double p, bool integer_exponent) {
@@ -2009,6 +2041,23 @@ class SuperellipseBarrier {
   double exponent() const { return exponent_; }
   double buffer() const { return buffer_; }
   const std::string& name() const { return name_; }
+
+  // The same obstacle with lengths measured in units of length_unit (> 0): h is unchanged at
+  // each point so measured. rescale() does it in place, keeping the name's storage.
+  SuperellipseBarrier rescaled(double length_unit) const {
+    SuperellipseBarrier scaled = *this;
+    scaled.rescale(length_unit);
+    return scaled;
+  }
+  void rescale(double length_unit) {
+    detail::require_length_unit(length_unit, "SuperellipseBarrier::rescale");
+    center_ /= length_unit;
+    half_extents_ /= length_unit;
+    buffer_ /= length_unit;
+    inverse_size_ *= length_unit;
+    scaled_rotation_ = rotation_ * inverse_size_.asDiagonal();
+    local_map_ = scaled_rotation_.transpose();
+  }
 
   // A bound on |grad h|: grad h = R diag(1/(l+b)) grad ||z||_p, and for p >= 2 the 2-norm of
   // grad ||z||_p is at most its dual q-norm, which is 1.
@@ -2219,6 +2268,20 @@ class DiskBarrier {
   double buffer() const { return buffer_; }
   const std::string& name() const { return name_; }
 
+  // The same obstacle with lengths measured in units of length_unit (> 0); rescale() in place.
+  DiskBarrier rescaled(double length_unit) const {
+    DiskBarrier scaled = *this;
+    scaled.rescale(length_unit);
+    return scaled;
+  }
+  void rescale(double length_unit) {
+    detail::require_length_unit(length_unit, "DiskBarrier::rescale");
+    center_ /= length_unit;
+    radius_ /= length_unit;
+    buffer_ /= length_unit;
+    inverse_size_ *= length_unit;
+  }
+
   // |grad h| = 1 / (r + b) away from the centre.
   double lipschitz_constant() const { return inverse_size_; }
 
@@ -2307,6 +2370,18 @@ class SeparationBarrier {
   double minimum_distance() const { return minimum_distance_; }
   const std::string& name() const { return name_; }
 
+  // The same separation with lengths measured in units of length_unit (> 0); rescale() in
+  // place.
+  SeparationBarrier rescaled(double length_unit) const {
+    SeparationBarrier scaled = *this;
+    scaled.rescale(length_unit);
+    return scaled;
+  }
+  void rescale(double length_unit) {
+    detail::require_length_unit(length_unit, "SeparationBarrier::rescale");
+    minimum_distance_ /= length_unit;
+  }
+
   double value(const Point& stacked) const {
     return (stacked.template head<V>() - stacked.template tail<V>()).norm() / minimum_distance_ - 1.0;
   }
@@ -2349,6 +2424,15 @@ class ObstacleBarrier {
   }
   const Point& center() const {
     return std::visit([](const auto& b) -> const Point& { return b.center(); }, shape_);
+  }
+  // The same obstacle with lengths measured in units of length_unit (> 0); rescale() in place.
+  ObstacleBarrier rescaled(double length_unit) const {
+    ObstacleBarrier scaled = *this;
+    scaled.rescale(length_unit);
+    return scaled;
+  }
+  void rescale(double length_unit) {
+    std::visit([&](auto& b) { b.rescale(length_unit); }, shape_);
   }
   double lipschitz_constant() const {
     return std::visit([](const auto& b) { return b.lipschitz_constant(); }, shape_);
@@ -2535,6 +2619,7 @@ class Dcbf {
 #include <limits>
 #include <optional>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -2567,6 +2652,28 @@ inline constexpr double min_separation_fraction = 1e-8;
 // min_separation_fraction of the narrowest extent, divided rather than multiplied so that round
 // extents give round limits.
 inline double least_separation(double narrowest_extent) { return narrowest_extent / (1.0 / min_separation_fraction); }
+
+namespace detail {
+
+// Whether a model says which of its entries are lengths (see dynamics.hpp).
+template <class Model, class = void>
+struct HasLengthEntries : std::false_type {};
+
+template <class Model>
+struct HasLengthEntries<Model, std::void_t<decltype(Model::length_state_entries()), decltype(Model::length_control_entries())>>
+    : std::true_type {};
+
+// Per entry, the size of the length unit in the entry's unit: length_unit for lengths, 1 for
+// the rest.
+template <class Vector>
+Vector length_unit_of_entries(const Vector& length_entries, double length_unit) {
+  return (length_entries.array() * (length_unit - 1.0) + 1.0).matrix();
+}
+
+}  // namespace detail
+
+template <class Model, class Basis>
+class Solver;
 
 // How obstacles constrain a plan.
 enum class SafetyConstraint {
@@ -2777,6 +2884,25 @@ class Problem {
     return *this;
   }
 
+  // Whether the model says which entries of its state and control are lengths, as rescaled()
+  // needs (see dynamics.hpp).
+  static constexpr bool rescalable = detail::HasLengthEntries<Model>::value;
+
+  // The same problem with lengths measured in units of length_unit (> 0): the workspace, the
+  // obstacles, the separation and the length entries of the start, goal and control bounds
+  // divided by it, the control weight multiplied by it where it weighs length entries, so that
+  // the objective, every barrier and every condition take the same values at a plan whose
+  // length entries are divided likewise. The solver works in such a unit
+  // (SolverSettings::reference_length).
+  template <bool Rescalable = rescalable, std::enable_if_t<Rescalable, int> = 0>
+  Problem rescaled(double length_unit) const {
+    detail::require_length_unit(length_unit, "Problem::rescaled");
+    Problem scaled(model_, Workspace<position_dim>(workspace_.lower() / length_unit, workspace_.upper() / length_unit),
+                   target_, horizon_);
+    scaled.take_rescaled(*this, length_unit);
+    return scaled;
+  }
+
   const Model& model() const { return model_; }
   const Workspace<position_dim>& workspace() const { return workspace_; }
   const TargetMeasure<Basis>& target() const { return target_; }
@@ -2955,6 +3081,32 @@ class Problem {
         }
       }
     }
+  }
+
+  // Everything of from that a Solver's solve takes up, in lengths divided by length_unit, into
+  // this problem, which is from rescaled once (its workspace, target and horizon, which no
+  // setter changes, are already those of from rescaled); unlike rescaled() it keeps the storage.
+  friend class Solver<Model, Basis>;
+  void take_rescaled(const Problem& from, double length_unit) {
+    const State state_unit = detail::length_unit_of_entries(State(Model::length_state_entries()), length_unit);
+    const Control control_unit = detail::length_unit_of_entries(Control(Model::length_control_entries()), length_unit);
+    start_.reset();
+    if (from.start_) start_ = from.start_->cwiseQuotient(state_unit);
+    goal_.reset();
+    if (from.goal_) goal_ = from.goal_->cwiseQuotient(state_unit);
+    control_lower_ = from.control_lower_.cwiseQuotient(control_unit);
+    control_upper_ = from.control_upper_.cwiseQuotient(control_unit);
+    // Assigned over the obstacles already here, which keeps their storage.
+    obstacles_ = from.obstacles_;
+    for (auto& obstacle : obstacles_) obstacle.rescale(length_unit);
+    safety_ = from.safety_;
+    segment_safety_ = from.segment_safety_;
+    dcbf_ = from.dcbf_;
+    workspace_bound_ = from.workspace_bound_;
+    weights_ = from.weights_;
+    weights_.control = control_unit.asDiagonal() * from.weights_.control * control_unit.asDiagonal();
+    separation_ = from.separation_;
+    if (separation_) separation_->rescale(length_unit);
   }
 
   // h is convex, so its largest value over the workspace box is at a corner.
@@ -3574,6 +3726,21 @@ struct SolverSettings {
   // 16 leaves every plan at that weight as it was. Infinity never scales.
   double reference_objective = 16.0;
 
+  // The second-order method's penalties, barrier, regularisation and tolerances are absolute,
+  // and so set for lengths of the size the cluttered lab's have (narrowest extent 3.5 m). Its
+  // solve works in lengths divided by l = the workspace's narrowest extent / reference_length,
+  // which is solving the problem rescaled to the lab's size (Problem::rescaled), so that the same
+  // problem in another unit of length takes the same steps (SolverReport::length_scale). Where l
+  // exceeds 1, the dynamics, boundary and control-bound rows meet the feasibility tolerance in
+  // the problem's units, l times finer than in the solve's. Measured on the lab with every length
+  // multiplied by s (the workspace, obstacles and buffers, start, goal and control bound; the
+  // control weight divided by s^2, which leaves the same problem; sceto-plan, -O2): s = 0.01, 0.1,
+  // 1, 10, 100 and 1000 took 99, 99, 99, 99, 102 and 103 steps (all at E = 0.004538 within 1e-6),
+  // unscaled 6252, 581, 99, 178, 165 and 1319 (E from 0.0037 to 0.0061). 0 leaves lengths
+  // as they are; so do the first-order method (the paper's) and models that do not say which of
+  // their entries are lengths (see dynamics.hpp).
+  double reference_length = 3.5;
+
   // Outer (multiplier) iterations of the second-order method, and inner Gauss-Newton steps per
   // outer iteration. The default plan in the cluttered lab takes 8 outer iterations of 41, 25,
   // 11, 10, 5, 3, 2 and 2 steps (in the benchmarks' build; builds that round differently may
@@ -3708,6 +3875,11 @@ struct SolverReport {
   // divided by k (1 for objectives of the paper's size, the first-order method and a
   // DenseProblem)
   double objective_scale = 1.0;
+  // l of SolverSettings::reference_length: the solve worked in lengths divided by it (1 for
+  // the lab's size, the first-order method and a DenseProblem). The stationarity and
+  // complementarity below, and SolverProgress's, are in those units; the violation is in the
+  // problem's where l > 1, and bounds it where l < 1
+  double length_scale = 1.0;
   double objective = 0.0;
   double max_violation = 0.0;
   double stationarity = 0.0;
@@ -3829,6 +4001,7 @@ inline void validate(const SolverSettings& settings) {
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <utility>
 
 #include <Eigen/Core>
@@ -3892,6 +4065,8 @@ class AugmentedLagrangian {
       v->resize(n);
     }
     zero_eq_.setZero(me);
+    eq_units_.setOnes(me);
+    in_units_.setOnes(mi);
     for (auto* v : {&eq_, &eq_trial_, &lambda_, &rho_eq_, &y_eq_, &previous_eq_}) v->resize(me);
     for (auto* v : {&in_, &in_trial_, &mu_, &rho_in_, &y_in_, &w_in_, &previous_in_, &linearised_, &w_active_, &y_model_,
                     &jacobian_change_, &weighted_, &activity_change_, &model_activity_, &barrier_weight_, &slack_}) {
@@ -3954,6 +4129,14 @@ class AugmentedLagrangian {
   // objective's size is); 1 until set.
   void set_objective_scale(double scale) { requested_objective_scale_ = scale; }
 
+  // Per row, the factor that turns its value into the problem's units, in which violations
+  // meet the feasibility tolerance and are reported (a solve in a larger length unit,
+  // SolverSettings::reference_length); 1 until set.
+  void set_violation_units(const Eigen::VectorXd& equality_units, const Eigen::VectorXd& inequality_units) {
+    eq_units_ = equality_units;
+    in_units_ = inequality_units;
+  }
+
   const Eigen::VectorXd& equality_multipliers() const { return lambda_; }
   const Eigen::VectorXd& inequality_multipliers() const { return mu_; }
 
@@ -4007,9 +4190,9 @@ class AugmentedLagrangian {
     return progress_(progress);
   }
 
-  static double violation(const Eigen::VectorXd& eq, const Eigen::VectorXd& in) {
-    double worst = eq.size() ? eq.cwiseAbs().maxCoeff() : 0.0;
-    if (in.size()) worst = std::max(worst, in.maxCoeff());
+  double violation(const Eigen::VectorXd& eq, const Eigen::VectorXd& in) const {
+    double worst = eq.size() ? eq.cwiseAbs().cwiseProduct(eq_units_).maxCoeff() : 0.0;
+    if (in.size()) worst = std::max(worst, in.cwiseProduct(in_units_).maxCoeff());
     return std::max(worst, 0.0);
   }
 
@@ -4167,8 +4350,8 @@ class AugmentedLagrangian {
     barrier_ = initial_barrier;
     double inner_tolerance = settings_.initial_inner_tolerance * objective_scale_;
     double f = evaluate_augmented(z);
-    previous_eq_ = eq_.cwiseAbs();
-    previous_in_ = in_.cwiseMax(0.0);
+    previous_eq_ = eq_.cwiseAbs().cwiseProduct(eq_units_);
+    previous_in_ = in_.cwiseMax(0.0).cwiseProduct(in_units_);
     double previous_worst = violation(eq_, in_);
     int flat_outer_iterations = 0;
     int pressed_outer_iterations = 0;  // in a row, each ended by two pressed steps (below)
@@ -4302,8 +4485,8 @@ class AugmentedLagrangian {
       // Grow the penalty only where feasibility stalls.
       bool penalty_grew = false;
       bool at_max_penalty = true;
-      grow_penalties(eq_.cwiseAbs(), rho_eq_, previous_eq_, penalty_grew, at_max_penalty);
-      grow_penalties(in_.cwiseMax(0.0), rho_in_, previous_in_, penalty_grew, at_max_penalty);
+      grow_penalties(eq_.cwiseAbs().cwiseProduct(eq_units_), rho_eq_, previous_eq_, penalty_grew, at_max_penalty);
+      grow_penalties(in_.cwiseMax(0.0).cwiseProduct(in_units_), rho_in_, previous_in_, penalty_grew, at_max_penalty);
       if (worst > settings_.feasibility_tolerance && at_max_penalty && !penalty_grew) {
         return finish(report, f, SolverStatus::stalled, Ending::infeasible, worst);
       }
@@ -4561,6 +4744,7 @@ class AugmentedLagrangian {
   static constexpr double pressed_step = 1.0 / 16.0;  // a step this short, twice, may be pressed
   Eigen::VectorXd gradient_, trial_gradient_, guess_, lagrangian_gradient_, direction_, rhs_, trial_, rms_;
   Eigen::VectorXd candidate_, step_, model_product_, change_, matrix_change_, zero_eq_;
+  Eigen::VectorXd eq_units_, in_units_;  // set_violation_units
   Eigen::VectorXd eq_, eq_trial_, lambda_, rho_eq_, y_eq_, previous_eq_;
   Eigen::VectorXd in_, in_trial_, mu_, rho_in_, y_in_, w_in_, previous_in_;
   Eigen::VectorXd linearised_, w_active_, y_model_, jacobian_change_, weighted_, activity_change_, model_activity_;
@@ -5386,6 +5570,18 @@ class TranscribedProblem {
     const Layout now = layout();
     if (!(now == layout_)) throw_invalid(what, layout_.change_to(now) + " since the solver was built; build a new Solver for it");
     take_up_values();
+  }
+
+  // Per row, the factor that turns a value in the units of entries scaled by state_units and
+  // control_units into the original's: the dynamics and boundary rows are in the state's units,
+  // the bound rows in the control's, the rest without units.
+  void violation_units(const typename Model::State& state_units, const typename Model::Control& control_units,
+                       Eigen::VectorXd& eq_units, Eigen::VectorXd& in_units) const {
+    eq_units = state_units.replicate(equalities_ / n, 1);
+    in_units.setOnes(inequalities_);
+    for (int t = 0; t + 1 < horizon_; ++t) {
+      for (std::size_t i = 0; i < bounds_.size(); ++i) in_units[bound_row(t, i)] = control_units[bounds_[i].index];
+    }
   }
 
   Eigen::Index size() const { return static_cast<Eigen::Index>(horizon_) * block; }
@@ -6558,7 +6754,9 @@ class Solver {
 
   explicit Solver(const ProblemType& problem, const SolverSettings& settings = {})
       : problem_(problem),
-        transcription_(problem, settings.inner == InnerMethod::second_order),
+        length_scale_(length_scale(problem, settings)),
+        working_(rescaled_copy(problem, length_scale_)),
+        transcription_(working_problem(), settings.inner == InnerMethod::second_order),
         core_(transcription_, per_robot(settings)),
         reference_objective_(settings.reference_objective),
         scales_objective_(settings.inner == InnerMethod::second_order) {
@@ -6567,6 +6765,17 @@ class Solver {
     line_gradient_.resize(transcription_.size());
     line_.states.resize(Model::state_dim, problem.horizon());
     line_.controls.resize(Model::control_dim, problem.horizon() - 1);
+    if (working_) {
+      working_guess_.states.resize(Model::state_dim, problem.horizon());
+      working_guess_.controls.resize(Model::control_dim, problem.horizon() - 1);
+    }
+    // In a larger unit the length rows meet the feasibility tolerance in the problem's units; in
+    // a smaller one they meet it in the solve's, and so in the problem's within it.
+    if (length_scale_ > 1.0) {
+      Eigen::VectorXd equality_units, inequality_units;
+      transcription_.violation_units(state_unit_, control_unit_, equality_units, inequality_units);
+      core_.set_violation_units(equality_units, inequality_units);
+    }
   }
 
   // A solver refers to its problem, which must outlive it: a temporary would not.
@@ -6609,12 +6818,28 @@ class Solver {
 
   // Solves into result, whose plan keeps its storage when it already has the horizon's size.
   void solve(const Plan<Model>& guess, PlanResult<Model>& result) {
+    if constexpr (ProblemType::rescalable) {
+      if (working_) {
+        // The problem's own check first, so that its complaints are in the problem's units.
+        problem_.validate();
+        working_->take_rescaled(problem_, length_scale_);
+      }
+    }
     transcription_.update_from_problem("Solver::solve");
     problem_.check_plan(guess, "Solver::solve");
     core_.set_objective_scale(objective_scale());
-    transcription_.pack(guess, z_);
+    if (working_) {
+      working_guess_.states = guess.states.cwiseQuotient(state_unit_.replicate(1, guess.states.cols()));
+      working_guess_.controls = guess.controls.cwiseQuotient(control_unit_.replicate(1, guess.controls.cols()));
+    }
+    transcription_.pack(working_ ? working_guess_ : guess, z_);
     result.report = core_.solve(z_);
+    result.report.length_scale = length_scale_;
     transcription_.unpack(z_, result.plan);
+    if (working_) {
+      result.plan.states.array().colwise() *= state_unit_.array();
+      result.plan.controls.array().colwise() *= control_unit_.array();
+    }
     if constexpr (ProblemType::robots == 1) {
       result.ergodic_metric = problem_.metric().value(result.plan.states.template topRows<Model::position_dim>());
     } else {
@@ -6629,11 +6854,40 @@ class Solver {
   // the paper's fixed penalty and never scales, so its solves skip the evaluation.
   double objective_scale() {
     if (!scales_objective_) return 1.0;
-    problem_.straight_line_into(line_);
+    working_problem().straight_line_into(line_);
     transcription_.pack(line_, line_z_);
     const double scale = transcription_.objective_value(line_z_, line_gradient_) / reference_objective_;
     return std::isfinite(scale) ? std::max(1.0, scale) : 1.0;
   }
+
+  // The factor by which the second-order method divides lengths (SolverSettings::
+  // reference_length): 1 for the first-order method, for models that do not say which of their
+  // entries are lengths, and for a reference length of 0.
+  static double length_scale(const ProblemType& problem, const SolverSettings& settings) {
+    if (!(settings.reference_length >= 0.0 && std::isfinite(settings.reference_length))) {
+      detail::throw_invalid("Solver", "settings.reference_length must be finite and non-negative, got " +
+                                          detail::format_number(settings.reference_length));
+    }
+    if (!ProblemType::rescalable || settings.inner != InnerMethod::second_order || settings.reference_length == 0.0) {
+      return 1.0;
+    }
+    const double scale = problem.workspace().extent().minCoeff() / settings.reference_length;
+    return std::isfinite(scale) && scale > 0.0 ? scale : 1.0;
+  }
+
+  // Checked first, as the transcription checks the copy, so that complaints are in the
+  // problem's units.
+  static std::optional<ProblemType> rescaled_copy(const ProblemType& problem, double length_scale) {
+    if constexpr (ProblemType::rescalable) {
+      if (length_scale != 1.0) {
+        problem.validate();
+        return problem.rescaled(length_scale);
+      }
+    }
+    return std::nullopt;
+  }
+
+  const ProblemType& working_problem() const { return working_ ? *working_ : problem_; }
 
   // The slack barrier is set per robot (see SolverSettings::initial_slack_barrier).
   static SolverSettings per_robot(SolverSettings settings) {
@@ -6641,7 +6895,30 @@ class Solver {
     return settings;
   }
 
+  static typename ProblemType::State state_unit(double length_scale) {
+    if constexpr (ProblemType::rescalable) {
+      return detail::length_unit_of_entries(typename ProblemType::State(Model::length_state_entries()), length_scale);
+    } else {
+      return ProblemType::State::Ones();
+    }
+  }
+
+  static typename ProblemType::Control control_unit(double length_scale) {
+    if constexpr (ProblemType::rescalable) {
+      return detail::length_unit_of_entries(typename ProblemType::Control(Model::length_control_entries()), length_scale);
+    } else {
+      return ProblemType::Control::Ones();
+    }
+  }
+
   const ProblemType& problem_;
+  double length_scale_;
+  // The problem in lengths divided by length_scale_, which the solve works on; none at a scale
+  // of 1.
+  std::optional<ProblemType> working_;
+  typename ProblemType::State state_unit_ = state_unit(length_scale_);
+  typename ProblemType::Control control_unit_ = control_unit(length_scale_);
+  Plan<Model> working_guess_;
   detail::TranscribedProblem<Model, Basis> transcription_;
   detail::AugmentedLagrangian<detail::TranscribedProblem<Model, Basis>> core_;
   ProgressCallback progress_;

@@ -59,6 +59,8 @@ class AugmentedLagrangian {
       v->resize(n);
     }
     zero_eq_.setZero(me);
+    eq_units_.setOnes(me);
+    in_units_.setOnes(mi);
     for (auto* v : {&eq_, &eq_trial_, &lambda_, &rho_eq_, &y_eq_, &previous_eq_}) v->resize(me);
     for (auto* v : {&in_, &in_trial_, &mu_, &rho_in_, &y_in_, &w_in_, &previous_in_, &linearised_, &w_active_, &y_model_,
                     &jacobian_change_, &weighted_, &activity_change_, &model_activity_, &barrier_weight_, &slack_}) {
@@ -121,6 +123,14 @@ class AugmentedLagrangian {
   // objective's size is); 1 until set.
   void set_objective_scale(double scale) { requested_objective_scale_ = scale; }
 
+  // Per row, the factor that turns its value into the problem's units, in which violations
+  // meet the feasibility tolerance and are reported (a solve in a larger length unit,
+  // SolverSettings::reference_length); 1 until set.
+  void set_violation_units(const Eigen::VectorXd& equality_units, const Eigen::VectorXd& inequality_units) {
+    eq_units_ = equality_units;
+    in_units_ = inequality_units;
+  }
+
   const Eigen::VectorXd& equality_multipliers() const { return lambda_; }
   const Eigen::VectorXd& inequality_multipliers() const { return mu_; }
 
@@ -174,9 +184,9 @@ class AugmentedLagrangian {
     return progress_(progress);
   }
 
-  static double violation(const Eigen::VectorXd& eq, const Eigen::VectorXd& in) {
-    double worst = eq.size() ? eq.cwiseAbs().maxCoeff() : 0.0;
-    if (in.size()) worst = std::max(worst, in.maxCoeff());
+  double violation(const Eigen::VectorXd& eq, const Eigen::VectorXd& in) const {
+    double worst = eq.size() ? eq.cwiseAbs().cwiseProduct(eq_units_).maxCoeff() : 0.0;
+    if (in.size()) worst = std::max(worst, in.cwiseProduct(in_units_).maxCoeff());
     return std::max(worst, 0.0);
   }
 
@@ -334,8 +344,8 @@ class AugmentedLagrangian {
     barrier_ = initial_barrier;
     double inner_tolerance = settings_.initial_inner_tolerance * objective_scale_;
     double f = evaluate_augmented(z);
-    previous_eq_ = eq_.cwiseAbs();
-    previous_in_ = in_.cwiseMax(0.0);
+    previous_eq_ = eq_.cwiseAbs().cwiseProduct(eq_units_);
+    previous_in_ = in_.cwiseMax(0.0).cwiseProduct(in_units_);
     double previous_worst = violation(eq_, in_);
     int flat_outer_iterations = 0;
     int pressed_outer_iterations = 0;  // in a row, each ended by two pressed steps (below)
@@ -469,8 +479,8 @@ class AugmentedLagrangian {
       // Grow the penalty only where feasibility stalls.
       bool penalty_grew = false;
       bool at_max_penalty = true;
-      grow_penalties(eq_.cwiseAbs(), rho_eq_, previous_eq_, penalty_grew, at_max_penalty);
-      grow_penalties(in_.cwiseMax(0.0), rho_in_, previous_in_, penalty_grew, at_max_penalty);
+      grow_penalties(eq_.cwiseAbs().cwiseProduct(eq_units_), rho_eq_, previous_eq_, penalty_grew, at_max_penalty);
+      grow_penalties(in_.cwiseMax(0.0).cwiseProduct(in_units_), rho_in_, previous_in_, penalty_grew, at_max_penalty);
       if (worst > settings_.feasibility_tolerance && at_max_penalty && !penalty_grew) {
         return finish(report, f, SolverStatus::stalled, Ending::infeasible, worst);
       }
@@ -728,6 +738,7 @@ class AugmentedLagrangian {
   static constexpr double pressed_step = 1.0 / 16.0;  // a step this short, twice, may be pressed
   Eigen::VectorXd gradient_, trial_gradient_, guess_, lagrangian_gradient_, direction_, rhs_, trial_, rms_;
   Eigen::VectorXd candidate_, step_, model_product_, change_, matrix_change_, zero_eq_;
+  Eigen::VectorXd eq_units_, in_units_;  // set_violation_units
   Eigen::VectorXd eq_, eq_trial_, lambda_, rho_eq_, y_eq_, previous_eq_;
   Eigen::VectorXd in_, in_trial_, mu_, rho_in_, y_in_, w_in_, previous_in_;
   Eigen::VectorXd linearised_, w_active_, y_model_, jacobian_change_, weighted_, activity_change_, model_activity_;

@@ -167,6 +167,18 @@ class TranscribedProblem {
     take_up_values();
   }
 
+  // Per row, the factor that turns a value in the units of entries scaled by state_units and
+  // control_units into the original's: the dynamics and boundary rows are in the state's units,
+  // the bound rows in the control's, the rest without units.
+  void violation_units(const typename Model::State& state_units, const typename Model::Control& control_units,
+                       Eigen::VectorXd& eq_units, Eigen::VectorXd& in_units) const {
+    eq_units = state_units.replicate(equalities_ / n, 1);
+    in_units.setOnes(inequalities_);
+    for (int t = 0; t + 1 < horizon_; ++t) {
+      for (std::size_t i = 0; i < bounds_.size(); ++i) in_units[bound_row(t, i)] = control_units[bounds_[i].index];
+    }
+  }
+
   Eigen::Index size() const { return static_cast<Eigen::Index>(horizon_) * block; }
   Eigen::Index equalities() const { return equalities_; }
   Eigen::Index inequalities() const { return inequalities_; }
