@@ -339,8 +339,9 @@ TEST_CASE("the lab in millimetres or centimetres takes the steps it takes in met
     const auto certificate = sceto::certify(problem, result.plan);
     for (const auto& failure : certificate.failures) INFO(failure);
     CHECK(certificate.certified);
-    // A smaller unit solves as in metres but for rounding; a larger one meets the tolerance on
-    // the dynamics in its own units, finer than in metres, in a few more steps.
+    // In units larger than metres the solve runs as in metres but for rounding; in smaller ones
+    // it meets the tolerance on the dynamics in those units, finer than in metres, in a few more
+    // steps.
     if (unit > 1.0) {
       CHECK(std::abs(result.report.inner_iterations - in_metres.report.inner_iterations) <= 3);
     } else {
@@ -371,7 +372,7 @@ TEST_CASE("the lab in millimetres or centimetres takes the steps it takes in met
   CHECK(unscaled.report.inner_iterations > in_metres.report.inner_iterations + 20);
   sceto::SolverSettings negative;
   negative.reference_length = -1.0;
-  CHECK_THROWS_WITH(LabSolver(metres, negative), Contains("settings.reference_length must be finite and non-negative, got -1"));
+  CHECK_THROWS_WITH(LabSolver(metres, negative), Contains("SolverSettings: reference_length must be finite and non-negative (0 leaves lengths as they are), got -1"));
 }
 
 namespace {
@@ -392,6 +393,16 @@ struct PlainIntegrator {
 };
 
 }  // namespace
+
+TEST_CASE("a start on the workspace's edge is planned from when the solver rescales") {
+  LabProblem small(Model(0.1), sceto::Workspace<2>({0.0, 0.0}, {0.5, 0.5}), sceto::TargetMeasure<Basis>::uniform(), 30);
+  small.set_start({0.5, 0.25}).set_goal({0.1, 0.1}).set_control_bound(1.0);
+  const auto result = sceto::solve(small);
+  INFO(result.report.reason);
+  CHECK(result.report.length_scale == Approx(0.5 / 3.5).epsilon(1e-15));
+  CHECK(result.report.status == sceto::SolverStatus::converged);
+  CHECK(sceto::certify(small, result.plan).certified);
+}
 
 TEST_CASE("a model that does not name its length entries is solved in its own units") {
   using PlainProblem = sceto::Problem<PlainIntegrator, Basis>;
@@ -529,20 +540,30 @@ TEST_CASE("a solver is built from a problem that outlives it, never from a tempo
 }
 
 TEST_CASE("a solver takes up the problem's new values at each solve and refuses a new layout") {
-  LabProblem problem = cluttered_lab({0.1, 0.0}, {2.0, 3.2}, sceto::SafetyConstraint::dcbf, 40, 0.5);
+  // In metres, and in millimetres, where the solver works on a rescaled copy of the problem.
+  const double unit = GENERATE(1.0, 1e-3), per_metre = 1.0 / unit;
+  INFO("unit " << unit << " m");
+  LabProblem problem = cluttered_lab({0.1, 0.0}, {2.0, 3.2}, sceto::SafetyConstraint::dcbf, 40, 0.5).rescaled(unit);
   sceto::Solver<Model, Basis> solver(problem);
   SECTION("a tighter control bound and a new goal are planned for") {
-    problem.set_control_bound(1.5).set_goal({3.0, 3.0});
+    problem.set_control_bound(1.5 * per_metre).set_goal(Eigen::Vector2d(3.0, 3.0) * per_metre);
     const auto result = solver.solve();
     INFO(result.report.reason);
     CHECK(result.report.status == sceto::SolverStatus::converged);
-    CHECK(result.plan.controls.cwiseAbs().maxCoeff() <= 1.5 + 1e-6);
-    CHECK((result.plan.states.col(39) - Eigen::Vector2d(3.0, 3.0)).norm() <= 1e-6);
+    CHECK(result.plan.controls.cwiseAbs().maxCoeff() <= 1.5 * per_metre + 1e-6);
+    CHECK((result.plan.states.col(39) - Eigen::Vector2d(3.0, 3.0) * per_metre).norm() <= 1e-6);
     CHECK(sceto::certify(problem, result.plan).certified);
   }
   SECTION("a start moved into an obstacle is refused as at construction") {
-    problem.set_start({1.87, 1.64});
+    problem.set_start(Eigen::Vector2d(1.87, 1.64) * per_metre);
     CHECK_THROWS_WITH(solver.solve(), Contains("'obs_12'") && Contains("h = "));
+  }
+  SECTION("a new time step, by assigning a new problem, is planned for") {
+    problem = cluttered_lab({0.1, 0.0}, {2.0, 3.2}, sceto::SafetyConstraint::dcbf, 40, 0.4).rescaled(unit);
+    const auto result = solver.solve();
+    INFO(result.report.reason);
+    CHECK(result.report.status == sceto::SolverStatus::converged);
+    CHECK(sceto::certify(problem, result.plan).certified);
   }
   SECTION("a change of what fixes the rows is refused, naming it") {
     const auto refused = [&](const char* change) {
@@ -554,7 +575,7 @@ TEST_CASE("a solver takes up the problem's new values at each solve and refuses 
       refused("end changed to free");
     }
     SECTION("an obstacle more") {
-      problem.add_obstacle(sceto::DiskBarrier<2>({3.0, 0.5}, 0.2, 0.1, "late"));
+      problem.add_obstacle(sceto::DiskBarrier<2>(Eigen::Vector2d(3.0, 0.5) * per_metre, 0.2 * per_metre, 0.1 * per_metre, "late"));
       refused("obstacles changed from 13 to 14");
     }
     SECTION("obstacles ignored") {
@@ -562,7 +583,8 @@ TEST_CASE("a solver takes up the problem's new values at each solve and refuses 
       refused("obstacles became not constrained");
     }
     SECTION("an unbounded control") {
-      problem.set_control_bounds(Eigen::Vector2d(-6.0, -6.0), Eigen::Vector2d(6.0, std::numeric_limits<double>::infinity()));
+      problem.set_control_bounds(Eigen::Vector2d(-6.0, -6.0) * per_metre,
+                                 Eigen::Vector2d(6.0 * per_metre, std::numeric_limits<double>::infinity()));
       refused("control bounds");
     }
     SECTION("the workspace a constraint") {
@@ -571,7 +593,7 @@ TEST_CASE("a solver takes up the problem's new values at each solve and refuses 
     }
     SECTION("another horizon, shorter or longer, by assigning a new problem") {
       for (const int horizon : {20, 60}) {
-        problem = cluttered_lab({0.1, 0.0}, {2.0, 3.2}, sceto::SafetyConstraint::dcbf, horizon, 0.5);
+        problem = cluttered_lab({0.1, 0.0}, {2.0, 3.2}, sceto::SafetyConstraint::dcbf, horizon, 0.5).rescaled(unit);
         refused(horizon == 20 ? "horizon changed from 40 to 20" : "horizon changed from 40 to 60");
       }
     }

@@ -61,7 +61,7 @@ struct HasLengthEntries<Model, std::void_t<decltype(Model::length_state_entries(
 // the rest.
 template <class Vector>
 Vector length_unit_of_entries(const Vector& length_entries, double length_unit) {
-  return (length_entries.array() * (length_unit - 1.0) + 1.0).matrix();
+  return (length_entries.array() > 0.5).select(Vector::Constant(length_unit), Vector::Ones());
 }
 
 }  // namespace detail
@@ -284,7 +284,8 @@ class Problem {
 
   // The same problem with lengths measured in units of length_unit (> 0): the workspace, the
   // obstacles, the separation and the length entries of the start, goal and control bounds
-  // divided by it, the control weight multiplied by it where it weighs length entries, so that
+  // divided by it, the control weight R taken to S R S with S the unit on the control's length
+  // entries and 1 on the rest, so that
   // the objective, every barrier and every condition take the same values at a plan whose
   // length entries are divided likewise. The solver works in such a unit
   // (SolverSettings::reference_length).
@@ -338,6 +339,7 @@ class Problem {
   // and outside every obstacle (naming the obstacle and its h), and no obstacle's barrier
   // exceeds max_obstacle_barrier_value in the workspace.
   void validate() const {
+    if (checked_by_original_) return;
     if (!start_) detail::throw_invalid("Problem", "no start state is set");
     check_endpoint(*start_, "start");
     if (goal_) check_endpoint(*goal_, "goal");
@@ -478,10 +480,19 @@ class Problem {
   }
 
   // Everything of from that a Solver's solve takes up, in lengths divided by length_unit, into
-  // this problem, which is from rescaled once (its workspace, target and horizon, which no
-  // setter changes, are already those of from rescaled); unlike rescaled() it keeps the storage.
+  // this problem, an earlier rescaled copy of from: unlike rescaled() it keeps the storage, but
+  // where a problem assigned to from brought another model, horizon, workspace or target it
+  // builds afresh.
   friend class Solver<Model, Basis>;
   void take_rescaled(const Problem& from, double length_unit) {
+    const Workspace<position_dim> workspace(from.workspace_.lower() / length_unit, from.workspace_.upper() / length_unit);
+    const bool checked = checked_by_original_;
+    if (from.horizon_ != horizon_ || workspace.lower() != workspace_.lower() || workspace.upper() != workspace_.upper() ||
+        from.target_.coefficients() != target_.coefficients()) {
+      *this = Problem(from.model_, workspace, from.target_, from.horizon_);
+      checked_by_original_ = checked;
+    }
+    model_ = from.model_;
     const State state_unit = detail::length_unit_of_entries(State(Model::length_state_entries()), length_unit);
     const Control control_unit = detail::length_unit_of_entries(Control(Model::length_control_entries()), length_unit);
     start_.reset();
@@ -544,6 +555,10 @@ class Problem {
   WorkspaceBound workspace_bound_ = WorkspaceBound::penalty;
   Weights weights_{};
   std::optional<Separation> separation_;
+  // A Solver's rescaled working copy, whose validate() leaves the checks to the original:
+  // rounding in the rescaling could move a case on a boundary across it, and complaints belong
+  // in the original's units.
+  bool checked_by_original_ = false;
 };
 
 }  // namespace sceto

@@ -145,10 +145,7 @@ class Solver {
   // reference_length): 1 for the first-order method, for models that do not say which of their
   // entries are lengths, and for a reference length of 0.
   static double length_scale(const ProblemType& problem, const SolverSettings& settings) {
-    if (!(settings.reference_length >= 0.0 && std::isfinite(settings.reference_length))) {
-      detail::throw_invalid("Solver", "settings.reference_length must be finite and non-negative, got " +
-                                          detail::format_number(settings.reference_length));
-    }
+    validate(settings);
     if (!ProblemType::rescalable || settings.inner != InnerMethod::second_order || settings.reference_length == 0.0) {
       return 1.0;
     }
@@ -162,7 +159,9 @@ class Solver {
     if constexpr (ProblemType::rescalable) {
       if (length_scale != 1.0) {
         problem.validate();
-        return problem.rescaled(length_scale);
+        std::optional<ProblemType> copy = problem.rescaled(length_scale);
+        copy->checked_by_original_ = true;
+        return copy;
       }
     }
     return std::nullopt;

@@ -250,7 +250,8 @@ struct SolverReport {
   // DenseProblem)
   double objective_scale = 1.0;
   // l of SolverSettings::reference_length: the solve worked in lengths divided by it (1 for
-  // the lab's size, the first-order method and a DenseProblem). The stationarity and
+  // the lab's size, a reference length of 0, models that do not name their length entries, the
+  // first-order method and a DenseProblem). The stationarity and
   // complementarity below, and SolverProgress's, are in those units; the violation is in the
   // problem's where l > 1, and bounds it where l < 1
   double length_scale = 1.0;
@@ -314,6 +315,10 @@ inline void validate(const SolverSettings& settings) {
   if (!(settings.reference_objective > 0.0)) {
     detail::throw_invalid(what, "reference_objective must be positive (infinity never scales), got " +
                                     detail::format_number(settings.reference_objective));
+  }
+  if (!(settings.reference_length >= 0.0 && std::isfinite(settings.reference_length))) {
+    detail::throw_invalid(what, "reference_length must be finite and non-negative (0 leaves lengths as they are), got " +
+                                    detail::format_number(settings.reference_length));
   }
   require_at_least(settings.max_outer_iterations, 1, "max_outer_iterations");
   require_at_least(settings.max_inner_iterations, 1, "max_inner_iterations");

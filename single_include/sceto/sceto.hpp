@@ -2667,7 +2667,7 @@ struct HasLengthEntries<Model, std::void_t<decltype(Model::length_state_entries(
 // the rest.
 template <class Vector>
 Vector length_unit_of_entries(const Vector& length_entries, double length_unit) {
-  return (length_entries.array() * (length_unit - 1.0) + 1.0).matrix();
+  return (length_entries.array() > 0.5).select(Vector::Constant(length_unit), Vector::Ones());
 }
 
 }  // namespace detail
@@ -2890,7 +2890,8 @@ class Problem {
 
   // The same problem with lengths measured in units of length_unit (> 0): the workspace, the
   // obstacles, the separation and the length entries of the start, goal and control bounds
-  // divided by it, the control weight multiplied by it where it weighs length entries, so that
+  // divided by it, the control weight R taken to S R S with S the unit on the control's length
+  // entries and 1 on the rest, so that
   // the objective, every barrier and every condition take the same values at a plan whose
   // length entries are divided likewise. The solver works in such a unit
   // (SolverSettings::reference_length).
@@ -2944,6 +2945,7 @@ class Problem {
   // and outside every obstacle (naming the obstacle and its h), and no obstacle's barrier
   // exceeds max_obstacle_barrier_value in the workspace.
   void validate() const {
+    if (checked_by_original_) return;
     if (!start_) detail::throw_invalid("Problem", "no start state is set");
     check_endpoint(*start_, "start");
     if (goal_) check_endpoint(*goal_, "goal");
@@ -3084,10 +3086,19 @@ class Problem {
   }
 
   // Everything of from that a Solver's solve takes up, in lengths divided by length_unit, into
-  // this problem, which is from rescaled once (its workspace, target and horizon, which no
-  // setter changes, are already those of from rescaled); unlike rescaled() it keeps the storage.
+  // this problem, an earlier rescaled copy of from: unlike rescaled() it keeps the storage, but
+  // where a problem assigned to from brought another model, horizon, workspace or target it
+  // builds afresh.
   friend class Solver<Model, Basis>;
   void take_rescaled(const Problem& from, double length_unit) {
+    const Workspace<position_dim> workspace(from.workspace_.lower() / length_unit, from.workspace_.upper() / length_unit);
+    const bool checked = checked_by_original_;
+    if (from.horizon_ != horizon_ || workspace.lower() != workspace_.lower() || workspace.upper() != workspace_.upper() ||
+        from.target_.coefficients() != target_.coefficients()) {
+      *this = Problem(from.model_, workspace, from.target_, from.horizon_);
+      checked_by_original_ = checked;
+    }
+    model_ = from.model_;
     const State state_unit = detail::length_unit_of_entries(State(Model::length_state_entries()), length_unit);
     const Control control_unit = detail::length_unit_of_entries(Control(Model::length_control_entries()), length_unit);
     start_.reset();
@@ -3150,6 +3161,10 @@ class Problem {
   WorkspaceBound workspace_bound_ = WorkspaceBound::penalty;
   Weights weights_{};
   std::optional<Separation> separation_;
+  // A Solver's rescaled working copy, whose validate() leaves the checks to the original:
+  // rounding in the rescaling could move a case on a boundary across it, and complaints belong
+  // in the original's units.
+  bool checked_by_original_ = false;
 };
 
 }  // namespace sceto
@@ -3876,7 +3891,8 @@ struct SolverReport {
   // DenseProblem)
   double objective_scale = 1.0;
   // l of SolverSettings::reference_length: the solve worked in lengths divided by it (1 for
-  // the lab's size, the first-order method and a DenseProblem). The stationarity and
+  // the lab's size, a reference length of 0, models that do not name their length entries, the
+  // first-order method and a DenseProblem). The stationarity and
   // complementarity below, and SolverProgress's, are in those units; the violation is in the
   // problem's where l > 1, and bounds it where l < 1
   double length_scale = 1.0;
@@ -3940,6 +3956,10 @@ inline void validate(const SolverSettings& settings) {
   if (!(settings.reference_objective > 0.0)) {
     detail::throw_invalid(what, "reference_objective must be positive (infinity never scales), got " +
                                     detail::format_number(settings.reference_objective));
+  }
+  if (!(settings.reference_length >= 0.0 && std::isfinite(settings.reference_length))) {
+    detail::throw_invalid(what, "reference_length must be finite and non-negative (0 leaves lengths as they are), got " +
+                                    detail::format_number(settings.reference_length));
   }
   require_at_least(settings.max_outer_iterations, 1, "max_outer_iterations");
   require_at_least(settings.max_inner_iterations, 1, "max_inner_iterations");
@@ -6864,10 +6884,7 @@ class Solver {
   // reference_length): 1 for the first-order method, for models that do not say which of their
   // entries are lengths, and for a reference length of 0.
   static double length_scale(const ProblemType& problem, const SolverSettings& settings) {
-    if (!(settings.reference_length >= 0.0 && std::isfinite(settings.reference_length))) {
-      detail::throw_invalid("Solver", "settings.reference_length must be finite and non-negative, got " +
-                                          detail::format_number(settings.reference_length));
-    }
+    validate(settings);
     if (!ProblemType::rescalable || settings.inner != InnerMethod::second_order || settings.reference_length == 0.0) {
       return 1.0;
     }
@@ -6881,7 +6898,9 @@ class Solver {
     if constexpr (ProblemType::rescalable) {
       if (length_scale != 1.0) {
         problem.validate();
-        return problem.rescaled(length_scale);
+        std::optional<ProblemType> copy = problem.rescaled(length_scale);
+        copy->checked_by_original_ = true;
+        return copy;
       }
     }
     return std::nullopt;
