@@ -1,7 +1,6 @@
 #include <catch2/catch.hpp>
 
 #include <random>
-#include <type_traits>
 
 #include <sceto/dynamics.hpp>
 #include <sceto/team.hpp>
@@ -37,11 +36,6 @@ struct Unitless {
   using ControlJacobian = Eigen::Matrix2d;
 };
 
-template <class Model, class = void>
-struct names_length_entries : std::false_type {};
-template <class Model>
-struct names_length_entries<Model, std::void_t<decltype(Model::length_state_entries())>> : std::true_type {};
-
 }  // namespace
 
 TEST_CASE("a team's length entries are its robots', where they name them") {
@@ -51,8 +45,8 @@ TEST_CASE("a team's length entries are its robots', where they name them") {
   CHECK(Pair::length_state_entries() == states);
   CHECK(Pair::length_control_entries() == Eigen::Vector4d(1.0, 0.0, 1.0, 0.0));
   CHECK(Trio::length_state_entries() == Trio::State::Ones());
-  STATIC_REQUIRE(names_length_entries<Trio>::value);
-  STATIC_REQUIRE(!names_length_entries<sceto::Team<Unitless, 2>>::value);
+  STATIC_REQUIRE(sceto::detail::HasLengthEntries<Trio>::value);
+  STATIC_REQUIRE(!sceto::detail::HasLengthEntries<sceto::Team<Unitless, 2>>::value);
 }
 
 TEST_CASE("each robot of a team moves by its own dynamics") {

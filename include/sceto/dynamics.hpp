@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cmath>
+#include <type_traits>
 
 #include <Eigen/Core>
 
@@ -142,6 +143,40 @@ class Unicycle {
  private:
   double dt_;
 };
+
+namespace detail {
+
+// Whether a model names its length entries (see the top of this file).
+template <class Model, class = void>
+struct HasLengthEntries : std::false_type {};
+
+template <class Model>
+struct HasLengthEntries<Model, std::void_t<decltype(Model::length_state_entries()), decltype(Model::length_control_entries())>>
+    : std::true_type {};
+
+// Per state or control entry, the size of length_unit in the entry's unit: length_unit for the
+// model's length entries, 1 for the rest, and 1 throughout for a model that names none.
+template <class Model>
+typename Model::State state_length_unit(double length_unit) {
+  using State = typename Model::State;
+  if constexpr (HasLengthEntries<Model>::value) {
+    return (State(Model::length_state_entries()).array() > 0.5).select(State::Constant(length_unit), State::Ones());
+  } else {
+    return State::Ones();
+  }
+}
+
+template <class Model>
+typename Model::Control control_length_unit(double length_unit) {
+  using Control = typename Model::Control;
+  if constexpr (HasLengthEntries<Model>::value) {
+    return (Control(Model::length_control_entries()).array() > 0.5).select(Control::Constant(length_unit), Control::Ones());
+  } else {
+    return Control::Ones();
+  }
+}
+
+}  // namespace detail
 
 // The position part of a state, for any model above.
 template <class Model>

@@ -47,25 +47,6 @@ inline constexpr double min_separation_fraction = 1e-8;
 // extents give round limits.
 inline double least_separation(double narrowest_extent) { return narrowest_extent / (1.0 / min_separation_fraction); }
 
-namespace detail {
-
-// Whether a model says which of its entries are lengths (see dynamics.hpp).
-template <class Model, class = void>
-struct HasLengthEntries : std::false_type {};
-
-template <class Model>
-struct HasLengthEntries<Model, std::void_t<decltype(Model::length_state_entries()), decltype(Model::length_control_entries())>>
-    : std::true_type {};
-
-// Per entry, the size of the length unit in the entry's unit: length_unit for lengths, 1 for
-// the rest.
-template <class Vector>
-Vector length_unit_of_entries(const Vector& length_entries, double length_unit) {
-  return (length_entries.array() > 0.5).select(Vector::Constant(length_unit), Vector::Ones());
-}
-
-}  // namespace detail
-
 template <class Model, class Basis>
 class Solver;
 
@@ -493,8 +474,8 @@ class Problem {
       checked_by_original_ = checked;
     }
     model_ = from.model_;
-    const State state_unit = detail::length_unit_of_entries(State(Model::length_state_entries()), length_unit);
-    const Control control_unit = detail::length_unit_of_entries(Control(Model::length_control_entries()), length_unit);
+    const State state_unit = detail::state_length_unit<Model>(length_unit);
+    const Control control_unit = detail::control_length_unit<Model>(length_unit);
     start_.reset();
     if (from.start_) start_ = from.start_->cwiseQuotient(state_unit);
     goal_.reset();

@@ -175,29 +175,13 @@ class Solver {
     return settings;
   }
 
-  static typename ProblemType::State state_unit(double length_scale) {
-    if constexpr (ProblemType::rescalable) {
-      return detail::length_unit_of_entries(typename ProblemType::State(Model::length_state_entries()), length_scale);
-    } else {
-      return ProblemType::State::Ones();
-    }
-  }
-
-  static typename ProblemType::Control control_unit(double length_scale) {
-    if constexpr (ProblemType::rescalable) {
-      return detail::length_unit_of_entries(typename ProblemType::Control(Model::length_control_entries()), length_scale);
-    } else {
-      return ProblemType::Control::Ones();
-    }
-  }
-
   const ProblemType& problem_;
   double length_scale_;
   // The problem in lengths divided by length_scale_, which the solve works on; none at a scale
   // of 1.
   std::optional<ProblemType> working_;
-  typename ProblemType::State state_unit_ = state_unit(length_scale_);
-  typename ProblemType::Control control_unit_ = control_unit(length_scale_);
+  typename ProblemType::State state_unit_ = detail::state_length_unit<Model>(length_scale_);
+  typename ProblemType::Control control_unit_ = detail::control_length_unit<Model>(length_scale_);
   Plan<Model> working_guess_;
   detail::TranscribedProblem<Model, Basis> transcription_;
   detail::AugmentedLagrangian<detail::TranscribedProblem<Model, Basis>> core_;

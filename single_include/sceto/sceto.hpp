@@ -1260,6 +1260,7 @@ class ErgodicMetric {
 // begin file include/sceto/dynamics.hpp
 
 #include <cmath>
+#include <type_traits>
 
 #include <Eigen/Core>
 
@@ -1400,6 +1401,40 @@ class Unicycle {
  private:
   double dt_;
 };
+
+namespace detail {
+
+// Whether a model names its length entries (see the top of this file).
+template <class Model, class = void>
+struct HasLengthEntries : std::false_type {};
+
+template <class Model>
+struct HasLengthEntries<Model, std::void_t<decltype(Model::length_state_entries()), decltype(Model::length_control_entries())>>
+    : std::true_type {};
+
+// Per state or control entry, the size of length_unit in the entry's unit: length_unit for the
+// model's length entries, 1 for the rest, and 1 throughout for a model that names none.
+template <class Model>
+typename Model::State state_length_unit(double length_unit) {
+  using State = typename Model::State;
+  if constexpr (HasLengthEntries<Model>::value) {
+    return (State(Model::length_state_entries()).array() > 0.5).select(State::Constant(length_unit), State::Ones());
+  } else {
+    return State::Ones();
+  }
+}
+
+template <class Model>
+typename Model::Control control_length_unit(double length_unit) {
+  using Control = typename Model::Control;
+  if constexpr (HasLengthEntries<Model>::value) {
+    return (Control(Model::length_control_entries()).array() > 0.5).select(Control::Constant(length_unit), Control::Ones());
+  } else {
+    return Control::Ones();
+  }
+}
+
+}  // namespace detail
 
 // The position part of a state, for any model above.
 template <class Model>
@@ -2653,25 +2688,6 @@ inline constexpr double min_separation_fraction = 1e-8;
 // extents give round limits.
 inline double least_separation(double narrowest_extent) { return narrowest_extent / (1.0 / min_separation_fraction); }
 
-namespace detail {
-
-// Whether a model says which of its entries are lengths (see dynamics.hpp).
-template <class Model, class = void>
-struct HasLengthEntries : std::false_type {};
-
-template <class Model>
-struct HasLengthEntries<Model, std::void_t<decltype(Model::length_state_entries()), decltype(Model::length_control_entries())>>
-    : std::true_type {};
-
-// Per entry, the size of the length unit in the entry's unit: length_unit for lengths, 1 for
-// the rest.
-template <class Vector>
-Vector length_unit_of_entries(const Vector& length_entries, double length_unit) {
-  return (length_entries.array() > 0.5).select(Vector::Constant(length_unit), Vector::Ones());
-}
-
-}  // namespace detail
-
 template <class Model, class Basis>
 class Solver;
 
@@ -3099,8 +3115,8 @@ class Problem {
       checked_by_original_ = checked;
     }
     model_ = from.model_;
-    const State state_unit = detail::length_unit_of_entries(State(Model::length_state_entries()), length_unit);
-    const Control control_unit = detail::length_unit_of_entries(Control(Model::length_control_entries()), length_unit);
+    const State state_unit = detail::state_length_unit<Model>(length_unit);
+    const Control control_unit = detail::control_length_unit<Model>(length_unit);
     start_.reset();
     if (from.start_) start_ = from.start_->cwiseQuotient(state_unit);
     goal_.reset();
@@ -6914,29 +6930,13 @@ class Solver {
     return settings;
   }
 
-  static typename ProblemType::State state_unit(double length_scale) {
-    if constexpr (ProblemType::rescalable) {
-      return detail::length_unit_of_entries(typename ProblemType::State(Model::length_state_entries()), length_scale);
-    } else {
-      return ProblemType::State::Ones();
-    }
-  }
-
-  static typename ProblemType::Control control_unit(double length_scale) {
-    if constexpr (ProblemType::rescalable) {
-      return detail::length_unit_of_entries(typename ProblemType::Control(Model::length_control_entries()), length_scale);
-    } else {
-      return ProblemType::Control::Ones();
-    }
-  }
-
   const ProblemType& problem_;
   double length_scale_;
   // The problem in lengths divided by length_scale_, which the solve works on; none at a scale
   // of 1.
   std::optional<ProblemType> working_;
-  typename ProblemType::State state_unit_ = state_unit(length_scale_);
-  typename ProblemType::Control control_unit_ = control_unit(length_scale_);
+  typename ProblemType::State state_unit_ = detail::state_length_unit<Model>(length_scale_);
+  typename ProblemType::Control control_unit_ = detail::control_length_unit<Model>(length_scale_);
   Plan<Model> working_guess_;
   detail::TranscribedProblem<Model, Basis> transcription_;
   detail::AugmentedLagrangian<detail::TranscribedProblem<Model, Basis>> core_;
