@@ -1,9 +1,11 @@
 #pragma once
 
 // A planning scenario as read from a JSON file (the format is described in
-// docs/scenario-format.md): plain data, checked for types and ranges with the JSON path of
-// every complaint. How its parts fit together (start and goal inside the workspace and clear
-// of the obstacles) is left to sceto::Problem::validate(), which names the obstacle.
+// docs/scenario-format.md): plain data, checked for types and ranges, and for how its parts
+// fit together as sceto::Problem::validate() will check them (starts and goals inside the
+// workspace, clear of every buffered obstacle, a team's robots the separation apart), with the
+// JSON path of every complaint. The obstacles' reach over the workspace
+// (sceto::max_obstacle_barrier_value) is left to the problem, which names the obstacle.
 
 #include <algorithm>
 #include <array>
@@ -12,6 +14,8 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include <sceto/sceto.hpp>
 
 #include "input_file.hpp"
 #include "json_reader.hpp"
@@ -115,6 +119,16 @@ inline void check_gamma(double gamma, const std::string& what) {
   }
 }
 
+// The obstacle as a problem takes it: the barrier of its shape with its buffer.
+inline sceto::ObstacleBarrier<2> obstacle_barrier(const ObstacleSpec& obstacle) {
+  const Eigen::Vector2d centre(obstacle.centre[0], obstacle.centre[1]);
+  if (obstacle.shape == ObstacleShape::superellipse) {
+    return sceto::SuperellipseBarrier<2>(centre, Eigen::Vector2d(obstacle.half_extents[0], obstacle.half_extents[1]),
+                                         obstacle.theta, obstacle.p, obstacle.buffer, obstacle.name);
+  }
+  return sceto::DiskBarrier<2>(centre, obstacle.radius, obstacle.buffer, obstacle.name);
+}
+
 namespace detail {
 
 // As the user wrote it: the shortest text that reads back to the same double.
@@ -168,6 +182,54 @@ inline ObstacleSpec read_obstacle(const JsonValue& value, std::size_t index) {
   return obstacle;
 }
 
+// What a sceto error says after the name of the function that threw it.
+inline std::string reason_of(const std::invalid_argument& error) {
+  const std::string message = error.what();
+  const std::size_t reason = message.find(": ");
+  return reason == std::string::npos ? message : message.substr(reason + 2);
+}
+
+inline std::string format_point(const Vec2& p) { return "(" + format(p[0]) + ", " + format(p[1]) + ")"; }
+
+// Each robot's start and goal inside the workspace and clear of every buffered obstacle, and in
+// a team the robots' starts (and goals) at least the separation apart; robots holds the JSON
+// values the robots were read from, in order.
+inline void check_endpoints(const Scenario& scenario, const std::vector<JsonValue>& robots,
+                            const std::vector<JsonValue>& obstacles) {
+  const sceto::Workspace<2> workspace(Eigen::Vector2d(scenario.workspace_lower[0], scenario.workspace_lower[1]),
+                                      Eigen::Vector2d(scenario.workspace_upper[0], scenario.workspace_upper[1]));
+  std::vector<sceto::ObstacleBarrier<2>> barriers;
+  for (const ObstacleSpec& obstacle : scenario.obstacles) barriers.push_back(obstacle_barrier(obstacle));
+  for (const char* key : {"start", "goal"}) {
+    const bool goal = std::string(key) == "goal";
+    for (std::size_t r = 0; r < robots.size(); ++r) {
+      const JsonValue value = robots[r].at(key);
+      const Vec2& p = goal ? scenario.robots[r].goal : scenario.robots[r].start;
+      const Eigen::Vector2d position(p[0], p[1]);
+      if (!workspace.contains(position)) {
+        value.fail(format_point(p) + " lies outside the workspace [" + format(scenario.workspace_lower[0]) + ", " +
+                   format(scenario.workspace_upper[0]) + "] x [" + format(scenario.workspace_lower[1]) + ", " +
+                   format(scenario.workspace_upper[1]) + "]");
+      }
+      for (std::size_t i = 0; i < barriers.size(); ++i) {
+        const double h = barriers[i].value(position);
+        if (h < 0.0) {
+          value.fail(format_point(p) + " lies inside obstacle '" + scenario.obstacles[i].name + "' (" +
+                     obstacles[i].path() + ") or its buffer: h = " + format(h) + " < 0");
+        }
+      }
+      for (std::size_t other = 0; other < r; ++other) {
+        const Vec2& q = goal ? scenario.robots[other].goal : scenario.robots[other].start;
+        const double distance = std::hypot(p[0] - q[0], p[1] - q[1]);
+        if (distance < scenario.separation) {
+          value.fail(format_point(p) + " lies " + format(distance) + " from " + robots[other].at(key).path() +
+                     ", closer than the separation " + format(scenario.separation));
+        }
+      }
+    }
+  }
+}
+
 inline RobotSpec read_robot(const JsonValue& value) {
   value.expect_object({"dynamics", "start", "goal", "start_velocity", "goal_velocity", "control_bound"});
   RobotSpec robot;
@@ -217,9 +279,7 @@ inline TargetSpec read_target(const JsonValue& value) {
     try {
       mixture.add(spec.weight, Eigen::Vector2d(spec.mean[0], spec.mean[1]), covariance);
     } catch (const std::invalid_argument& error) {
-      const std::string message = error.what();
-      const std::size_t reason = message.find(": ");
-      component.at("covariance").fail(reason == std::string::npos ? message : message.substr(reason + 2));
+      component.at("covariance").fail(reason_of(error));
     }
     target.components.push_back(spec);
   }
@@ -265,13 +325,20 @@ inline Scenario parse_scenario(const std::string& text) {
     }
   }
 
+  std::vector<JsonValue> obstacles;
   if (root.has("obstacles")) {
     std::set<std::string> names;
-    const auto obstacles = root.at("obstacles").elements();
+    obstacles = root.at("obstacles").elements();
     for (std::size_t i = 0; i < obstacles.size(); ++i) {
       scenario.obstacles.push_back(detail::read_obstacle(obstacles[i], i));
       if (!names.insert(scenario.obstacles.back().name).second) {
         obstacles[i].fail("the name '" + scenario.obstacles.back().name + "' is already taken by another obstacle");
+      }
+      // Built here as the planner will build it, so that a shape it refuses is named by its path.
+      try {
+        obstacle_barrier(scenario.obstacles.back());
+      } catch (const std::invalid_argument& error) {
+        obstacles[i].fail(detail::reason_of(error));
       }
     }
   }
@@ -280,11 +347,13 @@ inline Scenario parse_scenario(const std::string& text) {
     root.fail(root.has("robot") ? "give either 'robot' or 'robots', not both"
                                 : "missing 'robot' (one robot) or 'robots' (a team)");
   }
+  std::vector<JsonValue> entries;
   if (root.has("robot")) {
-    scenario.robots.push_back(detail::read_robot(root.at("robot")));
+    entries.push_back(root.at("robot"));
+    scenario.robots.push_back(detail::read_robot(entries.front()));
   } else {
     const JsonValue robots = root.at("robots");
-    const auto entries = robots.elements();
+    entries = robots.elements();
     if (entries.empty()) robots.fail("must hold at least one robot");
     for (std::size_t i = 0; i < entries.size(); ++i) {
       scenario.robots.push_back(detail::read_robot(entries[i]));
@@ -316,6 +385,7 @@ inline Scenario parse_scenario(const std::string& text) {
     root.fail("a team of " + std::to_string(team_size) +
               " robots needs 'separation', the least distance in metres between two robots' centres");
   }
+  detail::check_endpoints(scenario, entries, obstacles);
 
   if (root.has("horizon")) {
     const JsonValue horizon = root.at("horizon");

@@ -55,8 +55,8 @@ class ScenarioPlanner {
 };
 
 // Builds and validates the scenario's problem with the model and basis it names. Throws
-// InputError, or std::invalid_argument from sceto (start or goal outside the workspace or
-// inside an obstacle, for example).
+// InputError, or std::invalid_argument from sceto (an obstacle too far from the workspace for
+// its barrier's range, for example; parse_scenario() checks the rest by path).
 std::unique_ptr<ScenarioPlanner> make_planner(const Scenario& scenario);
 
 }  // namespace sceto_examples

@@ -114,15 +114,7 @@ class TypedPlanner final : public ScenarioPlanner {
                                                             : sceto::SafetyConstraint::distance,
                     scenario.gamma);
     if constexpr (robots > 1) problem.set_separation(scenario.separation);
-    for (const auto& obstacle : scenario.obstacles) {
-      if (obstacle.shape == ObstacleShape::superellipse) {
-        problem.add_obstacle(sceto::SuperellipseBarrier<2>(vector(obstacle.centre), vector(obstacle.half_extents),
-                                                           obstacle.theta, obstacle.p, obstacle.buffer, obstacle.name));
-      } else {
-        problem.add_obstacle(
-            sceto::DiskBarrier<2>(vector(obstacle.centre), obstacle.radius, obstacle.buffer, obstacle.name));
-      }
-    }
+    for (const auto& obstacle : scenario.obstacles) problem.add_obstacle(obstacle_barrier(obstacle));
     typename ProblemType::Weights weights;
     weights.ergodic = scenario.weights.ergodic;
     weights.control = ProblemType::ControlWeight::Identity() * (scenario.weights.control / Model::control_dim);

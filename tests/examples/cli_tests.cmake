@@ -115,10 +115,17 @@ sceto_cli_bad_input(dt_zero "dt_zero\\.json: dt: must be positive, got 0" dt_zer
 sceto_cli_bad_input(unsupported_modes "unsupported_modes\\.json: modes_per_axis: must be one of 4, 8, 12, 16, got 10"
   unsupported_modes.json)
 sceto_cli_bad_input(start_outside_workspace
-  "start_outside_workspace\\.json: .*start position \\(-0\\.5, 1\\.5\\) lies outside the workspace"
+  "start_outside_workspace\\.json: robot\\.start: \\(-0\\.5, 1\\.5\\) lies outside the workspace \\[0, 4\\] x \\[0, 3\\]"
   start_outside_workspace.json)
-sceto_cli_bad_input(start_inside_obstacle "start_inside_obstacle\\.json: .*start lies inside obstacle 'block'"
+sceto_cli_bad_input(start_inside_obstacle
+  "start_inside_obstacle\\.json: robot\\.start: \\(2\\.1, 1\\.4\\) lies inside obstacle 'block' \\(obstacles\\[0\\]\\) or its buffer: h = -0\\.[0-9]+ < 0"
   start_inside_obstacle.json)
+sceto_cli_bad_input(team_goal_inside_obstacle
+  "team_goal_inside_obstacle\\.json: robots\\[1\\]\\.goal: \\(2\\.45, 1\\.3\\) lies inside obstacle 'block' \\(obstacles\\[1\\]\\) or its buffer"
+  team_goal_inside_obstacle.json)
+sceto_cli_bad_input(obstacle_too_small
+  "obstacle_too_small\\.json: obstacles\\[1\\]: radius \\+ buffer must be at least 1e-09, got 1e-10"
+  obstacle_too_small.json)
 sceto_cli_bad_input(control_bound_too_large
   "control_bound_too_large\\.json: robot\\.control_bound: must be at most 1e\\+100, got 1e\\+101"
   control_bound_too_large.json)
@@ -140,7 +147,7 @@ sceto_cli_bad_input(team_mixed_dynamics
   team_mixed_dynamics.json)
 sceto_cli_bad_input(team_too_large "team_too_large\\.json: robots: holds 5 robots.* at most 4" team_too_large.json)
 sceto_cli_bad_input(team_starts_too_close
-  "team_starts_too_close\\.json: .*starts of robots 0 and 1 lie 0\\.05.* closer than the separation 0\\.1"
+  "team_starts_too_close\\.json: robots\\[1\\]\\.start: \\(0\\.55, 1\\.2\\) lies 0\\.05[0-9]* from robots\\[0\\]\\.start, closer than the separation 0\\.1"
   team_starts_too_close.json)
 sceto_cli_bad_input(robot_and_robots "robot_and_robots\\.json: the document: give either 'robot' or 'robots', not both"
   robot_and_robots.json)
