@@ -85,6 +85,32 @@ TEST_CASE("seeded random start and goal pairs in the lab all converge and certif
   }
 }
 
+TEST_CASE("a control weight 1e11 times the paper's converges: the solver sizes the objective on the line flown", "[lab]") {
+  LabProblem problem = cluttered_lab({0.1, 0.0}, {2.0, 3.2}, sceto::SafetyConstraint::dcbf);
+  auto weights = problem.weights();
+  weights.control *= 1e11;
+  problem.set_weights(weights);
+  // With zero controls, as in the initial guess, the line's objective is the ergodic term alone
+  // and below the reference; flown at the velocity that follows it, the control term is 1e11
+  // times the paper's too.
+  const sceto::SolverSettings settings;
+  const Eigen::Vector2d velocity = (*problem.goal() - *problem.start()) / ((problem.horizon() - 1) * 0.1);
+  const double ergodic_term = weights.ergodic * problem.metric().value(problem.straight_line_guess().states);
+  REQUIRE(ergodic_term < settings.reference_objective);
+  const double scale = (ergodic_term + velocity.dot(weights.control * velocity)) / settings.reference_objective;
+  REQUIRE(scale > 1e6);
+  const auto result = sceto::solve(problem, settings);
+  INFO(result.report.reason);
+  CHECK(result.report.objective_scale == Approx(scale).epsilon(1e-12));
+  CHECK(result.report.status == sceto::SolverStatus::converged);
+  CHECK(result.report.max_violation <= 1e-6);
+  CHECK(sceto::certify(problem, result.plan).certified);
+  // Unscaled, as when the line was taken with zero controls, the solve does not converge.
+  sceto::SolverSettings unscaled_settings;
+  unscaled_settings.reference_objective = std::numeric_limits<double>::infinity();
+  CHECK(sceto::solve(problem, unscaled_settings).report.status != sceto::SolverStatus::converged);
+}
+
 TEST_CASE("an ergodic weight 1e4 times the paper's converges once the solver scales its objective", "[lab]") {
   LabProblem problem = cluttered_lab({0.1, 0.0}, {2.0, 3.2}, sceto::SafetyConstraint::dcbf);
   // At the paper's weight the objective on the straight line is below the reference: no scaling.
@@ -92,10 +118,13 @@ TEST_CASE("an ergodic weight 1e4 times the paper's converges once the solver sca
   auto weights = problem.weights();
   weights.ergodic = 5e4;
   problem.set_weights(weights);
-  // The straight line has zero controls inside the workspace: f0 is the ergodic term alone.
+  // The straight line lies inside the workspace, flown at the constant velocity u that follows it:
+  // f0 is the ergodic term and u^T R u.
   const sceto::SolverSettings settings;
-  const double scale =
-      weights.ergodic * problem.metric().value(problem.straight_line_guess().states) / settings.reference_objective;
+  const Eigen::Vector2d velocity = (*problem.goal() - *problem.start()) / ((problem.horizon() - 1) * 0.1);
+  const double scale = (weights.ergodic * problem.metric().value(problem.straight_line_guess().states) +
+                        velocity.dot(weights.control * velocity)) /
+                       settings.reference_objective;
   REQUIRE(scale > 1000.0);
   sceto::Solver<Model, Basis> solver(problem, settings);
   const auto scaled = solver.solve();

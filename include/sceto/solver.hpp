@@ -129,16 +129,29 @@ class Solver {
   }
 
  private:
-  // k of SolverSettings::reference_objective: f on the problem's straight line (straight_line_into)
-  // over the reference, at least 1. A property of the problem, not of the guess, so that a warm
+  // k of SolverSettings::reference_objective: f on the problem's straight line (straight_line_into),
+  // flown by the controls that follow it (fly_states), over the reference, at least 1. A property of the problem, not of the guess, so that a warm
   // start from a plan is judged as the solve that found it was. The first-order method keeps
   // the paper's fixed penalty and never scales, so its solves skip the evaluation.
   double objective_scale() {
     if (!scales_objective_) return 1.0;
     working_problem().straight_line_into(line_);
+    fly_states(working_problem().model(), line_);
     transcription_.pack(line_, line_z_);
     const double scale = transcription_.objective_value(line_z_, line_gradient_) / reference_objective_;
     return std::isfinite(scale) ? std::max(1.0, scale) : 1.0;
+  }
+
+  // Into plan's controls, those that fly its states as nearly as the model allows: at each step
+  // the least-squares solution of the dynamics linearised at zero control, exact for the
+  // integrators. Zero controls would leave the control term out of the objective's size.
+  static void fly_states(const Model& model, Plan<Model>& plan) {
+    typename Model::StateJacobian A;
+    typename Model::ControlJacobian B;
+    for (Eigen::Index t = 0; t + 1 < plan.states.cols(); ++t) {
+      const typename Model::State drift = model.step(plan.states.col(t), Model::Control::Zero(), A, B);
+      plan.controls.col(t) = (B.transpose() * B).ldlt().solve(B.transpose() * (plan.states.col(t + 1) - drift));
+    }
   }
 
   // The factor by which the second-order method divides lengths (SolverSettings::

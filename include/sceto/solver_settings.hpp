@@ -75,12 +75,13 @@ struct SolverSettings {
   double stationarity_tolerance = 1e-5;
 
   // The second-order method's penalties, slack barrier and stationarity tolerances are set for
-  // objectives of the size the paper's weights give: on the straight line from start to goal
-  // with zero controls, f is 1.9 for the cluttered lab's default pair and 0.98 to 15.1 for 2000
-  // seeded start-goal pairs there (the Monte-Carlo rule). A much larger objective, from a
-  // larger ergodic weight say, outweighs the first outer iterations' penalties, which then
-  // settle far from feasibility, take many steps or stall. A Solver whose problem's objective on
-  // that line, f0, exceeds reference_objective multiplies initial_penalty,
+  // objectives of the size the paper's weights give: on the straight line from start to goal,
+  // flown by the controls that follow it, f is 1.9 for the cluttered lab's default pair and 0.99
+  // to 15.1 for 2000 seeded start-goal pairs there (the Monte-Carlo rule; the control term is at
+  // most 0.0035 of it). A much larger objective, from a larger ergodic or control weight say,
+  // outweighs the first outer iterations' penalties, which then settle far from feasibility,
+  // take many steps or stall. A Solver whose problem's objective on that line, f0, exceeds
+  // reference_objective multiplies initial_penalty,
   // initial_slack_barrier, max_penalty, multiplier_bound, regularization and the inner and
   // stationarity tolerances by k = f0 / reference_objective, which is solving for f / k: the
   // same iterates but for rounding, with multipliers k times as large (SolverReport::
@@ -97,7 +98,13 @@ struct SolverSettings {
   // 0.0046 (the default pair at 5e4: E 0.00039 in 243 steps), but the lab's free-end plan from
   // the default start stalled at weights 50 and 5e3, and it scales 35 % of the pairs at the
   // paper's weight too (those 20: 6 692 steps against 6 374, mean E 0.00827 against 0.00820);
-  // 16 leaves every plan at that weight as it was. Infinity never scales.
+  // 16 leaves every plan at that weight as it was. Those numbers are from an earlier version
+  // of the solver. With this one, the Monte-Carlo study's first 20 pairs (seed 10; -O2
+  // -march=native) converge and certify 18, 18, 17, 18 and 18 plans at ergodic weights 50 to
+  // 5e5 (5 397 steps, all 20, at 5), and with the control weight raised from 0.1 to 1e5, 1e7
+  // and 1e10, 20, 20 and 20 in 4 406, 1 760 and 2 528 steps, where f0 taken with zero controls
+  // (which leaves the control term out, so k = 1) got 20, 12 and 0 in 12 101, 16 126 and
+  // 22 347. Infinity never scales.
   double reference_objective = 16.0;
 
   // The second-order method's penalties, barrier, regularisation and tolerances are absolute,
