@@ -24,18 +24,6 @@ struct StartGoalPair {
   Vec2 goal;
 };
 
-// The obstacle's barrier h (0 on the buffered boundary, positive outside).
-inline double buffered_barrier(const ObstacleSpec& obstacle, const Vec2& point) {
-  const Eigen::Vector2d x(point[0], point[1]);
-  if (obstacle.shape == ObstacleShape::disk) {
-    return sceto::DiskBarrier<2>({obstacle.centre[0], obstacle.centre[1]}, obstacle.radius, obstacle.buffer).value(x);
-  }
-  return sceto::SuperellipseBarrier<2>({obstacle.centre[0], obstacle.centre[1]},
-                                       {obstacle.half_extents[0], obstacle.half_extents[1]}, obstacle.theta,
-                                       obstacle.p, obstacle.buffer)
-      .value(x);
-}
-
 // Throws std::runtime_error when no free point turns up in max_draws draws (a workspace the
 // obstacles fill), rather than looping for ever.
 inline std::vector<StartGoalPair> random_start_goal_pairs(const Scenario& scenario, int count, unsigned seed,
@@ -43,11 +31,13 @@ inline std::vector<StartGoalPair> random_start_goal_pairs(const Scenario& scenar
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> x(scenario.workspace_lower[0], scenario.workspace_upper[0]);
   std::uniform_real_distribution<double> y(scenario.workspace_lower[1], scenario.workspace_upper[1]);
+  std::vector<sceto::ObstacleBarrier<2>> barriers;
+  for (const auto& obstacle : scenario.obstacles) barriers.push_back(obstacle_barrier(obstacle));
   const auto free_point = [&]() {
     for (int draw = 0; draw < max_draws; ++draw) {
       const Vec2 p{x(rng), y(rng)};
       bool clear = true;
-      for (const auto& obstacle : scenario.obstacles) clear = clear && buffered_barrier(obstacle, p) > 0.0;
+      for (const auto& barrier : barriers) clear = clear && barrier.value(Eigen::Vector2d(p[0], p[1])) > 0.0;
       if (clear) return p;
     }
     throw std::runtime_error("no point outside the buffered obstacles in " + std::to_string(max_draws) + " draws");
