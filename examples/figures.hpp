@@ -21,7 +21,7 @@ namespace sceto_examples {
 // Points of the curve || R^T (x - c) / a ||_p = 1 with a = half extents + grow, from the
 // parametrisation z = (sgn(cos s) |cos s|^(2/p), sgn(sin s) |sin s|^(2/p)); a disk is the
 // case p = 2 with equal extents.
-inline std::vector<Vec2> obstacle_outline(const ObstacleSpec& obstacle, double grow, int samples = 360) {
+inline std::vector<Vec2> obstacle_outline(const ObstacleSpec& obstacle, double grow, int samples) {
   const double pi = std::acos(-1.0);
   const bool disk = obstacle.shape == ObstacleShape::disk;
   const double p = disk ? 2.0 : obstacle.p;
@@ -70,11 +70,26 @@ inline WorkspaceLayout workspace_layout(const Scenario& scenario, double legend_
   return {SvgDocument(left + width + 30 + legend_width, top + height + 60), frame, left + width + 30};
 }
 
+// Enough points for the outline grown by grow to be smooth in frame: one per pixel of its
+// bounding box's perimeter, from 12 (a speck) to 360. A fixed 360 made a map of 20 000 small
+// obstacles take 7 s to draw.
+inline int outline_samples(const PlotFrame& frame, const ObstacleSpec& obstacle, double grow) {
+  const bool disk = obstacle.shape == ObstacleShape::disk;
+  const double a = (disk ? obstacle.radius : obstacle.half_extents[0]) + grow;
+  const double b = (disk ? obstacle.radius : obstacle.half_extents[1]) + grow;
+  const double pixels_per_metre = std::max(frame.width() / (frame.x_max() - frame.x_min()),
+                                           frame.height() / (frame.y_max() - frame.y_min()));
+  const double perimeter = 4.0 * (a + b) * pixels_per_metre;
+  return static_cast<int>(std::clamp(std::ceil(perimeter), 12.0, 360.0));
+}
+
 inline void draw_obstacles(SvgDocument& svg, const PlotFrame& frame, const std::vector<ObstacleSpec>& obstacles) {
   for (const auto& obstacle : obstacles) {
-    svg.polygon(to_pixels(frame, obstacle_outline(obstacle, 0.0)), "fill=\"#8c8c8c\" stroke=\"none\"");
-    svg.polygon(to_pixels(frame, obstacle_outline(obstacle, obstacle.buffer)),
-                "fill=\"none\" stroke=\"#c0392b\" stroke-width=\"1.2\" stroke-dasharray=\"5,3\"");
+    svg.polygon(to_pixels(frame, obstacle_outline(obstacle, 0.0, outline_samples(frame, obstacle, 0.0))),
+                "fill=\"#8c8c8c\" stroke=\"none\"");
+    svg.polygon(
+        to_pixels(frame, obstacle_outline(obstacle, obstacle.buffer, outline_samples(frame, obstacle, obstacle.buffer))),
+        "fill=\"none\" stroke=\"#c0392b\" stroke-width=\"1.2\" stroke-dasharray=\"5,3\"");
   }
 }
 
