@@ -3,9 +3,9 @@
 // A planning scenario as read from a JSON file (the format is described in
 // docs/scenario-format.md): plain data, checked for types and ranges, and for how its parts
 // fit together as sceto::Problem::validate() will check them (starts and goals inside the
-// workspace, clear of every buffered obstacle, a team's robots the separation apart), with the
-// JSON path of every complaint. The obstacles' reach over the workspace
-// (sceto::max_obstacle_barrier_value) is left to the problem, which names the obstacle.
+// workspace, clear of every buffered obstacle, a team's robots the separation apart, every
+// obstacle's barrier within sceto::max_obstacle_barrier_value over the workspace), with the
+// JSON path of every complaint.
 
 #include <algorithm>
 #include <array>
@@ -191,15 +191,28 @@ inline std::string reason_of(const std::invalid_argument& error) {
 
 inline std::string format_point(const Vec2& p) { return "(" + format(p[0]) + ", " + format(p[1]) + ")"; }
 
-// Each robot's start and goal inside the workspace and clear of every buffered obstacle, and in
-// a team the robots' starts (and goals) at least the separation apart; robots holds the JSON
-// values the robots were read from, in order.
-inline void check_endpoints(const Scenario& scenario, const std::vector<JsonValue>& robots,
-                            const std::vector<JsonValue>& obstacles) {
+// Every obstacle's barrier at most sceto::max_obstacle_barrier_value over the workspace (h is
+// convex, so at the corners); each robot's start and goal inside the workspace and clear of
+// every buffered obstacle; in a team the robots' starts (and goals) at least the separation
+// apart. robots and obstacles hold the JSON values they were read from, in order.
+inline void check_fit(const Scenario& scenario, const std::vector<JsonValue>& robots,
+                      const std::vector<JsonValue>& obstacles) {
   const sceto::Workspace<2> workspace(Eigen::Vector2d(scenario.workspace_lower[0], scenario.workspace_lower[1]),
                                       Eigen::Vector2d(scenario.workspace_upper[0], scenario.workspace_upper[1]));
   std::vector<sceto::ObstacleBarrier<2>> barriers;
   for (const ObstacleSpec& obstacle : scenario.obstacles) barriers.push_back(obstacle_barrier(obstacle));
+  for (std::size_t i = 0; i < barriers.size(); ++i) {
+    for (const double x : {scenario.workspace_lower[0], scenario.workspace_upper[0]}) {
+      for (const double y : {scenario.workspace_lower[1], scenario.workspace_upper[1]}) {
+        const double h = barriers[i].value(Eigen::Vector2d(x, y));
+        if (!(h <= sceto::max_obstacle_barrier_value)) {
+          obstacles[i].fail("obstacle '" + scenario.obstacles[i].name + "' lies too far from the workspace: h = " + format(h) + " at its corner " +
+                            format_point({x, y}) + ", beyond " + format(sceto::max_obstacle_barrier_value) +
+                            "; move it nearer or leave it out");
+        }
+      }
+    }
+  }
   for (const char* key : {"start", "goal"}) {
     const bool goal = std::string(key) == "goal";
     for (std::size_t r = 0; r < robots.size(); ++r) {
@@ -385,7 +398,7 @@ inline Scenario parse_scenario(const std::string& text) {
     root.fail("a team of " + std::to_string(team_size) +
               " robots needs 'separation', the least distance in metres between two robots' centres");
   }
-  detail::check_endpoints(scenario, entries, obstacles);
+  detail::check_fit(scenario, entries, obstacles);
 
   if (root.has("horizon")) {
     const JsonValue horizon = root.at("horizon");

@@ -55,8 +55,8 @@ class ScenarioPlanner {
 };
 
 // Builds and validates the scenario's problem with the model and basis it names. Throws
-// InputError, or std::invalid_argument from sceto (an obstacle too far from the workspace for
-// its barrier's range, for example; parse_scenario() checks the rest by path).
+// InputError, or std::invalid_argument from sceto for what parse_scenario() has not checked
+// already (a Scenario built in code rather than read).
 std::unique_ptr<ScenarioPlanner> make_planner(const Scenario& scenario);
 
 }  // namespace sceto_examples

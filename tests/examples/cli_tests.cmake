@@ -133,7 +133,7 @@ sceto_cli_bad_input(weight_too_large
   "weight_too_large\\.json: weights\\.ergodic: must be at most 1e\\+100, got 1e\\+200"
   weight_too_large.json)
 sceto_cli_bad_input(obstacle_too_far
-  "obstacle_too_far\\.json: .*obstacle 'far' lies too far from the workspace: h = [0-9.e+]+ at its corner \\(0, 0\\)"
+  "obstacle_too_far\\.json: obstacles\\[1\\]: obstacle 'far' lies too far from the workspace: h = [0-9.e+]+ at its corner \\(0, 0\\), beyond 1e\\+100"
   obstacle_too_far.json)
 sceto_cli_bad_input(team_without_separation
   "team_without_separation\\.json: the document: a team of 2 robots needs 'separation'" team_without_separation.json)
