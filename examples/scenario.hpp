@@ -194,21 +194,20 @@ inline std::string format_point(const Vec2& p) { return "(" + format(p[0]) + ", 
 // Every obstacle's barrier at most sceto::max_obstacle_barrier_value over the workspace (h is
 // convex, so at the corners); each robot's start and goal inside the workspace and clear of
 // every buffered obstacle; in a team the robots' starts (and goals) at least the separation
-// apart. robots and obstacles hold the JSON values they were read from, in order.
+// apart. robots, obstacles and barriers hold the JSON values the robots and obstacles were read
+// from and the obstacles' barriers, in order.
 inline void check_fit(const Scenario& scenario, const std::vector<JsonValue>& robots,
-                      const std::vector<JsonValue>& obstacles) {
+                      const std::vector<JsonValue>& obstacles, const std::vector<sceto::ObstacleBarrier<2>>& barriers) {
   const sceto::Workspace<2> workspace(Eigen::Vector2d(scenario.workspace_lower[0], scenario.workspace_lower[1]),
                                       Eigen::Vector2d(scenario.workspace_upper[0], scenario.workspace_upper[1]));
-  std::vector<sceto::ObstacleBarrier<2>> barriers;
-  for (const ObstacleSpec& obstacle : scenario.obstacles) barriers.push_back(obstacle_barrier(obstacle));
   for (std::size_t i = 0; i < barriers.size(); ++i) {
     for (const double x : {scenario.workspace_lower[0], scenario.workspace_upper[0]}) {
       for (const double y : {scenario.workspace_lower[1], scenario.workspace_upper[1]}) {
         const double h = barriers[i].value(Eigen::Vector2d(x, y));
         if (!(h <= sceto::max_obstacle_barrier_value)) {
-          obstacles[i].fail("obstacle '" + scenario.obstacles[i].name + "' lies too far from the workspace: h = " + format(h) + " at its corner " +
-                            format_point({x, y}) + ", beyond " + format(sceto::max_obstacle_barrier_value) +
-                            "; move it nearer or leave it out");
+          obstacles[i].fail("obstacle '" + scenario.obstacles[i].name + "' lies too far from the workspace: h = " +
+                            format(h) + " at its corner " + format_point({x, y}) + ", beyond " +
+                            format(sceto::max_obstacle_barrier_value) + "; move it nearer or leave it out");
         }
       }
     }
@@ -339,6 +338,7 @@ inline Scenario parse_scenario(const std::string& text) {
   }
 
   std::vector<JsonValue> obstacles;
+  std::vector<sceto::ObstacleBarrier<2>> barriers;
   if (root.has("obstacles")) {
     std::set<std::string> names;
     obstacles = root.at("obstacles").elements();
@@ -349,7 +349,7 @@ inline Scenario parse_scenario(const std::string& text) {
       }
       // Built here as the planner will build it, so that a shape it refuses is named by its path.
       try {
-        obstacle_barrier(scenario.obstacles.back());
+        barriers.push_back(obstacle_barrier(scenario.obstacles.back()));
       } catch (const std::invalid_argument& error) {
         obstacles[i].fail(detail::reason_of(error));
       }
@@ -398,7 +398,7 @@ inline Scenario parse_scenario(const std::string& text) {
     root.fail("a team of " + std::to_string(team_size) +
               " robots needs 'separation', the least distance in metres between two robots' centres");
   }
-  detail::check_fit(scenario, entries, obstacles);
+  detail::check_fit(scenario, entries, obstacles, barriers);
 
   if (root.has("horizon")) {
     const JsonValue horizon = root.at("horizon");

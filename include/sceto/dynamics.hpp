@@ -154,25 +154,29 @@ template <class Model>
 struct HasLengthEntries<Model, std::void_t<decltype(Model::length_state_entries()), decltype(Model::length_control_entries())>>
     : std::true_type {};
 
-// Per state or control entry, the size of length_unit in the entry's unit: length_unit for the
-// model's length entries, 1 for the rest, and 1 throughout for a model that names none.
+// Per entry, the size of length_unit in the entry's unit: length_unit where length_entries
+// marks a length, 1 elsewhere.
+template <class Vector>
+Vector unit_on_length_entries(const Vector& length_entries, double length_unit) {
+  return (length_entries.array() > 0.5).select(Vector::Constant(length_unit), Vector::Ones());
+}
+
+// The same per state or control entry of a model; 1 throughout for a model that names none.
 template <class Model>
 typename Model::State state_length_unit(double length_unit) {
-  using State = typename Model::State;
   if constexpr (HasLengthEntries<Model>::value) {
-    return (State(Model::length_state_entries()).array() > 0.5).select(State::Constant(length_unit), State::Ones());
+    return unit_on_length_entries(typename Model::State(Model::length_state_entries()), length_unit);
   } else {
-    return State::Ones();
+    return Model::State::Ones();
   }
 }
 
 template <class Model>
 typename Model::Control control_length_unit(double length_unit) {
-  using Control = typename Model::Control;
   if constexpr (HasLengthEntries<Model>::value) {
-    return (Control(Model::length_control_entries()).array() > 0.5).select(Control::Constant(length_unit), Control::Ones());
+    return unit_on_length_entries(typename Model::Control(Model::length_control_entries()), length_unit);
   } else {
-    return Control::Ones();
+    return Model::Control::Ones();
   }
 }
 

@@ -130,9 +130,10 @@ class Solver {
 
  private:
   // k of SolverSettings::reference_objective: f on the problem's straight line (straight_line_into),
-  // flown by the controls that follow it (fly_states), over the reference, at least 1. A property of the problem, not of the guess, so that a warm
-  // start from a plan is judged as the solve that found it was. The first-order method keeps
-  // the paper's fixed penalty and never scales, so its solves skip the evaluation.
+  // flown by the controls that follow it (fly_states), over the reference, at least 1. A property
+  // of the problem, not of the guess, so that a warm start from a plan is judged as the solve
+  // that found it was. The first-order method keeps the paper's fixed penalty and never scales,
+  // so its solves skip the evaluation.
   double objective_scale() {
     if (!scales_objective_) return 1.0;
     working_problem().straight_line_into(line_);

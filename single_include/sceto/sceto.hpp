@@ -1412,25 +1412,29 @@ template <class Model>
 struct HasLengthEntries<Model, std::void_t<decltype(Model::length_state_entries()), decltype(Model::length_control_entries())>>
     : std::true_type {};
 
-// Per state or control entry, the size of length_unit in the entry's unit: length_unit for the
-// model's length entries, 1 for the rest, and 1 throughout for a model that names none.
+// Per entry, the size of length_unit in the entry's unit: length_unit where length_entries
+// marks a length, 1 elsewhere.
+template <class Vector>
+Vector unit_on_length_entries(const Vector& length_entries, double length_unit) {
+  return (length_entries.array() > 0.5).select(Vector::Constant(length_unit), Vector::Ones());
+}
+
+// The same per state or control entry of a model; 1 throughout for a model that names none.
 template <class Model>
 typename Model::State state_length_unit(double length_unit) {
-  using State = typename Model::State;
   if constexpr (HasLengthEntries<Model>::value) {
-    return (State(Model::length_state_entries()).array() > 0.5).select(State::Constant(length_unit), State::Ones());
+    return unit_on_length_entries(typename Model::State(Model::length_state_entries()), length_unit);
   } else {
-    return State::Ones();
+    return Model::State::Ones();
   }
 }
 
 template <class Model>
 typename Model::Control control_length_unit(double length_unit) {
-  using Control = typename Model::Control;
   if constexpr (HasLengthEntries<Model>::value) {
-    return (Control(Model::length_control_entries()).array() > 0.5).select(Control::Constant(length_unit), Control::Ones());
+    return unit_on_length_entries(typename Model::Control(Model::length_control_entries()), length_unit);
   } else {
-    return Control::Ones();
+    return Model::Control::Ones();
   }
 }
 
@@ -6892,9 +6896,10 @@ class Solver {
 
  private:
   // k of SolverSettings::reference_objective: f on the problem's straight line (straight_line_into),
-  // flown by the controls that follow it (fly_states), over the reference, at least 1. A property of the problem, not of the guess, so that a warm
-  // start from a plan is judged as the solve that found it was. The first-order method keeps
-  // the paper's fixed penalty and never scales, so its solves skip the evaluation.
+  // flown by the controls that follow it (fly_states), over the reference, at least 1. A property
+  // of the problem, not of the guess, so that a warm start from a plan is judged as the solve
+  // that found it was. The first-order method keeps the paper's fixed penalty and never scales,
+  // so its solves skip the evaluation.
   double objective_scale() {
     if (!scales_objective_) return 1.0;
     working_problem().straight_line_into(line_);
