@@ -657,6 +657,40 @@ TEST_CASE("two robots swapping ends head on converge to a certified plan that ke
         Approx(problem.metric().value(sceto::Problem<Pair, Basis>::joint_positions(result.plan.states))).epsilon(1e-12));
 }
 
+// The team's own rows (each pair's separation at the samples and along the segments, and with
+// a double integrator the bows of its paths) go through code the lone robot's solves never
+// reach; none of it may allocate either.
+template <class Robot>
+void check_team_solve_allocates_nothing(const Robot& robot, const typename sceto::Team<Robot, 2>::State& start,
+                                        const typename sceto::Team<Robot, 2>::State& goal) {
+  using Pair = sceto::Team<Robot, 2>;
+  sceto::Problem<Pair, Basis> problem(Pair(robot), sceto::Workspace<2>({-1.0, -1.0}, {1.0, 1.0}),
+                                      sceto::TargetMeasure<Basis>::uniform(), 60);
+  problem.set_start(start).set_goal(goal).set_control_bound(6.0);
+  problem.set_safety(sceto::SafetyConstraint::dcbf, 0.2).set_separation(0.1);
+  problem.add_obstacle(sceto::DiskBarrier<2>(Eigen::Vector2d(0.0, 0.6), 0.15, 0.05, "post"));
+  sceto::Solver<Pair, Basis> solver(problem);
+  const sceto::Plan<Pair> guess = problem.initial_guess();
+  sceto::PlanResult<Pair> result;
+  result.plan = guess;
+  const long allocations = sceto_test::heap_allocations([&] { solver.solve(guess, result); });
+  CHECK(allocations == 0);
+  INFO(result.report.reason);
+  CHECK(result.report.status == sceto::SolverStatus::converged);
+  CHECK(result.report.inner_iterations > 10);
+  CHECK(sceto::certify(problem, result.plan).certified);
+}
+
+TEST_CASE("a team's whole solve allocates nothing once the solver is set up") {
+  SECTION("single integrators") {
+    check_team_solve_allocates_nothing(Model(0.1), {-0.8, 0.0, 0.8, 0.0}, {0.8, 0.0, -0.8, 0.0});
+  }
+  SECTION("double integrators, whose paths bow within a step") {
+    check_team_solve_allocates_nothing(sceto::DoubleIntegrator<2>(0.1), {-0.8, 0.0, 0.0, 0.0, 0.8, 0.0, 0.0, 0.0},
+                                       {0.8, 0.0, 0.0, 0.0, -0.8, 0.0, 0.0, 0.0});
+  }
+}
+
 // A double integrator flies a parabola within each step. At gamma = 1 its plan passes the
 // obstacles closest, and segment rows that kept only the chords clear let this plan converge
 // with a parabola 4e-3 inside an obstacle: the rows follow the parabola, and the plan certifies.

@@ -305,12 +305,18 @@ class Problem {
   // whose ergodic metric is the team's.
   template <class Derived>
   static Positions joint_positions(const Eigen::MatrixBase<Derived>& states) {
+    Positions positions(position_dim, robots * states.cols());
+    joint_positions_into(states, positions);
+    return positions;
+  }
+
+  // The same into positions, position_dim x robots T already, without allocating.
+  template <class Derived, class Out>
+  static void joint_positions_into(const Eigen::MatrixBase<Derived>& states, Eigen::MatrixBase<Out>& positions) {
     const Eigen::Index T = states.cols();
-    Positions positions(position_dim, robots * T);
     for (int r = 0; r < robots; ++r) {
       for (Eigen::Index t = 0; t < T; ++t) positions.col(r * T + t) = position(states.col(t), r);
     }
-    return positions;
   }
 
   // The label of robot r in messages: empty for a single robot.

@@ -46,6 +46,7 @@ class Solver {
     line_gradient_.resize(transcription_.size());
     line_.states.resize(Model::state_dim, problem.horizon());
     line_.controls.resize(Model::control_dim, problem.horizon() - 1);
+    if constexpr (ProblemType::robots > 1) joint_positions_.resize(Model::position_dim, ProblemType::robots * problem.horizon());
     if (working_) {
       working_guess_.states.resize(Model::state_dim, problem.horizon());
       working_guess_.controls.resize(Model::control_dim, problem.horizon() - 1);
@@ -124,7 +125,8 @@ class Solver {
     if constexpr (ProblemType::robots == 1) {
       result.ergodic_metric = problem_.metric().value(result.plan.states.template topRows<Model::position_dim>());
     } else {
-      result.ergodic_metric = problem_.metric().value(ProblemType::joint_positions(result.plan.states));
+      ProblemType::joint_positions_into(result.plan.states, joint_positions_);
+      result.ergodic_metric = problem_.metric().value(joint_positions_);
     }
   }
 
@@ -205,6 +207,7 @@ class Solver {
   Eigen::VectorXd z_;
   Plan<Model> line_;  // the straight line that sizes the objective, and its buffers
   Eigen::VectorXd line_z_, line_gradient_;
+  typename ProblemType::Positions joint_positions_;  // a team's plan as its metric's samples
 };
 
 // Plans once from the problem's initial_guess().

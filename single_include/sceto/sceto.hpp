@@ -2950,12 +2950,18 @@ class Problem {
   // whose ergodic metric is the team's.
   template <class Derived>
   static Positions joint_positions(const Eigen::MatrixBase<Derived>& states) {
+    Positions positions(position_dim, robots * states.cols());
+    joint_positions_into(states, positions);
+    return positions;
+  }
+
+  // The same into positions, position_dim x robots T already, without allocating.
+  template <class Derived, class Out>
+  static void joint_positions_into(const Eigen::MatrixBase<Derived>& states, Eigen::MatrixBase<Out>& positions) {
     const Eigen::Index T = states.cols();
-    Positions positions(position_dim, robots * T);
     for (int r = 0; r < robots; ++r) {
       for (Eigen::Index t = 0; t < T; ++t) positions.col(r * T + t) = position(states.col(t), r);
     }
-    return positions;
   }
 
   // The label of robot r in messages: empty for a single robot.
@@ -6812,6 +6818,7 @@ class Solver {
     line_gradient_.resize(transcription_.size());
     line_.states.resize(Model::state_dim, problem.horizon());
     line_.controls.resize(Model::control_dim, problem.horizon() - 1);
+    if constexpr (ProblemType::robots > 1) joint_positions_.resize(Model::position_dim, ProblemType::robots * problem.horizon());
     if (working_) {
       working_guess_.states.resize(Model::state_dim, problem.horizon());
       working_guess_.controls.resize(Model::control_dim, problem.horizon() - 1);
@@ -6890,7 +6897,8 @@ class Solver {
     if constexpr (ProblemType::robots == 1) {
       result.ergodic_metric = problem_.metric().value(result.plan.states.template topRows<Model::position_dim>());
     } else {
-      result.ergodic_metric = problem_.metric().value(ProblemType::joint_positions(result.plan.states));
+      ProblemType::joint_positions_into(result.plan.states, joint_positions_);
+      result.ergodic_metric = problem_.metric().value(joint_positions_);
     }
   }
 
@@ -6971,6 +6979,7 @@ class Solver {
   Eigen::VectorXd z_;
   Plan<Model> line_;  // the straight line that sizes the objective, and its buffers
   Eigen::VectorXd line_z_, line_gradient_;
+  typename ProblemType::Positions joint_positions_;  // a team's plan as its metric's samples
 };
 
 // Plans once from the problem's initial_guess().
