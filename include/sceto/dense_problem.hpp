@@ -34,13 +34,22 @@ struct DenseResult {
 
 namespace detail {
 
+// The solver's vectors live in its arena; the callbacks take plain vectors, which these copies
+// are, sized once.
 class DenseNlp {
+  using ConstVector = Eigen::Ref<const Eigen::VectorXd>;
+  using VectorRef = Eigen::Ref<Eigen::VectorXd>;
+
  public:
   explicit DenseNlp(const DenseProblem& problem) : problem_(problem), factor_(problem.variables) {
     hessian_.resize(problem.variables, problem.variables);
     eq_jacobian_.resize(problem.equalities, problem.variables);
     in_jacobian_.resize(problem.inequalities, problem.variables);
     weighted_product_.resize(problem.inequalities);
+    x_.resize(problem.variables);
+    gradient_.resize(problem.variables);
+    eq_.resize(problem.equalities);
+    in_.resize(problem.inequalities);
   }
 
   Eigen::Index size() const { return problem_.variables; }
@@ -49,45 +58,49 @@ class DenseNlp {
 
   // Throws std::invalid_argument when a callback returns an output of another size than the
   // problem's counts give, which the solver's products would otherwise run past.
-  double evaluate(const Eigen::VectorXd& z, Eigen::VectorXd& gradient, Eigen::VectorXd& eq, Eigen::VectorXd& in) {
+  double evaluate(const ConstVector& z, VectorRef gradient, VectorRef eq, VectorRef in) {
     const Eigen::Index n = problem_.variables;
-    const double f = problem_.objective(z, &gradient, &hessian_);
-    check_size("objective", "gradient", gradient.size(), n);
+    x_ = z;
+    const double f = problem_.objective(x_, &gradient_, &hessian_);
+    check_size("objective", "gradient", gradient_.size(), n);
     check_size("objective", "Hessian", hessian_, n, n);
+    gradient = gradient_;
     if (problem_.equalities) {
-      problem_.equality(z, eq, &eq_jacobian_);
-      check_size("equality", "values", eq.size(), problem_.equalities);
+      problem_.equality(x_, eq_, &eq_jacobian_);
+      check_size("equality", "values", eq_.size(), problem_.equalities);
       check_size("equality", "Jacobian", eq_jacobian_, problem_.equalities, n);
+      eq = eq_;
     }
     if (problem_.inequalities) {
-      problem_.inequality(z, in, &in_jacobian_);
-      check_size("inequality", "values", in.size(), problem_.inequalities);
+      problem_.inequality(x_, in_, &in_jacobian_);
+      check_size("inequality", "values", in_.size(), problem_.inequalities);
       check_size("inequality", "Jacobian", in_jacobian_, problem_.inequalities, n);
+      in = in_;
     }
     return f;
   }
 
-  void add_jacobian_transpose(const Eigen::VectorXd& y_eq, const Eigen::VectorXd& y_in, Eigen::VectorXd& out) const {
+  void add_jacobian_transpose(const ConstVector& y_eq, const ConstVector& y_in, VectorRef out) const {
     if (problem_.equalities) out.noalias() += eq_jacobian_.transpose() * y_eq;
     if (problem_.inequalities) out.noalias() += in_jacobian_.transpose() * y_in;
   }
 
-  void add_inequality_jacobian_product(const Eigen::VectorXd& d, Eigen::VectorXd& out) const {
+  void add_inequality_jacobian_product(const ConstVector& d, VectorRef out) const {
     if (problem_.inequalities) out.noalias() += in_jacobian_ * d;
   }
 
-  void add_weighted_inequality_gram(const Eigen::VectorXd& w, const Eigen::VectorXd& d, Eigen::VectorXd& out) {
+  void add_weighted_inequality_gram(const ConstVector& w, const ConstVector& d, VectorRef out) {
     if (!problem_.inequalities) return;
     weighted_product_.noalias() = in_jacobian_ * d;
     weighted_product_.array() *= w.array();
     out.noalias() += in_jacobian_.transpose() * weighted_product_;
   }
 
-  void apply_newton_matrix(const Eigen::VectorXd& d, Eigen::VectorXd& out) const { out.noalias() = matrix_ * d; }
+  void apply_newton_matrix(const ConstVector& d, VectorRef out) const { out.noalias() = matrix_ * d; }
 
   // The objective's Hessian stands for the whole Lagrangian's: constraint curvature is left out.
-  bool newton_direction(const Eigen::VectorXd& /*y_in*/, const Eigen::VectorXd& w_eq, const Eigen::VectorXd& w_in,
-                        double delta, const Eigen::VectorXd& rhs, Eigen::VectorXd& direction) {
+  bool newton_direction(const ConstVector& /*y_in*/, const ConstVector& w_eq, const ConstVector& w_in, double delta,
+                        const ConstVector& rhs, VectorRef direction) {
     matrix_ = hessian_;
     if (problem_.equalities) matrix_.noalias() += eq_jacobian_.transpose() * w_eq.asDiagonal() * eq_jacobian_;
     if (problem_.inequalities) matrix_.noalias() += in_jacobian_.transpose() * w_in.asDiagonal() * in_jacobian_;
@@ -98,10 +111,10 @@ class DenseNlp {
     return true;
   }
 
-  void solve_newton(const Eigen::VectorXd& rhs, Eigen::VectorXd& direction) const { direction = factor_.solve(rhs); }
+  void solve_newton(const ConstVector& rhs, VectorRef direction) const { direction = factor_.solve(rhs); }
 
   // Nothing is dropped: the matrix holds the objective's Hessian as given.
-  void subtract_dropped_curvature(const Eigen::VectorXd& /*d*/, Eigen::VectorXd& /*out*/) const {}
+  void subtract_dropped_curvature(const ConstVector& /*d*/, VectorRef /*out*/) const {}
 
   // Whether the callbacks' inequalities are linear is not known, so they count as nonlinear.
   bool has_nonlinear_inequalities() const { return problem_.inequalities > 0; }
@@ -124,6 +137,7 @@ class DenseNlp {
   Eigen::MatrixXd hessian_, matrix_, eq_jacobian_, in_jacobian_;
   Eigen::LLT<Eigen::MatrixXd> factor_;
   Eigen::VectorXd weighted_product_;
+  Eigen::VectorXd x_, gradient_, eq_, in_;  // what the callbacks read and write
 };
 
 }  // namespace detail

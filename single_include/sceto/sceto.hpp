@@ -4070,6 +4070,147 @@ inline void validate(const SolverSettings& settings) {
 
 #include <Eigen/Core>
 
+// begin file include/sceto/detail/buffer_arena.hpp
+
+#include <cstddef>
+#include <memory>
+#include <new>
+#include <type_traits>
+
+#include <Eigen/Core>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
+#if defined(__SANITIZE_ADDRESS__)
+#define SCETO_ARENA_POISONS 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define SCETO_ARENA_POISONS 1
+#endif
+#endif
+#if defined(SCETO_ARENA_POISONS)
+#include <sanitizer/asan_interface.h>
+#endif
+
+namespace sceto::detail {
+
+// One allocation for the many work buffers of a solve, handed out as Eigen maps. A solver's
+// first solve touches each page of its buffers for the first time, and a page fault is dear on
+// some machines: on a virtual machine, several microseconds per 4 KiB page, 12 to 14 % of a
+// fresh solve of the four-drone plan (9.6 MB of buffers) in separate Eigen allocations. On
+// Linux an arena of 256 KiB or more is aligned to 2 MiB, rounded up to whole 2 MiB and advised
+// to be backed by transparent huge pages, where the kernel allows them: one fault per 2 MiB.
+// The buffers are laid out by running the same binding function twice (build()): once to
+// count, once to hand out storage.
+class BufferArena {
+ public:
+  BufferArena() = default;
+  BufferArena(const BufferArena&) = delete;
+  BufferArena& operator=(const BufferArena&) = delete;
+
+  // Calls bind(*this) to count what it takes, allocates that, and calls it again to hand it
+  // out; bind must take the same sizes in the same order both times. Maps bound in the first
+  // call point nowhere and must not be read.
+  template <class Bind>
+  void build(Bind&& bind) {
+    storage_.reset();
+    counting_ = true;
+    used_ = 0;
+    bind(*this);
+    allocate(used_);
+    counting_ = false;
+    used_ = 0;
+    bind(*this);
+  }
+
+  // Storage for count values of type T, aligned to a cache line.
+  template <class T>
+  T* take(Eigen::Index count) {
+    static_assert(std::is_trivially_copyable_v<T> && alignof(T) <= line, "arena buffers hold plain numbers");
+    const std::size_t offset = round_up(used_, line);
+    const std::size_t bytes = sizeof(T) * static_cast<std::size_t>(count > 0 ? count : 0);
+    used_ = bytes > 0 ? offset + bytes + red_zone : used_;
+    if (counting_ || !storage_) return nullptr;
+#if defined(SCETO_ARENA_POISONS)
+    ASAN_UNPOISON_MEMORY_REGION(storage_.get() + offset, bytes);
+#endif
+    return reinterpret_cast<T*>(storage_.get() + offset);
+  }
+
+  // Points map, an Eigen::Map of a plain matrix or vector type, at rows x cols (or size)
+  // values taken from the arena; placement new is how Eigen rebinds a map.
+  template <class Map>
+  void bind(Map& map, Eigen::Index rows, Eigen::Index cols) {
+    map.~Map();
+    new (&map) Map(take<typename Map::Scalar>(rows * cols), rows, cols);
+  }
+
+  template <class Map>
+  void bind(Map& map, Eigen::Index size) {
+    map.~Map();
+    new (&map) Map(take<typename Map::Scalar>(size), size);
+  }
+
+  std::size_t bytes() const { return capacity_; }
+
+ private:
+  static constexpr std::size_t line = 64;
+  static constexpr std::size_t huge_page = std::size_t{1} << 21;
+  static constexpr std::size_t huge_threshold = std::size_t{1} << 18;
+#if defined(SCETO_ARENA_POISONS)
+  // Poisoned between buffers, so that the address sanitizer still sees a run past one's end.
+  static constexpr std::size_t red_zone = line;
+#else
+  static constexpr std::size_t red_zone = 0;
+#endif
+
+  static std::size_t round_up(std::size_t value, std::size_t unit) { return (value + unit - 1) / unit * unit; }
+
+  struct Release {
+    std::size_t alignment;
+    std::size_t bytes;
+    void operator()(std::byte* p) const {
+#if defined(SCETO_ARENA_POISONS)
+      ASAN_UNPOISON_MEMORY_REGION(p, bytes);
+#endif
+      ::operator delete(p, std::align_val_t{alignment});
+    }
+  };
+
+  void allocate(std::size_t bytes) {
+    capacity_ = 0;
+    if (bytes == 0) return;
+    std::size_t alignment = line;
+#if defined(__linux__)
+    if (bytes >= huge_threshold) {
+      alignment = huge_page;
+      bytes = round_up(bytes, huge_page);
+    }
+#endif
+    storage_ = std::unique_ptr<std::byte, Release>(static_cast<std::byte*>(::operator new(bytes, std::align_val_t{alignment})),
+                                                   Release{alignment, bytes});
+    capacity_ = bytes;
+#if defined(__linux__)
+    // Advice only: where the kernel refuses it, the pages are ordinary ones.
+    if (alignment == huge_page) madvise(storage_.get(), bytes, MADV_HUGEPAGE);
+#endif
+#if defined(SCETO_ARENA_POISONS)
+    ASAN_POISON_MEMORY_REGION(storage_.get(), bytes);
+#endif
+  }
+
+  std::unique_ptr<std::byte, Release> storage_{nullptr, Release{line, 0}};
+  std::size_t capacity_ = 0;
+  std::size_t used_ = 0;
+  bool counting_ = false;
+};
+
+}  // namespace sceto::detail
+
+#undef SCETO_ARENA_POISONS
+// end file include/sceto/detail/buffer_arena.hpp
 
 namespace sceto::detail {
 
@@ -4085,7 +4226,8 @@ namespace sceto::detail {
 // beta / s_j > 0 and its second derivative beta rho_j / (rho_j s_j^2 + beta), in (0, rho_j):
 // every row is weighted a little, none switches on or off, so the Gauss-Newton steps need no
 // active-set refinement while beta > 0; beta falls each outer iteration.
-// The problem type Nlp provides
+// The problem type Nlp provides, its vectors passed as Eigen::Ref<const Eigen::VectorXd> (in)
+// and Eigen::Ref<Eigen::VectorXd> (out), so that they may live in the solver's BufferArena,
 //   Eigen::Index size(), equalities(), inequalities() const;
 //   double evaluate(z, gradient, eq, in);        f, grad f, c and g; keeps the Jacobians at z
 //   void add_jacobian_transpose(y_eq, y_in, out); out += C^T y_eq + G^T y_in at the last evaluate
@@ -4100,9 +4242,13 @@ namespace sceto::detail {
 //   void subtract_dropped_curvature(d, out);       out -= N d, N the positive semidefinite
 //       curvature that matrix leaves out of the Lagrangian's Hessian (SampleCurvature)
 //   bool has_nonlinear_inequalities() const;       whether some inequality has curvature
-// All work vectors are sized once, so an iteration allocates nothing the Nlp does not.
+// All work vectors are taken from one arena at construction, so an iteration allocates nothing
+// the Nlp does not.
 template <class Nlp>
 class AugmentedLagrangian {
+  using Vector = Eigen::Map<Eigen::VectorXd>;
+  using ConstVector = Eigen::Ref<const Eigen::VectorXd>;
+
  public:
   AugmentedLagrangian(Nlp& nlp, const SolverSettings& settings)
       : nlp_(nlp),
@@ -4112,22 +4258,29 @@ class AugmentedLagrangian {
                                 !nlp.has_nonlinear_inequalities())) {
     validate(settings);
     const Eigen::Index n = nlp.size(), me = nlp.equalities(), mi = nlp.inequalities();
-    for (auto* v : {&gradient_, &trial_gradient_, &guess_, &lagrangian_gradient_, &direction_, &candidate_, &step_, &model_product_, &change_,
-                    &matrix_change_, &rhs_, &trial_, &rms_, &cg_residual_, &cg_preconditioned_, &cg_direction_,
-                    &cg_product_, &cg_factorised_product_}) {
-      v->resize(n);
-    }
-    zero_eq_.setZero(me);
-    eq_units_.setOnes(me);
-    in_units_.setOnes(mi);
-    for (auto* v : {&eq_, &eq_trial_, &lambda_, &rho_eq_, &y_eq_, &previous_eq_}) v->resize(me);
-    for (auto* v : {&in_, &in_trial_, &mu_, &rho_in_, &y_in_, &w_in_, &previous_in_, &linearised_, &w_active_, &y_model_,
-                    &jacobian_change_, &weighted_, &activity_change_, &model_activity_, &barrier_weight_, &slack_}) {
-      v->resize(mi);
-    }
-    switching_rows_.resize(mi);
-    slack_products_.resize(mi / 4);
+    arena_.build([&](BufferArena& arena) {
+      for (Vector* v : {&gradient_, &trial_gradient_, &guess_, &lagrangian_gradient_, &direction_, &candidate_, &step_,
+                        &model_product_, &change_, &matrix_change_, &rhs_, &trial_, &rms_, &cg_residual_,
+                        &cg_preconditioned_, &cg_direction_, &cg_product_, &cg_factorised_product_}) {
+        arena.bind(*v, n);
+      }
+      for (Vector* v : {&zero_eq_, &eq_units_, &eq_, &eq_trial_, &lambda_, &rho_eq_, &y_eq_, &previous_eq_}) arena.bind(*v, me);
+      for (Vector* v : {&in_units_, &in_, &in_trial_, &mu_, &rho_in_, &y_in_, &w_in_, &previous_in_, &linearised_,
+                        &w_active_, &y_model_, &jacobian_change_, &weighted_, &activity_change_, &model_activity_,
+                        &barrier_weight_, &slack_}) {
+        arena.bind(*v, mi);
+      }
+      arena.bind(switching_rows_, mi);
+      arena.bind(slack_products_, mi / 4);
+    });
+    zero_eq_.setZero();
+    eq_units_.setOnes();
+    in_units_.setOnes();
   }
+
+  // The vectors refer to the arena.
+  AugmentedLagrangian(const AugmentedLagrangian&) = delete;
+  AugmentedLagrangian& operator=(const AugmentedLagrangian&) = delete;
 
   // Called with the solve's progress (see ProgressCallback); empty for none.
   void set_progress_callback(ProgressCallback callback) { progress_ = std::move(callback); }
@@ -4185,15 +4338,23 @@ class AugmentedLagrangian {
   // Per row, the factor that turns its value into the problem's units, in which violations
   // meet the feasibility tolerance and are reported (a solve in a larger length unit,
   // SolverSettings::reference_length); 1 until set.
-  void set_violation_units(const Eigen::VectorXd& equality_units, const Eigen::VectorXd& inequality_units) {
+  void set_violation_units(const ConstVector& equality_units, const ConstVector& inequality_units) {
     eq_units_ = equality_units;
     in_units_ = inequality_units;
   }
 
-  const Eigen::VectorXd& equality_multipliers() const { return lambda_; }
-  const Eigen::VectorXd& inequality_multipliers() const { return mu_; }
+  Eigen::Map<const Eigen::VectorXd> equality_multipliers() const { return {lambda_.data(), lambda_.size()}; }
+  Eigen::Map<const Eigen::VectorXd> inequality_multipliers() const { return {mu_.data(), mu_.size()}; }
 
  private:
+  // Exchanges the storage of two buffers of one size, as swap() does for vectors that own theirs.
+  static void swap_storage(Vector& a, Vector& b) {
+    double* const a_data = a.data();
+    const Eigen::Index size = a.size();
+    new (&a) Vector(b.data(), size);
+    new (&b) Vector(a_data, size);
+  }
+
   double elapsed_ms() const {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started_).count();
   }
@@ -4243,7 +4404,7 @@ class AugmentedLagrangian {
     return progress_(progress);
   }
 
-  double violation(const Eigen::VectorXd& eq, const Eigen::VectorXd& in) const {
+  double violation(const ConstVector& eq, const ConstVector& in) const {
     double worst = eq.size() ? eq.cwiseAbs().cwiseProduct(eq_units_).maxCoeff() : 0.0;
     if (in.size()) worst = std::max(worst, in.cwiseProduct(in_units_).maxCoeff());
     return std::max(worst, 0.0);
@@ -4264,14 +4425,14 @@ class AugmentedLagrangian {
   // otherwise; both are (2 beta rho - min(shifted, 0) (a + r)) / (rho (a + r)), a sum of
   // non-negative terms over a positive denominator: one division per row and no selection
   // (Eigen 3.4 does not vectorise select(), and GCC vectorises its loop only sometimes).
-  void barrier_slacks(const Eigen::VectorXd& in, Eigen::VectorXd& slack) const {
+  void barrier_slacks(const ConstVector& in, Vector& slack) const {
     const auto rho = rho_in_.array();
     const auto shifted = mu_.array() + rho * in.array();
     slack.array() = shifted.abs() + (shifted.square() + 4.0 * barrier_ * rho).sqrt();
     slack.array() = (2.0 * barrier_ * rho - shifted.min(0.0) * slack.array()) / (rho * slack.array());
   }
 
-  double augmented_value(double f, const Eigen::VectorXd& eq, const Eigen::VectorXd& in) {
+  double augmented_value(double f, const ConstVector& eq, const ConstVector& in) {
     double value = f + lambda_.dot(eq) + 0.5 * (rho_eq_.array() * eq.array().square()).sum();
     if (in.size() == 0) return value;
     const auto mu = mu_.array();
@@ -4302,7 +4463,7 @@ class AugmentedLagrangian {
   // Evaluates at z: f, and into lagrangian_gradient_ the gradient of L_A; y_eq_, y_in_ hold
   // the first-order multiplier estimates lambda + rho c and max(0, mu + rho g), or beta / s
   // with the barrier, whose curvatures go to barrier_weight_.
-  double evaluate_augmented(const Eigen::VectorXd& z) {
+  double evaluate_augmented(const ConstVector& z) {
     const double f = nlp_.evaluate(z, gradient_, eq_, in_);
     augment();
     return f;
@@ -4434,7 +4595,7 @@ class AugmentedLagrangian {
           const bool weighted = y_in_[j] > 0.0 || model_activity_[j] > 0.0;
           w_in_[j] = weighted ? rho_in_[j] : 0.0;
         }
-        const Eigen::VectorXd& row_weights = barrier_ > 0.0 ? barrier_weight_ : w_in_;
+        const Vector& row_weights = barrier_ > 0.0 ? barrier_weight_ : w_in_;
         rhs_ = -lagrangian_gradient_;
         double delta = settings_.regularization * objective_scale_;
         bool factorised = nlp_.newton_direction(y_in_, rho_eq_, row_weights, delta, rhs_, direction_);
@@ -4508,9 +4669,9 @@ class AugmentedLagrangian {
         z = trial_;
         current = trial_value;
         f = trial_f;
-        gradient_.swap(trial_gradient_);
-        eq_.swap(eq_trial_);
-        in_.swap(in_trial_);
+        swap_storage(gradient_, trial_gradient_);
+        swap_storage(eq_, eq_trial_);
+        swap_storage(in_, in_trial_);
         // The accepted trial's value took its slacks, at the same multipliers and penalties.
         augment_from_slacks();
         if (!continue_after(report, f)) return finish(report, f, SolverStatus::stopped, Ending::stopped);
@@ -4626,13 +4787,13 @@ class AugmentedLagrangian {
     cg_factorised_product_ = rhs_;
     int updates = 0;
     conjugate_gradient_iterations(
-        [&](const Eigen::VectorXd& p, Eigen::VectorXd& out) { nlp_.subtract_dropped_curvature(p, out); },
+        [&](const Vector& p, Vector& out) { nlp_.subtract_dropped_curvature(p, out); },
         settings_.curvature_iterations, settings_.curvature_tolerance, updates);
     if (updates > 0 && candidate_.allFinite()) direction_ = candidate_;
   }
 
   // out = M0 d, from the factorised matrix M0 + G^T W_in G; jacobian_d receives G d.
-  void apply_model_matrix(const Eigen::VectorXd& d, Eigen::VectorXd& out, Eigen::VectorXd& jacobian_d) {
+  void apply_model_matrix(const Vector& d, Vector& out, Vector& jacobian_d) {
     nlp_.apply_newton_matrix(d, out);
     jacobian_d.setZero();
     nlp_.add_inequality_jacobian_product(d, jacobian_d);
@@ -4653,7 +4814,7 @@ class AugmentedLagrangian {
     cg_factorised_product_ = cg_residual_;
     int updates = 0;
     return conjugate_gradient_iterations(
-        [&](const Eigen::VectorXd& p, Eigen::VectorXd& out) { nlp_.add_weighted_inequality_gram(activity_change_, p, out); },
+        [&](const Vector& p, Vector& out) { nlp_.add_weighted_inequality_gram(activity_change_, p, out); },
         settings_.conjugate_gradient_iterations, settings_.conjugate_gradient_tolerance, updates);
   }
 
@@ -4736,7 +4897,7 @@ class AugmentedLagrangian {
   // Raises rho_i where violation v_i is above tolerance and fell by less than the required
   // fraction of its previous value, which it then replaces.
   template <class Violations>
-  void grow_penalties(const Violations& violations, Eigen::VectorXd& rho, Eigen::VectorXd& previous, bool& grew,
+  void grow_penalties(const Violations& violations, Vector& rho, Vector& previous, bool& grew,
                       bool& at_max_penalty) const {
     for (Eigen::Index i = 0; i < rho.size(); ++i) {
       const double v = violations.coeff(i);
@@ -4795,16 +4956,24 @@ class AugmentedLagrangian {
   double requested_objective_scale_ = 1.0;  // k of the second-order solves (set_objective_scale)
   static constexpr double minimum_barrier = 1e-30;
   static constexpr double pressed_step = 1.0 / 16.0;  // a step this short, twice, may be pressed
-  Eigen::VectorXd gradient_, trial_gradient_, guess_, lagrangian_gradient_, direction_, rhs_, trial_, rms_;
-  Eigen::VectorXd candidate_, step_, model_product_, change_, matrix_change_, zero_eq_;
-  Eigen::VectorXd eq_units_, in_units_;  // set_violation_units
-  Eigen::VectorXd eq_, eq_trial_, lambda_, rho_eq_, y_eq_, previous_eq_;
-  Eigen::VectorXd in_, in_trial_, mu_, rho_in_, y_in_, w_in_, previous_in_;
-  Eigen::VectorXd linearised_, w_active_, y_model_, jacobian_change_, weighted_, activity_change_, model_activity_;
-  Eigen::VectorXd barrier_weight_, slack_;  // psi_j's curvature, and the slacks of the last barrier_slacks()
-  Eigen::VectorXd slack_products_;          // slack_log_sum()'s products of four
-  Eigen::VectorXd cg_residual_, cg_preconditioned_, cg_direction_, cg_product_, cg_factorised_product_;
-  Eigen::Matrix<Eigen::Index, Eigen::Dynamic, 1> switching_rows_;
+  BufferArena arena_;  // the storage of every vector below
+  Vector gradient_{nullptr, 0}, trial_gradient_{nullptr, 0}, guess_{nullptr, 0}, lagrangian_gradient_{nullptr, 0};
+  Vector direction_{nullptr, 0}, rhs_{nullptr, 0}, trial_{nullptr, 0}, rms_{nullptr, 0};
+  Vector candidate_{nullptr, 0}, step_{nullptr, 0}, model_product_{nullptr, 0}, change_{nullptr, 0};
+  Vector matrix_change_{nullptr, 0}, zero_eq_{nullptr, 0};
+  Vector eq_units_{nullptr, 0}, in_units_{nullptr, 0};  // set_violation_units
+  Vector eq_{nullptr, 0}, eq_trial_{nullptr, 0}, lambda_{nullptr, 0}, rho_eq_{nullptr, 0}, y_eq_{nullptr, 0};
+  Vector previous_eq_{nullptr, 0};
+  Vector in_{nullptr, 0}, in_trial_{nullptr, 0}, mu_{nullptr, 0}, rho_in_{nullptr, 0}, y_in_{nullptr, 0};
+  Vector w_in_{nullptr, 0}, previous_in_{nullptr, 0};
+  Vector linearised_{nullptr, 0}, w_active_{nullptr, 0}, y_model_{nullptr, 0}, jacobian_change_{nullptr, 0};
+  Vector weighted_{nullptr, 0}, activity_change_{nullptr, 0}, model_activity_{nullptr, 0};
+  // psi_j's curvature, and the slacks of the last barrier_slacks()
+  Vector barrier_weight_{nullptr, 0}, slack_{nullptr, 0};
+  Vector slack_products_{nullptr, 0};  // slack_log_sum()'s products of four
+  Vector cg_residual_{nullptr, 0}, cg_preconditioned_{nullptr, 0}, cg_direction_{nullptr, 0};
+  Vector cg_product_{nullptr, 0}, cg_factorised_product_{nullptr, 0};
+  Eigen::Map<Eigen::Matrix<Eigen::Index, Eigen::Dynamic, 1>> switching_rows_{nullptr, 0};
 };
 
 }  // namespace sceto::detail
@@ -4843,8 +5012,8 @@ namespace sceto::detail {
 // out = A x for the symmetric block-tridiagonal A of these diagonal and sub-diagonal blocks.
 template <int B>
 void block_tridiagonal_product(const std::vector<Eigen::Matrix<double, B, B>>& diagonal,
-                               const std::vector<Eigen::Matrix<double, B, B>>& sub_diagonal, const Eigen::VectorXd& x,
-                               Eigen::VectorXd& out) {
+                               const std::vector<Eigen::Matrix<double, B, B>>& sub_diagonal,
+                               const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> out) {
   const int n = static_cast<int>(diagonal.size());
   for (int t = 0; t < n; ++t) {
     auto row = out.template segment<B>(t * B);
@@ -4962,7 +5131,7 @@ class BlockTridiagonal {
   }
 
   // out = A x, with the stored blocks (factorize() keeps them).
-  void multiply(const Eigen::VectorXd& x, Eigen::VectorXd& out) const {
+  void multiply(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> out) const {
     block_tridiagonal_product(diagonal, sub_diagonal, x, out);
   }
 
@@ -5198,14 +5367,14 @@ class CondensedBlockTridiagonal {
   }
 
   // out = A x, with the stored blocks (factorize() keeps them).
-  void multiply(const Eigen::VectorXd& x, Eigen::VectorXd& out) const {
+  void multiply(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> out) const {
     block_tridiagonal_product(diagonal, sub_diagonal, x, out);
   }
 
   // Solves A v = r in place for one right-hand side of blocks() * (N + M) rows: condense the
   // controls' part into the states', solve K, then recover each u_t from its row,
   //   u_t = D_uu,t^-1 r_u,t - G_t x_t - H_t x_t+1.
-  void solve_in_place(Eigen::VectorXd& rhs) {
+  void solve_in_place(Eigen::Ref<Eigen::VectorXd> rhs) {
     solve_in_place(rhs, [](Eigen::VectorXd&) {});
   }
 
@@ -5213,7 +5382,7 @@ class CondensedBlockTridiagonal {
   // the states' forward substitution L^-1 r, by (I + V V^T)^-1 w for V = L^-1 U: the states'
   // block of the update is L (I + V V^T) L^T, and the controls condense as they do for A.
   template <class Between>
-  void solve_in_place(Eigen::VectorXd& rhs, const Between& between) {
+  void solve_in_place(Eigen::Ref<Eigen::VectorXd> rhs, const Between& between) {
     const int n = blocks();
     // The controls' rows become q_t = L_u^-1 r_u,t; the states' right-hand side is then
     // r_x,t - G_t^T r_u,t - H_t-1^T r_u,t-1 = r_x,t - W_t^T q_t - Z_t-1^T q_t-1.
@@ -5254,7 +5423,7 @@ class CondensedBlockTridiagonal {
 
   // Given in v's state rows the states of A^-1 r for an r that is zero on the controls, writes
   // the controls of that solution into v's control rows.
-  void controls_from_states(Eigen::VectorXd& v) const { recover_controls(v, true); }
+  void controls_from_states(Eigen::Ref<Eigen::VectorXd> v) const { recover_controls(v, true); }
 
   std::vector<Block> diagonal;
   std::vector<Block> sub_diagonal;
@@ -5299,7 +5468,7 @@ class CondensedBlockTridiagonal {
 
   // v's control rows, holding q_t = L_u^-1 r_u (or nothing, when replace), become
   // L_u^-T (q_t - W_t x_t - Z_t x_t+1) = D_uu^-1 r_u - G_t x_t - H_t x_t+1.
-  void recover_controls(Eigen::VectorXd& v, bool replace) const {
+  void recover_controls(Eigen::Ref<Eigen::VectorXd> v, bool replace) const {
     const int n = blocks();
     for (int t = 0; t < n; ++t) {
       Control control = replace ? Control::Zero() : Control(v.template segment<M>(t * B + N));
@@ -5520,6 +5689,9 @@ class TranscribedProblem {
   using Outer = Eigen::Matrix<double, P, P>;
   using RobotControl = Eigen::Matrix<double, robot_m, 1>;
   using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  // The solver's vectors, which live in its BufferArena.
+  using ConstVector = Eigen::Ref<const Eigen::VectorXd>;
+  using VectorRef = Eigen::Ref<Eigen::VectorXd>;
 
   // With newton_curvature, evaluate() also keeps the obstacle Hessians that newton_direction()
   // weights by the multipliers; a method that never builds the Newton matrix (the first-order
@@ -5567,48 +5739,47 @@ class TranscribedProblem {
     inequalities_ = static_cast<int>(workspace_first_) + workspace_rows_;
 
     const int samples = robots * T;
-    positions_.resize(P, samples);
-    position_gradient_.resize(P, samples);
-    curvature_.resize(P * P, samples);
-    dropped_.resize(P * P, samples);
-    projection_.setZero(P * P, samples);
+    arena_.build([&](BufferArena& arena) {
+      arena.bind(positions_, P, samples);
+      arena.bind(position_gradient_, P, samples);
+      arena.bind(curvature_, P * P, samples);
+      arena.bind(dropped_, P * P, samples);
+      arena.bind(projection_, P * P, samples);
+      arena.bind(coefficient_jacobian_, modes, P * samples);
+      arena.bind(barrier_values_, barriers_, T);
+      arena.bind(barrier_gradients_, P, barriers_ * T);
+      arena.bind(barrier_hessians_, barrier_rows_ > 0 && newton_curvature_ ? barriers_ * T : 0, P * P);
+      arena.bind(segment_from_, P, barriers_ * (T - 1));
+      arena.bind(segment_to_, P, barriers_ * (T - 1));
+      arena.bind(segment_bows_, P, bowed ? robots * (T - 1) : 0);
+      arena.bind(segment_control_, robot_m, bowed ? segment_rows_ : 0);
+      arena.bind(pair_control_, robot_m, bowed ? separation_rows_ + separation_segment_rows_ : 0);
+      for (auto* gram : {&gram_now_, &gram_next_, &gram_across_}) arena.bind(*gram, P * P, (robots + pairs) * (T - 1));
+      arena.bind(segment_lengths_, segment_rows_ > 0 ? robots * (T - 1) : 0);
+      arena.bind(start_weights_, segment_rows_ > 0 ? T - 1 : 0);
+      arena.bind(segment_directions_, P, segment_rows_ > 0 ? robots * (T - 1) : 0);
+      arena.bind(separation_values_, pairs, T);
+      arena.bind(separation_gradients_, P, pairs * T);
+      arena.bind(pair_now_, P, separation_rows_ + separation_segment_rows_);
+      arena.bind(pair_next_, P, separation_rows_ + separation_segment_rows_);
+      arena.bind(weighted_rows_, inequalities_);
+      arena.bind(solved_low_rank_, T * n, modes);
+      arena.bind(correction_, positions_are_states ? 0 : T * block);
+      arena.bind(state_correction_, positions_are_states ? 0 : T * n);
+      arena.bind(solved_positions_, positions_are_states ? 0 : samples * P, modes);
+      arena.bind(direction_positions_, samples * P);
+      arena.bind(capacitance_, modes, modes);
+      arena.bind(projected_, modes);
+      arena.bind(linearisation_multipliers_, inequalities_);
+    });
+    projection_.setZero();
+    pair_control_.setZero();
+    capacitance_.setZero();
     cache_ = typename Metric::Cache(samples);
-    coefficient_jacobian_.resize(modes, P * samples);
-    barrier_values_.resize(barriers_, T);
-    barrier_gradients_.resize(P, barriers_ * T);
-    barrier_hessians_.resize(barrier_rows_ > 0 && newton_curvature_ ? barriers_ * T : 0, P * P);
-    segment_from_.resize(P, barriers_ * (T - 1));
-    segment_to_.resize(P, barriers_ * (T - 1));
-    if constexpr (bowed) {
-      bow_jacobian_ = step_bow_jacobian(robot_model(problem.model()));
-      segment_bows_.resize(P, robots * (T - 1));
-      segment_control_.resize(robot_m, segment_rows_);
-      pair_control_.setZero(robot_m, separation_rows_ + separation_segment_rows_);
-    }
-    gram_now_.resize(P * P, (robots + pairs) * (T - 1));
-    gram_next_.resize(P * P, (robots + pairs) * (T - 1));
-    gram_across_.resize(P * P, (robots + pairs) * (T - 1));
-    segment_lengths_.resize(segment_rows_ > 0 ? robots * (T - 1) : 0);
-    start_weights_.resize(segment_rows_ > 0 ? T - 1 : 0);
-    segment_directions_.resize(P, segment_rows_ > 0 ? robots * (T - 1) : 0);
-    separation_values_.resize(pairs, T);
-    separation_gradients_.resize(P, pairs * T);
-    pair_now_.resize(P, separation_rows_ + separation_segment_rows_);
-    pair_next_.resize(P, separation_rows_ + separation_segment_rows_);
-    weighted_rows_.resize(inequalities_);
+    if constexpr (bowed) bow_jacobian_ = step_bow_jacobian(robot_model(problem.model()));
     A_.resize(T - 1);
     B_.resize(T - 1);
     matrix_.resize(T);
-    solved_low_rank_.resize(T * n, modes);
-    if constexpr (!positions_are_states) {
-      correction_.resize(T * block);
-      state_correction_.resize(T * n);
-      solved_positions_.resize(samples * P, modes);
-    }
-    direction_positions_.resize(samples * P);
-    capacitance_.setZero(modes, modes);
-    projected_.resize(modes);
-    linearisation_multipliers_.resize(inequalities_);
     take_up_values();
   }
 
@@ -5650,7 +5821,7 @@ class TranscribedProblem {
     }
   }
 
-  void unpack(const Eigen::VectorXd& z, Plan<Model>& plan) const {
+  void unpack(const ConstVector& z, Plan<Model>& plan) const {
     plan.states.resize(n, horizon_);
     plan.controls.resize(m, horizon_ - 1);
     for (int t = 0; t < horizon_; ++t) {
@@ -5662,7 +5833,7 @@ class TranscribedProblem {
   // The ergodic metric at the last evaluate().
   double ergodic_metric() const { return cache_.value(); }
 
-  double evaluate(const Eigen::VectorXd& z, Eigen::VectorXd& gradient, Eigen::VectorXd& eq, Eigen::VectorXd& in) {
+  double evaluate(const ConstVector& z, VectorRef gradient, VectorRef eq, VectorRef in) {
     linearisation_current_ = false;
     gradient.setZero();
     const double f = objective(z, gradient);
@@ -5671,13 +5842,13 @@ class TranscribedProblem {
   }
 
   // f at z alone, with its gradient; the next evaluate() linearises afresh.
-  double objective_value(const Eigen::VectorXd& z, Eigen::VectorXd& gradient) {
+  double objective_value(const ConstVector& z, VectorRef gradient) {
     linearisation_current_ = false;
     gradient.setZero();
     return objective(z, gradient);
   }
 
-  void add_jacobian_transpose(const Eigen::VectorXd& y_eq, const Eigen::VectorXd& y_in, Eigen::VectorXd& out) const {
+  void add_jacobian_transpose(const ConstVector& y_eq, const ConstVector& y_in, VectorRef out) const {
     const int T = horizon_;
     Eigen::Index row = 0;
     for (int t = 0; t + 1 < T; ++t, row += n) {
@@ -5694,12 +5865,12 @@ class TranscribedProblem {
   }
 
   // out += G d: the inequality Jacobian at the last evaluate() applied to a step d.
-  void add_inequality_jacobian_product(const Eigen::VectorXd& d, Eigen::VectorXd& out) const {
+  void add_inequality_jacobian_product(const ConstVector& d, VectorRef out) const {
     add_inequality_rows(d, out, nullptr);
   }
 
   // out += G^T diag(w) G d, forming only the rows of G d with a non-zero weight.
-  void add_weighted_inequality_gram(const Eigen::VectorXd& w, const Eigen::VectorXd& d, Eigen::VectorXd& out) {
+  void add_weighted_inequality_gram(const ConstVector& w, const ConstVector& d, VectorRef out) {
     weighted_rows_.setZero();
     add_inequality_rows(d, weighted_rows_, &w);
     weighted_rows_.array() *= w.array();
@@ -5707,7 +5878,7 @@ class TranscribedProblem {
   }
 
   // out = M d with the Gauss-Newton matrix M of the last newton_direction().
-  void apply_newton_matrix(const Eigen::VectorXd& d, Eigen::VectorXd& out) {
+  void apply_newton_matrix(const ConstVector& d, VectorRef out) {
     matrix_.multiply(d, out);
     if (problem_.weights().ergodic > 0.0) {
       gather_positions(d, direction_positions_);
@@ -5722,8 +5893,8 @@ class TranscribedProblem {
     }
   }
 
-  bool newton_direction(const Eigen::VectorXd& y_in, const Eigen::VectorXd& w_eq, const Eigen::VectorXd& w_in,
-                        double delta, const Eigen::VectorXd& rhs, Eigen::VectorXd& direction) {
+  bool newton_direction(const ConstVector& y_in, const ConstVector& w_eq, const ConstVector& w_in,
+                        double delta, const ConstVector& rhs, VectorRef direction) {
     if (!newton_curvature_) throw std::logic_error("TranscribedProblem: built without the Newton matrix's curvature");
     assemble(y_in, w_eq, w_in, delta);
     // The barrier Hessians go in as they are where the matrix stays positive definite with
@@ -5790,7 +5961,7 @@ class TranscribedProblem {
   // in the last newton_direction(). That matrix with zero penalty weights, less N, is the
   // Hessian of f + y_in . g but for the curvature of the segment and separation rows, which is
   // never in it, and the identity block of the unused last control.
-  void subtract_dropped_curvature(const Eigen::VectorXd& d, Eigen::VectorXd& out) const {
+  void subtract_dropped_curvature(const ConstVector& d, VectorRef out) const {
     for (int t = 0; t < horizon_; ++t) {
       for (int r = 0; r < robots; ++r) {
         const Eigen::Index index = position_index(t, r), column = sample(t, r);
@@ -5806,7 +5977,7 @@ class TranscribedProblem {
   }
 
   // direction = M^-1 rhs with the matrix M of the last successful newton_direction().
-  void solve_newton(const Eigen::VectorXd& rhs, Eigen::VectorXd& direction) {
+  void solve_newton(const ConstVector& rhs, VectorRef direction) {
     direction = rhs;
     if (!(problem_.weights().ergodic > 0.0)) {
       matrix_.solve_in_place(direction);
@@ -5924,7 +6095,7 @@ class TranscribedProblem {
     return {positions_.data() + static_cast<Eigen::Index>(r) * P, P, horizon_, Eigen::OuterStride<>(P * robots)};
   }
 
-  void gather_positions(const Eigen::VectorXd& z, Eigen::VectorXd& out) const {
+  void gather_positions(const ConstVector& z, VectorRef out) const {
     for (int t = 0; t < horizon_; ++t) {
       for (int r = 0; r < robots; ++r) out.template segment<P>(position_row(t, r)) = z.template segment<P>(position_index(t, r));
     }
@@ -5959,7 +6130,7 @@ class TranscribedProblem {
   }
 
   // f at z and its gradient added to gradient; z's positions go to positions_.
-  double objective(const Eigen::VectorXd& z, Eigen::VectorXd& gradient) {
+  double objective(const ConstVector& z, VectorRef gradient) {
     const int T = horizon_;
     const auto& weights = problem_.weights();
     for (int t = 0; t < T; ++t) {
@@ -6000,7 +6171,7 @@ class TranscribedProblem {
 
   // c and g at z, whose positions objective() has just gathered into positions_, with the
   // derivatives the Jacobian products and the next Newton matrix read.
-  void constraints(const Eigen::VectorXd& z, Eigen::VectorXd& eq, Eigen::VectorXd& in) {
+  void constraints(const ConstVector& z, VectorRef eq, VectorRef in) {
     const int T = horizon_;
     const auto& model = problem_.model();
     Eigen::Index row = 0;
@@ -6083,7 +6254,7 @@ class TranscribedProblem {
   // distance form, then, with segment safety, -min_s h_ij along the simultaneous segments. Each
   // row's gradient in p_i at t and t + 1 is kept (pair_now_, pair_next_); in p_j it is the
   // negative.
-  void separation_constraints(const Eigen::VectorXd& z, Eigen::VectorXd& in) {
+  void separation_constraints(const ConstVector& z, VectorRef in) {
     const int T = horizon_;
     const auto& separation = *problem_.separation();
     const double inverse_distance = 1.0 / separation.minimum_distance();
@@ -6140,7 +6311,7 @@ class TranscribedProblem {
   // in for the exact minimum, which would cost a line search per segment. Every row is first
   // taken as far, in one pass without branches that vectorises; the rows near the obstacle are
   // then replaced by their exact minimum.
-  void straight_segment_rows(int k, const Eigen::VectorXd& z, Eigen::VectorXd& in) {
+  void straight_segment_rows(int k, const ConstVector& z, VectorRef in) {
     const int T = horizon_, r = k / obstacles_;
     const auto& obstacle = problem_.obstacles()[static_cast<std::size_t>(k % obstacles_)];
     const double half_lipschitz = 0.5 * obstacle.lipschitz_constant();
@@ -6220,7 +6391,7 @@ class TranscribedProblem {
   // the path, convex in tau: its one minimiser moves smoothly with the plan, where the path's
   // own local minima can trade places between steps of the solver. Where the bow points at the
   // obstacle the bound is close; where it points away it gives up up to 2 L tau (1 - tau) |bow|.
-  void bowed_segment_row(int k, int t, const Eigen::VectorXd& z, Eigen::VectorXd& in) {
+  void bowed_segment_row(int k, int t, const ConstVector& z, VectorRef in) {
     const int T = horizon_, r = k / obstacles_;
     const auto& obstacle = problem_.obstacles()[static_cast<std::size_t>(k % obstacles_)];
     const Eigen::Index column = obstacle_column(k, t), step_column = static_cast<Eigen::Index>(r) * (T - 1) + t;
@@ -6265,7 +6436,7 @@ class TranscribedProblem {
   // Pair q's segment row of step t for bowed paths: the offset p_i - p_j bows by the difference
   // of the robots' bows, and h_ij is (1 / d)-Lipschitz in it, so the row is, as for obstacles,
   // 1 - min_tau [|offset chord(tau)| - tau (1 - tau) |bow|] / d, convex in tau.
-  void bowed_separation_row(int q, int t, const Eigen::VectorXd& z, Eigen::VectorXd& in) {
+  void bowed_separation_row(int q, int t, const ConstVector& z, VectorRef in) {
     const int T = horizon_;
     const auto [a, b] = pairs_[static_cast<std::size_t>(q)];
     const double inverse_distance = 1.0 / problem_.separation()->minimum_distance();
@@ -6309,7 +6480,7 @@ class TranscribedProblem {
   // The Gauss-Newton matrix of the augmented Lagrangian at the last evaluate(): its banded part
   // into matrix_, and the metric's coefficient Jacobian J, whose transpose is the ergodic factor
   // U (U S^2 U^T = 2 w_E J^T Lambda J).
-  void assemble(const Eigen::VectorXd& y_in, const Eigen::VectorXd& w_eq, const Eigen::VectorXd& w_in, double delta) {
+  void assemble(const ConstVector& y_in, const ConstVector& w_eq, const ConstVector& w_in, double delta) {
     const int T = horizon_;
     const auto& weights = problem_.weights();
     matrix_.set_zero();
@@ -6398,7 +6569,7 @@ class TranscribedProblem {
 
   // out += G d by kind of row, with filter given only in the rows where (*filter)[row] is
   // non-zero.
-  void add_inequality_rows(const Eigen::VectorXd& d, Eigen::VectorXd& out, const Eigen::VectorXd* filter) const {
+  void add_inequality_rows(const ConstVector& d, VectorRef out, const ConstVector* filter) const {
     const int T = horizon_;
     const auto taken = [&](Eigen::Index row) { return filter == nullptr || (*filter)[row] != 0.0; };
     for (int t = 0; t + 1 < T; ++t) {
@@ -6454,7 +6625,7 @@ class TranscribedProblem {
   // out += G^T y, by kind of row: a row's term at p_{t+1} is carried to the next step, so that
   // each position is written once per obstacle or pair. Rows with a zero multiplier (inactive
   // ones, without the slack barrier) add nothing.
-  void add_inequality_jacobian_transpose(const Eigen::VectorXd& y, Eigen::VectorXd& out) const {
+  void add_inequality_jacobian_transpose(const ConstVector& y, VectorRef out) const {
     const int T = horizon_;
     for (int t = 0; t + 1 < T; ++t) {
       for (std::size_t i = 0; i < bounds_.size(); ++i) {
@@ -6517,7 +6688,7 @@ class TranscribedProblem {
   // G^T diag(w) G into the banded matrix, by kind of row: each kind's terms sit at known
   // positions of known blocks, so the outer products go straight to their blocks (only the
   // lower sub-diagonal ones are stored).
-  void add_inequality_gram(const Eigen::VectorXd& w) {
+  void add_inequality_gram(const ConstVector& w) {
     const int T = horizon_;
     for (int t = 0; t + 1 < T; ++t) {
       for (std::size_t i = 0; i < bounds_.size(); ++i) {
@@ -6590,7 +6761,7 @@ class TranscribedProblem {
           add_gram_rows<P>(steps, one, sums[0], sums[1], sums[2]);
         }
         const int a = pairs_[static_cast<std::size_t>(q)].first * robot_n, b = pairs_[static_cast<std::size_t>(q)].second * robot_n;
-        const auto add_pair = [&](Block& block, const Eigen::Matrix<double, P * P, Eigen::Dynamic>& totals, Eigen::Index t) {
+        const auto add_pair = [&](Block& block, const auto& totals, Eigen::Index t) {
           const Eigen::Map<const Outer> sum(totals.col(first + t).data());
           block.template block<P, P>(a, a) += sum;
           block.template block<P, P>(b, b) += sum;
@@ -6613,7 +6784,7 @@ class TranscribedProblem {
 
   // The parts of G^T diag(w) G the segment rows' control terms add with bowed paths: those of
   // w v v^T that involve u_t, for each row v of step t.
-  void add_bowed_gram(const Eigen::VectorXd& w) {
+  void add_bowed_gram(const ConstVector& w) {
     const int T = horizon_;
     for (int k = 0; k < barriers_ && segment_rows_ > 0; ++k) {
       const std::array<std::pair<int, double>, 1> robot{{{k / obstacles_, 1.0}}};
@@ -6667,7 +6838,7 @@ class TranscribedProblem {
   // active DCBF rows, where a sample's coefficient (1 - gamma) y_t - y_{t-1} is, and the rest
   // of the banded part often covers them; for a matrix that it does not, projection_ holds what
   // projecting each whole block adds.
-  void position_curvature(const Eigen::VectorXd& y_in) {
+  void position_curvature(const ConstVector& y_in) {
     const int T = horizon_;
     curvature_.setZero();
     dropped_.setZero();
@@ -6730,55 +6901,59 @@ class TranscribedProblem {
   Eigen::Index separation_first_ = 0;
   Eigen::Index workspace_first_ = 0;
 
-  typename Metric::Positions positions_, position_gradient_;
-  Eigen::Matrix<double, P * P, Eigen::Dynamic> curvature_;
-  Eigen::Matrix<double, P * P, Eigen::Dynamic> dropped_;  // column-major P x P, per sample
+  BufferArena arena_;  // the storage of every Map below
+  Eigen::Map<typename Metric::Positions> positions_{nullptr, P, 0}, position_gradient_{nullptr, P, 0};
+  Eigen::Map<Eigen::Matrix<double, P * P, Eigen::Dynamic>> curvature_{nullptr, P * P, 0};
+  Eigen::Map<Eigen::Matrix<double, P * P, Eigen::Dynamic>> dropped_{nullptr, P * P, 0};  // column-major P x P, per sample
   // What projecting each sample's whole block adds (position_curvature), whether that is
   // non-zero anywhere, and whether the last newton_direction() added it.
-  Eigen::Matrix<double, P * P, Eigen::Dynamic> projection_;
+  Eigen::Map<Eigen::Matrix<double, P * P, Eigen::Dynamic>> projection_{nullptr, P * P, 0};
   bool projection_changes_ = false;
   bool blocks_projected_ = false;
   typename Metric::Cache cache_;
-  typename Metric::CoefficientJacobian coefficient_jacobian_;
+  Eigen::Map<typename Metric::CoefficientJacobian> coefficient_jacobian_{nullptr, modes, 0};
   typename Basis::Coefficients mode_scale_;  // sqrt(2 w_E Lambda_k)
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> barrier_values_;  // (barrier, step)
-  Eigen::Matrix<double, P, Eigen::Dynamic> barrier_gradients_;
+  Eigen::Map<RowMajorMatrix> barrier_values_{nullptr, 0, 0};  // (barrier, step)
+  Eigen::Map<Eigen::Matrix<double, P, Eigen::Dynamic>> barrier_gradients_{nullptr, P, 0};
   // Per sample (row k T + t) the entries of its P x P Hessian, column-major, at the last evaluate().
-  Eigen::Matrix<double, Eigen::Dynamic, P * P> barrier_hessians_;
+  Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, P * P>> barrier_hessians_{nullptr, 0, P * P};
   // dg/dp_t and dg/dp_{t+1} of each segment constraint.
-  Eigen::Matrix<double, P, Eigen::Dynamic> segment_from_, segment_to_;
+  Eigen::Map<Eigen::Matrix<double, P, Eigen::Dynamic>> segment_from_{nullptr, P, 0}, segment_to_{nullptr, P, 0};
   // With bowed paths: d bow / du of a robot, each robot's bow per step (column r (T - 1) + t),
   // and dg/du_t of each obstacle segment row and, for robot i of each pair, of each pair row
   // (columns as pair_now_'s; robot j's is the negative; only the segment rows' are non-zero).
   Eigen::Matrix<double, P, robot_m> bow_jacobian_ = Eigen::Matrix<double, P, robot_m>::Zero();
-  Eigen::Matrix<double, P, Eigen::Dynamic> segment_bows_;
-  Eigen::Matrix<double, robot_m, Eigen::Dynamic> segment_control_, pair_control_;
+  Eigen::Map<Eigen::Matrix<double, P, Eigen::Dynamic>> segment_bows_{nullptr, P, 0};
+  Eigen::Map<Eigen::Matrix<double, robot_m, Eigen::Dynamic>> segment_control_{nullptr, robot_m, 0}, pair_control_{nullptr, robot_m, 0};
   // The obstacle and separation rows' sums in blocks (t, t), (t + 1, t + 1) and (t + 1, t) of
   // each step t (add_inequality_gram): column-major P x P, a column per robot and step,
   // r (T - 1) + t, then per pair and step, (robots + q) (T - 1) + t.
-  Eigen::Matrix<double, P * P, Eigen::Dynamic> gram_now_, gram_next_, gram_across_;
-  Eigen::VectorXd segment_lengths_;  // |p_{t+1} - p_t| per robot and step
-  Eigen::VectorXd start_weights_;    // 1 where a segment's start is its lower end (straight_segment_rows)
-  Eigen::Matrix<double, P, Eigen::Dynamic> segment_directions_;  // (p_{t+1} - p_t) / |p_{t+1} - p_t|, or zero
+  Eigen::Map<Eigen::Matrix<double, P * P, Eigen::Dynamic>> gram_now_{nullptr, P * P, 0}, gram_next_{nullptr, P * P, 0},
+      gram_across_{nullptr, P * P, 0};
+  Eigen::Map<Eigen::VectorXd> segment_lengths_{nullptr, 0};  // |p_{t+1} - p_t| per robot and step
+  Eigen::Map<Eigen::VectorXd> start_weights_{nullptr, 0};    // 1 where a segment's start is its lower end (straight_segment_rows)
+  Eigen::Map<Eigen::Matrix<double, P, Eigen::Dynamic>> segment_directions_{nullptr, P, 0};  // (p_{t+1} - p_t) / |p_{t+1} - p_t|, or zero
   // h_ij per pair and sample, dh_ij/dp_i, and each separation row's gradient in p_i at t and t + 1.
-  Eigen::MatrixXd separation_values_;
-  Eigen::Matrix<double, P, Eigen::Dynamic> separation_gradients_, pair_now_, pair_next_;
+  Eigen::Map<Eigen::MatrixXd> separation_values_{nullptr, 0, 0};
+  Eigen::Map<Eigen::Matrix<double, P, Eigen::Dynamic>> separation_gradients_{nullptr, P, 0}, pair_now_{nullptr, P, 0},
+      pair_next_{nullptr, P, 0};
   std::vector<typename Model::StateJacobian> A_;
   std::vector<typename Model::ControlJacobian> B_;
   CondensedBlockTridiagonal<n, m> matrix_;
   // L^-1 U or X = B^-1 U on the states; X on the positions (the latter and the corrections only
   // where the positions are not the whole state).
-  RowMajorMatrix solved_low_rank_, solved_positions_;
-  Eigen::VectorXd correction_, state_correction_;  // X (I + U^T X)^-1 U^T d of a solve
-  Eigen::VectorXd weighted_rows_;                  // diag(w) G d of the weighted Gram product
-  Eigen::MatrixXd capacitance_;
-  Eigen::VectorXd direction_positions_;
+  Eigen::Map<RowMajorMatrix> solved_low_rank_{nullptr, 0, 0}, solved_positions_{nullptr, 0, 0};
+  // X (I + U^T X)^-1 U^T d of a solve
+  Eigen::Map<Eigen::VectorXd> correction_{nullptr, 0}, state_correction_{nullptr, 0};
+  Eigen::Map<Eigen::VectorXd> weighted_rows_{nullptr, 0};  // diag(w) G d of the weighted Gram product
+  Eigen::Map<Eigen::MatrixXd> capacitance_{nullptr, 0, 0};
+  Eigen::Map<Eigen::VectorXd> direction_positions_{nullptr, 0};
   Eigen::LLT<Eigen::MatrixXd> capacitance_factor_;
-  Eigen::VectorXd projected_;
+  Eigen::Map<Eigen::VectorXd> projected_{nullptr, 0};
   // Whether curvature_ and coefficient_jacobian_ belong to the last evaluate() and these
   // multipliers.
   bool linearisation_current_ = false;
-  Eigen::VectorXd linearisation_multipliers_;
+  Eigen::Map<Eigen::VectorXd> linearisation_multipliers_{nullptr, 0};
 };
 
 }  // namespace sceto::detail
@@ -7032,13 +7207,22 @@ struct DenseResult {
 
 namespace detail {
 
+// The solver's vectors live in its arena; the callbacks take plain vectors, which these copies
+// are, sized once.
 class DenseNlp {
+  using ConstVector = Eigen::Ref<const Eigen::VectorXd>;
+  using VectorRef = Eigen::Ref<Eigen::VectorXd>;
+
  public:
   explicit DenseNlp(const DenseProblem& problem) : problem_(problem), factor_(problem.variables) {
     hessian_.resize(problem.variables, problem.variables);
     eq_jacobian_.resize(problem.equalities, problem.variables);
     in_jacobian_.resize(problem.inequalities, problem.variables);
     weighted_product_.resize(problem.inequalities);
+    x_.resize(problem.variables);
+    gradient_.resize(problem.variables);
+    eq_.resize(problem.equalities);
+    in_.resize(problem.inequalities);
   }
 
   Eigen::Index size() const { return problem_.variables; }
@@ -7047,45 +7231,49 @@ class DenseNlp {
 
   // Throws std::invalid_argument when a callback returns an output of another size than the
   // problem's counts give, which the solver's products would otherwise run past.
-  double evaluate(const Eigen::VectorXd& z, Eigen::VectorXd& gradient, Eigen::VectorXd& eq, Eigen::VectorXd& in) {
+  double evaluate(const ConstVector& z, VectorRef gradient, VectorRef eq, VectorRef in) {
     const Eigen::Index n = problem_.variables;
-    const double f = problem_.objective(z, &gradient, &hessian_);
-    check_size("objective", "gradient", gradient.size(), n);
+    x_ = z;
+    const double f = problem_.objective(x_, &gradient_, &hessian_);
+    check_size("objective", "gradient", gradient_.size(), n);
     check_size("objective", "Hessian", hessian_, n, n);
+    gradient = gradient_;
     if (problem_.equalities) {
-      problem_.equality(z, eq, &eq_jacobian_);
-      check_size("equality", "values", eq.size(), problem_.equalities);
+      problem_.equality(x_, eq_, &eq_jacobian_);
+      check_size("equality", "values", eq_.size(), problem_.equalities);
       check_size("equality", "Jacobian", eq_jacobian_, problem_.equalities, n);
+      eq = eq_;
     }
     if (problem_.inequalities) {
-      problem_.inequality(z, in, &in_jacobian_);
-      check_size("inequality", "values", in.size(), problem_.inequalities);
+      problem_.inequality(x_, in_, &in_jacobian_);
+      check_size("inequality", "values", in_.size(), problem_.inequalities);
       check_size("inequality", "Jacobian", in_jacobian_, problem_.inequalities, n);
+      in = in_;
     }
     return f;
   }
 
-  void add_jacobian_transpose(const Eigen::VectorXd& y_eq, const Eigen::VectorXd& y_in, Eigen::VectorXd& out) const {
+  void add_jacobian_transpose(const ConstVector& y_eq, const ConstVector& y_in, VectorRef out) const {
     if (problem_.equalities) out.noalias() += eq_jacobian_.transpose() * y_eq;
     if (problem_.inequalities) out.noalias() += in_jacobian_.transpose() * y_in;
   }
 
-  void add_inequality_jacobian_product(const Eigen::VectorXd& d, Eigen::VectorXd& out) const {
+  void add_inequality_jacobian_product(const ConstVector& d, VectorRef out) const {
     if (problem_.inequalities) out.noalias() += in_jacobian_ * d;
   }
 
-  void add_weighted_inequality_gram(const Eigen::VectorXd& w, const Eigen::VectorXd& d, Eigen::VectorXd& out) {
+  void add_weighted_inequality_gram(const ConstVector& w, const ConstVector& d, VectorRef out) {
     if (!problem_.inequalities) return;
     weighted_product_.noalias() = in_jacobian_ * d;
     weighted_product_.array() *= w.array();
     out.noalias() += in_jacobian_.transpose() * weighted_product_;
   }
 
-  void apply_newton_matrix(const Eigen::VectorXd& d, Eigen::VectorXd& out) const { out.noalias() = matrix_ * d; }
+  void apply_newton_matrix(const ConstVector& d, VectorRef out) const { out.noalias() = matrix_ * d; }
 
   // The objective's Hessian stands for the whole Lagrangian's: constraint curvature is left out.
-  bool newton_direction(const Eigen::VectorXd& /*y_in*/, const Eigen::VectorXd& w_eq, const Eigen::VectorXd& w_in,
-                        double delta, const Eigen::VectorXd& rhs, Eigen::VectorXd& direction) {
+  bool newton_direction(const ConstVector& /*y_in*/, const ConstVector& w_eq, const ConstVector& w_in, double delta,
+                        const ConstVector& rhs, VectorRef direction) {
     matrix_ = hessian_;
     if (problem_.equalities) matrix_.noalias() += eq_jacobian_.transpose() * w_eq.asDiagonal() * eq_jacobian_;
     if (problem_.inequalities) matrix_.noalias() += in_jacobian_.transpose() * w_in.asDiagonal() * in_jacobian_;
@@ -7096,10 +7284,10 @@ class DenseNlp {
     return true;
   }
 
-  void solve_newton(const Eigen::VectorXd& rhs, Eigen::VectorXd& direction) const { direction = factor_.solve(rhs); }
+  void solve_newton(const ConstVector& rhs, VectorRef direction) const { direction = factor_.solve(rhs); }
 
   // Nothing is dropped: the matrix holds the objective's Hessian as given.
-  void subtract_dropped_curvature(const Eigen::VectorXd& /*d*/, Eigen::VectorXd& /*out*/) const {}
+  void subtract_dropped_curvature(const ConstVector& /*d*/, VectorRef /*out*/) const {}
 
   // Whether the callbacks' inequalities are linear is not known, so they count as nonlinear.
   bool has_nonlinear_inequalities() const { return problem_.inequalities > 0; }
@@ -7122,6 +7310,7 @@ class DenseNlp {
   Eigen::MatrixXd hessian_, matrix_, eq_jacobian_, in_jacobian_;
   Eigen::LLT<Eigen::MatrixXd> factor_;
   Eigen::VectorXd weighted_product_;
+  Eigen::VectorXd x_, gradient_, eq_, in_;  // what the callbacks read and write
 };
 
 }  // namespace detail

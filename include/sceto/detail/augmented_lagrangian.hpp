@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 
+#include <sceto/detail/buffer_arena.hpp>
 #include <sceto/detail/validation.hpp>
 #include <sceto/solver_settings.hpp>
 
@@ -26,7 +27,8 @@ namespace sceto::detail {
 // beta / s_j > 0 and its second derivative beta rho_j / (rho_j s_j^2 + beta), in (0, rho_j):
 // every row is weighted a little, none switches on or off, so the Gauss-Newton steps need no
 // active-set refinement while beta > 0; beta falls each outer iteration.
-// The problem type Nlp provides
+// The problem type Nlp provides, its vectors passed as Eigen::Ref<const Eigen::VectorXd> (in)
+// and Eigen::Ref<Eigen::VectorXd> (out), so that they may live in the solver's BufferArena,
 //   Eigen::Index size(), equalities(), inequalities() const;
 //   double evaluate(z, gradient, eq, in);        f, grad f, c and g; keeps the Jacobians at z
 //   void add_jacobian_transpose(y_eq, y_in, out); out += C^T y_eq + G^T y_in at the last evaluate
@@ -41,9 +43,13 @@ namespace sceto::detail {
 //   void subtract_dropped_curvature(d, out);       out -= N d, N the positive semidefinite
 //       curvature that matrix leaves out of the Lagrangian's Hessian (SampleCurvature)
 //   bool has_nonlinear_inequalities() const;       whether some inequality has curvature
-// All work vectors are sized once, so an iteration allocates nothing the Nlp does not.
+// All work vectors are taken from one arena at construction, so an iteration allocates nothing
+// the Nlp does not.
 template <class Nlp>
 class AugmentedLagrangian {
+  using Vector = Eigen::Map<Eigen::VectorXd>;
+  using ConstVector = Eigen::Ref<const Eigen::VectorXd>;
+
  public:
   AugmentedLagrangian(Nlp& nlp, const SolverSettings& settings)
       : nlp_(nlp),
@@ -53,22 +59,29 @@ class AugmentedLagrangian {
                                 !nlp.has_nonlinear_inequalities())) {
     validate(settings);
     const Eigen::Index n = nlp.size(), me = nlp.equalities(), mi = nlp.inequalities();
-    for (auto* v : {&gradient_, &trial_gradient_, &guess_, &lagrangian_gradient_, &direction_, &candidate_, &step_, &model_product_, &change_,
-                    &matrix_change_, &rhs_, &trial_, &rms_, &cg_residual_, &cg_preconditioned_, &cg_direction_,
-                    &cg_product_, &cg_factorised_product_}) {
-      v->resize(n);
-    }
-    zero_eq_.setZero(me);
-    eq_units_.setOnes(me);
-    in_units_.setOnes(mi);
-    for (auto* v : {&eq_, &eq_trial_, &lambda_, &rho_eq_, &y_eq_, &previous_eq_}) v->resize(me);
-    for (auto* v : {&in_, &in_trial_, &mu_, &rho_in_, &y_in_, &w_in_, &previous_in_, &linearised_, &w_active_, &y_model_,
-                    &jacobian_change_, &weighted_, &activity_change_, &model_activity_, &barrier_weight_, &slack_}) {
-      v->resize(mi);
-    }
-    switching_rows_.resize(mi);
-    slack_products_.resize(mi / 4);
+    arena_.build([&](BufferArena& arena) {
+      for (Vector* v : {&gradient_, &trial_gradient_, &guess_, &lagrangian_gradient_, &direction_, &candidate_, &step_,
+                        &model_product_, &change_, &matrix_change_, &rhs_, &trial_, &rms_, &cg_residual_,
+                        &cg_preconditioned_, &cg_direction_, &cg_product_, &cg_factorised_product_}) {
+        arena.bind(*v, n);
+      }
+      for (Vector* v : {&zero_eq_, &eq_units_, &eq_, &eq_trial_, &lambda_, &rho_eq_, &y_eq_, &previous_eq_}) arena.bind(*v, me);
+      for (Vector* v : {&in_units_, &in_, &in_trial_, &mu_, &rho_in_, &y_in_, &w_in_, &previous_in_, &linearised_,
+                        &w_active_, &y_model_, &jacobian_change_, &weighted_, &activity_change_, &model_activity_,
+                        &barrier_weight_, &slack_}) {
+        arena.bind(*v, mi);
+      }
+      arena.bind(switching_rows_, mi);
+      arena.bind(slack_products_, mi / 4);
+    });
+    zero_eq_.setZero();
+    eq_units_.setOnes();
+    in_units_.setOnes();
   }
+
+  // The vectors refer to the arena.
+  AugmentedLagrangian(const AugmentedLagrangian&) = delete;
+  AugmentedLagrangian& operator=(const AugmentedLagrangian&) = delete;
 
   // Called with the solve's progress (see ProgressCallback); empty for none.
   void set_progress_callback(ProgressCallback callback) { progress_ = std::move(callback); }
@@ -126,15 +139,23 @@ class AugmentedLagrangian {
   // Per row, the factor that turns its value into the problem's units, in which violations
   // meet the feasibility tolerance and are reported (a solve in a larger length unit,
   // SolverSettings::reference_length); 1 until set.
-  void set_violation_units(const Eigen::VectorXd& equality_units, const Eigen::VectorXd& inequality_units) {
+  void set_violation_units(const ConstVector& equality_units, const ConstVector& inequality_units) {
     eq_units_ = equality_units;
     in_units_ = inequality_units;
   }
 
-  const Eigen::VectorXd& equality_multipliers() const { return lambda_; }
-  const Eigen::VectorXd& inequality_multipliers() const { return mu_; }
+  Eigen::Map<const Eigen::VectorXd> equality_multipliers() const { return {lambda_.data(), lambda_.size()}; }
+  Eigen::Map<const Eigen::VectorXd> inequality_multipliers() const { return {mu_.data(), mu_.size()}; }
 
  private:
+  // Exchanges the storage of two buffers of one size, as swap() does for vectors that own theirs.
+  static void swap_storage(Vector& a, Vector& b) {
+    double* const a_data = a.data();
+    const Eigen::Index size = a.size();
+    new (&a) Vector(b.data(), size);
+    new (&b) Vector(a_data, size);
+  }
+
   double elapsed_ms() const {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started_).count();
   }
@@ -184,7 +205,7 @@ class AugmentedLagrangian {
     return progress_(progress);
   }
 
-  double violation(const Eigen::VectorXd& eq, const Eigen::VectorXd& in) const {
+  double violation(const ConstVector& eq, const ConstVector& in) const {
     double worst = eq.size() ? eq.cwiseAbs().cwiseProduct(eq_units_).maxCoeff() : 0.0;
     if (in.size()) worst = std::max(worst, in.cwiseProduct(in_units_).maxCoeff());
     return std::max(worst, 0.0);
@@ -205,14 +226,14 @@ class AugmentedLagrangian {
   // otherwise; both are (2 beta rho - min(shifted, 0) (a + r)) / (rho (a + r)), a sum of
   // non-negative terms over a positive denominator: one division per row and no selection
   // (Eigen 3.4 does not vectorise select(), and GCC vectorises its loop only sometimes).
-  void barrier_slacks(const Eigen::VectorXd& in, Eigen::VectorXd& slack) const {
+  void barrier_slacks(const ConstVector& in, Vector& slack) const {
     const auto rho = rho_in_.array();
     const auto shifted = mu_.array() + rho * in.array();
     slack.array() = shifted.abs() + (shifted.square() + 4.0 * barrier_ * rho).sqrt();
     slack.array() = (2.0 * barrier_ * rho - shifted.min(0.0) * slack.array()) / (rho * slack.array());
   }
 
-  double augmented_value(double f, const Eigen::VectorXd& eq, const Eigen::VectorXd& in) {
+  double augmented_value(double f, const ConstVector& eq, const ConstVector& in) {
     double value = f + lambda_.dot(eq) + 0.5 * (rho_eq_.array() * eq.array().square()).sum();
     if (in.size() == 0) return value;
     const auto mu = mu_.array();
@@ -243,7 +264,7 @@ class AugmentedLagrangian {
   // Evaluates at z: f, and into lagrangian_gradient_ the gradient of L_A; y_eq_, y_in_ hold
   // the first-order multiplier estimates lambda + rho c and max(0, mu + rho g), or beta / s
   // with the barrier, whose curvatures go to barrier_weight_.
-  double evaluate_augmented(const Eigen::VectorXd& z) {
+  double evaluate_augmented(const ConstVector& z) {
     const double f = nlp_.evaluate(z, gradient_, eq_, in_);
     augment();
     return f;
@@ -375,7 +396,7 @@ class AugmentedLagrangian {
           const bool weighted = y_in_[j] > 0.0 || model_activity_[j] > 0.0;
           w_in_[j] = weighted ? rho_in_[j] : 0.0;
         }
-        const Eigen::VectorXd& row_weights = barrier_ > 0.0 ? barrier_weight_ : w_in_;
+        const Vector& row_weights = barrier_ > 0.0 ? barrier_weight_ : w_in_;
         rhs_ = -lagrangian_gradient_;
         double delta = settings_.regularization * objective_scale_;
         bool factorised = nlp_.newton_direction(y_in_, rho_eq_, row_weights, delta, rhs_, direction_);
@@ -449,9 +470,9 @@ class AugmentedLagrangian {
         z = trial_;
         current = trial_value;
         f = trial_f;
-        gradient_.swap(trial_gradient_);
-        eq_.swap(eq_trial_);
-        in_.swap(in_trial_);
+        swap_storage(gradient_, trial_gradient_);
+        swap_storage(eq_, eq_trial_);
+        swap_storage(in_, in_trial_);
         // The accepted trial's value took its slacks, at the same multipliers and penalties.
         augment_from_slacks();
         if (!continue_after(report, f)) return finish(report, f, SolverStatus::stopped, Ending::stopped);
@@ -567,13 +588,13 @@ class AugmentedLagrangian {
     cg_factorised_product_ = rhs_;
     int updates = 0;
     conjugate_gradient_iterations(
-        [&](const Eigen::VectorXd& p, Eigen::VectorXd& out) { nlp_.subtract_dropped_curvature(p, out); },
+        [&](const Vector& p, Vector& out) { nlp_.subtract_dropped_curvature(p, out); },
         settings_.curvature_iterations, settings_.curvature_tolerance, updates);
     if (updates > 0 && candidate_.allFinite()) direction_ = candidate_;
   }
 
   // out = M0 d, from the factorised matrix M0 + G^T W_in G; jacobian_d receives G d.
-  void apply_model_matrix(const Eigen::VectorXd& d, Eigen::VectorXd& out, Eigen::VectorXd& jacobian_d) {
+  void apply_model_matrix(const Vector& d, Vector& out, Vector& jacobian_d) {
     nlp_.apply_newton_matrix(d, out);
     jacobian_d.setZero();
     nlp_.add_inequality_jacobian_product(d, jacobian_d);
@@ -594,7 +615,7 @@ class AugmentedLagrangian {
     cg_factorised_product_ = cg_residual_;
     int updates = 0;
     return conjugate_gradient_iterations(
-        [&](const Eigen::VectorXd& p, Eigen::VectorXd& out) { nlp_.add_weighted_inequality_gram(activity_change_, p, out); },
+        [&](const Vector& p, Vector& out) { nlp_.add_weighted_inequality_gram(activity_change_, p, out); },
         settings_.conjugate_gradient_iterations, settings_.conjugate_gradient_tolerance, updates);
   }
 
@@ -677,7 +698,7 @@ class AugmentedLagrangian {
   // Raises rho_i where violation v_i is above tolerance and fell by less than the required
   // fraction of its previous value, which it then replaces.
   template <class Violations>
-  void grow_penalties(const Violations& violations, Eigen::VectorXd& rho, Eigen::VectorXd& previous, bool& grew,
+  void grow_penalties(const Violations& violations, Vector& rho, Vector& previous, bool& grew,
                       bool& at_max_penalty) const {
     for (Eigen::Index i = 0; i < rho.size(); ++i) {
       const double v = violations.coeff(i);
@@ -736,16 +757,24 @@ class AugmentedLagrangian {
   double requested_objective_scale_ = 1.0;  // k of the second-order solves (set_objective_scale)
   static constexpr double minimum_barrier = 1e-30;
   static constexpr double pressed_step = 1.0 / 16.0;  // a step this short, twice, may be pressed
-  Eigen::VectorXd gradient_, trial_gradient_, guess_, lagrangian_gradient_, direction_, rhs_, trial_, rms_;
-  Eigen::VectorXd candidate_, step_, model_product_, change_, matrix_change_, zero_eq_;
-  Eigen::VectorXd eq_units_, in_units_;  // set_violation_units
-  Eigen::VectorXd eq_, eq_trial_, lambda_, rho_eq_, y_eq_, previous_eq_;
-  Eigen::VectorXd in_, in_trial_, mu_, rho_in_, y_in_, w_in_, previous_in_;
-  Eigen::VectorXd linearised_, w_active_, y_model_, jacobian_change_, weighted_, activity_change_, model_activity_;
-  Eigen::VectorXd barrier_weight_, slack_;  // psi_j's curvature, and the slacks of the last barrier_slacks()
-  Eigen::VectorXd slack_products_;          // slack_log_sum()'s products of four
-  Eigen::VectorXd cg_residual_, cg_preconditioned_, cg_direction_, cg_product_, cg_factorised_product_;
-  Eigen::Matrix<Eigen::Index, Eigen::Dynamic, 1> switching_rows_;
+  BufferArena arena_;  // the storage of every vector below
+  Vector gradient_{nullptr, 0}, trial_gradient_{nullptr, 0}, guess_{nullptr, 0}, lagrangian_gradient_{nullptr, 0};
+  Vector direction_{nullptr, 0}, rhs_{nullptr, 0}, trial_{nullptr, 0}, rms_{nullptr, 0};
+  Vector candidate_{nullptr, 0}, step_{nullptr, 0}, model_product_{nullptr, 0}, change_{nullptr, 0};
+  Vector matrix_change_{nullptr, 0}, zero_eq_{nullptr, 0};
+  Vector eq_units_{nullptr, 0}, in_units_{nullptr, 0};  // set_violation_units
+  Vector eq_{nullptr, 0}, eq_trial_{nullptr, 0}, lambda_{nullptr, 0}, rho_eq_{nullptr, 0}, y_eq_{nullptr, 0};
+  Vector previous_eq_{nullptr, 0};
+  Vector in_{nullptr, 0}, in_trial_{nullptr, 0}, mu_{nullptr, 0}, rho_in_{nullptr, 0}, y_in_{nullptr, 0};
+  Vector w_in_{nullptr, 0}, previous_in_{nullptr, 0};
+  Vector linearised_{nullptr, 0}, w_active_{nullptr, 0}, y_model_{nullptr, 0}, jacobian_change_{nullptr, 0};
+  Vector weighted_{nullptr, 0}, activity_change_{nullptr, 0}, model_activity_{nullptr, 0};
+  // psi_j's curvature, and the slacks of the last barrier_slacks()
+  Vector barrier_weight_{nullptr, 0}, slack_{nullptr, 0};
+  Vector slack_products_{nullptr, 0};  // slack_log_sum()'s products of four
+  Vector cg_residual_{nullptr, 0}, cg_preconditioned_{nullptr, 0}, cg_direction_{nullptr, 0};
+  Vector cg_product_{nullptr, 0}, cg_factorised_product_{nullptr, 0};
+  Eigen::Map<Eigen::Matrix<Eigen::Index, Eigen::Dynamic, 1>> switching_rows_{nullptr, 0};
 };
 
 }  // namespace sceto::detail

@@ -11,8 +11,8 @@ namespace sceto::detail {
 // out = A x for the symmetric block-tridiagonal A of these diagonal and sub-diagonal blocks.
 template <int B>
 void block_tridiagonal_product(const std::vector<Eigen::Matrix<double, B, B>>& diagonal,
-                               const std::vector<Eigen::Matrix<double, B, B>>& sub_diagonal, const Eigen::VectorXd& x,
-                               Eigen::VectorXd& out) {
+                               const std::vector<Eigen::Matrix<double, B, B>>& sub_diagonal,
+                               const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> out) {
   const int n = static_cast<int>(diagonal.size());
   for (int t = 0; t < n; ++t) {
     auto row = out.template segment<B>(t * B);
@@ -130,7 +130,7 @@ class BlockTridiagonal {
   }
 
   // out = A x, with the stored blocks (factorize() keeps them).
-  void multiply(const Eigen::VectorXd& x, Eigen::VectorXd& out) const {
+  void multiply(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> out) const {
     block_tridiagonal_product(diagonal, sub_diagonal, x, out);
   }
 

@@ -81,14 +81,14 @@ class CondensedBlockTridiagonal {
   }
 
   // out = A x, with the stored blocks (factorize() keeps them).
-  void multiply(const Eigen::VectorXd& x, Eigen::VectorXd& out) const {
+  void multiply(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> out) const {
     block_tridiagonal_product(diagonal, sub_diagonal, x, out);
   }
 
   // Solves A v = r in place for one right-hand side of blocks() * (N + M) rows: condense the
   // controls' part into the states', solve K, then recover each u_t from its row,
   //   u_t = D_uu,t^-1 r_u,t - G_t x_t - H_t x_t+1.
-  void solve_in_place(Eigen::VectorXd& rhs) {
+  void solve_in_place(Eigen::Ref<Eigen::VectorXd> rhs) {
     solve_in_place(rhs, [](Eigen::VectorXd&) {});
   }
 
@@ -96,7 +96,7 @@ class CondensedBlockTridiagonal {
   // the states' forward substitution L^-1 r, by (I + V V^T)^-1 w for V = L^-1 U: the states'
   // block of the update is L (I + V V^T) L^T, and the controls condense as they do for A.
   template <class Between>
-  void solve_in_place(Eigen::VectorXd& rhs, const Between& between) {
+  void solve_in_place(Eigen::Ref<Eigen::VectorXd> rhs, const Between& between) {
     const int n = blocks();
     // The controls' rows become q_t = L_u^-1 r_u,t; the states' right-hand side is then
     // r_x,t - G_t^T r_u,t - H_t-1^T r_u,t-1 = r_x,t - W_t^T q_t - Z_t-1^T q_t-1.
@@ -137,7 +137,7 @@ class CondensedBlockTridiagonal {
 
   // Given in v's state rows the states of A^-1 r for an r that is zero on the controls, writes
   // the controls of that solution into v's control rows.
-  void controls_from_states(Eigen::VectorXd& v) const { recover_controls(v, true); }
+  void controls_from_states(Eigen::Ref<Eigen::VectorXd> v) const { recover_controls(v, true); }
 
   std::vector<Block> diagonal;
   std::vector<Block> sub_diagonal;
@@ -182,7 +182,7 @@ class CondensedBlockTridiagonal {
 
   // v's control rows, holding q_t = L_u^-1 r_u (or nothing, when replace), become
   // L_u^-T (q_t - W_t x_t - Z_t x_t+1) = D_uu^-1 r_u - G_t x_t - H_t x_t+1.
-  void recover_controls(Eigen::VectorXd& v, bool replace) const {
+  void recover_controls(Eigen::Ref<Eigen::VectorXd> v, bool replace) const {
     const int n = blocks();
     for (int t = 0; t < n; ++t) {
       Control control = replace ? Control::Zero() : Control(v.template segment<M>(t * B + N));

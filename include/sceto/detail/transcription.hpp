@@ -12,6 +12,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 
+#include <sceto/detail/buffer_arena.hpp>
 #include <sceto/detail/condensed_block_tridiagonal.hpp>
 #include <sceto/detail/gram_rows.hpp>
 #include <sceto/detail/lower_cross_product.hpp>
@@ -62,6 +63,9 @@ class TranscribedProblem {
   using Outer = Eigen::Matrix<double, P, P>;
   using RobotControl = Eigen::Matrix<double, robot_m, 1>;
   using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  // The solver's vectors, which live in its BufferArena.
+  using ConstVector = Eigen::Ref<const Eigen::VectorXd>;
+  using VectorRef = Eigen::Ref<Eigen::VectorXd>;
 
   // With newton_curvature, evaluate() also keeps the obstacle Hessians that newton_direction()
   // weights by the multipliers; a method that never builds the Newton matrix (the first-order
@@ -109,48 +113,47 @@ class TranscribedProblem {
     inequalities_ = static_cast<int>(workspace_first_) + workspace_rows_;
 
     const int samples = robots * T;
-    positions_.resize(P, samples);
-    position_gradient_.resize(P, samples);
-    curvature_.resize(P * P, samples);
-    dropped_.resize(P * P, samples);
-    projection_.setZero(P * P, samples);
+    arena_.build([&](BufferArena& arena) {
+      arena.bind(positions_, P, samples);
+      arena.bind(position_gradient_, P, samples);
+      arena.bind(curvature_, P * P, samples);
+      arena.bind(dropped_, P * P, samples);
+      arena.bind(projection_, P * P, samples);
+      arena.bind(coefficient_jacobian_, modes, P * samples);
+      arena.bind(barrier_values_, barriers_, T);
+      arena.bind(barrier_gradients_, P, barriers_ * T);
+      arena.bind(barrier_hessians_, barrier_rows_ > 0 && newton_curvature_ ? barriers_ * T : 0, P * P);
+      arena.bind(segment_from_, P, barriers_ * (T - 1));
+      arena.bind(segment_to_, P, barriers_ * (T - 1));
+      arena.bind(segment_bows_, P, bowed ? robots * (T - 1) : 0);
+      arena.bind(segment_control_, robot_m, bowed ? segment_rows_ : 0);
+      arena.bind(pair_control_, robot_m, bowed ? separation_rows_ + separation_segment_rows_ : 0);
+      for (auto* gram : {&gram_now_, &gram_next_, &gram_across_}) arena.bind(*gram, P * P, (robots + pairs) * (T - 1));
+      arena.bind(segment_lengths_, segment_rows_ > 0 ? robots * (T - 1) : 0);
+      arena.bind(start_weights_, segment_rows_ > 0 ? T - 1 : 0);
+      arena.bind(segment_directions_, P, segment_rows_ > 0 ? robots * (T - 1) : 0);
+      arena.bind(separation_values_, pairs, T);
+      arena.bind(separation_gradients_, P, pairs * T);
+      arena.bind(pair_now_, P, separation_rows_ + separation_segment_rows_);
+      arena.bind(pair_next_, P, separation_rows_ + separation_segment_rows_);
+      arena.bind(weighted_rows_, inequalities_);
+      arena.bind(solved_low_rank_, T * n, modes);
+      arena.bind(correction_, positions_are_states ? 0 : T * block);
+      arena.bind(state_correction_, positions_are_states ? 0 : T * n);
+      arena.bind(solved_positions_, positions_are_states ? 0 : samples * P, modes);
+      arena.bind(direction_positions_, samples * P);
+      arena.bind(capacitance_, modes, modes);
+      arena.bind(projected_, modes);
+      arena.bind(linearisation_multipliers_, inequalities_);
+    });
+    projection_.setZero();
+    pair_control_.setZero();
+    capacitance_.setZero();
     cache_ = typename Metric::Cache(samples);
-    coefficient_jacobian_.resize(modes, P * samples);
-    barrier_values_.resize(barriers_, T);
-    barrier_gradients_.resize(P, barriers_ * T);
-    barrier_hessians_.resize(barrier_rows_ > 0 && newton_curvature_ ? barriers_ * T : 0, P * P);
-    segment_from_.resize(P, barriers_ * (T - 1));
-    segment_to_.resize(P, barriers_ * (T - 1));
-    if constexpr (bowed) {
-      bow_jacobian_ = step_bow_jacobian(robot_model(problem.model()));
-      segment_bows_.resize(P, robots * (T - 1));
-      segment_control_.resize(robot_m, segment_rows_);
-      pair_control_.setZero(robot_m, separation_rows_ + separation_segment_rows_);
-    }
-    gram_now_.resize(P * P, (robots + pairs) * (T - 1));
-    gram_next_.resize(P * P, (robots + pairs) * (T - 1));
-    gram_across_.resize(P * P, (robots + pairs) * (T - 1));
-    segment_lengths_.resize(segment_rows_ > 0 ? robots * (T - 1) : 0);
-    start_weights_.resize(segment_rows_ > 0 ? T - 1 : 0);
-    segment_directions_.resize(P, segment_rows_ > 0 ? robots * (T - 1) : 0);
-    separation_values_.resize(pairs, T);
-    separation_gradients_.resize(P, pairs * T);
-    pair_now_.resize(P, separation_rows_ + separation_segment_rows_);
-    pair_next_.resize(P, separation_rows_ + separation_segment_rows_);
-    weighted_rows_.resize(inequalities_);
+    if constexpr (bowed) bow_jacobian_ = step_bow_jacobian(robot_model(problem.model()));
     A_.resize(T - 1);
     B_.resize(T - 1);
     matrix_.resize(T);
-    solved_low_rank_.resize(T * n, modes);
-    if constexpr (!positions_are_states) {
-      correction_.resize(T * block);
-      state_correction_.resize(T * n);
-      solved_positions_.resize(samples * P, modes);
-    }
-    direction_positions_.resize(samples * P);
-    capacitance_.setZero(modes, modes);
-    projected_.resize(modes);
-    linearisation_multipliers_.resize(inequalities_);
     take_up_values();
   }
 
@@ -192,7 +195,7 @@ class TranscribedProblem {
     }
   }
 
-  void unpack(const Eigen::VectorXd& z, Plan<Model>& plan) const {
+  void unpack(const ConstVector& z, Plan<Model>& plan) const {
     plan.states.resize(n, horizon_);
     plan.controls.resize(m, horizon_ - 1);
     for (int t = 0; t < horizon_; ++t) {
@@ -204,7 +207,7 @@ class TranscribedProblem {
   // The ergodic metric at the last evaluate().
   double ergodic_metric() const { return cache_.value(); }
 
-  double evaluate(const Eigen::VectorXd& z, Eigen::VectorXd& gradient, Eigen::VectorXd& eq, Eigen::VectorXd& in) {
+  double evaluate(const ConstVector& z, VectorRef gradient, VectorRef eq, VectorRef in) {
     linearisation_current_ = false;
     gradient.setZero();
     const double f = objective(z, gradient);
@@ -213,13 +216,13 @@ class TranscribedProblem {
   }
 
   // f at z alone, with its gradient; the next evaluate() linearises afresh.
-  double objective_value(const Eigen::VectorXd& z, Eigen::VectorXd& gradient) {
+  double objective_value(const ConstVector& z, VectorRef gradient) {
     linearisation_current_ = false;
     gradient.setZero();
     return objective(z, gradient);
   }
 
-  void add_jacobian_transpose(const Eigen::VectorXd& y_eq, const Eigen::VectorXd& y_in, Eigen::VectorXd& out) const {
+  void add_jacobian_transpose(const ConstVector& y_eq, const ConstVector& y_in, VectorRef out) const {
     const int T = horizon_;
     Eigen::Index row = 0;
     for (int t = 0; t + 1 < T; ++t, row += n) {
@@ -236,12 +239,12 @@ class TranscribedProblem {
   }
 
   // out += G d: the inequality Jacobian at the last evaluate() applied to a step d.
-  void add_inequality_jacobian_product(const Eigen::VectorXd& d, Eigen::VectorXd& out) const {
+  void add_inequality_jacobian_product(const ConstVector& d, VectorRef out) const {
     add_inequality_rows(d, out, nullptr);
   }
 
   // out += G^T diag(w) G d, forming only the rows of G d with a non-zero weight.
-  void add_weighted_inequality_gram(const Eigen::VectorXd& w, const Eigen::VectorXd& d, Eigen::VectorXd& out) {
+  void add_weighted_inequality_gram(const ConstVector& w, const ConstVector& d, VectorRef out) {
     weighted_rows_.setZero();
     add_inequality_rows(d, weighted_rows_, &w);
     weighted_rows_.array() *= w.array();
@@ -249,7 +252,7 @@ class TranscribedProblem {
   }
 
   // out = M d with the Gauss-Newton matrix M of the last newton_direction().
-  void apply_newton_matrix(const Eigen::VectorXd& d, Eigen::VectorXd& out) {
+  void apply_newton_matrix(const ConstVector& d, VectorRef out) {
     matrix_.multiply(d, out);
     if (problem_.weights().ergodic > 0.0) {
       gather_positions(d, direction_positions_);
@@ -264,8 +267,8 @@ class TranscribedProblem {
     }
   }
 
-  bool newton_direction(const Eigen::VectorXd& y_in, const Eigen::VectorXd& w_eq, const Eigen::VectorXd& w_in,
-                        double delta, const Eigen::VectorXd& rhs, Eigen::VectorXd& direction) {
+  bool newton_direction(const ConstVector& y_in, const ConstVector& w_eq, const ConstVector& w_in,
+                        double delta, const ConstVector& rhs, VectorRef direction) {
     if (!newton_curvature_) throw std::logic_error("TranscribedProblem: built without the Newton matrix's curvature");
     assemble(y_in, w_eq, w_in, delta);
     // The barrier Hessians go in as they are where the matrix stays positive definite with
@@ -332,7 +335,7 @@ class TranscribedProblem {
   // in the last newton_direction(). That matrix with zero penalty weights, less N, is the
   // Hessian of f + y_in . g but for the curvature of the segment and separation rows, which is
   // never in it, and the identity block of the unused last control.
-  void subtract_dropped_curvature(const Eigen::VectorXd& d, Eigen::VectorXd& out) const {
+  void subtract_dropped_curvature(const ConstVector& d, VectorRef out) const {
     for (int t = 0; t < horizon_; ++t) {
       for (int r = 0; r < robots; ++r) {
         const Eigen::Index index = position_index(t, r), column = sample(t, r);
@@ -348,7 +351,7 @@ class TranscribedProblem {
   }
 
   // direction = M^-1 rhs with the matrix M of the last successful newton_direction().
-  void solve_newton(const Eigen::VectorXd& rhs, Eigen::VectorXd& direction) {
+  void solve_newton(const ConstVector& rhs, VectorRef direction) {
     direction = rhs;
     if (!(problem_.weights().ergodic > 0.0)) {
       matrix_.solve_in_place(direction);
@@ -466,7 +469,7 @@ class TranscribedProblem {
     return {positions_.data() + static_cast<Eigen::Index>(r) * P, P, horizon_, Eigen::OuterStride<>(P * robots)};
   }
 
-  void gather_positions(const Eigen::VectorXd& z, Eigen::VectorXd& out) const {
+  void gather_positions(const ConstVector& z, VectorRef out) const {
     for (int t = 0; t < horizon_; ++t) {
       for (int r = 0; r < robots; ++r) out.template segment<P>(position_row(t, r)) = z.template segment<P>(position_index(t, r));
     }
@@ -501,7 +504,7 @@ class TranscribedProblem {
   }
 
   // f at z and its gradient added to gradient; z's positions go to positions_.
-  double objective(const Eigen::VectorXd& z, Eigen::VectorXd& gradient) {
+  double objective(const ConstVector& z, VectorRef gradient) {
     const int T = horizon_;
     const auto& weights = problem_.weights();
     for (int t = 0; t < T; ++t) {
@@ -542,7 +545,7 @@ class TranscribedProblem {
 
   // c and g at z, whose positions objective() has just gathered into positions_, with the
   // derivatives the Jacobian products and the next Newton matrix read.
-  void constraints(const Eigen::VectorXd& z, Eigen::VectorXd& eq, Eigen::VectorXd& in) {
+  void constraints(const ConstVector& z, VectorRef eq, VectorRef in) {
     const int T = horizon_;
     const auto& model = problem_.model();
     Eigen::Index row = 0;
@@ -625,7 +628,7 @@ class TranscribedProblem {
   // distance form, then, with segment safety, -min_s h_ij along the simultaneous segments. Each
   // row's gradient in p_i at t and t + 1 is kept (pair_now_, pair_next_); in p_j it is the
   // negative.
-  void separation_constraints(const Eigen::VectorXd& z, Eigen::VectorXd& in) {
+  void separation_constraints(const ConstVector& z, VectorRef in) {
     const int T = horizon_;
     const auto& separation = *problem_.separation();
     const double inverse_distance = 1.0 / separation.minimum_distance();
@@ -682,7 +685,7 @@ class TranscribedProblem {
   // in for the exact minimum, which would cost a line search per segment. Every row is first
   // taken as far, in one pass without branches that vectorises; the rows near the obstacle are
   // then replaced by their exact minimum.
-  void straight_segment_rows(int k, const Eigen::VectorXd& z, Eigen::VectorXd& in) {
+  void straight_segment_rows(int k, const ConstVector& z, VectorRef in) {
     const int T = horizon_, r = k / obstacles_;
     const auto& obstacle = problem_.obstacles()[static_cast<std::size_t>(k % obstacles_)];
     const double half_lipschitz = 0.5 * obstacle.lipschitz_constant();
@@ -762,7 +765,7 @@ class TranscribedProblem {
   // the path, convex in tau: its one minimiser moves smoothly with the plan, where the path's
   // own local minima can trade places between steps of the solver. Where the bow points at the
   // obstacle the bound is close; where it points away it gives up up to 2 L tau (1 - tau) |bow|.
-  void bowed_segment_row(int k, int t, const Eigen::VectorXd& z, Eigen::VectorXd& in) {
+  void bowed_segment_row(int k, int t, const ConstVector& z, VectorRef in) {
     const int T = horizon_, r = k / obstacles_;
     const auto& obstacle = problem_.obstacles()[static_cast<std::size_t>(k % obstacles_)];
     const Eigen::Index column = obstacle_column(k, t), step_column = static_cast<Eigen::Index>(r) * (T - 1) + t;
@@ -807,7 +810,7 @@ class TranscribedProblem {
   // Pair q's segment row of step t for bowed paths: the offset p_i - p_j bows by the difference
   // of the robots' bows, and h_ij is (1 / d)-Lipschitz in it, so the row is, as for obstacles,
   // 1 - min_tau [|offset chord(tau)| - tau (1 - tau) |bow|] / d, convex in tau.
-  void bowed_separation_row(int q, int t, const Eigen::VectorXd& z, Eigen::VectorXd& in) {
+  void bowed_separation_row(int q, int t, const ConstVector& z, VectorRef in) {
     const int T = horizon_;
     const auto [a, b] = pairs_[static_cast<std::size_t>(q)];
     const double inverse_distance = 1.0 / problem_.separation()->minimum_distance();
@@ -851,7 +854,7 @@ class TranscribedProblem {
   // The Gauss-Newton matrix of the augmented Lagrangian at the last evaluate(): its banded part
   // into matrix_, and the metric's coefficient Jacobian J, whose transpose is the ergodic factor
   // U (U S^2 U^T = 2 w_E J^T Lambda J).
-  void assemble(const Eigen::VectorXd& y_in, const Eigen::VectorXd& w_eq, const Eigen::VectorXd& w_in, double delta) {
+  void assemble(const ConstVector& y_in, const ConstVector& w_eq, const ConstVector& w_in, double delta) {
     const int T = horizon_;
     const auto& weights = problem_.weights();
     matrix_.set_zero();
@@ -940,7 +943,7 @@ class TranscribedProblem {
 
   // out += G d by kind of row, with filter given only in the rows where (*filter)[row] is
   // non-zero.
-  void add_inequality_rows(const Eigen::VectorXd& d, Eigen::VectorXd& out, const Eigen::VectorXd* filter) const {
+  void add_inequality_rows(const ConstVector& d, VectorRef out, const ConstVector* filter) const {
     const int T = horizon_;
     const auto taken = [&](Eigen::Index row) { return filter == nullptr || (*filter)[row] != 0.0; };
     for (int t = 0; t + 1 < T; ++t) {
@@ -996,7 +999,7 @@ class TranscribedProblem {
   // out += G^T y, by kind of row: a row's term at p_{t+1} is carried to the next step, so that
   // each position is written once per obstacle or pair. Rows with a zero multiplier (inactive
   // ones, without the slack barrier) add nothing.
-  void add_inequality_jacobian_transpose(const Eigen::VectorXd& y, Eigen::VectorXd& out) const {
+  void add_inequality_jacobian_transpose(const ConstVector& y, VectorRef out) const {
     const int T = horizon_;
     for (int t = 0; t + 1 < T; ++t) {
       for (std::size_t i = 0; i < bounds_.size(); ++i) {
@@ -1059,7 +1062,7 @@ class TranscribedProblem {
   // G^T diag(w) G into the banded matrix, by kind of row: each kind's terms sit at known
   // positions of known blocks, so the outer products go straight to their blocks (only the
   // lower sub-diagonal ones are stored).
-  void add_inequality_gram(const Eigen::VectorXd& w) {
+  void add_inequality_gram(const ConstVector& w) {
     const int T = horizon_;
     for (int t = 0; t + 1 < T; ++t) {
       for (std::size_t i = 0; i < bounds_.size(); ++i) {
@@ -1132,7 +1135,7 @@ class TranscribedProblem {
           add_gram_rows<P>(steps, one, sums[0], sums[1], sums[2]);
         }
         const int a = pairs_[static_cast<std::size_t>(q)].first * robot_n, b = pairs_[static_cast<std::size_t>(q)].second * robot_n;
-        const auto add_pair = [&](Block& block, const Eigen::Matrix<double, P * P, Eigen::Dynamic>& totals, Eigen::Index t) {
+        const auto add_pair = [&](Block& block, const auto& totals, Eigen::Index t) {
           const Eigen::Map<const Outer> sum(totals.col(first + t).data());
           block.template block<P, P>(a, a) += sum;
           block.template block<P, P>(b, b) += sum;
@@ -1155,7 +1158,7 @@ class TranscribedProblem {
 
   // The parts of G^T diag(w) G the segment rows' control terms add with bowed paths: those of
   // w v v^T that involve u_t, for each row v of step t.
-  void add_bowed_gram(const Eigen::VectorXd& w) {
+  void add_bowed_gram(const ConstVector& w) {
     const int T = horizon_;
     for (int k = 0; k < barriers_ && segment_rows_ > 0; ++k) {
       const std::array<std::pair<int, double>, 1> robot{{{k / obstacles_, 1.0}}};
@@ -1209,7 +1212,7 @@ class TranscribedProblem {
   // active DCBF rows, where a sample's coefficient (1 - gamma) y_t - y_{t-1} is, and the rest
   // of the banded part often covers them; for a matrix that it does not, projection_ holds what
   // projecting each whole block adds.
-  void position_curvature(const Eigen::VectorXd& y_in) {
+  void position_curvature(const ConstVector& y_in) {
     const int T = horizon_;
     curvature_.setZero();
     dropped_.setZero();
@@ -1272,55 +1275,59 @@ class TranscribedProblem {
   Eigen::Index separation_first_ = 0;
   Eigen::Index workspace_first_ = 0;
 
-  typename Metric::Positions positions_, position_gradient_;
-  Eigen::Matrix<double, P * P, Eigen::Dynamic> curvature_;
-  Eigen::Matrix<double, P * P, Eigen::Dynamic> dropped_;  // column-major P x P, per sample
+  BufferArena arena_;  // the storage of every Map below
+  Eigen::Map<typename Metric::Positions> positions_{nullptr, P, 0}, position_gradient_{nullptr, P, 0};
+  Eigen::Map<Eigen::Matrix<double, P * P, Eigen::Dynamic>> curvature_{nullptr, P * P, 0};
+  Eigen::Map<Eigen::Matrix<double, P * P, Eigen::Dynamic>> dropped_{nullptr, P * P, 0};  // column-major P x P, per sample
   // What projecting each sample's whole block adds (position_curvature), whether that is
   // non-zero anywhere, and whether the last newton_direction() added it.
-  Eigen::Matrix<double, P * P, Eigen::Dynamic> projection_;
+  Eigen::Map<Eigen::Matrix<double, P * P, Eigen::Dynamic>> projection_{nullptr, P * P, 0};
   bool projection_changes_ = false;
   bool blocks_projected_ = false;
   typename Metric::Cache cache_;
-  typename Metric::CoefficientJacobian coefficient_jacobian_;
+  Eigen::Map<typename Metric::CoefficientJacobian> coefficient_jacobian_{nullptr, modes, 0};
   typename Basis::Coefficients mode_scale_;  // sqrt(2 w_E Lambda_k)
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> barrier_values_;  // (barrier, step)
-  Eigen::Matrix<double, P, Eigen::Dynamic> barrier_gradients_;
+  Eigen::Map<RowMajorMatrix> barrier_values_{nullptr, 0, 0};  // (barrier, step)
+  Eigen::Map<Eigen::Matrix<double, P, Eigen::Dynamic>> barrier_gradients_{nullptr, P, 0};
   // Per sample (row k T + t) the entries of its P x P Hessian, column-major, at the last evaluate().
-  Eigen::Matrix<double, Eigen::Dynamic, P * P> barrier_hessians_;
+  Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, P * P>> barrier_hessians_{nullptr, 0, P * P};
   // dg/dp_t and dg/dp_{t+1} of each segment constraint.
-  Eigen::Matrix<double, P, Eigen::Dynamic> segment_from_, segment_to_;
+  Eigen::Map<Eigen::Matrix<double, P, Eigen::Dynamic>> segment_from_{nullptr, P, 0}, segment_to_{nullptr, P, 0};
   // With bowed paths: d bow / du of a robot, each robot's bow per step (column r (T - 1) + t),
   // and dg/du_t of each obstacle segment row and, for robot i of each pair, of each pair row
   // (columns as pair_now_'s; robot j's is the negative; only the segment rows' are non-zero).
   Eigen::Matrix<double, P, robot_m> bow_jacobian_ = Eigen::Matrix<double, P, robot_m>::Zero();
-  Eigen::Matrix<double, P, Eigen::Dynamic> segment_bows_;
-  Eigen::Matrix<double, robot_m, Eigen::Dynamic> segment_control_, pair_control_;
+  Eigen::Map<Eigen::Matrix<double, P, Eigen::Dynamic>> segment_bows_{nullptr, P, 0};
+  Eigen::Map<Eigen::Matrix<double, robot_m, Eigen::Dynamic>> segment_control_{nullptr, robot_m, 0}, pair_control_{nullptr, robot_m, 0};
   // The obstacle and separation rows' sums in blocks (t, t), (t + 1, t + 1) and (t + 1, t) of
   // each step t (add_inequality_gram): column-major P x P, a column per robot and step,
   // r (T - 1) + t, then per pair and step, (robots + q) (T - 1) + t.
-  Eigen::Matrix<double, P * P, Eigen::Dynamic> gram_now_, gram_next_, gram_across_;
-  Eigen::VectorXd segment_lengths_;  // |p_{t+1} - p_t| per robot and step
-  Eigen::VectorXd start_weights_;    // 1 where a segment's start is its lower end (straight_segment_rows)
-  Eigen::Matrix<double, P, Eigen::Dynamic> segment_directions_;  // (p_{t+1} - p_t) / |p_{t+1} - p_t|, or zero
+  Eigen::Map<Eigen::Matrix<double, P * P, Eigen::Dynamic>> gram_now_{nullptr, P * P, 0}, gram_next_{nullptr, P * P, 0},
+      gram_across_{nullptr, P * P, 0};
+  Eigen::Map<Eigen::VectorXd> segment_lengths_{nullptr, 0};  // |p_{t+1} - p_t| per robot and step
+  Eigen::Map<Eigen::VectorXd> start_weights_{nullptr, 0};    // 1 where a segment's start is its lower end (straight_segment_rows)
+  Eigen::Map<Eigen::Matrix<double, P, Eigen::Dynamic>> segment_directions_{nullptr, P, 0};  // (p_{t+1} - p_t) / |p_{t+1} - p_t|, or zero
   // h_ij per pair and sample, dh_ij/dp_i, and each separation row's gradient in p_i at t and t + 1.
-  Eigen::MatrixXd separation_values_;
-  Eigen::Matrix<double, P, Eigen::Dynamic> separation_gradients_, pair_now_, pair_next_;
+  Eigen::Map<Eigen::MatrixXd> separation_values_{nullptr, 0, 0};
+  Eigen::Map<Eigen::Matrix<double, P, Eigen::Dynamic>> separation_gradients_{nullptr, P, 0}, pair_now_{nullptr, P, 0},
+      pair_next_{nullptr, P, 0};
   std::vector<typename Model::StateJacobian> A_;
   std::vector<typename Model::ControlJacobian> B_;
   CondensedBlockTridiagonal<n, m> matrix_;
   // L^-1 U or X = B^-1 U on the states; X on the positions (the latter and the corrections only
   // where the positions are not the whole state).
-  RowMajorMatrix solved_low_rank_, solved_positions_;
-  Eigen::VectorXd correction_, state_correction_;  // X (I + U^T X)^-1 U^T d of a solve
-  Eigen::VectorXd weighted_rows_;                  // diag(w) G d of the weighted Gram product
-  Eigen::MatrixXd capacitance_;
-  Eigen::VectorXd direction_positions_;
+  Eigen::Map<RowMajorMatrix> solved_low_rank_{nullptr, 0, 0}, solved_positions_{nullptr, 0, 0};
+  // X (I + U^T X)^-1 U^T d of a solve
+  Eigen::Map<Eigen::VectorXd> correction_{nullptr, 0}, state_correction_{nullptr, 0};
+  Eigen::Map<Eigen::VectorXd> weighted_rows_{nullptr, 0};  // diag(w) G d of the weighted Gram product
+  Eigen::Map<Eigen::MatrixXd> capacitance_{nullptr, 0, 0};
+  Eigen::Map<Eigen::VectorXd> direction_positions_{nullptr, 0};
   Eigen::LLT<Eigen::MatrixXd> capacitance_factor_;
-  Eigen::VectorXd projected_;
+  Eigen::Map<Eigen::VectorXd> projected_{nullptr, 0};
   // Whether curvature_ and coefficient_jacobian_ belong to the last evaluate() and these
   // multipliers.
   bool linearisation_current_ = false;
-  Eigen::VectorXd linearisation_multipliers_;
+  Eigen::Map<Eigen::VectorXd> linearisation_multipliers_{nullptr, 0};
 };
 
 }  // namespace sceto::detail
